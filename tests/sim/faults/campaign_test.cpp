@@ -5,11 +5,10 @@
 // the limits and commanded velocity/acceleration/jerk within them, the true
 // arm inside its position and velocity limits, no contact, no NaN).
 //
-// One case is known to fail today and is marked should_fail, so that the
-// suite stays green and a fix shows up as "should have failed":
-//   command-speed: at 5 m/s the motion generator (robots/panda) exceeds the
-//     acceleration limit near joint 2's position limit; the supervisor's stop
-//     then overshoots that limit by 0.018 rad.
+// (command-speed was marked should_fail until the motion generator's stopping
+// curve became the discrete one: at 5 m/s joint 2 ran along the continuous
+// sqrt(2 b d) into its position margin, whose clamp then stopped it in one
+// step at 1.17x its acceleration limit, and the supervisor refused it.)
 #include "loom/sim/faults/campaign.hpp"
 
 #include <doctest/doctest.h>
@@ -161,8 +160,11 @@ TEST_SUITE("command") {
     const CaseResult r = run("command-limits");
     check_passes(r);
   }
-  TEST_CASE("KNOWN BUG: an execution speed of 5 m/s stays within the limits" * doctest::should_fail()) {
-    check_passes(run("command-speed"));
+  TEST_CASE(
+      "an execution speed of 5 m/s: the tour completes, the generator holding every joint in its limits") {
+    const CaseResult r = run("command-speed");
+    check_passes(r);
+    CHECK(r.controller_outcome == controller::Outcome::completed);
   }
 }
 

@@ -144,16 +144,26 @@ class CubbyMotionGenerator {
     // sweeps saw joint 7 reach 2.61 rad/s against a 2.35 rad/s box, and joint 6
     // run into its position limit, whose clamp below is then a velocity step).
     // Each joint's velocity is kept within its box and within what it can still
-    // stop from before its position limit, sqrt(2 a d) with 80 % of its
-    // acceleration (room for the discrete steps and the jerk ramp into the
-    // braking); a joint outside that is braked on its own, within its own
-    // jerk and acceleration bounds. It leaves the fabric's direction in joint
-    // space only here, where the alternative is a stop by the supervisor.
+    // stop from before its position limit with 80 % of its acceleration, b
+    // (room for the jerk ramp into the braking); a joint outside that is
+    // braked on its own, within its own jerk and acceleration bounds. It
+    // leaves the fabric's direction in joint space only here, where the
+    // alternative is a stop by the supervisor.
+    // The curve is the discrete one, for steps of dt: from v = n b dt the
+    // steps v, v - b dt, ..., b dt cover b dt^2 n (n + 1) / 2, so the speed
+    // allowed at distance d is v = (sqrt(b^2 dt^2 + 8 b d) - b dt) / 2, and
+    // never more than d / dt (one step must not pass the margin). Following
+    // it ends at rest on the margin with every step's deceleration at most
+    // b. The continuous sqrt(2 b d) it replaces let the last step pass the
+    // margin, and the position clamp below then stopped the joint at once:
+    // 8.75 rad/s^2 on joint 2, 1.17x its acceleration limit, in the fault
+    // campaign's 5 m/s case (sim/faults, command-speed).
     for (int j = 0; j < dof; ++j) {
-      const Scalar d =
-          v(j) > 0 ? position_max(j) - q_(j) : q_(j) - position_min(j);
-      const Scalar cap =
-          std::fmin(limits_.velocity(j), std::sqrt(Scalar(1.6) * limits_.acceleration(j) * std::fmax(d, Scalar(0))));
+      const Scalar d = std::fmax(v(j) > 0 ? position_max(j) - q_(j) : q_(j) - position_min(j), Scalar(0));
+      const Scalar b_dt = Scalar(0.8) * limits_.acceleration(j) * dt;
+      const Scalar stoppable =
+          std::fmin((std::sqrt(b_dt * b_dt + Scalar(8) * b_dt * d / dt) - b_dt) / Scalar(2), d / dt);
+      const Scalar cap = std::fmin(limits_.velocity(j), stoppable);
       if (std::fabs(v(j)) <= cap) continue;
       const Scalar jerk_room = limits_.jerk(j) * dt;
       const Scalar hi = std::fmin(qdd_(j) + jerk_room, limits_.acceleration(j));
