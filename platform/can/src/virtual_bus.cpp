@@ -284,7 +284,8 @@ std::size_t VirtualBusEngine::transmit(const Candidate& c) {
   VirtualBusNode& tx = *c.node;
   Frame f = tx.tx_.front().frame;
   const std::uint64_t frame_ns = tx.tx_.front().duration_ns;
-  const bool eligible = faults_active_ && (f.id & faults_.id_mask) == (faults_.id_match & faults_.id_mask);
+  const bool eligible = faults_active_ && (f.id & faults_.id_mask) == (faults_.id_match & faults_.id_mask) &&
+                        (faults_.sender < 0 || faults_.sender == static_cast<int>(tx.index_));
 
   // Always the same dice in the same order for an eligible attempt, so one
   // fault's outcome never shifts the random stream of the others.
@@ -351,7 +352,10 @@ std::size_t VirtualBusEngine::transmit(const Candidate& c) {
   } else {
     delivered += deliver(f, tx.index_, end_of_frame);
   }
-  if (duplicate && schedule(f, tx.index_, end_of_frame + (frame_ns ? frame_ns : 1))) ++injected_.duplicated;
+  if (duplicate && schedule(f, tx.index_, end_of_frame + (frame_ns ? frame_ns : 1))) {
+    ++injected_.duplicated;
+    ++tx.duplicated_;
+  }
   return delivered;
 }
 

@@ -35,6 +35,7 @@ struct Run {
   BusCounters sender;
   BusCounters receiver;
   std::uint32_t refused_bus_off = 0;
+  std::uint64_t sender_duplicated = 0, receiver_duplicated = 0;  ///< VirtualBusNode::duplicated
 };
 
 Run run_with(const FaultConfig& faults, VirtualBusConfig config = {}) {
@@ -63,6 +64,8 @@ Run run_with(const FaultConfig& faults, VirtualBusConfig config = {}) {
   run.injected = bus.fault_counters();
   run.sender = bus.node(0).counters();
   run.receiver = bus.node(1).counters();
+  run.sender_duplicated = bus.node(0).duplicated();
+  run.receiver_duplicated = bus.node(1).duplicated();
   return run;
 }
 
@@ -152,6 +155,21 @@ TEST_CASE("duplicate fault: each injected duplicate is an identical second copy 
     if (run.got[i].seq == run.got[i - 1].seq && same_on_wire(run.got[i].frame, run.got[i - 1].frame))
       ++copies;
   CHECK(copies == run.injected.duplicated);
+  // Counted per sending node too: all of them node 0's.
+  CHECK(run.sender_duplicated == run.injected.duplicated);
+  CHECK(run.receiver_duplicated == 0);
+}
+
+TEST_CASE("sender filter: only the named node's frames are faulted") {
+  FaultConfig f = only(&FaultConfig::drop_ppm, 1'000'000);
+  f.sender = 1;  // the receiver: the sender's frames are never faulted
+  const Run kept = run_with(f);
+  CHECK(kept.injected.total() == 0);
+  CHECK(kept.got.size() == frames_per_run);
+  f.sender = 0;
+  const Run lost = run_with(f);
+  CHECK(lost.injected.dropped == frames_per_run);
+  CHECK(lost.got.empty());
 }
 
 TEST_CASE("corrupt fault: exactly the injected frames carry one flipped payload bit") {

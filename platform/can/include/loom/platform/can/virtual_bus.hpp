@@ -61,6 +61,8 @@ struct FaultConfig {
   /// (mask 0: every frame).
   std::uint32_t id_mask = 0;
   std::uint32_t id_match = 0;
+  /// Only frames sent by this node (its index on the bus) are faulted; -1: every node's.
+  int sender = -1;
 };
 
 /// What the fault injector did (not what the nodes noticed).
@@ -149,6 +151,9 @@ class VirtualBusNode final : public Bus {
   std::uint16_t receive_error_count() const { return rec_; }
   /// Frames of this node that completed on the bus.
   std::uint64_t transmitted() const { return transmitted_; }
+  /// Frames of this node the duplicate fault delivers a second time (part of
+  /// fault_counters().duplicated, which sums every node).
+  std::uint64_t duplicated() const { return duplicated_; }
   std::size_t pending_tx() const { return tx_.size(); }
   std::size_t pending_rx() const { return rx_.size(); }
   /// Leave bus-off now (as `ip link set canX type can restart`).
@@ -168,6 +173,7 @@ class VirtualBusNode final : public Bus {
   bool bus_off_ = false;
   std::uint64_t bus_off_at_ns_ = 0;
   std::uint64_t transmitted_ = 0;
+  std::uint64_t duplicated_ = 0;
   BusCounters counters_{};
 };
 
