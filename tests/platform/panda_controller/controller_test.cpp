@@ -264,6 +264,48 @@ TEST_CASE("unexpected frames are counted per bus and change nothing: the tour co
   CHECK(r.supervisor_reason == supervisor::Reason::none);
 }
 
+TEST_CASE("duplicated frames of a drive are counted as duplicates, dropped, and change nothing") {
+  // Every TPDO1 of node 3 (joint 3, bus 1) arrives twice. The controller must count each
+  // second copy (same COB-ID and payload in the same receive phase) and act as without
+  // them: the tour completes with the same trajectory.
+  const auto& model = shared_model();
+  const std::vector<Target> targets = tour(model, {"front-mid-left"});
+  auto run = [&](bool duplicate, std::uint64_t& injected, std::array<Scalar, 7>& q_end) {
+    Harness h(model, ControllerOptions{}, busplan::panda_default_config(), drives_at_front(model));
+    REQUIRE(h.controller().set_targets(targets));
+    if (duplicate) {
+      can::FaultConfig f;
+      f.duplicate_ppm = 1'000'000;
+      f.id_mask = 0x7FF;
+      f.id_match = canopen::tpdo_cob_id(1, 3);
+      h.bus(0).set_faults(f);
+    }
+    h.start();
+    for (int k = 0; k < 20'000 && !h.controller().finished(); ++k) {
+      // Node 1 of a lockstep bus is the drives' port. Counted before the step: the copies
+      // made in the step's bus run reach the controller's receive in the next one.
+      injected = h.bus(0).node(1).duplicated();
+      h.step();
+    }
+    REQUIRE(h.controller().finished());
+    q_end = h.controller().sent_position();
+    return h.controller().report();
+  };
+  std::uint64_t injected = 0, none = 0;
+  std::array<Scalar, 7> q_dup{}, q_ref{};
+  const ControllerReport r = run(true, injected, q_dup);
+  const ControllerReport ref = run(false, none, q_ref);
+  CHECK(r.outcome == Outcome::completed);
+  CHECK(r.targets_reached == 1);
+  CHECK(injected > 1000);  // a TPDO1 every cycle from enabling on
+  CHECK(r.buses[0].duplicates == injected);
+  CHECK(r.buses[0].unexpected == 0);
+  CHECK(r.buses[1].duplicates == 0);
+  CHECK(ref.buses[0].duplicates == 0);
+  CHECK(r.cycles == ref.cycles);
+  CHECK(std::memcmp(q_dup.data(), q_ref.data(), sizeof q_dup) == 0);
+}
+
 TEST_CASE(
     "a drive that will not enable fails the start-up by its state machine and leaves no drive enabled") {
   const auto& model = shared_model();

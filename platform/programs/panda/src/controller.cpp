@@ -237,7 +237,10 @@ void PandaController::send(std::size_t bus, const can::Frame& frame) {
 void PandaController::receive(std::uint64_t now_ns) {
   now_ns_ = now_ns;
   ++report_.cycles;
-  for (Joint& j : joints_) j.feedback.new_cycle();
+  for (Joint& j : joints_) {
+    j.feedback.new_cycle();
+    for (SeenFrame& s : j.seen) s.valid = false;
+  }
   if (phase_ == Phase::idle || !buses_valid_) return;
   for (std::size_t b = 0; b < bus_count_; ++b) {
     // Drain, in bounded batches: a babbling node cannot keep the cycle here.
@@ -263,12 +266,45 @@ void PandaController::dispatch(std::size_t bus, const can::Frame& f) {
     return;
   }
   Joint& jt = joints_[j];
+  int kind = -1;
+  switch (parts.function) {
+    case canopen::CobFunction::tpdo1:
+      kind = seen_tpdo1;
+      break;
+    case canopen::CobFunction::tpdo2:
+      kind = seen_tpdo2;
+      break;
+    case canopen::CobFunction::heartbeat:
+      kind = seen_heartbeat;
+      break;
+    case canopen::CobFunction::emcy:
+      kind = seen_emcy;
+      break;
+    case canopen::CobFunction::sdo_response:
+      kind = seen_sdo;
+      break;
+    default:
+      break;
+  }
+  if (kind < 0) {
+    ++br.unexpected;
+    return;
+  }
+  // A repeat of a frame this node already sent in this period (see BusReport::duplicates):
+  // counted and dropped, so that it cannot, for instance, answer an SDO request a second time.
+  SeenFrame& seen = jt.seen[static_cast<std::size_t>(kind)];
+  if (seen.valid && seen.fd == f.fd && seen.len == f.len &&
+      std::memcmp(seen.data.data(), f.data.data(), f.len <= can::fd_max_len ? f.len : can::fd_max_len) == 0) {
+    ++br.duplicates;
+    return;
+  }
+  bool taken = false;
   switch (parts.function) {
     case canopen::CobFunction::tpdo1:
     case canopen::CobFunction::tpdo2:
       if (cia402::decode_feedback(jt.cfg, f, now_ns_, jt.feedback) == canopen::FrameStatus::ok) {
         jt.has_feedback = true;
-        return;
+        taken = true;
       }
       break;
     case canopen::CobFunction::heartbeat: {
@@ -277,20 +313,27 @@ void PandaController::dispatch(std::size_t bus, const can::Frame& f) {
         jt.heartbeat_ns = now_ns_;
         jt.nmt = hb.state;
         if (hb.state == canopen::NmtState::boot_up && phase_ == Phase::booting) jt.booted = true;
-        return;
+        taken = true;
       }
       break;
     }
     case canopen::CobFunction::emcy:
-      if (emcy_.on_frame(f, now_ns_) == canopen::FrameStatus::ok) return;
+      taken = emcy_.on_frame(f, now_ns_) == canopen::FrameStatus::ok;
       break;
     case canopen::CobFunction::sdo_response:
-      if (sdo_.on_frame(f, now_ns_) == canopen::FrameStatus::ok) return;
+      taken = sdo_.on_frame(f, now_ns_) == canopen::FrameStatus::ok;
       break;
     default:
       break;
   }
-  ++br.unexpected;
+  if (!taken) {
+    ++br.unexpected;  // malformed, or an answer nobody asked for: never remembered as "seen"
+    return;
+  }
+  seen.valid = true;
+  seen.fd = f.fd;
+  seen.len = f.len <= can::fd_max_len ? f.len : can::fd_max_len;
+  std::memcpy(seen.data.data(), f.data.data(), seen.len);
 }
 
 // ----------------------------------------------------------------- estimate

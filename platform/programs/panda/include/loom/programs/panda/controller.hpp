@@ -141,6 +141,12 @@ struct BusReport {
   std::uint64_t received = 0;          ///< frames read from the bus
   std::uint64_t unexpected = 0;        ///< received frames nobody expected (counted, ignored)
   std::uint64_t feedback_missing = 0;  ///< running cycles in which a joint's TPDO did not arrive
+  /// Frames dropped as repeats: equal (COB-ID, FD flag, length, payload) to a frame already taken
+  /// from the same node in the same receive phase. Every frame a drive sends is at most once per
+  /// SYNC period (TPDOs on SYNC, heartbeats, EMCYs and SDO responses far rarer), so such a frame
+  /// is a duplicate on the bus (the double receive of ISO 11898-1 10.7, a gateway repeating) or,
+  /// after a late cycle, an identical sample of the next period: no new data either way.
+  std::uint64_t duplicates = 0;
   can::BusCounters counters{};         ///< the bus's own counters (dropped = lost on receive)
   can::BusState state = can::BusState::error_active;
 };
@@ -292,6 +298,15 @@ class PandaController {
   static constexpr std::size_t tx_queue_capacity = 32;
   static constexpr std::size_t rx_batch = 32;
 
+  /// The kinds of frame a drive sends, each remembered once per receive phase to recognise a repeat.
+  enum SeenKind : std::uint8_t { seen_tpdo1, seen_tpdo2, seen_heartbeat, seen_emcy, seen_sdo, seen_kinds };
+  struct SeenFrame {
+    bool valid = false;
+    bool fd = false;
+    std::uint8_t len = 0;
+    std::array<std::uint8_t, can::fd_max_len> data{};
+  };
+
   struct Joint {
     cia402::DriveConfig cfg{};
     std::uint8_t bus = 0;
@@ -302,6 +317,7 @@ class PandaController {
     canopen::NmtState nmt = canopen::NmtState::boot_up;
     cia402::DriveStateMachine machine{};
     canopen::SdoSequence<cia402::startup_write_capacity> startup{};
+    std::array<SeenFrame, seen_kinds> seen{};  ///< taken in this receive phase
   };
   struct TxQueue {
     std::array<can::Frame, tx_queue_capacity> frames{};
