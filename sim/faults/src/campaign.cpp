@@ -48,7 +48,7 @@ std::vector<Target> standard_tour(const panda::CubbyFabricModel& m) {
 
 struct BusTotals {
   std::uint64_t feedback_missing = 0, unexpected = 0, send_failures = 0, received = 0;
-  std::uint64_t error_frames = 0, bus_off_events = 0, restarts = 0, rx_dropped = 0, repeated = 0;
+  std::uint64_t error_frames = 0, bus_off_events = 0, restarts = 0, rx_dropped = 0, duplicates = 0;
 };
 BusTotals totals(const ControllerReport& r) {
   BusTotals t;
@@ -62,6 +62,7 @@ BusTotals totals(const ControllerReport& r) {
     t.bus_off_events += br.counters.bus_off_events;
     t.restarts += br.counters.restarts;
     t.rx_dropped += br.counters.dropped;
+    t.duplicates += br.duplicates;
   }
   return t;
 }
@@ -205,10 +206,34 @@ CaseResult bus_delay_5(const panda::CubbyFabricModel& m) {
   return bus_delay(m, 5);
 }
 
+CaseResult bus_duplicate_drives(const panda::CubbyFabricModel& m) {
+  CaseResult r;
+  r.fault = "bus: 1 % of the drives' frames received twice";
+  r.expected = "task completes within the limits; every duplicate counted by the controller";
+  auto h = run_standard(m, default_harness_config(m), standard_tour(m), [](FaultHarness& x) {
+    can::FaultConfig f;
+    f.seed = 303;
+    f.duplicate_ppm = 10'000;
+    f.sender = static_cast<int>(drive_node);
+    x.set_bus_faults(f);
+  });
+  record(*h, r);
+  r.injections = h->injected().duplicated;
+  r.injected = num(r.injections) + " frames duplicated";
+  const BusTotals t = totals(h->controller().report());
+  r.visible = r.injections > 0 && t.duplicates == r.injections;
+  r.visible_as = num(t.duplicates) + " duplicates counted by the controller";
+  r.note = "a duplicated CANopen frame carries the same data: counted and dropped";
+  r.expected_met = completed_all(r);
+  return r;
+}
+
 CaseResult bus_duplicate(const panda::CubbyFabricModel& m) {
   CaseResult r;
-  r.fault = "bus: 1 % of frames received twice";
-  r.expected = "task completes within the limits";
+  r.fault = "bus: 1 % of all frames received twice (both directions)";
+  r.expected =
+      "task completes within the limits; at least the duplicates of the drives' frames counted by the "
+      "controller";
   auto h = run_standard(m, default_harness_config(m), standard_tour(m), [](FaultHarness& x) {
     can::FaultConfig f;
     f.seed = 303;
@@ -217,11 +242,16 @@ CaseResult bus_duplicate(const panda::CubbyFabricModel& m) {
   });
   record(*h, r);
   r.injections = h->injected().duplicated;
-  r.injected = num(r.injections) + " frames duplicated";
+  // The controller sees the copies of what the drives sent. The copies of its own frames go to
+  // the drives: a second SYNC makes every drive on that bus send its TPDO again (CiA 301, one
+  // synchronous TPDO per SYNC), an identical repeat the controller also counts.
+  std::uint64_t from_drives = 0;
+  for (std::size_t b = 0; b < h->bus_count(); ++b) from_drives += h->bus(b).node(drive_node).duplicated();
+  r.injected = num(r.injections) + " frames duplicated (" + num(from_drives) + " of them the drives')";
   const BusTotals t = totals(h->controller().report());
-  r.visible = r.injections > 0;
-  r.visible_as = "bus fault counters only (" + num(t.received) + " frames received)";
-  r.note = "a duplicated CANopen frame carries the same data: harmless, and the controller does not count it";
+  r.visible = from_drives > 0 && t.duplicates >= from_drives;
+  r.visible_as = num(t.duplicates) + " duplicates counted by the controller";
+  r.note = "the rest: drives answering a duplicated SYNC twice";
   r.expected_met = completed_all(r);
   return r;
 }
@@ -849,6 +879,7 @@ constexpr CaseInfo cases[] = {
     {"bus-delay-1", "bus", bus_delay_1},
     {"bus-delay-5", "bus", bus_delay_5},
     {"bus-duplicate", "bus", bus_duplicate},
+    {"bus-duplicate-drives", "bus", bus_duplicate_drives},
     {"bus-corrupt", "bus", bus_corrupt},
     {"bus-error-frames", "bus", bus_error_frames},
     {"bus-babbling", "bus", bus_babbling},
@@ -933,6 +964,7 @@ SoakResult run_soak(const panda::CubbyFabricModel& m, std::uint64_t cycles, std:
     s.feedback_missing += t.feedback_missing;
     s.unexpected += t.unexpected;
     s.send_failures += t.send_failures;
+    s.duplicates_seen += t.duplicates;
     s.error_frames_seen = t.error_frames;  // the bus node's own counter: cumulative over sessions
     // No strings here: this runs inside the allocation-free window.
     if (rep.outcome == Outcome::supervisor_fault) {
@@ -1035,8 +1067,8 @@ std::string format_soak(const SoakResult& s) {
   t += "; injected: " + num(s.injected.dropped) + " dropped, " + num(s.injected.duplicated) +
        " duplicated, " + num(s.injected.delayed) + " delayed, " + num(s.injected.error_frames) +
        " error frames; seen: " + num(s.feedback_missing) + " missing feedback PDOs, " +
-       num(s.error_frames_seen) + " error frames; " + worst_text(s.invariants, true) + "; " +
-       (s.pass() ? "pass" : "FAIL");
+       num(s.error_frames_seen) + " error frames, " + num(s.duplicates_seen) + " duplicates; " +
+       worst_text(s.invariants, true) + "; " + (s.pass() ? "pass" : "FAIL");
   return t;
 }
 

@@ -65,8 +65,19 @@ TEST_SUITE("bus") {
   TEST_CASE("frames late by one and by five cycles: the tour completes, late feedback counted") {
     for (const char* id : {"bus-delay-1", "bus-delay-5"}) check_passes(run(id));
   }
-  TEST_CASE("duplicated frames: the tour completes") {
-    check_passes(run("bus-duplicate"));
+  TEST_CASE("duplicated frames: the tour completes, every duplicate of a drive's frame counted") {
+    // visible: the controller's BusReport::duplicates, summed over the buses, equals the copies
+    // the virtual buses made of the drives' frames (only theirs are faulted) ...
+    const CaseResult d = run("bus-duplicate-drives");
+    check_passes(d);
+    CHECK(d.visible);
+    CHECK(d.injections > 100);
+    // ... and with the controller's frames duplicated too it is at least that many (a drive
+    // answers a duplicated SYNC with its TPDO again).
+    const CaseResult r = run("bus-duplicate");
+    check_passes(r);
+    CHECK(r.visible);
+    CHECK(r.injections > 100);
   }
   TEST_CASE("corrupted payloads the CRC missed: a safe stop on implausible feedback, bounded motion") {
     const CaseResult r = run("bus-corrupt");

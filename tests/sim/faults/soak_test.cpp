@@ -47,6 +47,7 @@ TEST_CASE("soak: random low-rate bus faults on a cubby tour never break an invar
   CHECK(s.injected.error_frames > 0);
   CHECK(s.feedback_missing > 0);
   CHECK(s.error_frames_seen > 0);
+  CHECK(s.duplicates_seen > 0);
 }
 
 #if LOOM_HAVE_COUNTER

@@ -63,6 +63,7 @@ struct SoakResult {
   std::uint64_t allocations_after_start = 0;
   can::FaultCounters injected{};
   std::uint64_t feedback_missing = 0, unexpected = 0, send_failures = 0, error_frames_seen = 0;
+  std::uint64_t duplicates_seen = 0;  ///< repeats the controller counted (BusReport::duplicates)
   Invariants invariants{};
   bool pass() const { return invariants.hold() && unexplained_stops == 0 && injected.total() > 0; }
 };
