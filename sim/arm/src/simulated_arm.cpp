@@ -72,7 +72,7 @@ void SimulatedArm::set_scene(const Scene& scene) {
 }
 
 bool SimulatedArm::lose_frame() {
-  if (config_.lost_frame_ppm == 0) return false;
+  if (config_.lost_frame_ppm == 0 || time_ns_ < config_.lost_frame_from_ns) return false;
   rng_ ^= rng_ << 13;  // xorshift64: deterministic for a seed
   rng_ ^= rng_ >> 7;
   rng_ ^= rng_ << 17;

@@ -69,7 +69,8 @@ void print_help() {
       "  --fault JOINT@T       joint JOINT (1..7) faults at simulated time T s (CiA 402: EMCY\n"
       "                        0xFF00 and the fault state; MIT: the actuator leaves motor mode)\n"
       "  --freeze JOINT@T      the feedback of JOINT freezes at simulated time T s\n"
-      "  --lose-frames PPM     drop this many per million of the frames the drives send\n"
+      "  --lose-frames PPM[@T] drop this many per million of the frames the drives send (from\n"
+      "                        simulated time T s on; default from the start)\n"
       "  --scene FILE          boxes / cubbies (sim/scenes/cubbies.scene); contacts between the\n"
       "                        arm's capsules and the scene are printed as events (time, link, depth)\n"
       "  --log FILE.csv        CSV of the true state per cycle: t_s,q1..7,qd1..7,tau1..7\n"
@@ -272,7 +273,16 @@ int main(int argc, char** argv) {
       }
       (a == "--fault" ? faults : freezes).push_back({j - 1, t});
     } else if (a == "--lose-frames") {
-      config.lost_frame_ppm = static_cast<std::uint32_t>(std::atol(value()));
+      const char* v = value();
+      config.lost_frame_ppm = static_cast<std::uint32_t>(std::atol(v));
+      if (const char* at = std::strchr(v, '@')) {
+        const double t = std::atof(at + 1);
+        if (!(t >= 0)) {
+          std::fprintf(stderr, "loom-sim: --lose-frames needs PPM or PPM@SECONDS, e.g. 10000@1.5\n");
+          return 2;
+        }
+        config.lost_frame_from_ns = static_cast<std::uint64_t>(t * 1e9);
+      }
     } else if (a == "--scene") {
       scene_path = value();
     } else if (a == "--log") {

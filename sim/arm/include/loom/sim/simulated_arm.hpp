@@ -47,6 +47,7 @@ struct SimulatedArmConfig {
   /// on the diagonal inertia M_ii(q0)).
   Scalar position_loop_hz = 15;
   std::uint32_t lost_frame_ppm = 0;  ///< frames the drives send that never reach the bus
+  std::uint64_t lost_frame_from_ns = 0;  ///< ...from this simulated time on
   std::uint64_t loss_seed = 1;
 };
 
