@@ -16,6 +16,8 @@ option(LOOM_BUILD_TESTS "Build the test suite" ON)
 option(LOOM_BUILD_BENCHMARKS "Build tests/bench (needs Google Benchmark)" ON)
 option(LOOM_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(LOOM_CORE_ONLY "Build only core/, robots/ and their tests (float check build)" OFF)
+set(LOOM_TEST_LABELS_NOT_BUILT "" CACHE STRING
+  "Test labels whose tests are not built (;-list; presets asan and aarch64: experiment;campaign)")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(LoomHelpers)

@@ -53,7 +53,17 @@ function(loom_add_doctest name)
   # target (QEMU mps2-an500, through CMAKE_CROSSCOMPILING_EMULATOR). The others
   # still exist as targets and tests (so their CMakeLists may set properties on
   # them) but are not built and are reported by ctest as "Not Run (Disabled)".
-  if(LOOM_BARE_METAL AND NOT "portable" IN_LIST ARG_LABELS)
+  # LOOM_TEST_LABELS_NOT_BUILT (presets asan and aarch64: the closed-loop
+  # experiments and the fault campaign, which scripts/test runs in the release
+  # build only): tests with one of these labels are not built either, since
+  # ctest would not run them; they are reported as disabled the same way.
+  set(not_built OFF)
+  foreach(label IN LISTS ARG_LABELS)
+    if(label IN_LIST LOOM_TEST_LABELS_NOT_BUILT)
+      set(not_built ON)
+    endif()
+  endforeach()
+  if(not_built OR (LOOM_BARE_METAL AND NOT "portable" IN_LIST ARG_LABELS))
     add_executable(${name} EXCLUDE_FROM_ALL ${ARG_SOURCES})
     foreach(lib IN LISTS ARG_LIBS)
       if(TARGET ${lib})
@@ -61,7 +71,11 @@ function(loom_add_doctest name)
       endif()
     endforeach()
     add_test(NAME ${name} COMMAND ${name})
-    set_tests_properties(${name} PROPERTIES DISABLED ON LABELS "${ARG_LABELS};host_only")
+    if(not_built)
+      set_tests_properties(${name} PROPERTIES DISABLED ON LABELS "${ARG_LABELS}")
+    else()
+      set_tests_properties(${name} PROPERTIES DISABLED ON LABELS "${ARG_LABELS};host_only")
+    endif()
     return()
   endif()
   add_executable(${name} ${ARG_SOURCES})

@@ -1,11 +1,13 @@
 // The soak of issue 10: a lockstep cubby tour (restarted whenever it ends) with
 // random bus faults at a low rate on every frame -- zero invariant violations,
 // zero allocations after start-up, and every supervisor stop explained by the
-// injected faults. LOOM_SOAK_CYCLES sets the length: 40,000 in the normal suite,
-// 1,000,000 (about 17 min of robot time) behind the ctest label "extended".
+// injected faults. The environment variable LOOM_SOAK_CYCLES sets the length
+// (default 40,000, the normal suite); test_sim_faults_soak_extended runs the same
+// program with 1,000,000 (about 17 min of robot time, ctest label "extended").
 #include <doctest/doctest.h>
 
 #include <cstdio>
+#include <cstdlib>
 
 #include "loom/sim/faults/campaign.hpp"
 #if LOOM_HAVE_COUNTER
@@ -15,6 +17,18 @@
 using namespace loom;
 
 namespace {
+int soak_cycles() {
+  const char* text = std::getenv("LOOM_SOAK_CYCLES");
+  if (text == nullptr) return 40000;
+  char* end = nullptr;
+  const long cycles = std::strtol(text, &end, 10);
+  if (end == text || *end != '\0' || cycles <= 0 || cycles > 100000000) {
+    std::fprintf(stderr, "error: LOOM_SOAK_CYCLES must be a positive integer (at most 1e8), got '%s'\n", text);
+    std::exit(2);
+  }
+  return static_cast<int>(cycles);
+}
+
 void progress(std::uint64_t done, std::uint64_t total) {
   std::printf("soak: %llu / %llu cycles\n", static_cast<unsigned long long>(done),
               static_cast<unsigned long long>(total));
@@ -23,18 +37,19 @@ void progress(std::uint64_t done, std::uint64_t total) {
 }  // namespace
 
 TEST_CASE("soak: random low-rate bus faults on a cubby tour never break an invariant") {
+  const int cycles = soak_cycles();
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
-  std::printf("soak: %d cycles\n", LOOM_SOAK_CYCLES);  // (stdout's buffer exists before the window)
+  std::printf("soak: %d cycles\n", cycles);  // (stdout's buffer exists before the window)
 #if LOOM_HAVE_COUNTER
   const faults::SoakResult s =
-      faults::run_soak(model, LOOM_SOAK_CYCLES, 7, progress, 0, test::allocation_count);
+      faults::run_soak(model, cycles, 7, progress, 0, test::allocation_count);
   CHECK(s.allocations_after_start == 0);
 #else
-  const faults::SoakResult s = faults::run_soak(model, LOOM_SOAK_CYCLES, 7, progress);
+  const faults::SoakResult s = faults::run_soak(model, cycles, 7, progress);
 #endif
   INFO(faults::format_soak(s));
   std::printf("%s\n", faults::format_soak(s).c_str());
-  CHECK(s.cycles >= LOOM_SOAK_CYCLES);
+  CHECK(s.cycles >= static_cast<std::uint64_t>(cycles));
   CHECK(s.invariants.hold());
   CHECK(s.invariants.contacts == 0);
   CHECK(s.invariants.non_finite == 0);
