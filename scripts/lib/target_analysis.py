@@ -1,12 +1,13 @@
 #!/usr/bin/env python3
 """Analyses for scripts/measure-target (issue 9).
 
-  trace-count TRACE BEGIN_SYMBOL CALLER_SYMBOL [--objdump OBJDUMP --elf ELF]
+  trace-count TRACE BEGIN_SYMBOL CALLER_SYMBOL|auto [--objdump OBJDUMP --elf ELF]
       Counts, in a QEMU `-singlestep -d exec,nochain` trace (one "Trace" line per
       executed instruction, ending with the symbol QEMU resolved), the
       instructions of every call of BEGIN_SYMBOL: from its first instruction up
-      to the first instruction back in CALLER_SYMBOL. Prints per-call counts and
-      the functions that used most of them.
+      to the first instruction back in CALLER_SYMBOL ("auto": the function that
+      ran just before the first call, whatever the compiler inlined the call
+      into). Prints per-call counts and the functions that used most of them.
   stack BUILD_DIR ROOT_SYMBOL OBJDUMP ELF
       Worst-case stack of ROOT_SYMBOL: per-function frames and call edges from
       GCC's -fcallgraph-info=su files (*.ci) in BUILD_DIR; functions without
@@ -21,21 +22,27 @@ import sys
 
 
 def trace_count(trace, begin, caller, top=12):
+    """Instructions from each entry of `begin` until control is back in `caller`.
+    caller "auto": the symbol that ran just before the first entry of `begin`
+    (the calling function, whatever the compiler inlined it into)."""
     counts, per_function = [], collections.Counter()
-    inside, n = False, 0
+    inside, n, previous = False, 0, None
     with open(trace, errors="replace") as f:
         for line in f:
             if not line.startswith("Trace"):
                 continue
             sym = line.rsplit("]", 1)[-1].strip()
             if not inside:
-                if sym == begin:
+                if sym == begin and previous != begin:
+                    if caller == "auto":
+                        caller = previous
                     inside, n = True, 0
                 else:
+                    previous = sym
                     continue
             if sym == caller:
                 counts.append(n)
-                inside = False
+                inside, previous = False, sym
                 continue
             n += 1
             per_function[sym or "?"] += 1
