@@ -25,6 +25,7 @@ kill -INT "$sim" 2>/dev/null
 for _ in $(seq 20); do kill -0 "$sim" 2>/dev/null || break; sleep 0.25; done
 kill -KILL "$sim" 2>/dev/null
 wait "$sim" 2>/dev/null
-sim_rc=$?
-if grep -qi "contact" "$out/sim.log" && [ "$sim_rc" -eq 3 ]; then exit 3; fi
+# loom-sim prints one "CONTACT t = ..." line per contact (its exit status is
+# lost to the signals above).
+if grep -q "CONTACT t = " "$out/sim.log"; then exit 3; fi
 exit $rc

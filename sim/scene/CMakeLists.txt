@@ -2,4 +2,4 @@
 if(LOOM_BARE_METAL)
   return()
 endif()
-loom_sim_library(loom_sim_scene sim_scene SOURCES src/scene.cpp DEPS loom::sim_dynamics)
+loom_sim_library(loom_sim_scene sim_scene SOURCES src/scene.cpp DEPS loom::sim_dynamics loom::panda)

@@ -29,23 +29,6 @@ HarnessConfig default_harness_config(const panda::CubbyFabricModel& model) {
   return c;
 }
 
-sim::Scene scene_from_cubbies(const panda::CubbyScene& scene) {
-  sim::Scene s;
-  int i = 0;
-  for (const panda::OrientedBox& w : scene.walls) {
-    // The floor (the slab below z = 0) is left out: the base links stand on it
-    // (Franka's link0/link1 capsules reach below the mounting plane).
-    if (w.center.z() + w.half_extents.z() <= Scalar(1e-9)) continue;
-    sim::SceneBox b;
-    b.name = "wall" + std::to_string(i++);
-    b.centre = w.center;
-    b.half_extents = w.half_extents;
-    b.yaw = std::atan2(w.sin_yaw, w.cos_yaw);
-    s.boxes.push_back(b);
-  }
-  return s;
-}
-
 FaultHarness::FaultHarness(const panda::CubbyFabricModel& model, const HarnessConfig& config,
                            std::span<const controller::Target> targets)
     : model_(&model), config_(config), scene_(scene_from_cubbies(model.scene)) {

@@ -4,6 +4,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "loom/sim/scene/cubby_world.hpp"
+
 namespace loom::sim {
 
 void add_cubbies(Scene& scene, const std::string& name, const Vec3& origin, Scalar yaw, int cols, int rows,
@@ -25,6 +27,21 @@ void add_cubbies(Scene& scene, const std::string& name, const Vec3& origin, Scal
   for (int k = 0; k <= cols; ++k)
     place("wall" + std::to_string(k), Vec3(depth / 2, -width / 2 + k * (cell + wall) + wall / 2, height / 2),
           Vec3(depth / 2, wall / 2, height / 2));
+}
+
+Scene scene_from_cubbies(const loom::panda::CubbyScene& cubbies) {
+  Scene s;
+  int i = 0;
+  for (const loom::panda::OrientedBox& w : cubbies.walls) {
+    if (w.center.z() + w.half_extents.z() <= Scalar(1e-9)) continue;
+    SceneBox b;
+    b.name = "wall" + std::to_string(i++);
+    b.centre = w.center;
+    b.half_extents = w.half_extents;
+    b.yaw = std::atan2(w.sin_yaw, w.cos_yaw);
+    s.boxes.push_back(b);
+  }
+  return s;
 }
 
 SceneLoadResult parse_scene(const std::string& text, Scene& out) {

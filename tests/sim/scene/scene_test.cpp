@@ -36,7 +36,7 @@ TEST_CASE("cubby scene: the ready pose is collision-free, reaching through the f
   Scene s;
   const SceneLoadResult r = load_scene("sim/scenes/cubbies.scene", s);
   CHECK(r.ok);
-  CHECK(s.boxes.size() == 8 + 2 * 6);  // front: back, 3 plates, 4 walls; sides: back, 3 plates, 2 walls
+  CHECK(s.boxes.size() == 9 + 2 * 6);  // front: back, 4 dividers, 4 shelves; sides: back, 2 sides, 3 shelves
   const panda::Model model = panda::make_model();
   ContactMonitor monitor(s);
   const panda::JointVector ready = (panda::JointVector() << 0, -0.785, 0, -2.356, 0, 1.571, 0.785).finished();

@@ -22,6 +22,7 @@
 #include "loom/programs/panda/controller.hpp"
 #if LOOM_PANDA_HAVE_SIM
 #include "loom/programs/panda/lockstep.hpp"
+#include "loom/sim/scene/cubby_world.hpp"
 #include "loom/sim/simulated_arm.hpp"
 #endif
 
@@ -52,7 +53,9 @@ void usage(std::FILE* out) {
                "  --bus IF0,IF1      SocketCAN interfaces, one per bus of the plan (default vcan0,vcan1);\n"
                "                     without CAN hardware run under scripts/vcan next to loom-sim:\n"
                "                       scripts/vcan -- sh -c 'loom-sim vcan0 vcan1 & loom-panda'\n"
-               "  --virtual          the in-process virtual bus with the simulated arm (lockstep)\n"
+               "  --virtual          the in-process virtual bus with the simulated arm (lockstep); the\n"
+               "                     simulator checks its arm capsules against the cubby walls and\n"
+               "                     prints a CONTACT line per contact\n"
                "  --log FILE.csv     with --virtual: the simulated arm's true state per cycle\n"
                "  --targets LIST     cubby names separated by ',' (e.g. front-mid-left,left-high) or\n"
                "                     points x,y,z separated by ';' (world frame, m); default:\n"
@@ -74,7 +77,7 @@ void usage(std::FILE* out) {
                "cubbies: front-{low,mid}-{left,center,right}, left-{low,high}, right-{low,high}\n"
                "exit status: 0 tour completed (or stopped on request), 1 a target missed, a start-up\n"
                "failure or a supervisor fault, 2 bad arguments or a bus plan that does not fit, 3 a bus\n"
-               "that cannot be opened.\n",
+               "that cannot be opened, 4 (--virtual) the simulator reported a contact with the walls.\n",
                default_tour);
 }
 
@@ -449,7 +452,21 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
     std::fprintf(stderr, "loom-panda: cannot write %s\n", o.log_path.c_str());
     return 2;
   }
-  std::printf("virtual bus: the simulated arm (sim/arm) in lockstep, virtual time\n");
+  // The simulator's independent contact check: its capsules of the arm against
+  // the cubby walls of the fabric's own scene (for the chosen base).
+  const sim::Scene scene = sim::scene_from_cubbies(model.scene);
+  h->drives().set_scene(scene);
+  std::size_t contacts_reported = 0;
+  auto print_contacts = [&] {
+    const sim::ContactMonitor* monitor = h->drives().contacts();
+    for (; monitor != nullptr && contacts_reported < monitor->events().size(); ++contacts_reported) {
+      const sim::ContactEvent& c = monitor->events()[contacts_reported];
+      std::printf("CONTACT t = %.3f s  %s  with %s  depth %.1f mm\n", static_cast<double>(c.time_ns) * 1e-9,
+                  sim::panda_link_name(c.link), scene.boxes[c.box].name.c_str(), c.depth_m * 1e3);
+    }
+  };
+  std::printf("virtual bus: the simulated arm (sim/arm) in lockstep, virtual time; contacts checked against %zu walls\n",
+              scene.boxes.size());
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
@@ -470,10 +487,18 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
     }
     while (h->controller().poll_event(e))
       print_event(e, h->controller().last_report(), o.interfaces, bus_config);
+    print_contacts();
   }
   while (h->controller().poll_event(e))
     print_event(e, h->controller().last_report(), o.interfaces, bus_config);
-  return print_summary(h->controller().report(), nullptr, o, bus_config, plan);
+  print_contacts();
+  const int rc = print_summary(h->controller().report(), nullptr, o, bus_config, plan);
+  if (contacts_reported > 0) {
+    std::fprintf(stderr, "loom-panda: the simulator reported %zu contact(s) with the cubby walls\n",
+                 contacts_reported);
+    return rc != 0 ? rc : 4;
+  }
+  return rc;
 }
 #endif
 

@@ -28,6 +28,7 @@
 
 #include "loom/platform/can/virtual_bus.hpp"
 #include "loom/programs/panda/controller.hpp"
+#include "loom/sim/scene/cubby_world.hpp"
 #include "loom/sim/scene/scene.hpp"
 #include "loom/sim/simulated_arm.hpp"
 
@@ -82,7 +83,7 @@ struct HarnessConfig {
 HarnessConfig default_harness_config(const panda::CubbyFabricModel& model);
 
 /// The cubby walls of the fabric's scene as a simulator scene (for the contact check).
-sim::Scene scene_from_cubbies(const panda::CubbyScene& scene);
+using sim::scene_from_cubbies;
 
 class FaultHarness {
  public:
