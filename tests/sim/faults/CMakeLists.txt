@@ -31,9 +31,10 @@ if(TARGET loom-faults)
   set_tests_properties(test_sim_faults_cli PROPERTIES TIMEOUT 120)
 endif()
 # The vcan subset: loom-sim and loom-panda as two processes on a real kernel CAN
-# stack (scripts/vcan, user-mode Linux here), a drive fault and the simulator killed
-# mid-motion (faults_vcan_test.sh). Alone, as test_platform_panda_vcan: a guest
-# sharing the two cores misses its 10 ms deadlines and stops on stale feedback.
+# stack (scripts/vcan, user-mode Linux here): a drive fault, the simulator killed and
+# 1 % of the drives' frames lost, mid-motion (faults_vcan_test.sh). Alone, as
+# test_platform_panda_vcan: a guest sharing the two cores misses its 10 ms deadlines
+# and stops on stale feedback.
 if(TARGET loom-panda AND TARGET loom-sim)
   loom_add_vcan_test_command(NAME test_sim_faults_vcan RUN_SERIAL
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/faults_vcan_test.sh $<TARGET_FILE:loom-sim> $<TARGET_FILE:loom-panda>)
