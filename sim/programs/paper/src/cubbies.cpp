@@ -130,6 +130,7 @@ PairResult drive(const panda::CubbyFabricModel& model, panda::CubbyMotionGenerat
   r.to = to;
   r.min_clearance_m = 1e9;
   gen.set_goal(goal_of(model, to));
+  if (trace) trace->leg_begin.push_back(trace->q.size());
   const long steps = static_cast<long>(options.time_limit_s / dt + 0.5);
   Vec<3> previous_ee = Vec<3>::Zero();
   bool have_previous = false;
@@ -178,12 +179,58 @@ panda::MotionLimits limits_of(const CubbyRunOptions& o) {
 
 panda::CubbyFabricModel with_options(const panda::CubbyFabricModel& base, const CubbyRunOptions& o) {
   panda::CubbyFabricModel m = base;
+  for (const auto& [name, value] : o.fabric_params) set_fabric_param(m.params, name, value);
   m.params.layers = o.layers;
   if (o.speed_m_s > 0) m.params.desired_speed_m_s = Scalar(o.speed_m_s);
   return m;
 }
 
 }  // namespace
+
+namespace {
+struct FabricParamField {
+  const char* name;
+  Scalar& (*field)(panda::CubbyFabricParams&);
+};
+constexpr FabricParamField fabric_param_fields[] = {
+    {"boost_gain_scale", [](panda::CubbyFabricParams& p) -> Scalar& { return p.boost_gain_scale; }},
+    {"joint_execution_weight",
+     [](panda::CubbyFabricParams& p) -> Scalar& { return p.joint_execution_weight; }},
+    {"default_config.lambda_dc",
+     [](panda::CubbyFabricParams& p) -> Scalar& { return p.default_config.lambda_dc; }},
+    {"default_config.k", [](panda::CubbyFabricParams& p) -> Scalar& { return p.default_config.k; }},
+    {"default_config.alpha_psi",
+     [](panda::CubbyFabricParams& p) -> Scalar& { return p.default_config.alpha_psi; }},
+    {"objective.k", [](panda::CubbyFabricParams& p) -> Scalar& { return p.objective.k; }},
+    {"objective.m_low", [](panda::CubbyFabricParams& p) -> Scalar& { return p.objective.m_low; }},
+    {"objective.m_high", [](panda::CubbyFabricParams& p) -> Scalar& { return p.objective.m_high; }},
+    {"straight_line.mass", [](panda::CubbyFabricParams& p) -> Scalar& { return p.straight_line.mass; }},
+    {"straight_line.k", [](panda::CubbyFabricParams& p) -> Scalar& { return p.straight_line.k; }},
+    {"speed.damping_low", [](panda::CubbyFabricParams& p) -> Scalar& { return p.speed.damping_low; }},
+    {"speed.damping_high", [](panda::CubbyFabricParams& p) -> Scalar& { return p.speed.damping_high; }},
+};
+}  // namespace
+
+const char* fabric_param_names() {
+  static const std::string names = [] {
+    std::string s;
+    for (const FabricParamField& f : fabric_param_fields) {
+      if (!s.empty()) s += ' ';
+      s += f.name;
+    }
+    return s;
+  }();
+  return names.c_str();
+}
+
+bool set_fabric_param(panda::CubbyFabricParams& params, const std::string& name, double value) {
+  for (const FabricParamField& f : fabric_param_fields)
+    if (name == f.name) {
+      f.field(params) = Scalar(value);
+      return true;
+    }
+  return false;
+}
 
 // ---- Sim plant: the controller against the simulated arm in lockstep ----
 namespace {
@@ -292,6 +339,7 @@ std::vector<PairResult> run_sim(const panda::CubbyFabricModel& model, const Vec<
       events_before = monitor.events().size();
       current = target;
       previous_ee = end_effector_at(model, q);
+      if (trace) trace->leg_begin.push_back(trace->q.size());
     }
     if (current < 0) continue;  // bring-up
     PairResult& r = out[current];
@@ -436,18 +484,117 @@ SweepSummary run_sweep(const CubbyBase& base, const CubbyRunOptions& options, in
   return s;
 }
 
-double arc_length_integral(const std::vector<Vec<dof>>& a, const std::vector<Vec<dof>>& b) {
+namespace {
+
+/// Squared distance from p to the segment [a, b].
+template <int N>
+double segment_distance2(const Vec<N>& p, const Vec<N>& a, const Vec<N>& b) {
+  const Vec<N> ab = b - a;
+  const double len2 = double(ab.squaredNorm());
+  double u = len2 > 0 ? double((p - a).dot(ab)) / len2 : 0;
+  u = std::clamp(u, 0.0, 1.0);
+  return double((p - a - Scalar(u) * ab).squaredNorm());
+}
+
+/// Paper, "Experiment Results" (definition above Table config_path_diff):
+/// L = (sum |qd_t| dt)^-1 sum c(q_t, Q) |qd_t| dt, c the minimum distance from
+/// q_t to the path Q (here: to Q's polyline).
+template <int N>
+double arc_length_integral_of(const std::vector<Vec<N>>& a, const std::vector<Vec<N>>& b) {
   if (a.size() < 2 || b.empty()) return 0;
   double weighted = 0, length = 0;
   for (std::size_t i = 1; i < a.size(); ++i) {
-    const double ds = double((a[i] - a[i - 1]).norm());  // |qd| dt
+    const double ds = double((a[i] - a[i - 1]).norm());  // |qd_t| dt
     if (ds == 0) continue;
-    double nearest = 1e30;
-    for (const Vec<dof>& p : b) nearest = std::min(nearest, double((a[i] - p).squaredNorm()));
+    double nearest = double((a[i] - b[0]).squaredNorm());
+    for (std::size_t k = 1; k < b.size(); ++k)
+      nearest = std::min(nearest, segment_distance2<N>(a[i], b[k - 1], b[k]));
     weighted += std::sqrt(nearest) * ds;
     length += ds;
   }
   return length > 0 ? weighted / length : 0;
+}
+
+template <int N>
+double polyline_length(const std::vector<Vec<N>>& a) {
+  double l = 0;
+  for (std::size_t i = 1; i < a.size(); ++i) l += double((a[i] - a[i - 1]).norm());
+  return l;
+}
+
+}  // namespace
+
+double arc_length_integral(const std::vector<Vec<dof>>& a, const std::vector<Vec<dof>>& b) {
+  return arc_length_integral_of<dof>(a, b);
+}
+double arc_length_integral(const std::vector<Vec<3>>& a, const std::vector<Vec<3>>& b) {
+  return arc_length_integral_of<3>(a, b);
+}
+
+SpeedsResult run_speeds(const panda::CubbyFabricModel& model, const SpeedsOptions& options,
+                        const std::function<void(const std::string&)>& progress) {
+  SpeedsResult out;
+  std::vector<int> tour;
+  for (const std::string& n : options.tour) tour.push_back(model.scene.find(n.c_str()));
+  const std::size_t step = static_cast<std::size_t>(std::max(options.subsample, 1));
+  for (double v : options.speeds_m_s) {
+    CubbyRunOptions run;
+    run.plant = options.plant;
+    run.speed_m_s = v;
+    run.time_limit_s = options.time_limit_s;
+    run.motion_limits = false;  // the fabric's own paths (ideal plant; the sim plant always limits)
+    run.advance_when_reached = true;
+    run.fabric_params = options.fabric_params;
+    SpeedRun r;
+    r.speed_m_s = v;
+    const std::vector<PairResult> legs = run_tour(model, tour, run, &r.trace);
+    r.targets = static_cast<int>(legs.size());
+    for (const PairResult& l : legs) {
+      r.reached += l.success ? 1 : 0;
+      if (!l.success && r.note.empty())
+        r.note = l.note.empty() ? (l.reached ? "contact or joint limit" : "not reached in time") : l.note;
+    }
+    r.duration_s = r.trace.t.empty() ? 0 : r.trace.t.back();
+    for (std::size_t k = 0; k < r.trace.q.size(); k += step) {
+      r.q.push_back(r.trace.q[k]);
+      r.ee.push_back(r.trace.ee[k]);
+    }
+    if (!r.trace.q.empty() && (r.trace.q.size() - 1) % step != 0) {  // keep the end point
+      r.q.push_back(r.trace.q.back());
+      r.ee.push_back(r.trace.ee.back());
+    }
+    for (double sp : r.trace.speed) r.peak_ee_speed_m_s = std::max(r.peak_ee_speed_m_s, sp);
+    for (std::size_t k = 1; k < r.q.size(); ++k)
+      r.peak_joint_speed_rad_s =
+          std::max(r.peak_joint_speed_rad_s, double((r.q[k] - r.q[k - 1]).norm()) / (1e-3 * double(step)));
+    r.joint_path_rad = polyline_length<dof>(r.q);
+    r.ee_path_m = polyline_length<3>(r.ee);
+    if (progress) {
+      char line[512];
+      std::snprintf(line, sizeof line,
+                    "  %.2f m/s: %d of %d targets reached without contact, %.2f s, joint path %.2f rad, "
+                    "end-effector path %.2f m, peak speed %.2f m/s, %.2f rad/s%s%s",
+                    v, r.reached, r.targets, r.duration_s, r.joint_path_rad, r.ee_path_m, r.peak_ee_speed_m_s,
+                    r.peak_joint_speed_rad_s, r.note.empty() ? "" : "; first failure: ", r.note.c_str());
+      progress(line);
+    }
+    out.runs.push_back(std::move(r));
+  }
+  const std::size_t n = out.runs.size();
+  out.table.assign(n, std::vector<double>(n, 0.0));
+  out.directed = out.table;
+  out.ee_table = out.table;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < n; ++j)
+      if (i != j) out.directed[i][j] = arc_length_integral(out.runs[i].q, out.runs[j].q);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < n; ++j)
+      if (i != j) {
+        out.table[i][j] = 0.5 * (out.directed[i][j] + out.directed[j][i]);
+        out.ee_table[i][j] = 0.5 * (arc_length_integral(out.runs[i].ee, out.runs[j].ee) +
+                                    arc_length_integral(out.runs[j].ee, out.runs[i].ee));
+      }
+  return out;
 }
 
 }  // namespace loom::paper

@@ -1,4 +1,5 @@
 // loom-paper cubbies and loom-paper speeds (host program entries).
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -26,7 +27,8 @@ struct CubbyOptions {
   CubbyPlant plant = CubbyPlant::sim;
   bool plant_given = false;
   double dwell_s = 0.2;
-  std::string pair_from, pair_to;  ///< --pair FROM,TO: that one pair only
+  std::string pair_from, pair_to;                             ///< --pair FROM,TO: that one pair only
+  std::vector<std::pair<std::string, double>> fabric_params;  ///< --set NAME=VALUE
 };
 
 std::string parse(int argc, char** argv, CubbyOptions& o) {
@@ -62,6 +64,18 @@ std::string parse(int argc, char** argv, CubbyOptions& o) {
       const char* v = value("--dwell");
       if (!v || std::atof(v) < 0) return "--dwell needs seconds >= 0";
       o.dwell_s = std::atof(v);
+    } else if (a == "--set") {
+      const char* v = value("--set");
+      const char* eq = v ? std::strchr(v, '=') : nullptr;
+      if (!eq) return "--set needs NAME=VALUE";
+      const std::string name(v, eq);
+      char* end = nullptr;
+      const double x = std::strtod(eq + 1, &end);
+      panda::CubbyFabricParams probe;
+      if (end == eq + 1 || *end != '\0' || !std::isfinite(x)) return "--set " + name + " needs a number";
+      if (!set_fabric_param(probe, name, x))
+        return "--set: no fabric parameter '" + name + "' (known: " + fabric_param_names() + ")";
+      o.fabric_params.emplace_back(name, x);
     } else if (a == "--no-ablation") {
       o.ablation = false;
     } else if (a == "--time-limit") {
@@ -154,7 +168,9 @@ int cubbies_command(int argc, char** argv) {
     std::printf(
         "usage: loom-paper cubbies [--plant sim|ideal] [--bases all|NAME] [--pairs N] [--no-ablation]\n"
         "                          [--time-limit S] [--dwell S] [--out DIR] [--json]\n"
-        "       loom-paper cubbies --pair FROM,TO [--plant sim|ideal] [--bases NAME] [--out DIR]\n\n"
+        "       loom-paper cubbies --pair FROM,TO [--plant sim|ideal] [--bases NAME] [--out DIR]\n"
+        "       (both: [--set NAME=VALUE]... changes a fabric parameter for the run, as in loom-paper "
+        "speeds)\n\n"
         "The paper's Franka cubby experiment: every ordered pair of the 10 reachable cubbies (90), the end\n"
         "effector reaching the first and then sent to the second. Success: within 1 cm of the target,\n"
         "inside the target cubby, within the time limit (default 10 s), no contact, no joint-limit\n"
@@ -192,6 +208,7 @@ int cubbies_command(int argc, char** argv) {
   run.time_limit_s = o.time_limit_s;
   run.plant = o.plant;
   run.dwell_s = o.dwell_s;
+  run.fabric_params = o.fabric_params;
   if (!o.pair_from.empty()) return one_pair(o, bases, run);
   std::vector<std::string> base_items, ablation_items;
   std::vector<SweepSummary> sweeps;
@@ -265,76 +282,82 @@ int speeds_command(int argc, char** argv) {
   }
   if (o.common.help) {
     std::printf(
-        "usage: loom-paper speeds [--plant ideal|sim] [--time-limit S] [--out DIR] [--json]\n\n"
-        "Path consistency (paper, \"Experiment Results\"): one task, a tour through targets in 7 cubbies, "
-        "run\n"
-        "at execution speeds 0.5, 0.75, 1.0, 1.5 and 2.0 m/s; the 5x5 table of average arc-length integrals\n"
-        "in configuration space, L = (sum |qd| dt)^-1 sum c(q_t, Q) |qd| dt, c the distance to the nearest\n"
-        "point of the other path (each cell: the mean of both directions). The paper's table ranges from\n"
-        "0.0268 to 0.1193. The runs integrate the fabric without the Panda's joint limits on velocity and\n"
-        "acceleration: at 1.5-2 m/s the fabric asks for more than the arm has, and limiting it (as the\n"
-        "controller does) changes the paths this table is about. So the default plant here is ideal (the\n"
-        "fabric's integral curves); --plant sim runs loom-panda's controller against the simulated arm in\n"
-        "lockstep, with the Panda's limits (see loom-paper cubbies --help).\n\n%s",
-        common_options_help());
+        "usage: loom-paper speeds [--plant ideal|sim] [--time-limit S] [--set NAME=VALUE]... [--out DIR] "
+        "[--json]\n\n"
+        "Path consistency (paper, \"Experiment Results\", Table config_path_diff): one task, a tour through\n"
+        "targets in 7 cubbies, run at execution speeds 0.5, 0.75, 1.0, 1.5 and 2.0 m/s (the fabric's "
+        "desired\n"
+        "end-effector speed); the 5x5 table of the paper's average arc-length integrals in configuration "
+        "space,\n"
+        "  L = (sum_t |qd_t| dt)^-1 sum_t c(q_t, Q) |qd_t| dt,\n"
+        "c(q_t, Q) the minimum distance from q_t to the other path Q (its polyline through 10 ms samples).\n"
+        "L is not symmetric; each cell is the mean of both directions (the paper's table is symmetric). The\n"
+        "paper's table ranges from 0.0268 to 0.1193. Also printed: the same table for the end-effector "
+        "paths\n"
+        "(m), and per speed the targets reached, the path lengths and the peak speeds.\n"
+        "  --plant ideal (default): the fabric's own integral curves, without the Panda's velocity,\n"
+        "    acceleration and jerk limits (at 1.5-2 m/s the fabric asks for more than the arm has, and\n"
+        "    limiting it changes the paths this table is about).\n"
+        "  --plant sim: loom-panda's controller against the simulated arm in lockstep, with the limits and\n"
+        "    the supervisor (see loom-paper cubbies --help); a run the supervisor stops is compared as far "
+        "as\n"
+        "    it went.\n"
+        "  --set NAME=VALUE: change a fabric parameter (CubbyFabricParams, robots/panda/cubby_fabric.hpp) "
+        "for\n"
+        "    this run, e.g. --set boost_gain_scale=0; also in loom-paper cubbies. Names: %s\n\n%s",
+        fabric_param_names(), common_options_help());
     return 0;
   }
-  const double speeds[] = {0.5, 0.75, 1.0, 1.5, 2.0};
+  SpeedsOptions so;
+  so.plant = o.plant_given ? o.plant : CubbyPlant::ideal;
+  so.time_limit_s = o.time_limit_s;
+  so.fabric_params = o.fabric_params;
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
-  const char* tour_names[] = {"front-mid-left",  "right-low", "front-low-center", "left-high",
-                              "front-mid-right", "left-low",  "front-low-left"};
-  std::vector<int> tour;
-  for (const char* n : tour_names) tour.push_back(model.scene.find(n));
-  std::vector<std::vector<Vec<panda::dof>>> paths;
-  std::vector<CubbyTrace> traces;
-  for (double v : speeds) {
-    CubbyRunOptions run;
-    run.plant = o.plant_given ? o.plant : CubbyPlant::ideal;
-    run.speed_m_s = v;
-    run.time_limit_s = o.time_limit_s;
-    run.motion_limits = false;  // the fabric's own paths (see --help; the sim plant always limits)
-    run.advance_when_reached = true;
-    CubbyTrace trace;
-    std::fprintf(stderr, "speeds: %.2f m/s\n", v);
-    const std::vector<PairResult> legs = run_tour(model, tour, run, &trace);
-    int reached = 0;
-    for (const PairResult& l : legs) reached += l.success ? 1 : 0;
-    std::fprintf(stderr, "  %d of %zu targets reached without contact\n", reached, legs.size());
-    // Subsample to 10 ms for the nearest-point search.
-    std::vector<Vec<panda::dof>> path;
-    for (std::size_t i = 0; i < trace.q.size(); i += 10) path.push_back(trace.q[i]);
-    paths.push_back(path);
-    traces.push_back(std::move(trace));
-  }
-  std::vector<std::string> rows;
-  std::printf("average arc-length integral in configuration space (rad), mean of both directions:\n  speed");
-  for (double v : speeds) std::printf("  %6.2f", v);
-  std::printf("\n");
-  for (std::size_t i = 0; i < paths.size(); ++i) {
-    std::vector<std::string> row;
-    std::printf("  %5.2f", speeds[i]);
-    for (std::size_t j = 0; j < paths.size(); ++j) {
-      const double l =
-          i == j ? 0.0
-                 : 0.5 * (arc_length_integral(paths[i], paths[j]) + arc_length_integral(paths[j], paths[i]));
-      std::printf("  %6.4f", l);
-      row.push_back(Json::number(l));
-    }
+  std::fprintf(stderr, "speeds: tour through %zu cubbies, plant %s\n", so.tour.size(), to_string(so.plant));
+  const SpeedsResult res = run_speeds(model, so, to_stderr);
+  const std::vector<double>& speeds = so.speeds_m_s;
+  auto print_table = [&](const char* title, const std::vector<std::vector<double>>& t) {
+    std::printf("%s\n  speed", title);
+    for (double v : speeds) std::printf("  %6.2f", v);
     std::printf("\n");
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      std::printf("  %5.2f", speeds[i]);
+      for (double l : t[i]) std::printf("  %6.4f", l);
+      std::printf("\n");
+    }
+  };
+  for (const SpeedRun& r : res.runs)
+    std::printf(
+        "%.2f m/s: %d of %d targets reached, %.2f s, joint path %.2f rad, end-effector path %.2f m, peak "
+        "end-effector speed %.2f m/s, peak joint speed %.2f rad/s\n",
+        r.speed_m_s, r.reached, r.targets, r.duration_s, r.joint_path_rad, r.ee_path_m, r.peak_ee_speed_m_s,
+        r.peak_joint_speed_rad_s);
+  print_table("average arc-length integral in configuration space (rad), mean of both directions:",
+              res.table);
+  std::printf("paper (its Table config_path_diff): 0.0268 .. 0.1193\n");
+  print_table("the same for the end-effector paths (m):", res.ee_table);
+  std::vector<std::string> rows;
+  for (const std::vector<double>& t : res.table) {
+    std::vector<std::string> row;
+    for (double l : t) row.push_back(Json::number(l));
     rows.push_back(Json::array(row));
   }
-  std::printf("paper (its Table I): 0.0268 .. 0.1193\n");
   if (!o.common.out_dir.empty()) {
     if (auto e = make_directories(o.common.out_dir); !e.empty()) {
       std::fprintf(stderr, "loom-paper speeds: %s\n", e.c_str());
       return 1;
     }
-    for (std::size_t i = 0; i < traces.size(); ++i) {
+    for (std::size_t i = 0; i < res.runs.size(); ++i) {
+      const CubbyTrace& tr = res.runs[i].trace;
       CsvTable t;
-      t.columns = {"t_s", "x_m", "y_m", "z_m", "speed_m_s"};
-      for (std::size_t k = 0; k < traces[i].t.size(); k += 10)
-        t.rows.push_back({traces[i].t[k], traces[i].ee[k].x(), traces[i].ee[k].y(), traces[i].ee[k].z(),
-                          traces[i].speed[k]});
+      t.columns = {"t_s", "q1", "q2", "q3", "q4", "q5", "q6", "q7", "x_m", "y_m", "z_m", "speed_m_s"};
+      for (std::size_t k = 0; k < tr.t.size(); k += 10) {
+        std::vector<double> row{tr.t[k]};
+        for (int j = 0; j < panda::dof; ++j) row.push_back(double(tr.q[k](j)));
+        for (int a = 0; a < 3; ++a) row.push_back(double(tr.ee[k](a)));
+        row.push_back(tr.speed[k]);
+        t.rows.push_back(std::move(row));
+      }
       write_csv(o.common.out_dir + format("/speed_%.2f.csv", speeds[i]), t);
     }
     std::string g = format(
@@ -342,12 +365,12 @@ int speeds_command(int argc, char** argv) {
         "set datafile separator ','\nset multiplot layout 1,2\nset key outside\n"
         "set xlabel 'x [m]'\nset ylabel 'y [m]'\nset title 'end-effector path, top view'\nplot ",
         o.common.out_dir.c_str());
-    for (std::size_t i = 0; i < traces.size(); ++i)
-      g += format("%s'%s/speed_%.2f.csv' skip 1 using 2:3 with lines title '%.2f m/s'", i ? ", " : "",
+    for (std::size_t i = 0; i < res.runs.size(); ++i)
+      g += format("%s'%s/speed_%.2f.csv' skip 1 using 9:10 with lines title '%.2f m/s'", i ? ", " : "",
                   o.common.out_dir.c_str(), speeds[i], speeds[i]);
     g += "\nset xlabel 't [s]'\nset ylabel 'speed [m/s]'\nset title 'end-effector speed'\nplot ";
-    for (std::size_t i = 0; i < traces.size(); ++i)
-      g += format("%s'%s/speed_%.2f.csv' skip 1 using 1:5 with lines title '%.2f m/s'", i ? ", " : "",
+    for (std::size_t i = 0; i < res.runs.size(); ++i)
+      g += format("%s'%s/speed_%.2f.csv' skip 1 using 1:12 with lines title '%.2f m/s'", i ? ", " : "",
                   o.common.out_dir.c_str(), speeds[i], speeds[i]);
     g += "\nunset multiplot\n";
     if (auto e = run_gnuplot(o.common.out_dir + "/speeds_paths.gp", g); !e.empty())

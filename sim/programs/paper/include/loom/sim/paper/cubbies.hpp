@@ -5,6 +5,7 @@
 // Host-only (results in std::vector).
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "loom/robots/panda/cubby_fabric.hpp"
@@ -53,7 +54,16 @@ struct CubbyRunOptions {
   bool motion_limits = true;
   /// Tours: go on to the next target as soon as this one is reached.
   bool advance_when_reached = false;
+  /// Fabric parameters changed for this run (`--set NAME=VALUE`, names in
+  /// fabric_param_names()), applied after the defaults of robots/panda: for
+  /// trying a change of the fabric's tuning without rebuilding it.
+  std::vector<std::pair<std::string, double>> fabric_params;
 };
+
+/// The CubbyFabricParams fields --set can change, space-separated.
+const char* fabric_param_names();
+/// Sets one of them; false if `name` is not one.
+bool set_fabric_param(panda::CubbyFabricParams& params, const std::string& name, double value);
 
 /// Our own contact check: capsules around the Panda's links (a model separate
 /// from the fabric's 59 collision spheres) against the scene walls, the table
@@ -96,6 +106,8 @@ struct CubbyTrace {
   std::vector<Vec<panda::dof>> q;
   std::vector<Vec<3>> ee;
   std::vector<double> speed;
+  /// Index of the first sample of each target's leg (tours: one per target).
+  std::vector<std::size_t> leg_begin;
 };
 
 /// One run: settle in cubby `from`, then go to cubby `to` (indices into the
@@ -124,10 +136,60 @@ struct SweepSummary {
 SweepSummary run_sweep(const CubbyBase& base, const CubbyRunOptions& options, int max_pairs,
                        const std::function<void(const std::string&)>& progress);
 
-/// The paper's average arc-length integral of path `a` against path `b` in
-/// configuration space: (sum |qd| dt)^-1 sum c(q_t, b) |qd| dt with c the
-/// distance from q_t to the nearest point of b.
+/// The paper's average arc-length integral of path `a` against path `b`
+/// ("Experiment Results", the definition above Table config_path_diff):
+///   L = (sum_t |qd_t| dt)^-1 sum_t c(q_t, Q) |qd_t| dt,
+/// c(q_t, Q) the minimum distance from q_t to the path Q. Both paths are
+/// polylines through their samples: |qd_t| dt is the length of a's segment
+/// ending at q_t, and c the distance to the nearest point of b's polyline (not
+/// only to its vertices, so sampling b coarser than the paper's 1 ms does not
+/// add up to half a segment to every distance). Not symmetric in a and b.
 double arc_length_integral(const std::vector<Vec<panda::dof>>& a, const std::vector<Vec<panda::dof>>& b);
+/// The same in end-effector space (m), for comparison.
+double arc_length_integral(const std::vector<Vec<3>>& a, const std::vector<Vec<3>>& b);
+
+/// Path consistency across execution speeds (paper, "Experiment Results":
+/// "Five different execution speeds are tested for the same task with targets
+/// located in 7 different cubbies", Table config_path_diff).
+struct SpeedsOptions {
+  std::vector<double> speeds_m_s{0.5, 0.75, 1.0, 1.5, 2.0};
+  /// The task: a tour through these cubbies (names in CubbyScene), one after the other.
+  std::vector<std::string> tour{"front-mid-left",  "right-low", "front-low-center", "left-high",
+                                "front-mid-right", "left-low",  "front-low-left"};
+  /// ideal: the fabric's own integral curves (no motion limits, see CubbyRunOptions::motion_limits);
+  /// sim: loom-panda's controller against the simulated arm (always limited).
+  CubbyPlant plant = CubbyPlant::ideal;
+  double time_limit_s = 10;                                   ///< per target
+  int subsample = 10;                                         ///< 1 ms samples per path vertex
+  std::vector<std::pair<std::string, double>> fabric_params;  ///< see CubbyRunOptions::fabric_params
+};
+
+struct SpeedRun {
+  double speed_m_s = 0;
+  int reached = 0;  ///< targets reached without contact or limit violation
+  int targets = 0;
+  double duration_s = 0;
+  double joint_path_rad = 0;          ///< configuration-space arc length of the whole tour
+  double ee_path_m = 0;               ///< end-effector arc length of the whole tour
+  double peak_ee_speed_m_s = 0;       ///< the fastest the end effector went
+  double peak_joint_speed_rad_s = 0;  ///< largest |qd| (all joints, 2-norm) over 10 ms
+  std::string note;                   ///< why the first failing target failed (empty: none failed)
+  std::vector<Vec<panda::dof>> q;     ///< subsampled joint path
+  std::vector<Vec<3>> ee;             ///< subsampled end-effector path
+  CubbyTrace trace;                   ///< every 1 ms sample
+};
+
+struct SpeedsResult {
+  std::vector<SpeedRun> runs;
+  /// The paper's table: cell (i, j) = (L(i vs j) + L(j vs i)) / 2 in rad (the
+  /// paper's table is symmetric; L itself is not), diagonal 0.
+  std::vector<std::vector<double>> table;
+  std::vector<std::vector<double>> directed;  ///< L(path i against path j), rad
+  std::vector<std::vector<double>> ee_table;  ///< the same as `table` for the end-effector paths, m
+};
+
+SpeedsResult run_speeds(const panda::CubbyFabricModel& model, const SpeedsOptions& options,
+                        const std::function<void(const std::string&)>& progress = nullptr);
 
 int cubbies_command(int argc, char** argv);
 int speeds_command(int argc, char** argv);

@@ -1,0 +1,96 @@
+// Path consistency across execution speeds (sim/programs/paper cubbies.hpp,
+// run_speeds; paper, "Experiment Results", Table config_path_diff): the
+// paper's average arc-length integral measures paths and not their timing,
+// and the experiment's table has the form and the bounds we measured.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "loom/sim/paper/cubbies.hpp"
+
+using loom::Scalar;
+using loom::Vec;
+namespace paper = loom::paper;
+namespace panda = loom::panda;
+
+namespace {
+
+/// A point of a unit circle in the (q1, q2) plane, q3 rising with it (a helix).
+Vec<panda::dof> helix(double u) {
+  Vec<panda::dof> q = Vec<panda::dof>::Zero();
+  q(0) = Scalar(std::cos(2 * std::numbers::pi * u));
+  q(1) = Scalar(std::sin(2 * std::numbers::pi * u));
+  q(2) = Scalar(0.5 * u);
+  return q;
+}
+
+}  // namespace
+
+TEST_CASE("the arc-length integral compares paths, not how fast they are traversed") {
+  // The same helix at constant speed (1001 samples) and at a speed growing
+  // from zero (u = s^2, 337 samples): as paths they coincide.
+  std::vector<Vec<panda::dof>> a, b;
+  for (int i = 0; i <= 1000; ++i) a.push_back(helix(i / 1000.0));
+  for (int i = 0; i <= 336; ++i) b.push_back(helix((i / 336.0) * (i / 336.0)));
+  // Left of the nearest polyline point only the chords' sagitta, r (1 - cos(pi/n))
+  // for the coarsest steps n ~ 170 at the end of b: 1.7e-4 rad. The distance to b's vertices
+  // alone would be about a quarter of a step on average (~5e-3 rad).
+  CHECK(paper::arc_length_integral(a, b) < 2e-4);
+  CHECK(paper::arc_length_integral(b, a) < 2e-4);
+  CHECK(paper::arc_length_integral(a, a) == 0.0);
+  // Not symmetric: the first half of a lies on a, but a's second half is far from it.
+  const std::vector<Vec<panda::dof>> half(a.begin(), a.begin() + 501);
+  CHECK(paper::arc_length_integral(half, a) == 0.0);
+  CHECK(paper::arc_length_integral(a, half) > 0.3);
+  // Weighted by arc length, not by samples: a path that lingers (repeated
+  // samples) at a point far from the other counts that point once per metre.
+  std::vector<Vec<3>> line, stalled, offset;
+  for (int i = 0; i <= 100; ++i) {
+    line.push_back(Vec<3>(Scalar(i * 0.01), 0, 0));
+    offset.push_back(Vec<3>(Scalar(i * 0.01), Scalar(0.02), 0));
+  }
+  stalled = offset;
+  stalled.insert(stalled.begin() + 50, 200, offset[50]);
+  CHECK(paper::arc_length_integral(offset, line) == doctest::Approx(0.02).epsilon(1e-9));
+  CHECK(paper::arc_length_integral(stalled, line) == doctest::Approx(0.02).epsilon(1e-9));
+}
+
+TEST_CASE(
+    "the paper's path-consistency task at 0.5-2 m/s: every speed reached, the table symmetric with a zero "
+    "diagonal and within the bounds we measured") {
+  const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
+  const paper::SpeedsOptions options;  // the paper's five speeds, a tour through 7 cubbies, ideal plant
+  REQUIRE(options.speeds_m_s.size() == 5);
+  REQUIRE(options.tour.size() == 7);
+  const paper::SpeedsResult r = paper::run_speeds(model, options);
+  REQUIRE(r.runs.size() == 5);
+  REQUIRE(r.table.size() == 5);
+  for (const paper::SpeedRun& run : r.runs) {
+    INFO("speed " << run.speed_m_s << " m/s: " << run.note);
+    // Measured: all 7 at 0.5-1.5 m/s, 6 at 2 m/s (one leg still 1-2 cm away after 10 s).
+    CHECK(run.reached >= 6);
+    // Speed control reaches the commanded speed (measured peaks 0.55, 0.77, 0.98, 1.43, 1.81 m/s),
+    // so the five runs are five speeds.
+    CHECK(run.peak_ee_speed_m_s > 0.85 * run.speed_m_s);
+    CHECK(run.peak_ee_speed_m_s < 1.15 * run.speed_m_s);
+  }
+  for (std::size_t i = 0; i < 5; ++i) {
+    REQUIRE(r.table[i].size() == 5);
+    CHECK(r.table[i][i] == 0.0);
+    for (std::size_t j = 0; j < 5; ++j) {
+      INFO(options.speeds_m_s[i] << " vs " << options.speeds_m_s[j] << " m/s: " << r.table[i][j] << " rad, "
+                                 << r.ee_table[i][j] << " m");
+      CHECK(std::isfinite(r.table[i][j]));
+      CHECK(r.table[i][j] == r.table[j][i]);
+      CHECK(r.table[i][j] >= 0.0);
+      // Measured 1.18-1.67 rad (the paper: 0.027-0.119): the joint paths differ in the null space
+      // (README, "Path consistency"). Bound: what we measured, with room for the last digits.
+      CHECK(r.table[i][j] < 1.8);
+      // The end-effector paths agree far better: measured 0.035-0.060 m.
+      CHECK(r.ee_table[i][j] < 0.07);
+      if (i != j) CHECK(r.directed[i][j] > 0.0);
+    }
+  }
+}
