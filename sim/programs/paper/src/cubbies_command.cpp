@@ -29,6 +29,7 @@ struct CubbyOptions {
   double dwell_s = 0.2;
   std::string pair_from, pair_to;                             ///< --pair FROM,TO: that one pair only
   std::vector<std::pair<std::string, double>> fabric_params;  ///< --set NAME=VALUE
+  std::vector<std::string> tour;                              ///< speeds --tour A,B,...
 };
 
 std::string parse(int argc, char** argv, CubbyOptions& o) {
@@ -76,6 +77,16 @@ std::string parse(int argc, char** argv, CubbyOptions& o) {
       if (!set_fabric_param(probe, name, x))
         return "--set: no fabric parameter '" + name + "' (known: " + fabric_param_names() + ")";
       o.fabric_params.emplace_back(name, x);
+    } else if (a == "--tour") {
+      const char* v = value("--tour");
+      if (!v || !*v) return "--tour needs cubby names, comma-separated";
+      o.tour.clear();
+      for (const char* p = v;;) {
+        const char* comma = std::strchr(p, ',');
+        o.tour.emplace_back(p, comma ? comma : p + std::strlen(p));
+        if (!comma) break;
+        p = comma + 1;
+      }
     } else if (a == "--no-ablation") {
       o.ablation = false;
     } else if (a == "--time-limit") {
@@ -282,29 +293,32 @@ int speeds_command(int argc, char** argv) {
   }
   if (o.common.help) {
     std::printf(
-        "usage: loom-paper speeds [--plant ideal|sim] [--time-limit S] [--set NAME=VALUE]... [--out DIR] "
-        "[--json]\n\n"
-        "Path consistency (paper, \"Experiment Results\", Table config_path_diff): one task, a tour through\n"
-        "targets in 7 cubbies, run at execution speeds 0.5, 0.75, 1.0, 1.5 and 2.0 m/s (the fabric's "
-        "desired\n"
-        "end-effector speed); the 5x5 table of the paper's average arc-length integrals in configuration "
-        "space,\n"
+        "usage: loom-paper speeds [--plant ideal|sim] [--time-limit S] [--tour A,B,...]\n"
+        "                         [--set NAME=VALUE]... [--out DIR] [--json]\n"
+        "\n"
+        "Path consistency (paper, \"Experiment Results\", Table config_path_diff): one task, a tour\n"
+        "through targets in 7 cubbies, run at execution speeds 0.5, 0.75, 1.0, 1.5 and 2.0 m/s (the\n"
+        "fabric's desired end-effector speed); the 5x5 table of the paper's average arc-length\n"
+        "integrals in configuration space,\n"
         "  L = (sum_t |qd_t| dt)^-1 sum_t c(q_t, Q) |qd_t| dt,\n"
-        "c(q_t, Q) the minimum distance from q_t to the other path Q (its polyline through 10 ms samples).\n"
-        "L is not symmetric; each cell is the mean of both directions (the paper's table is symmetric). The\n"
-        "paper's table ranges from 0.0268 to 0.1193. Also printed: the same table for the end-effector "
-        "paths\n"
-        "(m), and per speed the targets reached, the path lengths and the peak speeds.\n"
+        "c(q_t, Q) the minimum distance from q_t to the other path Q (its polyline through 10 ms\n"
+        "samples). L is not symmetric; each cell is the mean of both directions (the paper's table is\n"
+        "symmetric). The paper's table ranges from 0.0268 to 0.1193. Also printed: the same table for\n"
+        "the end-effector paths (m), and per speed the targets reached, path lengths and peak speeds.\n"
         "  --plant ideal (default): the fabric's own integral curves, without the Panda's velocity,\n"
-        "    acceleration and jerk limits (at 1.5-2 m/s the fabric asks for more than the arm has, and\n"
-        "    limiting it changes the paths this table is about).\n"
-        "  --plant sim: loom-panda's controller against the simulated arm in lockstep, with the limits and\n"
-        "    the supervisor (see loom-paper cubbies --help); a run the supervisor stops is compared as far "
-        "as\n"
-        "    it went.\n"
-        "  --set NAME=VALUE: change a fabric parameter (CubbyFabricParams, robots/panda/cubby_fabric.hpp) "
-        "for\n"
-        "    this run, e.g. --set boost_gain_scale=0; also in loom-paper cubbies. Names: %s\n\n%s",
+        "    acceleration and jerk limits (at 1.5-2 m/s the fabric asks for more than the arm has,\n"
+        "    and limiting it changes the paths this table is about).\n"
+        "  --plant sim: loom-panda's controller against the simulated arm in lockstep, with the\n"
+        "    limits and the supervisor (see loom-paper cubbies --help); a run the supervisor stops is\n"
+        "    compared as far as it went.\n"
+        "  --tour A,B,...: another task (cubby names; default the paper's 7: front-mid-left,\n"
+        "    right-low, front-low-center, left-high, front-mid-right, left-low, front-low-left), from\n"
+        "    rest in the default configuration nearest the first.\n"
+        "  --set NAME=VALUE: change a fabric parameter (CubbyFabricParams,\n"
+        "    robots/panda/cubby_fabric.hpp) for this run, e.g. --set boost_gain_scale=0; also in\n"
+        "    loom-paper cubbies. Names: %s\n"
+        "\n"
+        "%s",
         fabric_param_names(), common_options_help());
     return 0;
   }
@@ -312,7 +326,13 @@ int speeds_command(int argc, char** argv) {
   so.plant = o.plant_given ? o.plant : CubbyPlant::ideal;
   so.time_limit_s = o.time_limit_s;
   so.fabric_params = o.fabric_params;
+  if (!o.tour.empty()) so.tour = o.tour;
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
+  for (const std::string& n : so.tour)
+    if (model.scene.find(n.c_str()) < 0) {
+      std::fprintf(stderr, "loom-paper speeds: no cubby called '%s'\n", n.c_str());
+      return 2;
+    }
   std::fprintf(stderr, "speeds: tour through %zu cubbies, plant %s\n", so.tour.size(), to_string(so.plant));
   const SpeedsResult res = run_speeds(model, so, to_stderr);
   const std::vector<double>& speeds = so.speeds_m_s;
