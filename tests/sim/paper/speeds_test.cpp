@@ -94,3 +94,14 @@ TEST_CASE(
     }
   }
 }
+
+TEST_CASE("--set changes the named fabric parameter and refuses unknown names") {
+  panda::CubbyFabricParams p;
+  REQUIRE(p.boost_gain_scale != Scalar(0.25));
+  CHECK(paper::set_fabric_param(p, "boost_gain_scale", 0.25));
+  CHECK(p.boost_gain_scale == Scalar(0.25));
+  CHECK(paper::set_fabric_param(p, "default_config.lambda_dc", 0.5));
+  CHECK(p.default_config.lambda_dc == Scalar(0.5));
+  CHECK_FALSE(paper::set_fabric_param(p, "no_such_parameter", 1));
+  CHECK_FALSE(paper::set_fabric_param(p, "", 1));
+}

@@ -130,7 +130,6 @@ PairResult drive(const panda::CubbyFabricModel& model, panda::CubbyMotionGenerat
   r.to = to;
   r.min_clearance_m = 1e9;
   gen.set_goal(goal_of(model, to));
-  if (trace) trace->leg_begin.push_back(trace->q.size());
   const long steps = static_cast<long>(options.time_limit_s / dt + 0.5);
   Vec<3> previous_ee = Vec<3>::Zero();
   bool have_previous = false;
@@ -339,7 +338,6 @@ std::vector<PairResult> run_sim(const panda::CubbyFabricModel& model, const Vec<
       events_before = monitor.events().size();
       current = target;
       previous_ee = end_effector_at(model, q);
-      if (trace) trace->leg_begin.push_back(trace->q.size());
     }
     if (current < 0) continue;  // bring-up
     PairResult& r = out[current];

@@ -106,8 +106,6 @@ struct CubbyTrace {
   std::vector<Vec<panda::dof>> q;
   std::vector<Vec<3>> ee;
   std::vector<double> speed;
-  /// Index of the first sample of each target's leg (tours: one per target).
-  std::vector<std::size_t> leg_begin;
 };
 
 /// One run: settle in cubby `from`, then go to cubby `to` (indices into the
