@@ -221,10 +221,7 @@ int main(int argc, char** argv) {
     rt::RtOptions ro;
     ro.fifo_priority = o.priority;
     ro.cpu = o.cpu;
-    const bool all = setup.apply(ro);
-    std::printf("real-time setup:\n");
-    setup.print(stdout_sink);
-    if (!all) std::printf("  (the loop runs without the failed steps: expect larger latencies)\n");
+    setup.apply_and_print(ro, stdout_sink);
   } else {
     std::printf("real-time setup skipped (--no-rt)\n");
   }

@@ -60,6 +60,17 @@ class RtSetup {
   const StepReport& report(RtStep s) const { return reports_[static_cast<std::size_t>(s)]; }
   bool all_ok() const;
 
+  /// apply(), then the report under a heading, and a warning line when a step
+  /// failed (the programs run on without it). Returns apply()'s result.
+  template <exec::Sink S>
+  bool apply_and_print(const RtOptions& options, S& sink) {
+    const bool all = apply(options);
+    sink("real-time setup:\n");
+    print(sink);
+    if (!all) sink("  (the loop runs without the failed steps: expect larger latencies)\n");
+    return all;
+  }
+
   /// One line per step: "  [ok]   mlockall: ..." / "  [FAIL] SCHED_FIFO: ..." / "  [skip] ...".
   template <exec::Sink S>
   void print(S& sink) const {
