@@ -104,6 +104,21 @@ TEST_CASE("an impossible request (CPU 4000, priority 150) is reported as such, n
     if (cpu.ok || cpu.error == 0 || std::strstr(cpu.detail, "4000") == nullptr) return 2;
     if (fifo.ok || std::strstr(fifo.detail, "150") == nullptr) return 3;
     if (setup.report(RtStep::lock_memory).requested) return 4;
+    // apply_and_print: the same result, a heading, one line per step, and the warning.
+    RtSetup printed;
+    static char text[4096];
+    static std::size_t used = 0;
+    auto to_text = [](const char* s) {
+      const std::size_t n = std::strlen(s);
+      if (used + n < sizeof text) {
+        std::memcpy(text + used, s, n);
+        used += n;
+      }
+    };
+    if (printed.apply_and_print(o, to_text)) return 5;
+    if (std::strncmp(text, "real-time setup:\n", 17) != 0) return 6;
+    if (std::strstr(text, "[FAIL] CPU affinity") == nullptr) return 7;
+    if (std::strstr(text, "runs without the failed steps") == nullptr) return 8;
     return 0;
   });
   CHECK(rc == 0);
