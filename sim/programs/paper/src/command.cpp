@@ -1,6 +1,7 @@
 // Host-only (std::string).
 #include "loom/sim/paper/command.hpp"
 
+#include <cstdio>
 #include <string_view>
 
 namespace loom::paper {
@@ -32,6 +33,22 @@ const char* common_options_help() {
          "  --help      this text\n"
          "progress goes to stderr; the exit code is 0 when every expected outcome holds, 1 when one\n"
          "does not, 2 on a usage error.\n";
+}
+
+int begin_command(const char* name, const char* summary, int argc, char** argv, CommonOptions& options) {
+  if (const std::string e = parse_common_options(argc, argv, 1, options); !e.empty()) {
+    std::fprintf(stderr, "loom-paper %s: %s (try --help)\n", name, e.c_str());
+    return 2;
+  }
+  if (options.help) {
+    std::printf("%s\n%s", summary, common_options_help());
+    return 0;
+  }
+  return -1;
+}
+
+void progress_to_stderr(const char* line) {
+  std::fprintf(stderr, "%s\n", line);
 }
 
 }  // namespace loom::paper

@@ -6,36 +6,24 @@
 
 namespace loom::paper {
 
-namespace {
-void to_stderr(const char* line) {
-  std::fprintf(stderr, "%s\n", line);
-}
-const char* yes_no(bool b) {
-  return b ? "yes" : "NO";
-}
-}  // namespace
-
 int particles_command(int argc, char** argv) {
   CommonOptions options;
-  if (auto e = parse_common_options(argc, argv, 1, options); !e.empty()) {
-    std::fprintf(stderr, "loom-paper particles: %s (try --help)\n", e.c_str());
-    return 2;
-  }
-  if (options.help) {
-    std::printf(
-        "usage: loom-paper particles [--out DIR] [--json]\n\n"
-        "The paper's appendix \"Controlled Particle Experiments\": 14 particles at rest right of a circular\n"
-        "obstacle, attracted to a point on its left; 15 s of RK4 at 10 ms; L_ex = qd'qd / v_d with speed\n"
-        "control; geometric and Lagrangian fabrics, both obstacle metrics, v_d = 2 and 4; then speed "
-        "control\n"
-        "at v_d = 2.5 against basic damping beta = 4. Parameters: "
-        "sim/programs/paper/include/loom/sim/paper/\n"
-        "particles.hpp (ParticlesConfig) and robots/point2d (scene, paper term parameters).\n\n%s",
-        common_options_help());
-    return 0;
-  }
+  if (const int rc = begin_command(
+          "particles",
+          "usage: loom-paper particles [--out DIR] [--json]\n\n"
+          "The paper's appendix \"Controlled Particle Experiments\": 14 particles at rest right of a "
+          "circular\n"
+          "obstacle, attracted to a point on its left; 15 s of RK4 at 10 ms; L_ex = qd'qd / v_d with speed\n"
+          "control; geometric and Lagrangian fabrics, both obstacle metrics, v_d = 2 and 4; then speed "
+          "control\n"
+          "at v_d = 2.5 against basic damping beta = 4. Parameters: "
+          "sim/programs/paper/include/loom/sim/paper/\n"
+          "particles.hpp (ParticlesConfig) and robots/point2d (scene, paper term parameters).\n",
+          argc, argv, options);
+      rc >= 0)
+    return rc;
   const ParticlesConfig config;
-  const ParticlesResult r = run_particles(config, to_stderr);
+  const ParticlesResult r = run_particles(config, progress_to_stderr);
   std::printf(
       "path spread across v_d (Hausdorff distance of a particle's two paths, mean / max over particles):\n");
   for (const auto& s : r.spreads)

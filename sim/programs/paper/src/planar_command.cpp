@@ -6,38 +6,26 @@
 
 namespace loom::paper {
 
-namespace {
-void to_stderr(const char* line) {
-  std::fprintf(stderr, "%s\n", line);
-}
-const char* yes_no(bool b) {
-  return b ? "yes" : "NO";
-}
-}  // namespace
-
 int planar_command(int argc, char** argv) {
   CommonOptions options;
-  if (auto e = parse_common_options(argc, argv, 1, options); !e.empty()) {
-    std::fprintf(stderr, "loom-paper planar: %s (try --help)\n", e.c_str());
-    return 2;
-  }
-  if (options.help) {
-    std::printf(
-        "usage: loom-paper planar [--out DIR] [--json]\n\n"
-        "The paper's section \"Planar Manipulator Experiments\": a 3-DoF planar arm (links 0.5, 0.4, 0.3 m)\n"
-        "from the default configuration [pi/2, -pi/2, -pi/2] reaches (1) a target next to an obstacle,\n"
-        "(2) an awkward target, (3) an extreme target with limits +-(pi/2 + 0.01) (+-pi in 1 and 2), with "
-        "the\n"
-        "geometric and with the Lagrangian fabric of the same terms (RK4 at 5 ms, speed control). Then a\n"
-        "seeded family of random reachable targets with a random obstacle each, in the region the default\n"
-        "configuration covers (base within 1 rad of it, elbows bent like it), and over the full joint box\n"
-        "(information only). Every number:\n"
-        "sim/programs/paper/include/loom/sim/paper/planar.hpp (PlanarConfig) and src/planar.cpp.\n\n%s",
-        common_options_help());
-    return 0;
-  }
+  if (const int rc = begin_command(
+          "planar",
+          "usage: loom-paper planar [--out DIR] [--json]\n\n"
+          "The paper's section \"Planar Manipulator Experiments\": a 3-DoF planar arm (links 0.5, 0.4, 0.3 "
+          "m)\n"
+          "from the default configuration [pi/2, -pi/2, -pi/2] reaches (1) a target next to an obstacle,\n"
+          "(2) an awkward target, (3) an extreme target with limits +-(pi/2 + 0.01) (+-pi in 1 and 2), with "
+          "the\n"
+          "geometric and with the Lagrangian fabric of the same terms (RK4 at 5 ms, speed control). Then a\n"
+          "seeded family of random reachable targets with a random obstacle each, in the region the default\n"
+          "configuration covers (base within 1 rad of it, elbows bent like it), and over the full joint box\n"
+          "(information only). Every number:\n"
+          "sim/programs/paper/include/loom/sim/paper/planar.hpp (PlanarConfig) and src/planar.cpp.\n",
+          argc, argv, options);
+      rc >= 0)
+    return rc;
   const PlanarConfig config;
-  const PlanarResult r = run_planar(config, to_stderr);
+  const PlanarResult r = run_planar(config, progress_to_stderr);
   std::printf("case  fabric      final end-effector error\n");
   for (const auto& run : r.cases)
     std::printf("%4d  %-10s  %.4f m\n", run.case_id,

@@ -20,6 +20,20 @@ std::string parse_common_options(int argc, char** argv, int first, CommonOptions
 /// The text printed for --help of every subcommand (after its own summary).
 const char* common_options_help();
 
+/// The start of a subcommand with only the common options: parses them,
+/// prints "loom-paper NAME: error (try --help)" or, for --help, `summary`
+/// followed by common_options_help(). \return -1 to go on running, otherwise
+/// the exit code (0 after --help, 2 on a usage error).
+int begin_command(const char* name, const char* summary, int argc, char** argv, CommonOptions& options);
+
+/// Progress sink of the experiments: one line on stderr.
+void progress_to_stderr(const char* line);
+
+/// "yes" / "NO" for the expected-outcome lines.
+inline const char* yes_no(bool b) {
+  return b ? "yes" : "NO";
+}
+
 // One entry point per experiment: argv[0] is the subcommand name. They return
 // the process exit code (0 ok, 1 the experiment's expected outcome failed, 2 usage).
 int planar_command(int argc, char** argv);
