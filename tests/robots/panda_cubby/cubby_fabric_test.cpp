@@ -225,7 +225,8 @@ TEST_CASE(
     CHECK((gen.limited() & panda::limited_position) == 0);
     for (int j = 0; j < 7; ++j) {
       CHECK(std::fabs(gen.velocity()(j)) <= limits.velocity(j) * Scalar(1.0001));
-      CHECK(std::fabs(gen.velocity()(j) - qd_prev(j)) <= limits.acceleration(j) * Scalar(1e-3) * Scalar(1.0001));
+      CHECK(std::fabs(gen.velocity()(j) - qd_prev(j)) <=
+            limits.acceleration(j) * Scalar(1e-3) * Scalar(1.0001));
       CHECK(std::fabs(gen.acceleration()(j) - qdd_prev(j)) <= limits.jerk(j) * Scalar(1e-3) * Scalar(1.001));
     }
     qd_prev = gen.velocity();
@@ -235,6 +236,71 @@ TEST_CASE(
                                  << " rad of its limit; hard-bound steps: " << hard);
   CHECK(highest <= Scalar(panda::PandaModel::q_max_rad[5]) - gen.position_margin_rad);
   CHECK(hard > 0);  // the case needs the hard bound (else it proves nothing)
+}
+
+TEST_CASE("stopping_distance bounds a jerk-limited braking simulated at 10 us (within 0.1 mm or 1 %)") {
+  // Joint 6's generator limits: 0.9 of 20 rad/s^2 and 10,000 rad/s^3, braking at 80 % of that.
+  const double J = 9000, b = 0.8 * 18;
+  const double cases[][2] = {{0.005, 8.95}, {0.5, 18},  {2.35, 0},  {1.0, -10},
+                             {0.0, 5},      {-0.2, 18}, {0.01, -18}};
+  for (const auto& c : cases) {
+    double v = c[0], a = c[1], x = 0, x_max = 0;
+    const double h = 1e-5;
+    // Ramp the acceleration down at J to -b, hold it until the velocity is zero.
+    for (int i = 0; i < 10'000'000 && (v > 0 || a > 0); ++i) {
+      a = std::fmax(a - J * h, -b);
+      v += a * h;
+      x += v * h;
+      x_max = std::fmax(x_max, x);
+    }
+    const double bound = double(
+        panda::CubbyMotionGenerator::stopping_distance(Scalar(c[0]), Scalar(c[1]), Scalar(J), Scalar(b)));
+    CAPTURE(c[0]);
+    CAPTURE(c[1]);
+    CHECK(bound >= x_max - 1e-6);
+    CHECK(bound <= x_max * 1.01 + 1e-4);
+  }
+}
+
+TEST_CASE(
+    "the motion generator never reaches its position clamp when the fabric presses joint 6 against its "
+    "limit") {
+  // In the cubby sweeps (sim plant, base (-0.1, +0.1, 0), default configurations with joint 6
+  // at 3.5 rad) the fabric drove joint 6 into its upper limit while accelerating toward it, and
+  // the clamp's velocity step was a commanded acceleration the supervisor stopped on. Here a
+  // posture pull to 0.3 rad beyond the limit does the same pressing, for 6 s.
+  panda::CubbyFabricModel model = panda::make_cubby_fabric_model({Scalar(-0.1), Scalar(0.1), Scalar(0)});
+  const int goal = model.scene.find("left-low");
+  const Vec<7> start = model.default_configurations[panda::select_default_configuration(
+      model, model.scene.cubbies[goal].target)];
+  for (Vec<7>& q : model.default_configurations) q(5) = Scalar(panda::PandaModel::q_max_rad[5] + 0.3);
+  model.params.default_config.lambda_dc = Scalar(10);
+  model.params.default_config.k = Scalar(100);
+  panda::CubbyMotionGenerator gen(model);
+  const panda::MotionLimits limits = panda::MotionLimits::panda(Scalar(0.9));
+  gen.reset(start);
+  gen.set_goal({model.scene.cubbies[goal].target, goal});
+  Vec<7> qd_prev = gen.velocity(), qdd_prev = gen.acceleration();
+  Scalar highest = gen.position()(5);
+  int clamped = 0, hard = 0;
+  for (int t = 0; t < 6000; ++t) {
+    gen.step(Scalar(1e-3));
+    highest = std::fmax(highest, gen.position()(5));
+    if (gen.limited() & panda::limited_position) ++clamped;
+    if (gen.limited() & panda::limited_velocity_hard) ++hard;
+    for (int j = 0; j < 7; ++j) {
+      CHECK(std::fabs(gen.velocity()(j) - qd_prev(j)) <=
+            limits.acceleration(j) * Scalar(1e-3) * Scalar(1.0001));
+      CHECK(std::fabs(gen.acceleration()(j) - qdd_prev(j)) <= limits.jerk(j) * Scalar(1e-3) * Scalar(1.001));
+    }
+    qd_prev = gen.velocity();
+    qdd_prev = gen.acceleration();
+  }
+  MESSAGE("joint 6 came within " << Scalar(panda::PandaModel::q_max_rad[5]) - highest
+                                 << " rad of its limit; hard-bound steps: " << hard);
+  CHECK(clamped == 0);
+  CHECK(hard > 0);  // the case needs the hard bound near the limit (else it proves nothing)
+  CHECK(highest <= Scalar(panda::PandaModel::q_max_rad[5]) - gen.position_margin_rad);
 }
 
 #if LOOM_TEST_ALLOCATIONS

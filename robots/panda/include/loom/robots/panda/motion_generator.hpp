@@ -74,8 +74,7 @@ class CubbyMotionGenerator {
     // sqrt(2 (a/2) d), braking with half the acceleration limit.
     Scalar ratio = Scalar(0);
     for (int j = 0; j < dof; ++j) {
-      const Scalar d =
-          qd_(j) > 0 ? position_max(j) - q_(j) : q_(j) - position_min(j);
+      const Scalar d = qd_(j) > 0 ? position_max(j) - q_(j) : q_(j) - position_min(j);
       const Scalar stoppable = std::sqrt(std::fmax(d, Scalar(0)) * limits_.acceleration(j));
       ratio = std::fmax(
           ratio, std::fabs(qd_(j)) / std::fmax(std::fmin(limits_.velocity(j), stoppable), Scalar(1e-6)));
@@ -144,16 +143,25 @@ class CubbyMotionGenerator {
     // sweeps saw joint 7 reach 2.61 rad/s against a 2.35 rad/s box, and joint 6
     // run into its position limit, whose clamp below is then a velocity step).
     // Each joint's velocity is kept within its box and within what it can still
-    // stop from before its position limit, sqrt(2 a d) with 80 % of its
-    // acceleration (room for the discrete steps and the jerk ramp into the
-    // braking); a joint outside that is braked on its own, within its own
-    // jerk and acceleration bounds. It leaves the fabric's direction in joint
+    // stop from before its position limit with 80 % of its acceleration (room
+    // for the discrete steps and the jerk ramp into the braking); a joint
+    // outside that is braked on its own, within its own jerk and acceleration
+    // bounds. It leaves the fabric's direction in joint
     // space only here, where the alternative is a stop by the supervisor.
+    //
+    // The stopping bound is the discrete one: with b = 0.8 a, a velocity v that
+    // satisfies (v + b dt)^2 <= 2 b d + (b dt)^2 moves v dt <= d - v^2 / (2 b)
+    // this step, so the joint lands short of the limit and can still stop
+    // from there. The continuous sqrt(2 b d) allows v dt > d once d < 2 b dt^2
+    // (29 urad for joint 6): the step then ran into the position clamp below,
+    // whose velocity step (and the acceleration it leaves in qdd_, carried on
+    // by the jerk limit) the supervisor stopped on -- every joint-6 stop of the
+    // cubby sweeps (joint 6 pressed against its limit by the fabric).
     for (int j = 0; j < dof; ++j) {
-      const Scalar d =
-          v(j) > 0 ? position_max(j) - q_(j) : q_(j) - position_min(j);
-      const Scalar cap =
-          std::fmin(limits_.velocity(j), std::sqrt(Scalar(1.6) * limits_.acceleration(j) * std::fmax(d, Scalar(0))));
+      const Scalar d = v(j) > 0 ? position_max(j) - q_(j) : q_(j) - position_min(j);
+      const Scalar b = Scalar(0.8) * limits_.acceleration(j);
+      const Scalar stop_cap = b * (std::sqrt(dt * dt + Scalar(2) * std::fmax(d, Scalar(0)) / b) - dt);
+      const Scalar cap = std::fmin(limits_.velocity(j), stop_cap);
       if (std::fabs(v(j)) <= cap) continue;
       const Scalar jerk_room = limits_.jerk(j) * dt;
       const Scalar hi = std::fmin(qdd_(j) + jerk_room, limits_.acceleration(j));
@@ -162,6 +170,33 @@ class CubbyMotionGenerator {
       a(j) = std::fmin(std::fmax(wanted_a, lo), hi);
       v(j) = qd_(j) + a(j) * dt;
       flags_ |= limited_velocity_hard;
+    }
+    // The same bound with the jerk limit: a joint still accelerating toward a
+    // limit needs (a + b) / J to turn that into braking, and gains speed
+    // meanwhile -- the cubby sweeps saw joint 6 at 5 mrad/s, 4 urad from its
+    // limit, accelerating at 8.95 rad/s^2 toward it: the bound above was met,
+    // the braking the jerk limit then allowed was not enough, and the clamp
+    // below stopped it. So each joint's next state (q + v dt, v, a) must be
+    // able to stop short of each limit with the jerk ramp to -b and then -b
+    // (stopping_distance); where it cannot, the joint brakes as hard as its
+    // jerk and acceleration bounds allow this step, which keeps the next
+    // state stoppable (the plan's first step, with more than b available).
+    for (int j = 0; j < dof; ++j) {
+      const Scalar b = Scalar(0.8) * limits_.acceleration(j);
+      const Scalar jerk_room = limits_.jerk(j) * dt;
+      for (int side = 0; side < 2; ++side) {
+        const Scalar sign = side == 0 ? Scalar(1) : Scalar(-1);  // toward the upper, then the lower limit
+        const Scalar q_next = q_(j) + v(j) * dt;
+        const Scalar room = side == 0 ? position_max(j) - q_next : q_next - position_min(j);
+        const Scalar toward_v = sign * v(j), toward_a = sign * a(j);
+        if (toward_v <= 0 && toward_a <= 0) continue;
+        if (stopping_distance(toward_v, toward_a, limits_.jerk(j), b) + std::fabs(v(j)) * dt <= room)
+          continue;
+        a(j) = side == 0 ? std::fmax(qdd_(j) - jerk_room, -limits_.acceleration(j))
+                         : std::fmin(qdd_(j) + jerk_room, limits_.acceleration(j));
+        v(j) = qd_(j) + a(j) * dt;
+        flags_ |= limited_velocity_hard;
+      }
     }
     for (int j = 0; j < dof; ++j) {
       Scalar p = q_(j) + v(j) * dt;
@@ -182,6 +217,25 @@ class CubbyMotionGenerator {
   unsigned limited() const { return flags_; }
   /// Distance from the end effector to the goal, m (after the last step's fabric evaluation).
   Scalar goal_error() const { return (data_.end_effector.x - goal_.target).norm(); }
+
+  /// How far a joint moving at v toward a limit, accelerating at a toward it,
+  /// travels before it stops when its acceleration ramps at the jerk J down to
+  /// -b and then stays there (0 if it never moves toward the limit). Ours:
+  /// the constant-jerk segment integrated exactly, then v^2 / (2 b).
+  static Scalar stopping_distance(Scalar v, Scalar a, Scalar J, Scalar b) {
+    const Scalar t1 = std::fmax((a + b) / J, Scalar(0));
+    const Scalar v1 = v + a * t1 - Scalar(0.5) * J * t1 * t1;
+    if (v1 > 0) {
+      const Scalar x1 = v * t1 + Scalar(0.5) * a * t1 * t1 - J * t1 * t1 * t1 / Scalar(6);
+      return std::fmax(x1 + v1 * v1 / (Scalar(2) * b), Scalar(0));
+    }
+    // The velocity reaches zero during the ramp: at the later root of v + a t - J t^2 / 2.
+    const Scalar disc = a * a + Scalar(2) * J * v;
+    if (disc < 0) return Scalar(0);  // it never moves toward the limit
+    const Scalar t = (a + std::sqrt(disc)) / J;
+    if (t <= 0) return Scalar(0);
+    return std::fmax(v * t + Scalar(0.5) * a * t * t - J * t * t * t / Scalar(6), Scalar(0));
+  }
 
   /// Fraction of a joint's velocity limit where the speed governor starts, and
   /// its damping gain at the limit [1/s] (ours).
