@@ -43,9 +43,16 @@ CubbyFabricModel make_cubby_fabric_model(const BasePose& base, const CubbyFabric
     forward_kinematics(m.kinematics, d, m.default_configurations[c]);
     m.default_end_effector[c] = d.position_m[frame_index(Frame::tcp)];
   }
-  m.collision_points = collision_sphere_centers<Scalar>();
-  for (int k = 0; k < collision_point_count; ++k)
+  const auto fitted = collision_sphere_centers<Scalar>();
+  for (int k = 0; k < fitted_point_count; ++k) {
+    m.collision_points[k] = fitted[k];
     m.collision_radii[k] = Scalar(PandaModel::collision_spheres[k].radius_m);
+  }
+  const auto cover = capsule_cover_spheres<Scalar>();
+  for (int k = 0; k < cover_point_count; ++k) {
+    m.collision_points[fitted_point_count + k] = cover[k].center;
+    m.collision_radii[fitted_point_count + k] = cover[k].radius_m;
+  }
   return m;
 }
 
@@ -207,21 +214,29 @@ Status evaluate_cubby_fabric(const CubbyFabricModel& model, CubbyFabricData& dat
   }
 
   // ---- Layer 3: collision avoidance (and the clearance report in every layer) ----
-  const CircleRepulsionTerm barrier{p.collision};
+  const CircleRepulsionTerm fitted_barrier{p.collision}, cover_barrier{p.cover_collision};
   data.min_clearance_m = Scalar(1e30);
+  data.min_fitted_clearance_m = Scalar(1e30);
   data.closest_point = -1;
   for (int k = 0; k < collision_point_count; ++k) {
     TaskState<3, dof>& pt = data.points[k];
-    point_state(data.kinematics, model.collision_points[k], pt);
+    const bool cover = k >= fitted_point_count;
+    const bool barrier = p.layers >= 3 && (!cover || p.cover_barrier);
+    if (barrier)
+      point_state(data.kinematics, model.collision_points[k], pt);
+    else
+      pt.x = point_position(data.kinematics, model.collision_points[k]);  // clearance only: no Jacobian
     const BoxDistance d = model.scene.distance(pt.x);
     const Scalar clearance = d.distance - model.collision_radii[k];
-    if (clearance < data.min_clearance_m) {
+    if (!cover) {
+      data.min_fitted_clearance_m = std::fmin(data.min_fitted_clearance_m, clearance);
+    } else if (clearance < data.min_clearance_m) {
       data.min_clearance_m = clearance;
       data.closest_point = k;
     }
-    if (p.layers >= 3) {
+    if (barrier) {
       const Scalar y = std::fmax(clearance - p.collision_margin_m, p.collision_floor_m);
-      count(data, accumulate(ch, scalar_state(y, d.gradient, pt), barrier));
+      count(data, accumulate(ch, scalar_state(y, d.gradient, pt), cover ? cover_barrier : fitted_barrier));
     }
   }
 

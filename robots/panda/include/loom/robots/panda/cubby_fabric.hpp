@@ -25,13 +25,22 @@
 #include "loom/core/terms/default_config.hpp"
 #include "loom/core/terms/execution_energy.hpp"
 #include "loom/core/terms/joint_limit.hpp"
+#include "loom/robots/panda/capsule_cover.hpp"
 #include "loom/robots/panda/cubby_scene.hpp"
 #include "loom/robots/panda/cubby_terms.hpp"
 #include "loom/robots/panda/kinematics.hpp"
 
 namespace loom::panda {
 
-inline constexpr int collision_point_count = PandaModel::collision_sphere_count;
+/// The fabric's collision points, two sets: first the cuRobo spheres of
+/// PandaModel (fitted to the meshes; the avoidance is tuned on them), then the
+/// spheres covering Franka's collision capsules (capsule_cover.hpp), the model
+/// the simulator judges contact with. The covering spheres have their own
+/// barrier and give the clearance the fabric reports, so that a positive
+/// clearance means no contact in the simulator's capsule check.
+inline constexpr int fitted_point_count = PandaModel::collision_sphere_count;
+inline constexpr int cover_point_count = capsule_cover_count;
+inline constexpr int collision_point_count = fitted_point_count + cover_point_count;
 inline constexpr int default_configuration_count = 5;
 
 /// Every parameter of the cubby fabric, in one place. Values are ours (the
@@ -61,6 +70,15 @@ struct CubbyFabricParams {
   /// obstacle metric in its planar and particle experiments -- which acts
   /// only while a sphere approaches a wall (85 of 90 in the same runs).
   CircleRepulsionTerm::Params collision{Scalar(0.02), Scalar(2e-9), true, PolicyForm::geometric};
+  /// The covering spheres (capsule_cover.hpp) always give the clearance the
+  /// fabric reports; with cover_barrier they also get a barrier of their own
+  /// (cover_collision). Off: in the nominal sim-plant sweep the covering
+  /// spheres as the only collision points (k_b = 0.01, alpha_b = 1e-10) gave
+  /// 94.4 % (arm held at a shelf edge, 5 pairs; 3 with contact) against 98.9 %
+  /// with the fitted ones, and as a guard beside them a barrier strong enough
+  /// to matter held the arm at the same edges, a weak one let contacts through.
+  bool cover_barrier = false;
+  CircleRepulsionTerm::Params cover_collision{Scalar(0.01), Scalar(1e-10), true, PolicyForm::geometric};
   Scalar collision_margin_m = Scalar(0.0);   ///< subtracted from the clearance the barrier sees
   Scalar collision_floor_m = Scalar(0.002);  ///< clearance below this is clamped (inside a wall)
   // ---- Objective, damping, speed ----
@@ -118,11 +136,12 @@ struct CubbyFabricData {
   std::array<TaskState<3, dof>, collision_point_count> points{};
   RootChannels<dof> channels{};
   RootSolveResult<dof> solve{};
-  Scalar min_clearance_m = Scalar(0);  ///< smallest sphere-to-wall clearance this cycle
-  int closest_point = -1;              ///< collision sphere with that clearance
-  int default_configuration = -1;      ///< candidate in use
-  int current_cubby = -1;              ///< cubby the end effector is nearest to (layer 2)
-  std::uint32_t term_failures = 0;     ///< terms that could not contribute this cycle
+  Scalar min_clearance_m = Scalar(0);         ///< smallest covering-sphere-to-wall clearance this cycle
+  int closest_point = -1;                     ///< collision point with that clearance
+  Scalar min_fitted_clearance_m = Scalar(0);  ///< the same for the fitted (cuRobo) spheres
+  int default_configuration = -1;             ///< candidate in use
+  int current_cubby = -1;                     ///< cubby the end effector is nearest to (layer 2)
+  std::uint32_t term_failures = 0;            ///< terms that could not contribute this cycle
 };
 
 /// Index of the candidate whose end effector is closest to `target`.
