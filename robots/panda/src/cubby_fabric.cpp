@@ -9,11 +9,19 @@
 namespace loom::panda {
 
 std::array<Vec<dof>, default_configuration_count> cubby_default_configurations() {
-  // Hand level and pointing away from the base at about 0.5 m reach and cubby
-  // height (TCP near (0.51, 0, 0.52) for the front one); the other four turn
-  // joint 1 by +-pi/4 and +-pi/2. Joint 7 at pi/4 keeps the fingers level.
+  // Hand pointing away from the base at about 0.5 m reach and cubby height
+  // (TCP near (0.51, 0, 0.47) for the front one, the approach axis 0.47 rad
+  // below horizontal); the other four turn joint 1 by +-pi/4 and +-pi/2.
+  // Joint 7 at pi/4 keeps the fingers level. Joint 6 is at 3.3 rad, 0.45 rad
+  // below its upper limit (3.7525): at 3.5 (TCP z 0.52, approach 0.27 rad
+  // down) the posture pull held joint 6 within 0.25 rad of the limit, and reaching the
+  // near cubbies of the perturbed bases (hand closer to the base) folded it
+  // the rest of the way -- into the motion generator's limit clamp and a stop
+  // by the supervisor (five start cubbies on four bases, all nine pairs from
+  // each). With 3.3 the sim-plant sweep of the nominal base went from 95.6 %
+  // to 98.9 % (loom-paper cubbies --bases nominal).
   constexpr Scalar base[dof] = {
-      0, Scalar(-0.5), 0, Scalar(-2.7), 0, Scalar(3.5), Scalar(std::numbers::pi / 4)};
+      0, Scalar(-0.5), 0, Scalar(-2.7), 0, Scalar(3.3), Scalar(std::numbers::pi / 4)};
   constexpr Scalar turn[default_configuration_count] = {
       Scalar(std::numbers::pi / 2), Scalar(std::numbers::pi / 4), 0, Scalar(-std::numbers::pi / 4),
       Scalar(-std::numbers::pi / 2)};
@@ -35,9 +43,16 @@ CubbyFabricModel make_cubby_fabric_model(const BasePose& base, const CubbyFabric
     forward_kinematics(m.kinematics, d, m.default_configurations[c]);
     m.default_end_effector[c] = d.position_m[frame_index(Frame::tcp)];
   }
-  m.collision_points = collision_sphere_centers<Scalar>();
-  for (int k = 0; k < collision_point_count; ++k)
+  const auto fitted = collision_sphere_centers<Scalar>();
+  for (int k = 0; k < fitted_point_count; ++k) {
+    m.collision_points[k] = fitted[k];
     m.collision_radii[k] = Scalar(PandaModel::collision_spheres[k].radius_m);
+  }
+  const auto cover = capsule_cover_spheres<Scalar>();
+  for (int k = 0; k < cover_point_count; ++k) {
+    m.collision_points[fitted_point_count + k] = cover[k].center;
+    m.collision_radii[fitted_point_count + k] = cover[k].radius_m;
+  }
   return m;
 }
 
@@ -199,21 +214,29 @@ Status evaluate_cubby_fabric(const CubbyFabricModel& model, CubbyFabricData& dat
   }
 
   // ---- Layer 3: collision avoidance (and the clearance report in every layer) ----
-  const CircleRepulsionTerm barrier{p.collision};
+  const CircleRepulsionTerm fitted_barrier{p.collision}, cover_barrier{p.cover_collision};
   data.min_clearance_m = Scalar(1e30);
+  data.min_fitted_clearance_m = Scalar(1e30);
   data.closest_point = -1;
   for (int k = 0; k < collision_point_count; ++k) {
     TaskState<3, dof>& pt = data.points[k];
-    point_state(data.kinematics, model.collision_points[k], pt);
+    const bool cover = k >= fitted_point_count;
+    const bool barrier = p.layers >= 3 && (!cover || p.cover_barrier);
+    if (barrier)
+      point_state(data.kinematics, model.collision_points[k], pt);
+    else
+      pt.x = point_position(data.kinematics, model.collision_points[k]);  // clearance only: no Jacobian
     const BoxDistance d = model.scene.distance(pt.x);
     const Scalar clearance = d.distance - model.collision_radii[k];
-    if (clearance < data.min_clearance_m) {
+    if (!cover) {
+      data.min_fitted_clearance_m = std::fmin(data.min_fitted_clearance_m, clearance);
+    } else if (clearance < data.min_clearance_m) {
       data.min_clearance_m = clearance;
       data.closest_point = k;
     }
-    if (p.layers >= 3) {
+    if (barrier) {
       const Scalar y = std::fmax(clearance - p.collision_margin_m, p.collision_floor_m);
-      count(data, accumulate(ch, scalar_state(y, d.gradient, pt), barrier));
+      count(data, accumulate(ch, scalar_state(y, d.gradient, pt), cover ? cover_barrier : fitted_barrier));
     }
   }
 
