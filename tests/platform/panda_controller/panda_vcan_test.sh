@@ -10,21 +10,7 @@ set -u
 sim="$1"
 panda="$2"
 log=/tmp/loom-panda-vcan.$$
-# AddressSanitizer binaries cannot run under user-mode Linux (their shadow
-# memory does not fit); scripts/vcan skips those itself when they are its
-# command, but here they are this script's arguments.
-for b in "$sim" "$panda"; do
-  if grep -qa 'libasan\.so' "$b" 2>/dev/null; then
-    echo "SKIP: $b is built with AddressSanitizer, which cannot run under user-mode Linux; the release build runs this test"
-    exit 77
-  fi
-done
-# The default bus plan is CAN FD (the classic two-bus plan does not fit 1 kHz):
-# loom-sim must offer FD drives.
-if ! "$sim" --help 2>&1 | grep -q -- "--fd"; then
-  echo "SKIP: this loom-sim has no --fd option; the controller's bus plan is CAN FD (loom-busplan)"
-  exit 77
-fi
+. "$(dirname "$0")/../../support/vcan_programs_check.sh"
 "$sim" --fd --period-us 10000 --q0 0,-0.5,0,-2.7,0,3.5,0.785 --duration 600 vcan0 vcan1 >"$log.sim" 2>&1 &
 sim_pid=$!
 sleep 1

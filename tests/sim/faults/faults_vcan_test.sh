@@ -28,16 +28,7 @@ set -u
 sim="$1"
 panda="$2"
 log=/tmp/loom-faults-vcan.$$
-for b in "$sim" "$panda"; do
-  if grep -qa 'libasan\.so' "$b" 2>/dev/null; then
-    echo "SKIP: $b is built with AddressSanitizer, which cannot run under user-mode Linux; the release build runs this test"
-    exit 77
-  fi
-done
-if ! "$sim" --help 2>&1 | grep -q -- "--fd"; then
-  echo "SKIP: this loom-sim has no --fd option; the controller's bus plan is CAN FD (loom-busplan)"
-  exit 77
-fi
+. "$(dirname "$0")/../../support/vcan_programs_check.sh"
 q0=0,-0.5,0,-2.7,0,3.5,0.785
 panda_args="--no-rt --period-us 10000 --max-late 0 --bus vcan0,vcan1 --targets front-mid-left,front-low-center --json"
 moving="target 1/2 front-mid-left: moving"
