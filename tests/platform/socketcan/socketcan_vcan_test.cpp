@@ -295,9 +295,14 @@ TEST_CASE("a full interface queue (ENOBUFS) is reported as tx_full and counted, 
   CHECK(tx.counters().sent == sent);
   CHECK((tx.last_send_errno() == ENOBUFS || tx.last_send_errno() == EAGAIN));
   // Whatever the queue accepted reaches the other socket; nothing else does.
+  // The qdisc releases its backlog at 8 kbit/s (about 60 frames a second), so
+  // the frames still queued arrive after the loop: wait for them, each wait
+  // bounded, then make sure no further frame follows.
   std::vector<can::Frame> got;
   contract::drain(rx, &got);
+  while (got.size() < sent && rx.wait_readable(wait_ms)) contract::drain(rx, &got);
   CHECK(got.size() == sent);
+  CHECK_FALSE(rx.wait_readable(200));
   shell("ip link del dev loomslow0");
 }
 
