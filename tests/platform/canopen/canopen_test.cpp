@@ -402,7 +402,7 @@ TEST_CASE("SDO sequence writes each entry in order and stops at the first abort 
   CHECK(aborted.failed_write() == 0);
   CHECK(aborted.abort_code() == sdo_abort::value_too_high);
 
-  SdoSequence<3> silent(4, list, 5 * ms);
+  SdoSequence<3> silent(4, list, 5 * ms, 0);  // no retries: the first timeout fails
   t += ms;
   REQUIRE(silent.step(c, t, out) == SdoSequenceStatus::send);
   CHECK(silent.step(c, t + 5 * ms, out) == SdoSequenceStatus::waiting);
@@ -410,4 +410,157 @@ TEST_CASE("SDO sequence writes each entry in order and stops at the first abort 
   CHECK(same_on_wire(out, encode_sdo_abort(4, {0x6060, 0}, sdo_abort::protocol_timed_out)));
   CHECK(silent.status() == SdoSequenceStatus::failed);
   CHECK(silent.timed_out());
+}
+
+namespace {
+/// Runs `seq` to its end against a server that answers every request it receives on
+/// the next millisecond, except that `lose(k)` true loses the k-th frame on the wire
+/// (requests and responses counted together, from 0). Returns the final status.
+template <std::size_t C, class Lose>
+SdoSequenceStatus run_lossy(SdoSequence<C>& seq, SdoClient<1>& c, std::uint8_t node, Lose lose,
+                            std::uint64_t& t, std::size_t& frames) {
+  can::Frame out;
+  for (int step = 0; step < 10'000; ++step, t += ms) {
+    const SdoSequenceStatus s = seq.step(c, t, out);
+    if (s == SdoSequenceStatus::done || s == SdoSequenceStatus::failed) return s;
+    if (s != SdoSequenceStatus::send || lose(frames++)) continue;
+    SdoRequest req;
+    REQUIRE(decode_sdo_request(out, node, req) == FrameStatus::ok);
+    if (req.kind == SdoRequestKind::abort) continue;
+    if (lose(frames++)) continue;
+    REQUIRE(c.on_frame(encode_sdo_download_response(node, req.address), t + ms / 2) == FrameStatus::ok);
+  }
+  return seq.status();
+}
+}  // namespace
+
+TEST_CASE(
+    "SDO sequence retries a write whose request was lost: it succeeds on the retry, one retry counted") {
+  SdoClient<1> c;
+  c.add_node(4);
+  SdoWriteList<3> list;
+  list.add({0x6060, 0}, 8, 1);
+  list.add({0x1017, 0}, 20, 2);
+  list.add({0x60C2, 1}, 1, 1);
+  SdoSequence<3> seq(4, list, 5 * ms);
+  std::uint64_t t = 0;
+  std::size_t frames = 0;
+  // Frame 2 is the second write's first request.
+  CHECK(run_lossy(
+            seq, c, 4, [](std::size_t k) { return k == 2; }, t, frames) == SdoSequenceStatus::done);
+  CHECK(seq.completed() == 3);
+  CHECK(seq.retries() == 1);
+  CHECK(c.retries() == 1);
+  CHECK(c.stale_responses() == 0);
+  CHECK(c.counters().rejected() == 0);
+}
+
+TEST_CASE(
+    "SDO sequence retries a write whose response was lost: it succeeds on the retry, one retry counted") {
+  SdoClient<1> c;
+  c.add_node(4);
+  SdoWriteList<3> list;
+  list.add({0x6060, 0}, 8, 1);
+  list.add({0x1017, 0}, 20, 2);
+  list.add({0x60C2, 1}, 1, 1);
+  SdoSequence<3> seq(4, list, 5 * ms);
+  std::uint64_t t = 0;
+  std::size_t frames = 0;
+  // Frame 1 is the first write's response: the server wrote 0x6060, the client never heard.
+  CHECK(run_lossy(
+            seq, c, 4, [](std::size_t k) { return k == 1; }, t, frames) == SdoSequenceStatus::done);
+  CHECK(seq.completed() == 3);
+  CHECK(seq.retries() == 1);
+  CHECK(c.retries() == 1);
+  // Each attempt waits 5 ms: the retry went out 5 ms + 1 cycle after the first request, not before.
+  CHECK(t >= 5 * ms);
+}
+
+TEST_CASE(
+    "SDO sequence fails with the timeout status after 1 + max_retries lost requests, then aborts once") {
+  SdoClient<1> c;
+  c.add_node(4);
+  SdoWriteList<3> list;
+  list.add({0x6060, 0}, 8, 1);
+  list.add({0x1017, 0}, 20, 2);
+  SdoSequence<3> seq(4, list, 5 * ms);
+  REQUIRE(seq.max_retries() == sdo_max_retries);
+  std::uint64_t t = 0;
+  std::size_t frames = 0;
+  std::size_t aborts = 0;
+  can::Frame out;
+  // Nothing reaches the server: every request is lost.
+  for (int step = 0; step < 1000 && seq.status() != SdoSequenceStatus::failed; ++step, t += ms) {
+    if (seq.step(c, t, out) != SdoSequenceStatus::send) continue;
+    ++frames;
+    SdoRequest req;
+    REQUIRE(decode_sdo_request(out, 4, req) == FrameStatus::ok);
+    if (req.kind == SdoRequestKind::abort)
+      ++aborts;
+    else
+      CHECK(req.address == ObjectAddress{0x6060, 0});
+  }
+  CHECK(seq.status() == SdoSequenceStatus::failed);
+  CHECK(seq.timed_out());
+  CHECK(seq.abort_code() == sdo_abort::protocol_timed_out);
+  CHECK(seq.failed_write() == 0);
+  CHECK(seq.failed_attempts() == 1 + sdo_max_retries);
+  CHECK(seq.retries() == sdo_max_retries);
+  CHECK(frames == 1 + sdo_max_retries + 1);  // the requests, then the abort
+  CHECK(aborts == 1);
+  // Each attempt had its full timeout: failure no earlier than (1 + retries) x 5 ms.
+  CHECK(t > (1 + sdo_max_retries) * 5 * ms);
+  // Only after the abort: further steps send nothing.
+  CHECK(seq.step(c, t + ms, out) == SdoSequenceStatus::failed);
+}
+
+TEST_CASE("SDO client rejects and counts a late response to a retried request of another object") {
+  SdoClient<1> c;
+  c.add_node(4);
+  SdoWriteList<3> list;
+  list.add({0x6060, 0}, 8, 1);
+  list.add({0x1017, 0}, 20, 2);
+  SdoSequence<3> seq(4, list, 5 * ms);
+  can::Frame out;
+  REQUIRE(seq.step(c, 0, out) == SdoSequenceStatus::send);  // 0x6060, its response delayed past the timeout
+  CHECK(seq.step(c, 5 * ms + 1, out) == SdoSequenceStatus::send);  // the retry
+  CHECK(same_on_wire(out, encode_sdo_download_request(4, {0x6060, 0}, 8, 1)));
+  CHECK(c.transfer(4)->attempts == 2);
+  // One answer (the first attempt's or the retry's) confirms 0x6060: the same write.
+  CHECK(c.on_frame(encode_sdo_download_response(4, {0x6060, 0}), 6 * ms) == FrameStatus::ok);
+  REQUIRE(seq.step(c, 7 * ms, out) == SdoSequenceStatus::send);  // 0x1017 now in progress
+  // The other attempt's answer arrives now: not taken for 0x1017's, counted as stale.
+  CHECK(c.on_frame(encode_sdo_download_response(4, {0x6060, 0}), 8 * ms) == FrameStatus::stale_response);
+  CHECK(c.transfer(4)->state == SdoTransferState::in_progress);
+  CHECK(c.stale_responses() == 1);
+  CHECK(c.counters().count(FrameStatus::multiplexer_mismatch) == 0);
+  // A third one cannot be stale: only two requests went out.
+  CHECK(c.on_frame(encode_sdo_download_response(4, {0x6060, 0}), 8 * ms) ==
+        FrameStatus::multiplexer_mismatch);
+  CHECK(c.on_frame(encode_sdo_download_response(4, {0x1017, 0}), 9 * ms) == FrameStatus::ok);
+  CHECK(seq.step(c, 10 * ms, out) == SdoSequenceStatus::done);
+  CHECK(seq.retries() == 1);
+  CHECK(c.retries() == 1);
+}
+
+TEST_CASE("SDO client never confirms a new write to the same object with the late answer to an earlier one") {
+  // The PDO COB-ID is written twice in the mapping procedure (invalid, then valid): an
+  // answer to the first write, late, must not confirm the second.
+  SdoClient<1> c;
+  c.add_node(4);
+  can::Frame req;
+  const ObjectAddress cob{0x1800, 1};
+  REQUIRE(c.start_download(4, cob, 0x80000184, 4, 0, 5 * ms, req) == SdoStartStatus::started);
+  CHECK(c.retry(4, ms, req) == SdoStartStatus::not_timed_out);
+  c.update(5 * ms + 1);
+  REQUIRE(c.retry(4, 5 * ms + 1, req) == SdoStartStatus::started);
+  CHECK(c.on_frame(encode_sdo_download_response(4, cob), 6 * ms) == FrameStatus::ok);
+  c.clear(4);
+  REQUIRE(c.start_download(4, cob, 0x184, 4, 7 * ms, 5 * ms, req) == SdoStartStatus::started);
+  // The first attempt's answer: rejected, the write to 0x184 still unconfirmed.
+  CHECK(c.on_frame(encode_sdo_download_response(4, cob), 8 * ms) == FrameStatus::stale_response);
+  CHECK(c.transfer(4)->state == SdoTransferState::in_progress);
+  CHECK(c.on_frame(encode_sdo_download_response(4, cob), 9 * ms) == FrameStatus::ok);
+  CHECK(c.transfer(4)->state == SdoTransferState::succeeded);
+  CHECK(c.stale_responses() == 1);
 }

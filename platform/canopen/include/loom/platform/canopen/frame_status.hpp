@@ -24,8 +24,11 @@ enum class FrameStatus : std::uint8_t {
   unknown_command,       ///< command specifier / state byte not defined (or not supported here)
   unsupported,           ///< defined by the standard but outside this subset (e.g. segmented SDO)
   invalid_argument,      ///< an encode argument out of its range (node 0, length > 4, ...)
+  /// SDO response to the object of a request that timed out and was retried or given up: a late
+  /// answer to that earlier request, not the answer to the transfer now in progress.
+  stale_response,
 };
-inline constexpr std::size_t frame_status_count = 13;
+inline constexpr std::size_t frame_status_count = 14;
 
 constexpr const char* to_string(FrameStatus s) {
   switch (s) {
@@ -55,6 +58,8 @@ constexpr const char* to_string(FrameStatus s) {
       return "unsupported (outside the implemented subset)";
     case FrameStatus::invalid_argument:
       return "invalid argument";
+    case FrameStatus::stale_response:
+      return "late SDO response to a retried request";
   }
   return "unknown status";
 }

@@ -345,6 +345,8 @@ struct SdoTransfer {
   std::uint32_t abort_code = 0;  ///< on aborted: the server's code; on timed_out: 0x05040000
   std::uint64_t started_ns = 0;
   std::uint64_t deadline_ns = 0;
+  std::uint64_t timeout_ns = 0;  ///< of each attempt
+  std::uint8_t attempts = 0;     ///< requests sent for this transfer: 1, plus one per retry()
 };
 
 enum class SdoStartStatus : std::uint8_t {
@@ -352,15 +354,34 @@ enum class SdoStartStatus : std::uint8_t {
   busy,              ///< a transfer to that node is still in progress
   unknown_node,      ///< node not registered with add_node
   invalid_argument,  ///< size outside 1..4
+  not_timed_out,     ///< retry() of a transfer that did not time out
 };
 
 /// Expedited SDO client for up to `Capacity` servers, one transfer per server
 /// at a time. It builds frames, the caller sends them; time is passed in.
+///
+/// Retries and late responses. Expedited SDO carries no sequence number: a
+/// response names only its object (index, sub-index) and its kind. After a
+/// timeout the caller may retry() the same request; the response to the
+/// timed-out attempt may still arrive later (it was delayed, not lost). The
+/// client remembers, per node, the request that timed out and how many of its
+/// responses may still be on the way, and rejects them as stale_response while
+/// another request is in progress or none is:
+///   - a response for that object while a transfer to another object, or none,
+///     is in progress: stale_response (not multiplexer_mismatch / not_requested);
+///   - while the same request is retried: accepted (any attempt's answer
+///     confirms that request: a download writes the same value again);
+///   - while a different request to the same object is in progress (e.g. the
+///     PDO COB-ID written invalid, then valid): the first such response is taken
+///     as the stale one. If the earlier attempt's request was lost rather than
+///     its response, this swallows the real answer once and costs one timeout and
+///     retry, never a wrong confirmation.
 template <std::size_t Capacity>
 class SdoClient {
  public:
   bool add_node(std::uint8_t node) {
     if (!is_valid_node_id(node) || find(node) != nullptr || count_ == Capacity) return false;
+    stale_[count_] = Stale{};
     transfers_[count_++] = SdoTransfer{node};
     return true;
   }
@@ -372,15 +393,10 @@ class SdoClient {
     SdoTransfer* t = find(node);
     if (t == nullptr) return SdoStartStatus::unknown_node;
     if (t->state == SdoTransferState::in_progress) return SdoStartStatus::busy;
-    *t = SdoTransfer{node,
-                     SdoTransferState::in_progress,
-                     true,
-                     a,
-                     detail::mask_to_size(value, size),
-                     size,
-                     0,
-                     now_ns,
-                     now_ns + timeout_ns};
+    note_abandoned(*t);
+    *t = SdoTransfer{
+        node,   SdoTransferState::in_progress, true,       a, detail::mask_to_size(value, size), size, 0,
+        now_ns, now_ns + timeout_ns,           timeout_ns, 1};
     request = encode_sdo_download_request(node, a, value, size);
     return SdoStartStatus::started;
   }
@@ -391,15 +407,37 @@ class SdoClient {
     SdoTransfer* t = find(node);
     if (t == nullptr) return SdoStartStatus::unknown_node;
     if (t->state == SdoTransferState::in_progress) return SdoStartStatus::busy;
-    *t = SdoTransfer{node, SdoTransferState::in_progress, false, a, 0, 0, 0, now_ns, now_ns + timeout_ns};
+    note_abandoned(*t);
+    *t = SdoTransfer{node,   SdoTransferState::in_progress, false,      a, 0, 0, 0,
+                     now_ns, now_ns + timeout_ns,           timeout_ns, 1};
     request = encode_sdo_upload_request(node, a);
     return SdoStartStatus::started;
   }
 
+  /// Send the request of a timed-out transfer again (same object, value and
+  /// timeout, a new deadline from now); `request` receives the frame. The timed-out
+  /// attempt's response, should it still come, is then a stale one (see above).
+  /// Counted in retries(); the transfer's `attempts` goes up by one.
+  SdoStartStatus retry(std::uint8_t node, std::uint64_t now_ns, can::Frame& request) {
+    SdoTransfer* t = find(node);
+    if (t == nullptr) return SdoStartStatus::unknown_node;
+    if (t->state != SdoTransferState::timed_out) return SdoStartStatus::not_timed_out;
+    note_unanswered(*t);
+    t->state = SdoTransferState::in_progress;
+    t->abort_code = 0;
+    t->deadline_ns = now_ns + t->timeout_ns;
+    if (t->attempts < UINT8_MAX) ++t->attempts;
+    if (retries_ != UINT32_MAX) ++retries_;
+    request = t->is_download ? encode_sdo_download_request(node, t->address, t->value, t->size)
+                             : encode_sdo_upload_request(node, t->address);
+    return SdoStartStatus::started;
+  }
+
   /// Feed a received frame. Frames that are not SDO responses give unexpected_id;
-  /// a response from a node with no transfer in progress gives not_requested;
-  /// a response to another object gives multiplexer_mismatch; a download ack to an
-  /// upload (or data to a download) gives unknown_command. Rejected frames leave the
+  /// a late response to a request that timed out gives stale_response (see above);
+  /// otherwise a response from a node with no transfer in progress gives not_requested,
+  /// a response to another object multiplexer_mismatch, a download ack to an
+  /// upload (or data to a download) unknown_command. Rejected frames leave the
   /// transfer untouched (it may still time out).
   FrameStatus on_frame(const can::Frame& f, std::uint64_t now_ns) {
     (void)now_ns;
@@ -411,9 +449,16 @@ class SdoClient {
     SdoResponse r;
     const FrameStatus s = decode_sdo_response(f, parts.node, r);
     if (s != FrameStatus::ok) return counters_.record(s);
+    Stale& stale = stale_[static_cast<std::size_t>(t - transfers_.data())];
+    const bool for_stale = stale.pending > 0 && r.address == stale.request.address;
+    const bool current = t->state == SdoTransferState::in_progress && r.address == t->address;
+    if (for_stale && (!current || !stale.request.same_request(*t))) {
+      --stale.pending;
+      return counters_.record(FrameStatus::stale_response);
+    }
     if (t->state != SdoTransferState::in_progress) return counters_.record(FrameStatus::not_requested);
     // CiA 301: an abort may carry the multiplexer of the transfer; we require it to match too.
-    if (!(r.address == t->address)) return counters_.record(FrameStatus::multiplexer_mismatch);
+    if (!current) return counters_.record(FrameStatus::multiplexer_mismatch);
     switch (r.kind) {
       case SdoResponseKind::abort:
         t->state = SdoTransferState::aborted;
@@ -434,7 +479,8 @@ class SdoClient {
   }
 
   /// Time out transfers whose deadline passed. Returns how many timed out now;
-  /// for each, abort_frame(node) is the abort the caller should send.
+  /// for each, retry(node) sends the request again, or abort_frame(node) is the
+  /// abort the caller should send when it gives up.
   std::size_t update(std::uint64_t now_ns) {
     std::size_t n = 0;
     for (std::size_t i = 0; i < count_; ++i) {
@@ -461,21 +507,59 @@ class SdoClient {
     return nullptr;
   }
   /// Forget a finished transfer (state back to idle). An in-progress one is kept.
+  /// A timed-out one given up this way leaves its response expected as stale.
   void clear(std::uint8_t node) {
     SdoTransfer* t = find(node);
-    if (t != nullptr && t->state != SdoTransferState::in_progress) *t = SdoTransfer{node};
+    if (t == nullptr || t->state == SdoTransferState::in_progress) return;
+    note_abandoned(*t);
+    *t = SdoTransfer{node};
   }
   const FrameCounters& counters() const { return counters_; }
+  /// Requests sent again by retry(), all nodes, since construction.
+  std::uint32_t retries() const { return retries_; }
+  /// Late responses rejected (the same as counters().count(FrameStatus::stale_response)).
+  std::uint32_t stale_responses() const { return counters_.count(FrameStatus::stale_response); }
 
  private:
+  /// The request of a timed-out attempt and how many of its responses may still arrive.
+  struct StaleRequest {
+    ObjectAddress address{};
+    bool is_download = false;
+    std::uint32_t value = 0;
+    std::uint8_t size = 0;
+    constexpr bool same_request(const SdoTransfer& t) const {
+      return address == t.address && is_download == t.is_download &&
+             (!is_download || (value == t.value && size == t.size));
+    }
+  };
+  struct Stale {
+    StaleRequest request{};
+    std::uint8_t pending = 0;
+  };
+  Stale& stale_of(const SdoTransfer& t) { return stale_[static_cast<std::size_t>(&t - transfers_.data())]; }
+  /// One more attempt of `t` went unanswered in its time: its response may still come.
+  void note_unanswered(const SdoTransfer& t) {
+    Stale& st = stale_of(t);
+    if (st.pending == 0 || !st.request.same_request(t)) {
+      st.request = StaleRequest{t.address, t.is_download, t.value, t.size};
+      st.pending = 0;
+    }
+    if (st.pending < UINT8_MAX) ++st.pending;
+  }
+  /// `t` is replaced: if it timed out, its last attempt is unanswered too.
+  void note_abandoned(const SdoTransfer& t) {
+    if (t.state == SdoTransferState::timed_out) note_unanswered(t);
+  }
   SdoTransfer* find(std::uint8_t node) {
     for (std::size_t i = 0; i < count_; ++i)
       if (transfers_[i].node == node) return &transfers_[i];
     return nullptr;
   }
   std::array<SdoTransfer, Capacity> transfers_{};
+  std::array<Stale, Capacity> stale_{};
   std::size_t count_ = 0;
   FrameCounters counters_{};
+  std::uint32_t retries_ = 0;
 };
 
 }  // namespace loom::canopen

@@ -63,25 +63,48 @@ constexpr bool append_pdo_mapping_writes(SdoWriteList<C>& list, PdoKind kind, un
   return true;
 }
 
+/// Time a start-up write waits for its confirmation before it is retried (ns).
+/// CiA 301 sets no SDO timeout. A drive answers an expedited write from its object
+/// dictionary within its own cycle (the virtual drives: the next 1 ms cycle), and the
+/// two 8-byte frames take at most 2 x 135 bits = 0.27 ms at 1 Mbit/s (busplan.hpp,
+/// worst-case stuffing): 100 ms is about 100 round trips, room for a drive busy with
+/// its own start-up, while six attempts (below) still fit well inside a second.
+inline constexpr std::uint64_t sdo_write_timeout_ns = 100'000'000;
+
+/// Times a timed-out start-up write is sent again before the start-up fails (so at
+/// most 1 + 5 requests per write). A write is lost when its request or its response is,
+/// q = 1 - (1 - p)^2 at a frame loss rate p; a write list of W writes fails with about
+/// W q^(1 + retries). The Panda start-up is 7 drives x 24 writes (FD plan, startup.hpp):
+/// with 5 retries that is 168 * 0.19^6 = 0.8 % at p = 10 % (the loss the campaign's
+/// running phase no longer tolerates) and 1e-8 at p = 1 %; 3 retries would give 22 % and
+/// 3e-5. Worst case a write takes 6 x sdo_write_timeout_ns = 0.6 s; the drives' lists
+/// run in parallel.
+inline constexpr std::uint8_t sdo_max_retries = 5;
+
 enum class SdoSequenceStatus : std::uint8_t {
   idle,     ///< not started
   send,     ///< `out` holds a request: send it this cycle
   waiting,  ///< a request is in flight
   done,     ///< every write confirmed
-  failed,   ///< a write was aborted or timed out: see failed_write / abort_code
+  failed,   ///< a write was aborted, or timed out 1 + max_retries times: see failed_write / abort_code
 };
 
 /// Runs a write list through an SdoClient (any capacity), one write at a time.
+/// A write that times out is sent again (SdoClient::retry) up to `max_retries`
+/// times; an abort by the server fails at once (the server said no: asking again
+/// gets the same answer).
 template <std::size_t Capacity>
 class SdoSequence {
  public:
   constexpr SdoSequence() = default;
-  constexpr SdoSequence(std::uint8_t node, const SdoWriteList<Capacity>& list, std::uint64_t timeout_ns)
-      : node_(node), list_(list), timeout_ns_(timeout_ns) {}
+  constexpr SdoSequence(std::uint8_t node, const SdoWriteList<Capacity>& list, std::uint64_t timeout_ns,
+                        std::uint8_t max_retries = sdo_max_retries)
+      : node_(node), list_(list), timeout_ns_(timeout_ns), max_retries_(max_retries) {}
 
   /// Advance: call every cycle after feeding received frames to the client.
-  /// Returns send when `out` must be transmitted: the next request, or, once,
-  /// the abort that tells the server a write timed out (status() is then failed).
+  /// Returns send when `out` must be transmitted: the next request, a retry of a
+  /// timed-out one, or, once, the abort that tells the server a write timed out for
+  /// the last time (status() is then failed).
   template <class Client>
   SdoSequenceStatus step(Client& client, std::uint64_t now_ns, can::Frame& out) {
     if (status_ == SdoSequenceStatus::done || status_ == SdoSequenceStatus::failed) return status_;
@@ -92,7 +115,13 @@ class SdoSequence {
       if (t->state == SdoTransferState::in_progress) return status_;
       if (t->state != SdoTransferState::succeeded) {
         const std::uint32_t code = t->abort_code;
+        if (t->state == SdoTransferState::timed_out && t->attempts <= max_retries_ &&
+            client.retry(node_, now_ns, out) == SdoStartStatus::started) {
+          ++retries_;
+          return SdoSequenceStatus::send;  // still waiting
+        }
         if (t->state == SdoTransferState::timed_out) {
+          attempts_ = t->attempts;
           out = client.abort_frame(node_);
           client.clear(node_);
           fail(next_, code);
@@ -119,6 +148,11 @@ class SdoSequence {
   std::uint32_t abort_code() const { return abort_code_; }
   /// True after a timeout: the last `out` of step() was an abort for the server.
   bool timed_out() const { return abort_code_ == sdo_abort::protocol_timed_out; }
+  /// Requests sent again after a timeout, over the whole list.
+  std::uint32_t retries() const { return retries_; }
+  /// After a timeout failure: the requests sent for the failed write (1 + max_retries).
+  std::uint8_t failed_attempts() const { return attempts_; }
+  std::uint8_t max_retries() const { return max_retries_; }
 
  private:
   SdoSequenceStatus fail(std::size_t which, std::uint32_t code) {
@@ -129,6 +163,9 @@ class SdoSequence {
   std::uint8_t node_ = 0;
   SdoWriteList<Capacity> list_{};
   std::uint64_t timeout_ns_ = 0;
+  std::uint8_t max_retries_ = sdo_max_retries;
+  std::uint8_t attempts_ = 0;
+  std::uint32_t retries_ = 0;
   std::size_t next_ = 0;
   std::size_t failed_write_ = 0;
   std::uint32_t abort_code_ = 0;
