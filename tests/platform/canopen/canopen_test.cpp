@@ -564,3 +564,26 @@ TEST_CASE("SDO client never confirms a new write to the same object with the lat
   CHECK(c.transfer(4)->state == SdoTransferState::succeeded);
   CHECK(c.stale_responses() == 1);
 }
+
+TEST_CASE("SDO client forgets a retried request once a later request's answer came: answers arrive in order") {
+  // The first request to 0x1800:01 was lost on the way out, so its answer never comes; the
+  // answer to the next object proves it (one server answers in order), and the second write to
+  // 0x1800:01 is confirmed by its first answer, without a needless retry.
+  SdoClient<1> c;
+  c.add_node(4);
+  can::Frame req;
+  const ObjectAddress cob{0x1800, 1}, map{0x1A00, 0};
+  REQUIRE(c.start_download(4, cob, 0x80000184, 4, 0, 5 * ms, req) == SdoStartStatus::started);
+  c.update(5 * ms + 1);
+  REQUIRE(c.retry(4, 5 * ms + 1, req) == SdoStartStatus::started);
+  CHECK(c.on_frame(encode_sdo_download_response(4, cob), 6 * ms) == FrameStatus::ok);
+  c.clear(4);
+  REQUIRE(c.start_download(4, map, 0, 1, 7 * ms, 5 * ms, req) == SdoStartStatus::started);
+  CHECK(c.on_frame(encode_sdo_download_response(4, map), 8 * ms) == FrameStatus::ok);
+  c.clear(4);
+  REQUIRE(c.start_download(4, cob, 0x184, 4, 9 * ms, 5 * ms, req) == SdoStartStatus::started);
+  CHECK(c.on_frame(encode_sdo_download_response(4, cob), 10 * ms) == FrameStatus::ok);
+  CHECK(c.transfer(4)->state == SdoTransferState::succeeded);
+  CHECK(c.stale_responses() == 0);
+  CHECK(c.retries() == 1);
+}

@@ -376,6 +376,11 @@ enum class SdoStartStatus : std::uint8_t {
 ///     as the stale one. If the earlier attempt's request was lost rather than
 ///     its response, this swallows the real answer once and costs one timeout and
 ///     retry, never a wrong confirmation.
+/// A server answers its requests in order, and one node's frames of one COB-ID
+/// reach the bus in order: once an answer for another object (a later request) is
+/// accepted, no answer to the earlier one can still come, and the record is dropped.
+/// (Without this, a request lost on the way out -- whose answer never comes -- would
+/// leave its object marked for good.)
 template <std::size_t Capacity>
 class SdoClient {
  public:
@@ -475,6 +480,8 @@ class SdoClient {
         t->size = r.size;
         break;
     }
+    if (stale.pending > 0 && !(stale.request.address == t->address))
+      stale.pending = 0;  // in order: see above
     return counters_.record(FrameStatus::ok);
   }
 

@@ -74,10 +74,10 @@ inline constexpr std::uint64_t sdo_write_timeout_ns = 100'000'000;
 /// Times a timed-out start-up write is sent again before the start-up fails (so at
 /// most 1 + 5 requests per write). A write is lost when its request or its response is,
 /// q = 1 - (1 - p)^2 at a frame loss rate p; a write list of W writes fails with about
-/// W q^(1 + retries). The Panda start-up is 7 drives x 24 writes (FD plan, startup.hpp):
-/// with 5 retries that is 168 * 0.19^6 = 0.8 % at p = 10 % (the loss the campaign's
-/// running phase no longer tolerates) and 1e-8 at p = 1 %; 3 retries would give 22 % and
-/// 3e-5. Worst case a write takes 6 x sdo_write_timeout_ns = 0.6 s; the drives' lists
+/// W q^(1 + retries). The Panda start-up is 7 drives x 20 writes (FD plan, startup.hpp):
+/// with 5 retries that is 140 * 0.19^6 = 0.7 % at p = 10 % (the loss the campaign's
+/// running phase no longer tolerates) and 1e-8 at p = 1 %; 3 retries would give 18 % and
+/// 2e-5. Worst case a write takes 6 x sdo_write_timeout_ns = 0.6 s; the drives' lists
 /// run in parallel.
 inline constexpr std::uint8_t sdo_max_retries = 5;
 
