@@ -181,6 +181,74 @@ TEST_CASE("a drive that aborts its start-up writes gives a start-up failure with
   CHECK(r.startup.object.index == 0x1400);  // the first write: RPDO1 communication parameter
 }
 
+namespace {
+/// Drops the SDO responses of `node` (COB-ID 0x580 + node) sent by the drives' port (node 1 of the
+/// lockstep bus): every one, or only the first (`once`).
+template <class H>
+void lose_sdo_responses(H& h, std::uint8_t node, bool once) {
+  const std::size_t b = busplan::panda_default_config().joints[node - 1u].bus;
+  can::FaultConfig f;
+  f.drop_ppm = 1'000'000;
+  f.id_mask = 0x7FF;
+  f.id_match = canopen::sdo_response_cob_id(node);
+  f.sender = 1;
+  h.bus(b).set_faults(f);
+  if (!once) return;
+  for (int k = 0; k < 3000 && h.bus(b).fault_counters().dropped == 0; ++k) h.step();
+  REQUIRE(h.bus(b).fault_counters().dropped == 1);
+  h.bus(b).set_faults(can::FaultConfig{});
+}
+}  // namespace
+
+TEST_CASE("a lost SDO start-up response is retried after the timeout: start-up succeeds, one retry counted") {
+  const auto& model = shared_model();
+  ControllerOptions opt;
+  opt.stop_after_last_target = false;
+  Harness h(model, opt, busplan::panda_default_config(), drives_at_front(model));
+  h.start();
+  lose_sdo_responses(h, 3, true);
+  int cycles = 0;
+  while (h.controller().phase() != Phase::running && !h.controller().finished() && cycles < 3000) {
+    h.step();
+    ++cycles;
+  }
+  REQUIRE(h.controller().phase() == Phase::running);
+  const ControllerReport& r = h.controller().report();
+  CHECK(r.sdo_retries == 1);
+  CHECK(r.sdo_stale_responses == 0);
+  // The drive got the write twice (the retry of the one whose answer was lost), every other once.
+  const auto writes = static_cast<std::uint32_t>(cia402::make_startup_writes(h.drives().drive(0).cfg).count);
+  CHECK(h.drives().drive(2).sdo_writes == writes + 1);
+  CHECK(h.drives().drive(3).sdo_writes == writes);
+  // The retry waited for the timeout: the bring-up took at least sdo_timeout_ns longer.
+  CHECK(h.now_ns() > opt.sdo_timeout_ns);
+}
+
+TEST_CASE("a drive whose SDO answers are all lost fails the start-up after 1 + sdo_max_retries attempts") {
+  const auto& model = shared_model();
+  ControllerOptions opt;
+  Harness h(model, opt, busplan::panda_default_config(), drives_at_front(model));
+  h.start();
+  lose_sdo_responses(h, 3, false);
+  const std::uint64_t cycles = h.run(5'000);
+  const ControllerReport& r = h.controller().report();
+  REQUIRE(h.controller().finished());
+  CHECK(r.outcome == Outcome::startup_failed);
+  CHECK(r.startup.error == StartupError::sdo_write_unanswered);
+  CHECK(std::string(to_string(r.startup.error)) == "SDO start-up write unanswered after every retry");
+  CHECK(r.startup.node == 3);
+  CHECK(r.startup.joint == 2);
+  CHECK(r.startup.object.index == 0x1400);  // the first write: RPDO1 communication parameter
+  CHECK(r.startup.object.sub == 1);
+  CHECK(r.startup.attempts == 1 + canopen::sdo_max_retries);
+  CHECK(r.startup.abort_code == canopen::sdo_abort::protocol_timed_out);
+  CHECK(r.sdo_retries == canopen::sdo_max_retries);
+  // Not before every attempt had its full timeout (1 ms cycles).
+  CHECK(cycles * opt.period_ns > (1u + canopen::sdo_max_retries) * opt.sdo_timeout_ns);
+  CHECK(h.drives().drive(2).sdo_writes == 1 + canopen::sdo_max_retries);
+  for (int j = 0; j < 7; ++j) CHECK(h.drives().drive(j).state != cia402::DriveState::operation_enabled);
+}
+
 TEST_CASE("a stop request while moving decelerates within the limits and quick-stops every drive") {
   const auto& model = shared_model();
   Harness h(model, ControllerOptions{}, busplan::panda_default_config(), drives_at_front(model));

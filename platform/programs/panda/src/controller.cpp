@@ -69,7 +69,9 @@ const char* to_string(StartupError e) {
     case StartupError::no_boot_up:
       return "no boot-up message";
     case StartupError::sdo_write_failed:
-      return "SDO start-up write failed";
+      return "SDO start-up write aborted by the drive";
+    case StartupError::sdo_write_unanswered:
+      return "SDO start-up write unanswered after every retry";
     case StartupError::enable_failed:
       return "CiA 402 enable failed";
     case StartupError::supervisor_refused:
@@ -384,8 +386,10 @@ void PandaController::note_supervisor_stop() {
     if (!first.ok() && report_.supervisor_reason == supervisor::Reason::none) {
       report_.supervisor_reason = first.reason;
       report_.supervisor_joint = first.joint;
-      if (first.reason == supervisor::Reason::emergency_message && first.joint >= 0 && first.joint < joint_count)
-        if (const canopen::EmcyRecord* e = emcy_.record(joints_[static_cast<std::size_t>(first.joint)].cfg.node_id))
+      if (first.reason == supervisor::Reason::emergency_message && first.joint >= 0 &&
+          first.joint < joint_count)
+        if (const canopen::EmcyRecord* e =
+                emcy_.record(joints_[static_cast<std::size_t>(first.joint)].cfg.node_id))
           report_.supervisor_emcy_code = e->latest.error_code;
       if (report_.outcome == Outcome::none) report_.outcome = Outcome::supervisor_fault;
       emit(EventKind::supervisor_stop);
@@ -527,7 +531,8 @@ void PandaController::compute() {
       if (all) {
         for (Joint& jt : joints_)
           jt.startup = canopen::SdoSequence<cia402::startup_write_capacity>(
-              jt.cfg.node_id, cia402::make_startup_writes(jt.cfg), options_.sdo_timeout_ns);
+              jt.cfg.node_id, cia402::make_startup_writes(jt.cfg), options_.sdo_timeout_ns,
+              options_.sdo_max_retries);
         set_phase(Phase::configuring);
       } else if (age(now_ns_, phase_start_ns_) > options_.boot_timeout_ns) {
         StartupFailure f;
@@ -549,7 +554,9 @@ void PandaController::compute() {
         if (s == canopen::SdoSequenceStatus::send) queue(jt.bus, out);
         if (jt.startup.status() == canopen::SdoSequenceStatus::failed) {
           StartupFailure f;
-          f.error = StartupError::sdo_write_failed;
+          f.error =
+              jt.startup.timed_out() ? StartupError::sdo_write_unanswered : StartupError::sdo_write_failed;
+          f.attempts = jt.startup.failed_attempts();
           f.joint = j;
           f.node = jt.cfg.node_id;
           f.bus = jt.bus;
@@ -761,6 +768,8 @@ const ControllerReport& PandaController::report() {
                               (report_.running_ns == 0 && s != cia402::DriveState::operation_enabled));
   }
   report_.drives_quick_stopped = all_quick;
+  report_.sdo_retries = sdo_.retries();
+  report_.sdo_stale_responses = sdo_.stale_responses();
   report_.supervisor_state = supervisor_.state();
   report_.phase = phase_;
   return report_;

@@ -261,6 +261,13 @@ std::string describe_startup(const StartupFailure& f, const BusConfig& cfg,
                     bus.c_str(), f.object.index, f.object.sub, canopen::sdo_abort_description(f.abort_code),
                     static_cast<unsigned>(f.abort_code));
       break;
+    case StartupError::sdo_write_unanswered:
+      std::snprintf(buf, sizeof buf,
+                    "drive %s (node %u on %s) did not answer start-up write 0x%04X:%02X in %u attempts: "
+                    "check the bus and the drive",
+                    joint, f.node, bus.c_str(), f.object.index, f.object.sub,
+                    static_cast<unsigned>(f.attempts));
+      break;
     case StartupError::enable_failed:
       if (f.joint < 0)
         std::snprintf(buf, sizeof buf,
@@ -323,7 +330,8 @@ void print_event(const ControllerEvent& e, const ControllerReport& r, const std:
       std::printf("[%8.3f s] supervisor stop: %s (joint %d", t, supervisor::to_string(e.reason),
                   r.supervisor_joint + 1);
       if (r.supervisor_emcy_code != 0)
-        std::printf(", EMCY 0x%04X: %s", r.supervisor_emcy_code, canopen::emcy_class_name(r.supervisor_emcy_code));
+        std::printf(", EMCY 0x%04X: %s", r.supervisor_emcy_code,
+                    canopen::emcy_class_name(r.supervisor_emcy_code));
       std::printf(")\n");
       break;
     case EventKind::startup_failed:
@@ -366,6 +374,8 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
       r.drives_quick_stopped ? "quick-stopped" : "NOT all quick-stopped");
   if (r.outcome == Outcome::startup_failed)
     std::printf("  start-up failure: %s\n", describe_startup(r.startup, bus_config, o.interfaces).c_str());
+  std::printf("  SDO start-up: %u requests retried after a timeout, %u late answers rejected\n",
+              static_cast<unsigned>(r.sdo_retries), static_cast<unsigned>(r.sdo_stale_responses));
   std::printf("  trajectory: max velocity %.0f %%, acceleration %.0f %%, jerk %.0f %% of the Panda limits\n",
               static_cast<double>(r.max_velocity_ratio) * 100,
               static_cast<double>(r.max_acceleration_ratio) * 100,
@@ -403,13 +413,15 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
     std::snprintf(
         buf, sizeof buf,
         "\",\"targets\":%zu,\"reached\":%zu,\"missed\":%zu,\"min_clearance_m\":%.4f,\"deadline_misses\":%llu,"
-        "\"cycles\":%llu,\"wake_p50_us\":%.1f,\"wake_p99_us\":%.1f,\"wake_p999_us\":%.1f,\"wake_max_us\":%."
+        "\"cycles\":%llu,\"sdo_retries\":%u,\"sdo_stale_responses\":%u,\"wake_p50_us\":%.1f,\"wake_p99_us\":%"
+        ".1f,\"wake_p999_us\":%.1f,\"wake_max_us\":%."
         "1f,"
         "\"supervisor\":\"%s\",\"supervisor_reason\":\"%s\",\"quick_stopped\":%s,\"time_per_target_s\":[",
         r.target_count, r.targets_reached, r.targets_missed, static_cast<double>(r.min_clearance_m),
-        static_cast<unsigned long long>(r.deadline_misses), static_cast<unsigned long long>(r.cycles), p50,
-        p99, p999, pmax, supervisor::to_string(r.supervisor_state),
-        supervisor::to_string(r.supervisor_reason), r.drives_quick_stopped ? "true" : "false");
+        static_cast<unsigned long long>(r.deadline_misses), static_cast<unsigned long long>(r.cycles),
+        static_cast<unsigned>(r.sdo_retries), static_cast<unsigned>(r.sdo_stale_responses), p50, p99, p999,
+        pmax, supervisor::to_string(r.supervisor_state), supervisor::to_string(r.supervisor_reason),
+        r.drives_quick_stopped ? "true" : "false");
     j += buf;
     for (std::size_t i = 0; i < r.target_count; ++i) {
       std::snprintf(buf, sizeof buf, "%s%.3f", i ? "," : "", static_cast<double>(r.targets[i].time_s));
@@ -467,8 +479,10 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
                   sim::panda_link_name(c.link), scene.boxes[c.box].name.c_str(), c.depth_m * 1e3);
     }
   };
-  std::printf("virtual bus: the simulated arm (sim/arm) in lockstep, virtual time; contacts checked against %zu walls\n",
-              scene.boxes.size());
+  std::printf(
+      "virtual bus: the simulated arm (sim/arm) in lockstep, virtual time; contacts checked against %zu "
+      "walls\n",
+      scene.boxes.size());
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);

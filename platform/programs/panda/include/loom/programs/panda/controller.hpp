@@ -68,8 +68,12 @@ struct ControllerOptions {
   Scalar motion_limit_fraction = Scalar(0.9);
   /// Every drive must send its boot-up message within this time after NMT reset communication.
   std::uint64_t boot_timeout_ns = 2'000'000'000;
-  /// Each SDO start-up write must be confirmed within this time.
-  std::uint64_t sdo_timeout_ns = 100'000'000;
+  /// Each attempt of an SDO start-up write must be confirmed within this time (the reasoning
+  /// behind 100 ms is at canopen::sdo_write_timeout_ns) ...
+  std::uint64_t sdo_timeout_ns = canopen::sdo_write_timeout_ns;
+  /// ... else it is sent again, up to this many times (canopen::sdo_max_retries: 5), before the
+  /// start-up fails with StartupError::sdo_write_unanswered.
+  std::uint8_t sdo_max_retries = canopen::sdo_max_retries;
   /// Stop the drives once the last target is done (false: hold at the last target until a stop request).
   bool stop_after_last_target = true;
   supervisor::SupervisorConfig supervisor{};
@@ -106,8 +110,11 @@ const char* to_string(Outcome o);
 
 enum class StartupError : std::uint8_t {
   none,
-  no_boot_up,          ///< no boot-up message from the drive after reset communication
-  sdo_write_failed,    ///< a start-up write was aborted by the drive or timed out
+  no_boot_up,        ///< no boot-up message from the drive after reset communication
+  sdo_write_failed,  ///< a start-up write was aborted by the drive (its abort code in the failure)
+  /// a start-up write got no answer to any of its 1 + sdo_max_retries requests (the drive or the bus
+  /// is gone: one lost frame is retried)
+  sdo_write_unanswered,
   enable_failed,       ///< the CiA 402 state machine failed (no TPDO, fault, timeout)
   supervisor_refused,  ///< the supervisor refused to enable (its reason is in the report)
 };
@@ -118,8 +125,9 @@ struct StartupFailure {
   int joint = -1;  ///< 0-based
   std::uint8_t node = 0;
   std::uint8_t bus = 0;
-  canopen::ObjectAddress object{};  ///< sdo_write_failed: the object written
-  std::uint32_t abort_code = 0;     ///< sdo_write_failed: the abort code (0x05040000: timed out)
+  canopen::ObjectAddress object{};  ///< sdo_write_failed / _unanswered: the object written
+  std::uint32_t abort_code = 0;     ///< sdo_write_failed: the drive's abort code; _unanswered: 0x05040000
+  std::uint8_t attempts = 0;        ///< sdo_write_unanswered: requests sent for that write
   cia402::DriveMachineStatus drive_status = cia402::DriveMachineStatus::idle;  ///< enable_failed
   supervisor::Reason supervisor_reason = supervisor::Reason::none;             ///< supervisor_refused
 };
@@ -147,7 +155,7 @@ struct BusReport {
   /// is a duplicate on the bus (the double receive of ISO 11898-1 10.7, a gateway repeating) or,
   /// after a late cycle, an identical sample of the next period: no new data either way.
   std::uint64_t duplicates = 0;
-  can::BusCounters counters{};         ///< the bus's own counters (dropped = lost on receive)
+  can::BusCounters counters{};  ///< the bus's own counters (dropped = lost on receive)
   can::BusState state = can::BusState::error_active;
 };
 
@@ -167,6 +175,11 @@ struct ControllerReport {
   std::uint64_t encode_errors = 0;    ///< targets that could not be scaled into counts
   std::uint64_t deadline_misses = 0;  ///< passed in by the caller (the executive's late cycles)
   std::uint64_t events_dropped = 0;   ///< progress events lost because nobody polled
+  /// SDO start-up requests sent again after their timeout (a frame lost on the way there or back).
+  std::uint32_t sdo_retries = 0;
+  /// Late SDO answers to a request already retried, rejected (not taken for the answer to another
+  /// write; also counted in the bus's `unexpected`).
+  std::uint32_t sdo_stale_responses = 0;
   /// Largest |commanded| / limit over the transmitted trajectory (backward differences at the period).
   Scalar max_velocity_ratio = 0, max_acceleration_ratio = 0, max_jerk_ratio = 0;
   int max_jerk_joint = -1;  ///< where the largest jerk ratio occurred
