@@ -565,7 +565,8 @@ TEST_CASE("SDO client never confirms a new write to the same object with the lat
   CHECK(c.stale_responses() == 1);
 }
 
-TEST_CASE("SDO client forgets a retried request once a later request's answer came: answers arrive in order") {
+TEST_CASE(
+    "SDO client forgets a retried request once a later request's answer came: answers arrive in order") {
   // The first request to 0x1800:01 was lost on the way out, so its answer never comes; the
   // answer to the next object proves it (one server answers in order), and the second write to
   // 0x1800:01 is confirmed by its first answer, without a needless retry.
@@ -581,9 +582,12 @@ TEST_CASE("SDO client forgets a retried request once a later request's answer ca
   REQUIRE(c.start_download(4, map, 0, 1, 7 * ms, 5 * ms, req) == SdoStartStatus::started);
   CHECK(c.on_frame(encode_sdo_download_response(4, map), 8 * ms) == FrameStatus::ok);
   c.clear(4);
+  // Had the first request's answer come after all (out of order: a gateway), still counted as stale.
+  CHECK(c.on_frame(encode_sdo_download_response(4, cob), 8 * ms) == FrameStatus::stale_response);
+  CHECK(c.on_frame(encode_sdo_download_response(4, cob), 8 * ms) == FrameStatus::not_requested);
   REQUIRE(c.start_download(4, cob, 0x184, 4, 9 * ms, 5 * ms, req) == SdoStartStatus::started);
   CHECK(c.on_frame(encode_sdo_download_response(4, cob), 10 * ms) == FrameStatus::ok);
   CHECK(c.transfer(4)->state == SdoTransferState::succeeded);
-  CHECK(c.stale_responses() == 0);
+  CHECK(c.stale_responses() == 1);
   CHECK(c.retries() == 1);
 }

@@ -378,9 +378,11 @@ enum class SdoStartStatus : std::uint8_t {
 ///     retry, never a wrong confirmation.
 /// A server answers its requests in order, and one node's frames of one COB-ID
 /// reach the bus in order: once an answer for another object (a later request) is
-/// accepted, no answer to the earlier one can still come, and the record is dropped.
-/// (Without this, a request lost on the way out -- whose answer never comes -- would
-/// leave its object marked for good.)
+/// accepted, no answer to the earlier one can still come in order, and it no longer
+/// holds up a write to the same object. (Without this, a request lost on the way
+/// out -- whose answer never comes -- would leave its object marked for good.) Should
+/// one come all the same (a gateway reordering frames), it is still counted as
+/// stale_response while no transfer to its object is in progress.
 template <std::size_t Capacity>
 class SdoClient {
  public:
@@ -455,10 +457,14 @@ class SdoClient {
     const FrameStatus s = decode_sdo_response(f, parts.node, r);
     if (s != FrameStatus::ok) return counters_.record(s);
     Stale& stale = stale_[static_cast<std::size_t>(t - transfers_.data())];
-    const bool for_stale = stale.pending > 0 && r.address == stale.request.address;
+    const bool for_stale = r.address == stale.request.address;
     const bool current = t->state == SdoTransferState::in_progress && r.address == t->address;
-    if (for_stale && (!current || !stale.request.same_request(*t))) {
+    if (for_stale && stale.pending > 0 && (!current || !stale.request.same_request(*t))) {
       --stale.pending;
+      return counters_.record(FrameStatus::stale_response);
+    }
+    if (for_stale && stale.out_of_order > 0 && !current) {
+      --stale.out_of_order;
       return counters_.record(FrameStatus::stale_response);
     }
     if (t->state != SdoTransferState::in_progress) return counters_.record(FrameStatus::not_requested);
@@ -480,8 +486,11 @@ class SdoClient {
         t->size = r.size;
         break;
     }
-    if (stale.pending > 0 && !(stale.request.address == t->address))
-      stale.pending = 0;  // in order: see above
+    if (stale.pending > 0 && !(stale.request.address == t->address)) {  // in order: see above
+      const unsigned n = unsigned{stale.out_of_order} + stale.pending;
+      stale.out_of_order = static_cast<std::uint8_t>(n < UINT8_MAX ? n : UINT8_MAX);
+      stale.pending = 0;
+    }
     return counters_.record(FrameStatus::ok);
   }
 
@@ -541,7 +550,8 @@ class SdoClient {
   };
   struct Stale {
     StaleRequest request{};
-    std::uint8_t pending = 0;
+    std::uint8_t pending = 0;       ///< answers that may still come, in order
+    std::uint8_t out_of_order = 0;  ///< answers that could only come out of order (see above)
   };
   Stale& stale_of(const SdoTransfer& t) { return stale_[static_cast<std::size_t>(&t - transfers_.data())]; }
   /// One more attempt of `t` went unanswered in its time: its response may still come.
@@ -550,6 +560,7 @@ class SdoClient {
     if (st.pending == 0 || !st.request.same_request(t)) {
       st.request = StaleRequest{t.address, t.is_download, t.value, t.size};
       st.pending = 0;
+      st.out_of_order = 0;
     }
     if (st.pending < UINT8_MAX) ++st.pending;
   }
