@@ -364,6 +364,122 @@ CaseResult bus_lost(const panda::CubbyFabricModel& m) {
   return r;
 }
 
+/// A bus fault active only while the controller configures the drives (Phase::configuring, the
+/// SDO start-up writes), or, with `once`, only until it faulted its first frame.
+struct StartupWindowFault {
+  can::FaultConfig faults{};
+  bool once = false;
+  bool armed = false, done = false;
+  std::uint64_t configuring_cycles = 0;  ///< cycles the fault was active
+  static void hook(FaultHarness& h, FaultHarness::HookPoint where, std::uint64_t, void* user) {
+    auto& w = *static_cast<StartupWindowFault*>(user);
+    if (w.done || !h.controller_alive()) return;
+    const bool configuring = h.controller().phase() == controller::Phase::configuring;
+    if (!w.armed && configuring && where == FaultHarness::HookPoint::cycle_start) {
+      h.set_bus_faults(w.faults);
+      w.armed = true;
+    }
+    if (!w.armed) return;
+    if (!configuring || (w.once && h.injected().total() > 0)) {
+      h.set_bus_faults(can::FaultConfig{});
+      w.done = true;
+    } else if (where == FaultHarness::HookPoint::cycle_start) {
+      ++w.configuring_cycles;
+    }
+  }
+};
+
+/// Bring-up with `window` faulting the start-up, then the standard tour on a clean bus.
+std::unique_ptr<FaultHarness> run_startup_fault(const panda::CubbyFabricModel& model,
+                                                StartupWindowFault& window) {
+  auto h = std::make_unique<FaultHarness>(model, default_harness_config(model), standard_tour(model));
+  h->set_hook(&StartupWindowFault::hook, &window);
+  h->start();
+  h->run(max_cycles);
+  for (int k = 0; k < 200; ++k) h->step();
+  return h;
+}
+
+std::string sdo_counts(const ControllerReport& rep) {
+  return num(rep.sdo_retries) + (rep.sdo_retries == 1 ? " SDO request" : " SDO requests") + " retried, " +
+         num(rep.sdo_stale_responses) + (rep.sdo_stale_responses == 1 ? " late answer" : " late answers") +
+         " rejected";
+}
+
+CaseResult bus_drop_startup(const panda::CubbyFabricModel& m) {
+  CaseResult r;
+  r.fault = "bus: 10 % of all frames dropped (both buses, both directions) during the SDO start-up";
+  r.expected =
+      "every lost SDO frame retried after its timeout, start-up succeeds, task completes; retries counted";
+  StartupWindowFault w;
+  w.faults.seed = 1010;
+  w.faults.drop_ppm = 100'000;
+  auto h = run_startup_fault(m, w);
+  record(*h, r);
+  const ControllerReport& rep = h->controller().report();
+  r.injections = h->injected().dropped;
+  r.injected = num(r.injections) + " frames dropped in " + num(w.configuring_cycles) + " cycles";
+  r.visible = rep.sdo_retries > 0;
+  r.visible_as = sdo_counts(rep);
+  r.note =
+      "one retry per transfer that lost its request or response; the other frames dropped were SYNC and "
+      "heartbeats, which the start-up does not wait for";
+  r.expected_met = completed_all(r) && w.done && rep.sdo_retries <= r.injections;
+  return r;
+}
+
+CaseResult bus_sdo_response_lost(const panda::CubbyFabricModel& m) {
+  CaseResult r;
+  r.fault = "bus: the first SDO start-up response of joint 3's drive dropped";
+  r.expected = "the write retried once after its 100 ms timeout, start-up succeeds, task completes";
+  StartupWindowFault w;
+  w.once = true;
+  w.faults.seed = 1111;
+  w.faults.drop_ppm = 1'000'000;
+  w.faults.id_mask = 0x7FF;
+  w.faults.id_match = canopen::sdo_response_cob_id(default_harness_config(m).buses.joints[2].drive.node_id);
+  w.faults.sender = static_cast<int>(drive_node);
+  auto h = run_startup_fault(m, w);
+  record(*h, r);
+  const ControllerReport& rep = h->controller().report();
+  r.injections = h->injected().dropped;
+  r.injected = num(r.injections) + " frame dropped";
+  r.visible = rep.sdo_retries == 1;
+  r.visible_as = sdo_counts(rep);
+  r.expected_met =
+      completed_all(r) && r.injections == 1 && rep.sdo_retries == 1 && rep.sdo_stale_responses == 0;
+  return r;
+}
+
+CaseResult bus_sdo_response_late(const panda::CubbyFabricModel& m) {
+  CaseResult r;
+  r.fault =
+      "bus: the first SDO start-up response of joint 3's drive delayed by 150 ms (past its 100 ms timeout)";
+  r.expected =
+      "the write retried once, the late answer rejected (not taken for a later write's), start-up succeeds, "
+      "task "
+      "completes";
+  StartupWindowFault w;
+  w.once = true;
+  w.faults.seed = 1212;
+  w.faults.delay_ppm = 1'000'000;
+  w.faults.delay_ns = 150'000'000;
+  w.faults.id_mask = 0x7FF;
+  w.faults.id_match = canopen::sdo_response_cob_id(default_harness_config(m).buses.joints[2].drive.node_id);
+  w.faults.sender = static_cast<int>(drive_node);
+  auto h = run_startup_fault(m, w);
+  record(*h, r);
+  const ControllerReport& rep = h->controller().report();
+  r.injections = h->injected().delayed;
+  r.injected = num(r.injections) + " frame delayed";
+  r.visible = rep.sdo_retries == 1 && rep.sdo_stale_responses == 1;
+  r.visible_as = sdo_counts(rep);
+  r.note = "the retry's answer confirmed the write; the delayed one came during later writes";
+  r.expected_met =
+      completed_all(r) && r.injections == 1 && rep.sdo_retries == 1 && rep.sdo_stale_responses == 1;
+  return r;
+}
+
 // ----------------------------------------------------------------- drive faults
 
 /// After a stop, a new controller run on the same arm: the reset path (NMT reset
@@ -885,6 +1001,9 @@ constexpr CaseInfo cases[] = {
     {"bus-babbling", "bus", bus_babbling},
     {"bus-off", "bus", bus_off},
     {"bus-lost", "bus", bus_lost},
+    {"bus-drop-startup-10", "bus", bus_drop_startup},
+    {"bus-sdo-response-lost", "bus", bus_sdo_response_lost},
+    {"bus-sdo-response-late", "bus", bus_sdo_response_late},
     {"drive-fault", "drive", drive_fault},
     {"drive-reboot", "drive", drive_reboot},
     {"drive-silent", "drive", drive_silent},

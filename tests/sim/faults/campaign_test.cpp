@@ -106,6 +106,25 @@ TEST_SUITE("bus") {
   TEST_CASE("a whole bus lost: a safe stop naming a joint on that bus") {
     check_passes(run("bus-lost"));
   }
+  TEST_CASE(
+      "10 % of frames lost during the SDO start-up: the lost writes retried, start-up and tour complete") {
+    const CaseResult r = run("bus-drop-startup-10");
+    check_passes(r);
+    CHECK(r.controller_outcome == controller::Outcome::completed);
+    CHECK(r.injections > 50);  // the fault really hit the start-up
+  }
+  TEST_CASE("the first SDO response of one drive lost: retried once, start-up and tour complete") {
+    const CaseResult r = run("bus-sdo-response-lost");
+    check_passes(r);
+    CHECK(r.injections == 1);
+    CHECK(r.controller_outcome == controller::Outcome::completed);
+  }
+  TEST_CASE("an SDO response late past its timeout: retried once, the late answer rejected as stale") {
+    const CaseResult r = run("bus-sdo-response-late");
+    check_passes(r);
+    CHECK(r.injections == 1);
+    CHECK(r.controller_outcome == controller::Outcome::completed);
+  }
 }
 
 TEST_SUITE("drive") {
