@@ -1084,6 +1084,8 @@ SoakResult run_soak(const panda::CubbyFabricModel& m, std::uint64_t cycles, std:
     s.unexpected += t.unexpected;
     s.send_failures += t.send_failures;
     s.duplicates_seen += t.duplicates;
+    s.sdo_retries += rep.sdo_retries;
+    s.sdo_stale_responses += rep.sdo_stale_responses;
     s.error_frames_seen = t.error_frames;  // the bus node's own counter: cumulative over sessions
     // No strings here: this runs inside the allocation-free window.
     if (rep.outcome == Outcome::supervisor_fault) {
@@ -1186,7 +1188,8 @@ std::string format_soak(const SoakResult& s) {
   t += "; injected: " + num(s.injected.dropped) + " dropped, " + num(s.injected.duplicated) +
        " duplicated, " + num(s.injected.delayed) + " delayed, " + num(s.injected.error_frames) +
        " error frames; seen: " + num(s.feedback_missing) + " missing feedback PDOs, " +
-       num(s.error_frames_seen) + " error frames, " + num(s.duplicates_seen) + " duplicates; " +
+       num(s.error_frames_seen) + " error frames, " + num(s.duplicates_seen) + " duplicates, " +
+       num(s.sdo_retries) + " SDO retries, " + num(s.sdo_stale_responses) + " late SDO answers; " +
        worst_text(s.invariants, true) + "; " + (s.pass() ? "pass" : "FAIL");
   return t;
 }
