@@ -70,11 +70,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   const std::uint32_t before = sc.counters().rejected() + sc.counters().count(FrameStatus::ok);
   can::Frame r;
-  sc.start_upload(static_cast<std::uint8_t>(1 + (f.data[0] & 3)),
-                  {static_cast<std::uint16_t>(f.data[1] << 8 | f.data[2]), f.data[3]}, 0, 10, r);
+  const auto sdo_node = static_cast<std::uint8_t>(1 + (f.data[0] & 3));
+  sc.start_upload(sdo_node, {static_cast<std::uint16_t>(f.data[1] << 8 | f.data[2]), f.data[3]}, 0, 10, r);
   sc.on_frame(f, 5);
   sc.update(f.data[4]);
   fuzz::require(sc.counters().rejected() + sc.counters().count(FrameStatus::ok) == before + 1);
+  // A retry re-sends exactly the timed-out request, one attempt more (saturating).
+  if (const SdoTransfer* t = sc.transfer(sdo_node);
+      t->state == SdoTransferState::timed_out && (f.data[6] & 1)) {
+    const std::uint8_t attempts = t->attempts;
+    fuzz::require(sc.retry(sdo_node, f.data[4], r) == SdoStartStatus::started);
+    fuzz::require(can::same_on_wire(r, encode_sdo_upload_request(sdo_node, t->address)));
+    fuzz::require(t->state == SdoTransferState::in_progress);
+    fuzz::require(t->attempts == attempts + 1 || attempts == UINT8_MAX);
+  }
   hc.on_frame(f, 1);
   hc.update(f.data[5]);
   ec.on_frame(f, 1);
