@@ -401,6 +401,16 @@ TEST_CASE("SDO sequence writes each entry in order and stops at the first abort 
   CHECK(aborted.step(c, t + 2, out) == SdoSequenceStatus::failed);
   CHECK(aborted.failed_write() == 0);
   CHECK(aborted.abort_code() == sdo_abort::value_too_high);
+  CHECK_FALSE(aborted.timed_out());
+  // A server's abort is final, even with the timeout code: no retry, not a client timeout.
+  SdoSequence<3> server_timeout(4, list, 5 * ms);
+  REQUIRE(server_timeout.step(c, t, out) == SdoSequenceStatus::send);
+  c.on_frame(encode_sdo_abort(4, {0x6060, 0}, sdo_abort::protocol_timed_out, SdoDirection::server_to_client),
+             t + 1);
+  CHECK(server_timeout.step(c, t + 2, out) == SdoSequenceStatus::failed);
+  CHECK(server_timeout.abort_code() == sdo_abort::protocol_timed_out);
+  CHECK_FALSE(server_timeout.timed_out());
+  CHECK(server_timeout.retries() == 0);
 
   SdoSequence<3> silent(4, list, 5 * ms, 0);  // no retries: the first timeout fails
   t += ms;

@@ -146,8 +146,9 @@ class SdoSequence {
   std::size_t completed() const { return next_; }
   std::size_t failed_write() const { return failed_write_; }
   std::uint32_t abort_code() const { return abort_code_; }
-  /// True after a timeout: the last `out` of step() was an abort for the server.
-  bool timed_out() const { return abort_code_ == sdo_abort::protocol_timed_out; }
+  /// True after a timeout failure (every attempt unanswered): the last `out` of step() was an
+  /// abort for the server. (Not for a server's own abort, whatever its code.)
+  bool timed_out() const { return attempts_ > 0; }
   /// Requests sent again after a timeout, over the whole list.
   std::uint32_t retries() const { return retries_; }
   /// After a timeout failure: the requests sent for the failed write (1 + max_retries).
