@@ -413,9 +413,8 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
     std::snprintf(
         buf, sizeof buf,
         "\",\"targets\":%zu,\"reached\":%zu,\"missed\":%zu,\"min_clearance_m\":%.4f,\"deadline_misses\":%llu,"
-        "\"cycles\":%llu,\"sdo_retries\":%u,\"sdo_stale_responses\":%u,\"wake_p50_us\":%.1f,\"wake_p99_us\":%"
-        ".1f,\"wake_p999_us\":%.1f,\"wake_max_us\":%."
-        "1f,"
+        "\"cycles\":%llu,\"sdo_retries\":%u,\"sdo_stale_responses\":%u,"
+        "\"wake_p50_us\":%.1f,\"wake_p99_us\":%.1f,\"wake_p999_us\":%.1f,\"wake_max_us\":%.1f,"
         "\"supervisor\":\"%s\",\"supervisor_reason\":\"%s\",\"quick_stopped\":%s,\"time_per_target_s\":[",
         r.target_count, r.targets_reached, r.targets_missed, static_cast<double>(r.min_clearance_m),
         static_cast<unsigned long long>(r.deadline_misses), static_cast<unsigned long long>(r.cycles),
