@@ -16,8 +16,9 @@ option(LOOM_BUILD_TESTS "Build the test suite" ON)
 option(LOOM_BUILD_BENCHMARKS "Build tests/bench (needs Google Benchmark)" ON)
 option(LOOM_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(LOOM_CORE_ONLY "Build only core/, robots/ and their tests (float check build)" OFF)
+option(LOOM_PRECOMPILE_TEST_HEADERS "Host and aarch64 tests share one precompiled header (Eigen, doctest, std)" ON)
 set(LOOM_TEST_LABELS_NOT_BUILT "" CACHE STRING
-  "Test labels whose tests are not built (;-list; presets asan and aarch64: experiment;campaign)")
+  "Test labels whose tests are not built (;-list; \"sim\": every test of the host-side simulator, tests/sim). Presets asan: experiment;campaign, aarch64: experiment;campaign;sim")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(LoomHelpers)

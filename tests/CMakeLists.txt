@@ -32,6 +32,11 @@ if(LOOM_CORE_ONLY)
 elseif(LOOM_BARE_METAL)
   # sim/ is host-only: there is nothing of it to test on the target.
   loom_add_subfolders(${CMAKE_CURRENT_SOURCE_DIR} support sim)
+elseif("sim" IN_LIST LOOM_TEST_LABELS_NOT_BUILT)
+  # The simulator is a host tool: the aarch64 controller build tests the
+  # library (core, robots, platform; the controller against the simulated arm
+  # included) and leaves the simulator's own tests to the host builds.
+  loom_add_subfolders(${CMAKE_CURRENT_SOURCE_DIR} support sim)
 else()
   loom_add_subfolders(${CMAKE_CURRENT_SOURCE_DIR} support)
 endif()

@@ -6,5 +6,10 @@
 if(LOOM_BARE_METAL OR NOT TARGET loom::panda_controller OR NOT TARGET loom::sim)
   return()
 endif()
+# The campaign library serves the campaign tests and loom-faults (tests/sim);
+# where neither is built it is built only on request.
+if("sim" IN_LIST LOOM_TEST_LABELS_NOT_BUILT)
+  set_property(DIRECTORY PROPERTY EXCLUDE_FROM_ALL ON)
+endif()
 loom_sim_library(loom_sim_faults sim_faults SOURCES src/harness.cpp src/campaign.cpp
   DEPS loom::sim loom::panda_controller loom::canopen loom::cia402 loom::can loom::core)

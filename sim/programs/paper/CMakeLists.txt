@@ -3,6 +3,11 @@
 if(LOOM_BARE_METAL OR LOOM_CORE_ONLY)
   return()
 endif()
+# Nothing else needs loom-paper where its tests are not built (the asan and
+# aarch64 presets leave out label "experiment"): build it there only on request.
+if("experiment" IN_LIST LOOM_TEST_LABELS_NOT_BUILT)
+  set_property(DIRECTORY PROPERTY EXCLUDE_FROM_ALL ON)
+endif()
 
 # The experiments as a library, so that tests call them directly.
 add_library(loom_paper_experiments STATIC src/command.cpp src/output.cpp src/simulate.cpp
