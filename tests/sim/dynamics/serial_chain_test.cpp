@@ -8,6 +8,7 @@
 #include "loom/sim/dynamics/integrator.hpp"
 #include "loom/sim/dynamics/panda_model.hpp"
 #include "random_states.hpp"
+#include "loom/test/effort.hpp"
 #if defined(LOOM_HAVE_ALLOC_COUNTER)
 #include "loom/test/alloc_counter.hpp"
 #endif
@@ -104,7 +105,9 @@ TEST_CASE("hand payload reproduces the published gravity torque at the docs echo
   CHECK((data.tau - expected).cwiseAbs().maxCoeff() < 0.1);
 }
 
-TEST_CASE("total energy is conserved without friction and torque: 10 s drift RK4 < 1e-8 J, Euler < 10% of E0") {
+TEST_CASE(
+    "total energy is conserved without friction and torque: 10 s drift RK4 < 1e-8 J, Euler < 10% of E0 "
+    "(1 s under sanitizers and emulation)") {
   // From a fast random state (E0 = 61.9 J). Measured drift over 10 s at 10 kHz: RK4 5.2e-10 J,
   // semi-implicit Euler 2.64 J on x86-64 and 4.01 J on aarch64 (where GCC fuses multiply-adds:
   // the 10 s motion is chaotic, so a different rounding gives a different trajectory).
@@ -118,13 +121,14 @@ TEST_CASE("total energy is conserved without friction and torque: 10 s drift RK4
     ChainState<7> state{s.q, s.qd};
     const Scalar e0 = energy(model, data, state.q, state.qd).total();
     Scalar worst = 0;
-    for (int cycle = 0; cycle < 10000; ++cycle) {  // 10 s of 1 ms cycles, 10 substeps each
+    const int cycles = test::scaled_count(10000);
+    for (int cycle = 0; cycle < cycles; ++cycle) {  // 10 s of 1 ms cycles, 10 substeps each
       integrate_cycle(model, data, state, panda::JointVector::Zero(), 1e-3, 10, method);
       if (cycle % 10 == 9)
         worst = std::max(worst, std::abs(energy(model, data, state.q, state.qd).total() - e0));
     }
     MESSAGE(std::string(to_string(method))
-            << ": E0 = " << e0 << " J, max |E - E0| over 10 s = " << worst << " J");
+            << ": E0 = " << e0 << " J, max |E - E0| over " << cycles / 1000 << " s = " << worst << " J");
     CHECK(worst < (method == IntegrationMethod::rk4 ? 1e-8 : 0.1 * e0));
   }
 }

@@ -17,6 +17,7 @@
 
 #include "loom/robots/panda/cubby_fabric.hpp"
 #include "loom/sim/scene/scene.hpp"
+#include "loom/test/effort.hpp"
 
 using namespace loom;
 
@@ -121,7 +122,7 @@ TEST_CASE(
 
 TEST_CASE(
     "fabric sphere clearance lower-bounds the simulator's capsule clearance, and is at most d below it "
-    "(20,000 seeded configurations, two bases, tolerance 1e-6 m)") {
+    "(20,000 seeded configurations, two bases, tolerance 1e-6 m; a tenth under sanitizers and emulation)") {
   const sim::panda::Model model = sim::panda::make_model();
   sim::panda::Data data;
   panda::PandaKinematicsData<Scalar> kin;
@@ -133,7 +134,8 @@ TEST_CASE(
     const sim::Scene walls = sim_walls(m.scene);
     int near = 0, touching = 0;
     double worst_above = -1e9, worst_below = -1e9;
-    for (int n = 0; n < 10000; ++n) {
+    const int samples = test::scaled_count(10000);
+    for (int n = 0; n < samples; ++n) {
       Vec<7> q;
       // Half the samples near the default configurations (where the cubby runs are), half over the box.
       const bool local = n % 2 == 0;
@@ -167,7 +169,7 @@ TEST_CASE(
                      << " samples within 5 cm of a wall, " << touching
                      << " in contact; max(sphere - capsule) while apart = " << worst_above
                      << " m, max(capsule - d - sphere) = " << worst_below << " m");
-    CHECK(near > 500);  // the property is exercised near contact, not only far away
-    CHECK(touching > 100);
+    CHECK(near > samples / 20);  // the property is exercised near contact, not only far away
+    CHECK(touching > samples / 100);
   }
 }
