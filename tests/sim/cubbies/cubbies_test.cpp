@@ -67,6 +67,21 @@ TEST_CASE(
   for (const paper::PairResult& r : s.pairs) CHECK(r.final_error_m < 0.01);
 }
 
+TEST_CASE("a pair whose start cubby was never reached is not a success, whatever the move after it reached") {
+  const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
+  const int from = model.scene.find("front-low-left"), to = model.scene.find("front-mid-right");
+  paper::CubbyRunOptions options;
+  options.plant = paper::CubbyPlant::ideal;
+  const paper::PairResult posed = paper::run_pair(model, from, to, options);
+  CHECK(posed.start_reached);
+  CHECK(posed.success);
+  options.settle_s = 0.05;  // 50 ms: the arm is still at its default posture when the goal changes
+  const paper::PairResult unposed = paper::run_pair(model, from, to, options);
+  CHECK_FALSE(unposed.start_reached);
+  CHECK_FALSE(unposed.success);
+  CHECK(unposed.note.rfind("start cubby not reached", 0) == 0);
+}
+
 TEST_CASE("without the collision layer the same fabric hits the cubbies (the contact checks can fail)") {
   // front-low-left -> front-mid-right crosses the divider walls when nothing avoids them.
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();

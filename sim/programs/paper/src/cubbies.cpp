@@ -400,6 +400,19 @@ std::vector<PairResult> run_sim(const panda::CubbyFabricModel& model, const Vec<
 
 }  // namespace
 
+namespace {
+/// A pair is the problem "from cubby A to cubby B": when the arm never got to
+/// A, the move that followed did not solve it, whatever it reached.
+PairResult judged_with_start(PairResult r, bool start_reached) {
+  r.start_reached = start_reached;
+  if (!start_reached) {
+    r.success = false;
+    r.note = r.note.empty() ? "start cubby not reached" : "start cubby not reached; " + r.note;
+  }
+  return r;
+}
+}  // namespace
+
 PairResult run_pair(const panda::CubbyFabricModel& base_model, int from, int to,
                     const CubbyRunOptions& options, CubbyTrace* trace) {
   const panda::CubbyFabricModel model = with_options(base_model, options);
@@ -407,17 +420,14 @@ PairResult run_pair(const panda::CubbyFabricModel& base_model, int from, int to,
       model, model.scene.cubbies[from].target)];
   if (options.plant == CubbyPlant::sim) {
     const std::vector<PairResult> legs = run_sim(model, q0, {from, to}, options, 0, trace);
-    PairResult r = legs[1];
-    r.start_reached = legs[0].reached;
-    if (!r.start_reached && r.note.empty()) r.note = "start cubby not reached";
-    return r;
+    return judged_with_start(legs[1], legs[0].reached);
   }
   panda::CubbyMotionGenerator gen(model, limits_of(options));
   gen.reset(q0);
   CubbyRunOptions settle = options;
   settle.time_limit_s = options.settle_s;
-  drive(model, gen, -1, from, settle, 0, nullptr);
-  return drive(model, gen, from, to, options, 0, trace);
+  const PairResult start = drive(model, gen, -1, from, settle, 0, nullptr);
+  return judged_with_start(drive(model, gen, from, to, options, 0, trace), start.reached);
 }
 
 std::vector<PairResult> run_tour(const panda::CubbyFabricModel& base_model, const std::vector<int>& cubbies,

@@ -82,7 +82,7 @@ double capsule_penetration(const panda::CubbyScene& scene, const Vec<panda::dof>
 struct PairResult {
   int from = -1, to = -1;
   bool reached = false;  ///< within tolerance at the end, inside the target cubby
-  bool success = false;  ///< reached, no contact, no joint-limit violation
+  bool success = false;  ///< start cubby reached first, then reached, no contact, no joint-limit violation
   double final_error_m = 0;
   double time_to_target_s = -1;  ///< first time within tolerance and nearly at rest
   double path_length_m = 0;      ///< end-effector path length
@@ -94,8 +94,8 @@ struct PairResult {
   int contacts = 0;
   double max_depth_m = 0;
   bool limit_violation = false;  ///< a joint outside the Panda's limits (the arm's state)
+  bool start_reached = true;      ///< the arm reached the start cubby first (run_pair)
   // Sim plant only.
-  bool start_reached = true;      ///< the controller reached the start cubby first
   bool supervisor_fault = false;  ///< the controller's run ended in a supervisor fault
   std::string note;               ///< why it failed, in words (empty if it did not)
 };
