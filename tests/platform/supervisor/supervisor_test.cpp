@@ -234,7 +234,7 @@ TEST_CASE("a target outside the position limits is never sent: the robot deceler
   // it (in Scalar: 1 nrad would round to the limit itself in float): velocity, acceleration
   // and jerk of that step are tiny, only the position is wrong.
   Rig fresh;
-  const auto upper = fresh.sup.limits().position_max[3];
+  auto upper = fresh.sup.limits().position_max[3];
   fresh.in.position[3] = std::nextafter(upper, decltype(upper)(-1));
   fresh.enable();
   fresh.cmd.position[3] = std::nextafter(upper, decltype(upper)(1));
