@@ -36,6 +36,7 @@ enum LimitFlags : unsigned {
   limited_velocity = 1u << 2,
   limited_position = 1u << 3,
   limited_velocity_hard = 1u << 4,  ///< the velocity had to be scaled after the limits (rare)
+  limited_time_scale = 1u << 5,     ///< time scaling: the fabric's motion played slower than its own time
 };
 
 class CubbyMotionGenerator {
@@ -52,6 +53,9 @@ class CubbyMotionGenerator {
     q_ = q;
     qd_ = qd;
     qdd_.setZero();
+    p_ = qd;
+    sigma_ = Scalar(1);
+    have_qdd_tau_ = false;
   }
   void set_goal(const CubbyGoal& goal) { goal_ = goal; }
   const CubbyGoal& goal() const { return goal_; }
@@ -59,10 +63,11 @@ class CubbyMotionGenerator {
   /// One control period: fabric, limits, Euler. On an error status the
   /// generator decelerates within its limits instead of using the fabric.
   Status step(Scalar dt) {
+    flags_ = limited_none;
+    if (time_scaling) return step_time_scaled(dt);
     const Status s = evaluate_cubby_fabric(*model_, data_, goal_, q_, qd_);
     Vec<dof> wanted = data_.solve.qdd;
     if (!is_usable(s)) wanted = -qd_ / std::fmax(dt, Scalar(1e-3));  // brake; limits below bound it
-    flags_ = limited_none;
     // Speed governor: damping along qd once the fastest joint passes
     // governor_start of its limit. A geometric fabric's paths do not depend
     // on speed (paper, "Generalized nonlinear geometries": qdd = pi + alpha qd
@@ -88,6 +93,136 @@ class CubbyMotionGenerator {
       wanted -= gain * qd_;
       flags_ |= limited_velocity;
     }
+    apply_limits(wanted, dt);
+    return s;
+  }
+
+  const Vec<dof>& position() const { return q_; }
+  const Vec<dof>& velocity() const { return qd_; }
+  const Vec<dof>& acceleration() const { return qdd_; }
+  const CubbyFabricData& fabric() const { return data_; }
+  unsigned limited() const { return flags_; }
+  /// Time scaling: the rate dtau/dt at which the fabric's motion is played (1 = its own speed).
+  Scalar time_scale() const { return sigma_; }
+  /// Distance from the end effector to the goal, m (after the last step's fabric evaluation).
+  Scalar goal_error() const { return (data_.end_effector.x - goal_.target).norm(); }
+
+  /// How far a joint moving at v toward a limit, accelerating at a toward it,
+  /// travels before it stops when its acceleration ramps at the jerk J down to
+  /// -b and then stays there (0 if it never moves toward the limit). Ours:
+  /// the constant-jerk segment integrated exactly, then v^2 / (2 b).
+  static Scalar stopping_distance(Scalar v, Scalar a, Scalar J, Scalar b) {
+    const Scalar t1 = std::fmax((a + b) / J, Scalar(0));
+    const Scalar v1 = v + a * t1 - Scalar(0.5) * J * t1 * t1;
+    if (v1 > 0) {
+      const Scalar x1 = v * t1 + Scalar(0.5) * a * t1 * t1 - J * t1 * t1 * t1 / Scalar(6);
+      return std::fmax(x1 + v1 * v1 / (Scalar(2) * b), Scalar(0));
+    }
+    // The velocity reaches zero during the ramp: at the later root of v + a t - J t^2 / 2.
+    const Scalar disc = a * a + Scalar(2) * J * v;
+    if (disc < 0) return Scalar(0);  // it never moves toward the limit
+    const Scalar t = (a + std::sqrt(disc)) / J;
+    if (t <= 0) return Scalar(0);
+    return std::fmax(v * t + Scalar(0.5) * a * t * t - J * t * t * t / Scalar(6), Scalar(0));
+  }
+
+  /// Fraction of a joint's velocity limit where the speed governor starts, and
+  /// its damping gain at the limit [1/s] (ours).
+  Scalar governor_start = Scalar(0.7);
+  Scalar governor_gain_per_s = Scalar(20);
+  /// The generated positions stay this far inside the Panda's position limits,
+  /// so the drives' tracking error cannot carry the measured position past them
+  /// (the supervisor stops on that); 4x the largest command-to-feedback gap
+  /// measured in lockstep against the simulated arm, 2.4 mrad (ours).
+  Scalar position_margin_rad = Scalar(0.01);
+  /// Time scaling (step_time_scaled) instead of clipping the fabric's acceleration.
+  bool time_scaling = true;
+  /// Time scaling: the shares of the velocity and acceleration limits the
+  /// fabric's own motion may use at the chosen rate, and the lowest rate (ours).
+  Scalar velocity_share = Scalar(0.9), acceleration_share = Scalar(0.5), jerk_share = Scalar(0.5);
+  Scalar sigma_min = Scalar(0.01);
+
+ private:
+  /// Time scaling (time_scaling = true). The fabric is integrated in its own
+  /// time tau, state (q, p = dq/dtau), and played back at the rate
+  /// sigma = dtau/dt <= 1, so the commanded motion is the fabric's own motion
+  /// -- every point of it, at every speed -- only slower where the Panda
+  /// cannot follow it in real time:
+  ///   qd = sigma p,   qdd = sigma^2 (d^2q/dtau^2) + (dsigma/dt) p.
+  /// Clipping the acceleration instead (the other mode) scales the barrier's
+  /// push with everything else, and the arm leaves the fabric's path: the
+  /// default tour of loom-panda at 0.6 .. 2.5 m/s went through the walls
+  /// (capsules up to 60 mm deep, hand and links 5-7), while the same fabric
+  /// integrated without limits kept >= 13 mm sphere clearance at every speed.
+  /// Each step sigma moves toward the largest value at which the fabric's
+  /// velocity and acceleration stay within velocity_share / acceleration_share
+  /// of the limits (the rest is room for changing sigma), as far as the
+  /// acceleration and jerk limits allow this step (a linear interval of the
+  /// next sigma, per joint). Where no sigma fits (a step in the fabric's
+  /// acceleration larger than the jerk allows), the limits of apply_limits
+  /// act as in the other mode and p is re-synchronised to the commanded
+  /// velocity, p = qd / sigma.
+  Status step_time_scaled(Scalar dt) {
+    const Status s = evaluate_cubby_fabric(*model_, data_, goal_, q_, p_);
+    if (!is_usable(s)) {
+      apply_limits(-qd_ / std::fmax(dt, Scalar(1e-3)), dt);  // brake in real time; limits bound it
+      p_ = qd_ / sigma_;                                     // the fabric resumes from the braked motion
+      return s;
+    }
+    const Vec<dof>& qdd_tau = data_.solve.qdd;
+    const Vec<dof> p_next = p_ + (sigma_ * dt) * qdd_tau;
+    Scalar target = Scalar(1), lo = sigma_min, hi = Scalar(1);
+    for (int j = 0; j < dof; ++j) {
+      const Scalar A = limits_.acceleration(j), V = limits_.velocity(j);
+      // Speed that can still stop before the position limit it moves toward
+      // (braking with half the acceleration limit, as the other mode's governor).
+      const Scalar d = p_next(j) > 0 ? position_max(j) - q_(j) : q_(j) - position_min(j);
+      const Scalar stoppable = std::sqrt(std::fmax(d, Scalar(0)) * A);
+      const Scalar speed = std::fabs(p_next(j)), accel = std::fabs(qdd_tau(j));
+      if (speed > Scalar(0)) {
+        target = std::fmin(target, velocity_share * std::fmin(V, stoppable) / speed);
+        hi = std::fmin(hi, V / speed);
+      }
+      if (accel > Scalar(0)) target = std::fmin(target, std::sqrt(acceleration_share * A / accel));
+      // The jerk of the played motion grows as sigma^3 d^3q/dtau^3 (estimated from the last step).
+      const Scalar jerk_tau = std::fabs(qdd_tau(j) - qdd_tau_prev_(j)) / (sigma_ * dt);
+      if (have_qdd_tau_ && jerk_tau > Scalar(0))
+        target = std::fmin(target, std::cbrt(jerk_share * limits_.jerk(j) / jerk_tau));
+      // a_j(sigma') = (sigma' p_next_j - sigma p_j) / dt within the acceleration box and one jerk step.
+      const Scalar low = std::fmax(-A, qdd_(j) - limits_.jerk(j) * dt);
+      const Scalar high = std::fmin(A, qdd_(j) + limits_.jerk(j) * dt);
+      const Scalar now = sigma_ * p_(j);
+      if (p_next(j) > Scalar(0)) {
+        lo = std::fmax(lo, (now + low * dt) / p_next(j));
+        hi = std::fmin(hi, (now + high * dt) / p_next(j));
+      } else if (p_next(j) < Scalar(0)) {
+        lo = std::fmax(lo, (now + high * dt) / p_next(j));
+        hi = std::fmin(hi, (now + low * dt) / p_next(j));
+      }
+    }
+    target = std::fmax(target, sigma_min);
+    qdd_tau_prev_ = qdd_tau;
+    have_qdd_tau_ = true;
+    // No sigma fits: the nearest bound, and apply_limits limits what is left.
+    const Scalar sigma_next = std::fmin(std::fmax(target, std::fmin(lo, hi)), std::fmax(lo, hi));
+    if (sigma_next < Scalar(1)) flags_ |= limited_time_scale;
+    apply_limits((sigma_next * p_next - qd_) / dt, dt);
+    // The fabric keeps its own velocity p_next; the rate is the one the
+    // commanded velocity actually has along it (= sigma_next unless
+    // apply_limits changed the step). What apply_limits left of the step is
+    // corrected by the next one, which aims at sigma' p' again. (Re-deriving
+    // p = qd / sigma instead inflated p wherever the limits kept the arm
+    // faster than sigma_next p_next: the fabric then ran at tens of rad/s.)
+    const Scalar pn2 = p_next.squaredNorm();
+    const Scalar rate = pn2 > Scalar(0) ? qd_.dot(p_next) / pn2 : sigma_next;
+    sigma_ = std::fmin(std::fmax(rate, sigma_min), Scalar(1));
+    p_ = p_next;
+    return s;
+  }
+
+  /// The limits on a wanted joint acceleration, then Euler: q_, qd_, qdd_
+  /// become the commanded state.
+  void apply_limits(Vec<dof> wanted, Scalar dt) {
     // Acceleration, then jerk, each by one factor for all joints, so the
     // commanded acceleration keeps the fabric's direction in joint space. In
     // this order both hold: the previous acceleration and the limited target
@@ -207,47 +342,8 @@ class CubbyMotionGenerator {
     }
     qdd_ = (v - qd_) / dt;  // what was actually commanded
     qd_ = v;
-    return s;
   }
 
-  const Vec<dof>& position() const { return q_; }
-  const Vec<dof>& velocity() const { return qd_; }
-  const Vec<dof>& acceleration() const { return qdd_; }
-  const CubbyFabricData& fabric() const { return data_; }
-  unsigned limited() const { return flags_; }
-  /// Distance from the end effector to the goal, m (after the last step's fabric evaluation).
-  Scalar goal_error() const { return (data_.end_effector.x - goal_.target).norm(); }
-
-  /// How far a joint moving at v toward a limit, accelerating at a toward it,
-  /// travels before it stops when its acceleration ramps at the jerk J down to
-  /// -b and then stays there (0 if it never moves toward the limit). Ours:
-  /// the constant-jerk segment integrated exactly, then v^2 / (2 b).
-  static Scalar stopping_distance(Scalar v, Scalar a, Scalar J, Scalar b) {
-    const Scalar t1 = std::fmax((a + b) / J, Scalar(0));
-    const Scalar v1 = v + a * t1 - Scalar(0.5) * J * t1 * t1;
-    if (v1 > 0) {
-      const Scalar x1 = v * t1 + Scalar(0.5) * a * t1 * t1 - J * t1 * t1 * t1 / Scalar(6);
-      return std::fmax(x1 + v1 * v1 / (Scalar(2) * b), Scalar(0));
-    }
-    // The velocity reaches zero during the ramp: at the later root of v + a t - J t^2 / 2.
-    const Scalar disc = a * a + Scalar(2) * J * v;
-    if (disc < 0) return Scalar(0);  // it never moves toward the limit
-    const Scalar t = (a + std::sqrt(disc)) / J;
-    if (t <= 0) return Scalar(0);
-    return std::fmax(v * t + Scalar(0.5) * a * t * t - J * t * t * t / Scalar(6), Scalar(0));
-  }
-
-  /// Fraction of a joint's velocity limit where the speed governor starts, and
-  /// its damping gain at the limit [1/s] (ours).
-  Scalar governor_start = Scalar(0.7);
-  Scalar governor_gain_per_s = Scalar(20);
-  /// The generated positions stay this far inside the Panda's position limits,
-  /// so the drives' tracking error cannot carry the measured position past them
-  /// (the supervisor stops on that); 4x the largest command-to-feedback gap
-  /// measured in lockstep against the simulated arm, 2.4 mrad (ours).
-  Scalar position_margin_rad = Scalar(0.01);
-
- private:
   Scalar position_min(int j) const { return Scalar(PandaModel::q_min_rad[j]) + position_margin_rad; }
   Scalar position_max(int j) const { return Scalar(PandaModel::q_max_rad[j]) - position_margin_rad; }
 
@@ -256,6 +352,10 @@ class CubbyMotionGenerator {
   CubbyFabricData data_{};
   CubbyGoal goal_{};
   Vec<dof> q_ = Vec<dof>::Zero(), qd_ = Vec<dof>::Zero(), qdd_ = Vec<dof>::Zero();
+  Vec<dof> p_ = Vec<dof>::Zero();             ///< time scaling: dq/dtau, the fabric's own velocity
+  Scalar sigma_ = Scalar(1);                  ///< time scaling: dtau/dt
+  Vec<dof> qdd_tau_prev_ = Vec<dof>::Zero();  ///< time scaling: the last step's d^2q/dtau^2
+  bool have_qdd_tau_ = false;
   unsigned flags_ = limited_none;
 };
 
