@@ -7,14 +7,14 @@
 //
 // One case is known to fail today and is marked should_fail, so that the suite
 // stays green and a fix shows up as "should have failed":
-//   command-speed: at 5 m/s the generator now holds every joint within its
+//   command-speed: at 5 m/s the generator holds every joint within its
 //     limits (the discrete stopping curve fixed the acceleration overshoot that
-//     failed it before), but the hand grazes cubby walls in the simulator's
-//     capsule check (5 contacts, 47 mm deepest) and misses its target: the
-//     fabric's collision spheres (cuRobo's) lie partly inside Franka's capsules,
-//     and at high speed the generator's limits pull the arm off the fabric's
-//     path. The barrier on capsule-covering spheres (capsule_cover.hpp) is the
-//     fix in progress.
+//     failed it before) and, since it plays the fabric time-scaled instead of
+//     clipping its acceleration, the arm stays on the fabric's path: no contact
+//     in the simulator's capsule check (it was 5 contacts, 47 mm deepest). It
+//     still misses its target (left-high) within the case's 8 s (0/1 reached);
+//     on loom-panda's five-cubby tour with 20 s per target, 2 of 5 are reached
+//     at 5 m/s, without contact (not analysed further).
 #include "loom/sim/faults/campaign.hpp"
 
 #include <doctest/doctest.h>

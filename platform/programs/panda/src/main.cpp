@@ -55,7 +55,7 @@ void usage(std::FILE* out) {
                "                       scripts/vcan -- sh -c 'loom-sim vcan0 vcan1 & loom-panda'\n"
                "  --virtual          the in-process virtual bus with the simulated arm (lockstep); the\n"
                "                     simulator checks its arm capsules against the cubby walls and\n"
-               "                     prints a CONTACT line per contact\n"
+               "                     prints a CONTACT line per contact (its depth when it began)\n"
                "  --log FILE.csv     with --virtual: the simulated arm's true state per cycle\n"
                "  --targets LIST     cubby names separated by ',' (e.g. front-mid-left,left-high) or\n"
                "                     points x,y,z separated by ';' (world frame, m); default:\n"
@@ -323,7 +323,8 @@ void print_event(const ControllerEvent& e, const ControllerReport& r, const std:
       std::printf("[%8.3f s] supervisor stop: %s (joint %d", t, supervisor::to_string(e.reason),
                   r.supervisor_joint + 1);
       if (r.supervisor_emcy_code != 0)
-        std::printf(", EMCY 0x%04X: %s", r.supervisor_emcy_code, canopen::emcy_class_name(r.supervisor_emcy_code));
+        std::printf(", EMCY 0x%04X: %s", r.supervisor_emcy_code,
+                    canopen::emcy_class_name(r.supervisor_emcy_code));
       std::printf(")\n");
       break;
     case EventKind::startup_failed:
@@ -467,8 +468,10 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
                   sim::panda_link_name(c.link), scene.boxes[c.box].name.c_str(), c.depth_m * 1e3);
     }
   };
-  std::printf("virtual bus: the simulated arm (sim/arm) in lockstep, virtual time; contacts checked against %zu walls\n",
-              scene.boxes.size());
+  std::printf(
+      "virtual bus: the simulated arm (sim/arm) in lockstep, virtual time; contacts checked against %zu "
+      "walls\n",
+      scene.boxes.size());
   struct sigaction sa {};
   sa.sa_handler = on_signal;
   sigemptyset(&sa.sa_mask);
@@ -496,8 +499,11 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
   print_contacts();
   const int rc = print_summary(h->controller().report(), nullptr, o, bus_config, plan);
   if (contacts_reported > 0) {
-    std::fprintf(stderr, "loom-panda: the simulator reported %zu contact(s) with the cubby walls\n",
-                 contacts_reported);
+    // A CONTACT line gives the depth when the contact began; the deepest point comes later.
+    const sim::ContactMonitor* monitor = h->drives().contacts();
+    std::fprintf(stderr,
+                 "loom-panda: the simulator reported %zu contact(s) with the cubby walls, deepest %.1f mm\n",
+                 contacts_reported, monitor != nullptr ? monitor->max_depth() * 1e3 : 0.0);
     return rc != 0 ? rc : 4;
   }
   return rc;
