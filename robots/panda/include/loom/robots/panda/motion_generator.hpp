@@ -1,10 +1,12 @@
 #pragma once
 // The fabric as a trajectory generator (paper, "Preliminaries": integrate the
 // policy forward and let the drives' own position loops follow it). Each call
-// of step() evaluates the cubby fabric at the commanded state, limits the
-// result to the Panda's acceleration and jerk limits, and integrates with
-// explicit Euler (the paper's 1 ms choice), giving the next position and
-// velocity targets for the drives (CSP).
+// of step() evaluates the cubby fabric, integrates it with explicit Euler (the
+// paper's 1 ms choice) and keeps the result within the Panda's velocity,
+// acceleration and jerk limits, giving the next position and velocity targets
+// for the drives (CSP). By default (time_scaling) the fabric runs in its own
+// time and is played back slower where the limits require it, which keeps its
+// path (step_time_scaled); otherwise its acceleration is clipped to the limits.
 #include <cmath>
 
 #include "loom/robots/panda/cubby_fabric.hpp"
