@@ -55,7 +55,7 @@ void usage(std::FILE* out) {
                "                       scripts/vcan -- sh -c 'loom-sim vcan0 vcan1 & loom-panda'\n"
                "  --virtual          the in-process virtual bus with the simulated arm (lockstep); the\n"
                "                     simulator checks its arm capsules against the cubby walls and\n"
-               "                     prints a CONTACT line per contact\n"
+               "                     prints a CONTACT line per contact (its depth when it began)\n"
                "  --log FILE.csv     with --virtual: the simulated arm's true state per cycle\n"
                "  --targets LIST     cubby names separated by ',' (e.g. front-mid-left,left-high) or\n"
                "                     points x,y,z separated by ';' (world frame, m); default:\n"
@@ -509,8 +509,11 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
   print_contacts();
   const int rc = print_summary(h->controller().report(), nullptr, o, bus_config, plan);
   if (contacts_reported > 0) {
-    std::fprintf(stderr, "loom-panda: the simulator reported %zu contact(s) with the cubby walls\n",
-                 contacts_reported);
+    // A CONTACT line gives the depth when the contact began; the deepest point comes later.
+    const sim::ContactMonitor* monitor = h->drives().contacts();
+    std::fprintf(stderr,
+                 "loom-panda: the simulator reported %zu contact(s) with the cubby walls, deepest %.1f mm\n",
+                 contacts_reported, monitor != nullptr ? monitor->max_depth() * 1e3 : 0.0);
     return rc != 0 ? rc : 4;
   }
   return rc;
