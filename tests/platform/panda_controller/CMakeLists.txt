@@ -21,6 +21,10 @@ if(TARGET loom::sim)
   loom_add_doctest(test_platform_panda_controller_sim SOURCES sim_lockstep_test.cpp
     LIBS loom::panda_controller loom::sim TIMEOUT 600)
   target_compile_definitions(test_platform_panda_controller_sim PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
+  # Six whole tours (42 s in release, past the 600 s timeout under ASan): release only.
+  loom_add_doctest(test_platform_panda_controller_speeds SOURCES sim_speeds_test.cpp
+    LIBS loom::panda_controller loom::sim LABELS experiment TIMEOUT 600)
+  target_compile_definitions(test_platform_panda_controller_speeds PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
 endif()
 # The two processes over a real kernel CAN stack (scripts/vcan; exit 77 where no vcan can be had).
 if(TARGET loom-panda AND TARGET loom-sim)

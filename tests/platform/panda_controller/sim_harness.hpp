@@ -1,0 +1,20 @@
+// The controller in lockstep against sim's simulated arm, shared by the
+// lockstep tests (sim_lockstep_test.cpp) and the speed sweep (sim_speeds_test.cpp).
+#pragma once
+
+#include "loom/programs/panda/lockstep.hpp"
+#include "loom/sim/scene/cubby_world.hpp"
+#include "loom/sim/simulated_arm.hpp"
+
+namespace loom::controller::test {
+
+using SimHarness = Lockstep<sim::SimulatedArm, sim::SimulatedArmConfig>;  // the one-line swap
+
+inline sim::SimulatedArmConfig arm_config(const panda::CubbyFabricModel& model) {
+  sim::SimulatedArmConfig c;
+  c.buses = busplan::panda_default_config();  // the controller's plan: two CAN FD buses
+  for (int j = 0; j < 7; ++j) c.q0(j) = model.default_configurations[2](j);
+  return c;
+}
+
+}  // namespace loom::controller::test
