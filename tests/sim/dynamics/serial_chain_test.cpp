@@ -7,8 +7,8 @@
 
 #include "loom/sim/dynamics/integrator.hpp"
 #include "loom/sim/dynamics/panda_model.hpp"
-#include "random_states.hpp"
 #include "loom/test/effort.hpp"
+#include "random_states.hpp"
 #if defined(LOOM_HAVE_ALLOC_COUNTER)
 #include "loom/test/alloc_counter.hpp"
 #endif

@@ -19,6 +19,8 @@ inline constexpr int effort_divisor = 1;
 #endif
 
 /// `full` in the native builds, `full / effort_divisor` (at least 1) elsewhere.
-constexpr int scaled_count(int full) { return full / effort_divisor > 0 ? full / effort_divisor : 1; }
+constexpr int scaled_count(int full) {
+  return full / effort_divisor > 0 ? full / effort_divisor : 1;
+}
 
 }  // namespace loom::test

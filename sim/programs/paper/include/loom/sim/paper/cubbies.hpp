@@ -94,7 +94,7 @@ struct PairResult {
   int contacts = 0;
   double max_depth_m = 0;
   bool limit_violation = false;  ///< a joint outside the Panda's limits (the arm's state)
-  bool start_reached = true;      ///< the arm reached the start cubby first (run_pair)
+  bool start_reached = true;     ///< the arm reached the start cubby first (run_pair)
   // Sim plant only.
   bool supervisor_fault = false;  ///< the controller's run ended in a supervisor fault
   std::string note;               ///< why it failed, in words (empty if it did not)
