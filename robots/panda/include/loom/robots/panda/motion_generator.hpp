@@ -218,7 +218,12 @@ class CubbyMotionGenerator {
     const Scalar pn2 = p_next.squaredNorm();
     const Scalar rate = pn2 > Scalar(0) ? qd_.dot(p_next) / pn2 : sigma_next;
     sigma_ = std::fmin(std::fmax(rate, sigma_min), Scalar(1));
-    p_ = p_next;
+    // Below the lowest rate the fabric would run ahead of the arm without
+    // bound: one outlier acceleration (the float build, pressing joint 6 at its
+    // limit: 1e9 rad/s^2 for one step) left p at 1e6 rad/s, the played rate
+    // stuck at sigma_min, and p grew to 1e10 while the arm stood still. There
+    // the fabric's velocity is cut to what the arm executes along it.
+    p_ = rate < sigma_min ? p_next * (std::fmax(rate, Scalar(0)) / sigma_min) : p_next;
     return s;
   }
 
