@@ -428,17 +428,24 @@ CaseResult bus_drop_startup(const panda::CubbyFabricModel& m) {
   return r;
 }
 
+/// The first SDO start-up answer of joint 3's drive (once), as a fault window
+/// the caller gives its kind (drop or delay).
+StartupWindowFault first_sdo_answer_of_joint3(const panda::CubbyFabricModel& m, std::uint64_t seed) {
+  StartupWindowFault w;
+  w.once = true;
+  w.faults.seed = seed;
+  w.faults.id_mask = 0x7FF;
+  w.faults.id_match = canopen::sdo_response_cob_id(default_harness_config(m).buses.joints[2].drive.node_id);
+  w.faults.sender = static_cast<int>(drive_node);
+  return w;
+}
+
 CaseResult bus_sdo_response_lost(const panda::CubbyFabricModel& m) {
   CaseResult r;
   r.fault = "bus: the first SDO start-up response of joint 3's drive dropped";
   r.expected = "the write retried once after its 100 ms timeout, start-up succeeds, task completes";
-  StartupWindowFault w;
-  w.once = true;
-  w.faults.seed = 1111;
+  StartupWindowFault w = first_sdo_answer_of_joint3(m, 1111);
   w.faults.drop_ppm = 1'000'000;
-  w.faults.id_mask = 0x7FF;
-  w.faults.id_match = canopen::sdo_response_cob_id(default_harness_config(m).buses.joints[2].drive.node_id);
-  w.faults.sender = static_cast<int>(drive_node);
   auto h = run_startup_fault(m, w);
   record(*h, r);
   const ControllerReport& rep = h->controller().report();
@@ -457,16 +464,10 @@ CaseResult bus_sdo_response_late(const panda::CubbyFabricModel& m) {
       "bus: the first SDO start-up response of joint 3's drive delayed by 150 ms (past its 100 ms timeout)";
   r.expected =
       "the write retried once, the late answer rejected (not taken for a later write's), start-up succeeds, "
-      "task "
-      "completes";
-  StartupWindowFault w;
-  w.once = true;
-  w.faults.seed = 1212;
+      "task completes";
+  StartupWindowFault w = first_sdo_answer_of_joint3(m, 1212);
   w.faults.delay_ppm = 1'000'000;
   w.faults.delay_ns = 150'000'000;
-  w.faults.id_mask = 0x7FF;
-  w.faults.id_match = canopen::sdo_response_cob_id(default_harness_config(m).buses.joints[2].drive.node_id);
-  w.faults.sender = static_cast<int>(drive_node);
   auto h = run_startup_fault(m, w);
   record(*h, r);
   const ControllerReport& rep = h->controller().report();
