@@ -1048,6 +1048,47 @@ struct SoakState {
 };
 }  // namespace
 
+bool startup_failure_explained_by_frame_loss(const controller::StartupFailure& f) {
+  switch (f.error) {
+    case controller::StartupError::no_boot_up:            // one lost NMT reset or boot-up frame
+    case controller::StartupError::sdo_write_unanswered:  // every request or answer of one write lost
+      return true;
+    case controller::StartupError::supervisor_refused:
+      return supervisor::is_feedback_loss(f.supervisor_reason);
+    default:  // a drive's abort, a CiA 402 enable failure: not what the soak injects
+      return false;
+  }
+}
+
+void account_soak_tour(SoakResult& s, const ControllerReport& rep, bool ended) {
+  s.targets_reached += rep.targets_reached;
+  s.targets_missed += rep.targets_missed;
+  const BusTotals t = totals(rep);
+  s.feedback_missing += t.feedback_missing;
+  s.unexpected += t.unexpected;
+  s.send_failures += t.send_failures;
+  s.duplicates_seen += t.duplicates;
+  s.sdo_retries += rep.sdo_retries;
+  s.sdo_stale_responses += rep.sdo_stale_responses;
+  s.error_frames_seen = t.error_frames;  // the bus node's own counter: cumulative over sessions
+  // No strings here: this runs inside the allocation-free window.
+  if (rep.outcome == Outcome::supervisor_fault) {
+    ++s.supervisor_stops;
+    // Random frame loss, delay and error frames explain feedback loss only.
+    if (!supervisor::is_feedback_loss(rep.supervisor_reason)) ++s.unexplained_stops;
+    const auto i = static_cast<std::size_t>(rep.supervisor_reason);
+    if (i < s.stops_by_reason.size()) ++s.stops_by_reason[i];
+  } else if (rep.outcome == Outcome::startup_failed) {
+    ++s.startup_failures;
+    const auto i = static_cast<std::size_t>(rep.startup.error);
+    if (i < s.startup_failures_by_error.size()) ++s.startup_failures_by_error[i];
+    if (!startup_failure_explained_by_frame_loss(rep.startup)) ++s.unexplained_stops;
+  } else if (ended && rep.outcome != Outcome::completed) {
+    ++s.unexplained_stops;
+    ++s.other_ends;
+  }
+}
+
 SoakResult run_soak(const panda::CubbyFabricModel& m, std::uint64_t cycles, std::uint64_t seed,
                     void (*progress)(std::uint64_t, std::uint64_t), std::size_t tour_targets,
                     std::uint64_t (*allocation_count)()) {
@@ -1077,33 +1118,57 @@ SoakResult run_soak(const panda::CubbyFabricModel& m, std::uint64_t cycles, std:
   h.step();
   const std::uint64_t allocations_at_start = allocation_count ? allocation_count() : 0;
   std::uint64_t next_report = cycles / 10;
-  auto account = [&s](const ControllerReport& rep, bool ended) {
-    s.targets_reached += rep.targets_reached;
-    s.targets_missed += rep.targets_missed;
-    const BusTotals t = totals(rep);
-    s.feedback_missing += t.feedback_missing;
-    s.unexpected += t.unexpected;
-    s.send_failures += t.send_failures;
-    s.duplicates_seen += t.duplicates;
-    s.sdo_retries += rep.sdo_retries;
-    s.sdo_stale_responses += rep.sdo_stale_responses;
-    s.error_frames_seen = t.error_frames;  // the bus node's own counter: cumulative over sessions
-    // No strings here: this runs inside the allocation-free window.
-    if (rep.outcome == Outcome::supervisor_fault) {
-      ++s.supervisor_stops;
-      // Random frame loss, delay and error frames explain feedback loss only.
-      if (!supervisor::is_feedback_loss(rep.supervisor_reason)) ++s.unexplained_stops;
-      const auto i = static_cast<std::size_t>(rep.supervisor_reason);
-      if (i < s.stops_by_reason.size()) ++s.stops_by_reason[i];
-    } else if (ended && rep.outcome != Outcome::completed) {
-      ++s.unexplained_stops;
-      ++s.other_ends;
+  std::uint64_t tour_start = h.cycles();
+  std::array<Scalar, controller::joint_count> tour_start_q{};
+  auto note_tour_start = [&h, &tour_start, &tour_start_q]() {
+    tour_start = h.cycles();
+    for (int j = 0; j < controller::joint_count; ++j) tour_start_q[j] = h.arm().state().q(j);
+  };
+  note_tour_start();
+  auto log_tour = [&s, &h, &tour_start, &tour_start_q](const ControllerReport& rep) {
+    if (s.tour_count >= s.tours.size()) return;
+    SoakTour& t = s.tours[s.tour_count++];
+    t.start_q = tour_start_q;
+    t.start_cycle = tour_start;
+    t.end_cycle = h.cycles();
+    t.outcome = rep.outcome;
+    t.startup_error = rep.startup.error;
+    t.startup_joint = rep.startup.joint;
+    t.reason = rep.supervisor_reason;
+    t.reached = rep.targets_reached;
+    t.missed = rep.targets_missed;
+  };
+  std::uint64_t contacts_seen = h.invariants().contacts;
+  auto log_contacts = [&s, &h, &contacts_seen]() {
+    const sim::ContactMonitor* mon = h.arm().contacts();
+    if (mon == nullptr) return;
+    while (contacts_seen < mon->events().size()) {
+      const sim::ContactEvent& e = mon->events()[contacts_seen++];
+      if (s.contact_count >= s.contact_log.size()) continue;
+      SoakContact& c = s.contact_log[s.contact_count++];
+      c.cycle = h.cycles();
+      c.link = e.link;
+      c.box = e.box;
+      c.onset_depth_m = e.depth_m;
+      c.tour = s.sessions - 1;
+      c.target = h.controller().current_target();
+      c.phase = h.controller().phase();
+      const panda::CubbyMotionGenerator& g = h.controller().generator();
+      c.fabric_clearance_m = g.fabric().min_clearance_m;
+      c.fitted_clearance_m = g.fabric().min_fitted_clearance_m;
+      c.closest_point = g.fabric().closest_point;
+      c.time_scale = g.time_scale();
+      c.limited = g.limited();
     }
   };
+  auto account = [&s](const ControllerReport& rep, bool ended) { account_soak_tour(s, rep, ended); };
   while (h.cycles() < cycles) {
     h.step();
+    log_contacts();
     if (h.controller().finished()) {
       account(h.controller().report(), true);
+      log_tour(h.controller().report());
+      note_tour_start();
       h.restart_controller();  // a new tour from where the arm is
       ++s.sessions;
     }
@@ -1113,6 +1178,7 @@ SoakResult run_soak(const panda::CubbyFabricModel& m, std::uint64_t cycles, std:
     }
   }
   account(h.controller().report(), false);  // the tour in progress
+  log_tour(h.controller().report());
   if (allocation_count) s.allocations_after_start = allocation_count() - allocations_at_start;
   s.cycles = h.cycles();
   s.injected = h.injected();
@@ -1174,6 +1240,34 @@ std::string format_table(const std::vector<CaseResult>& results) {
   return t;
 }
 
+std::string format_soak_details(const SoakResult& s, const sim::Scene& scene) {
+  std::string t;
+  for (std::size_t i = 0; i < s.tour_count; ++i) {
+    const SoakTour& r = s.tours[i];
+    t += "tour " + num(i) + ": cycles " + num(r.start_cycle) + "-" + num(r.end_cycle) + ", " +
+         controller::to_string(r.outcome) + ", " + num(r.reached) + " reached, " + num(r.missed) + " missed";
+    if (r.startup_error != controller::StartupError::none)
+      t += std::string(", start-up: ") + controller::to_string(r.startup_error) + " (joint " +
+           num(r.startup_joint + 1) + ")";
+    if (r.reason != Reason::none) t += std::string(", supervisor: ") + supervisor::to_string(r.reason);
+    t += ", from q =";
+    for (const Scalar q : r.start_q) t += fmt(" %.4f", q);
+    t += "\n";
+  }
+  for (std::size_t i = 0; i < s.contact_count; ++i) {
+    const SoakContact& c = s.contact_log[i];
+    const std::size_t box = static_cast<std::size_t>(c.box);
+    t += "contact " + num(i) + ": cycle " + num(c.cycle) + ", tour " + num(c.tour) + ", target " +
+         num(c.target) + " (" + controller::to_string(c.phase) + "), " + sim::panda_link_name(c.link) +
+         " on " + (box < scene.boxes.size() ? scene.boxes[box].name : std::string("?")) +
+         fmt(", %.5f m deep at the onset", c.onset_depth_m) +
+         fmt(", fabric clearance: covering %.5f m", c.fabric_clearance_m) + " (point " +
+         num(c.closest_point) + ")" + fmt(", fitted %.5f m", c.fitted_clearance_m) +
+         fmt(", time scale %.3f", c.time_scale) + ", limit flags " + num(c.limited) + "\n";
+  }
+  return t;
+}
+
 std::string format_soak(const SoakResult& s) {
   std::string t;
   t += "soak: " + num(s.cycles) + " cycles (" + fmt("%.0f s", double(s.cycles) * 1e-3) + " of robot time), " +
@@ -1184,8 +1278,17 @@ std::string format_soak(const SoakResult& s) {
     if (s.stops_by_reason[i] > 0)
       reasons += std::string(reasons.empty() ? "" : ", ") + supervisor::to_string(static_cast<Reason>(i)) +
                  " x" + num(s.stops_by_reason[i]);
-  if (s.other_ends > 0) reasons += std::string(reasons.empty() ? "" : ", ") + "other x" + num(s.other_ends);
   if (!reasons.empty()) t += " (" + reasons + ")";
+  t += ", " + num(s.startup_failures) + " failed start-ups";
+  std::string errors;
+  for (std::size_t i = 0; i < s.startup_failures_by_error.size(); ++i)
+    if (s.startup_failures_by_error[i] > 0)
+      errors += std::string(errors.empty() ? "" : ", ") +
+                controller::to_string(static_cast<controller::StartupError>(i)) + " x" +
+                num(s.startup_failures_by_error[i]);
+  if (!errors.empty()) t += " (" + errors + ")";
+  if (s.other_ends > 0) t += ", " + num(s.other_ends) + " other ends";
+  if (s.unexplained_stops > 0) t += ", " + num(s.unexplained_stops) + " UNEXPLAINED";
   t += "; injected: " + num(s.injected.dropped) + " dropped, " + num(s.injected.duplicated) +
        " duplicated, " + num(s.injected.delayed) + " delayed, " + num(s.injected.error_frames) +
        " error frames; seen: " + num(s.feedback_missing) + " missing feedback PDOs, " +

@@ -103,6 +103,9 @@ int main(int argc, char** argv) {
         loom::faults::run_soak(model, soak, seed, quiet ? nullptr : soak_progress);
     ok = ok && s.pass();
     std::printf("\n%s\n", loom::faults::format_soak(s).c_str());
+    if (!quiet)
+      std::fprintf(stderr, "%s",
+                   loom::faults::format_soak_details(s, loom::sim::scene_from_cubbies(model.scene)).c_str());
   }
   return ok ? 0 : 1;
 }

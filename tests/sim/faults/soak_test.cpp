@@ -8,6 +8,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 
 #include "loom/sim/faults/campaign.hpp"
 #if LOOM_HAVE_COUNTER
@@ -23,7 +24,8 @@ int soak_cycles() {
   char* end = nullptr;
   const long cycles = std::strtol(text, &end, 10);
   if (end == text || *end != '\0' || cycles <= 0 || cycles > 100000000) {
-    std::fprintf(stderr, "error: LOOM_SOAK_CYCLES must be a positive integer (at most 1e8), got '%s'\n", text);
+    std::fprintf(stderr, "error: LOOM_SOAK_CYCLES must be a positive integer (at most 1e8), got '%s'\n",
+                 text);
     std::exit(2);
   }
   return static_cast<int>(cycles);
@@ -41,8 +43,7 @@ TEST_CASE("soak: random low-rate bus faults on a cubby tour never break an invar
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
   std::printf("soak: %d cycles\n", cycles);  // (stdout's buffer exists before the window)
 #if LOOM_HAVE_COUNTER
-  const faults::SoakResult s =
-      faults::run_soak(model, cycles, 7, progress, 0, test::allocation_count);
+  const faults::SoakResult s = faults::run_soak(model, cycles, 7, progress, 0, test::allocation_count);
   CHECK(s.allocations_after_start == 0);
 #else
   const faults::SoakResult s = faults::run_soak(model, cycles, 7, progress);
@@ -76,3 +77,53 @@ TEST_CASE("soak: no allocation after start-up, restarts of the controller includ
   CHECK(s.allocations_after_start == 0);
 }
 #endif
+
+TEST_CASE("soak bookkeeping: every tour ending is classified, a failed start-up explicitly") {
+  using controller::ControllerReport;
+  using controller::Outcome;
+  using controller::StartupError;
+  faults::SoakResult s;
+  ControllerReport completed;
+  completed.outcome = Outcome::completed;
+  completed.targets_reached = 9;
+  completed.targets_missed = 1;
+  faults::account_soak_tour(s, completed, true);
+  // A lost boot-up message (NMT is sent once) and a start-up write whose every request was lost:
+  // what the soak's random frame loss can do, counted as failed start-ups, not as "other".
+  ControllerReport no_boot;
+  no_boot.outcome = Outcome::startup_failed;
+  no_boot.startup.error = StartupError::no_boot_up;
+  no_boot.startup.joint = 3;
+  faults::account_soak_tour(s, no_boot, true);
+  ControllerReport unanswered;
+  unanswered.outcome = Outcome::startup_failed;
+  unanswered.startup.error = StartupError::sdo_write_unanswered;
+  faults::account_soak_tour(s, unanswered, true);
+  CHECK(s.targets_reached == 9);
+  CHECK(s.targets_missed == 1);
+  CHECK(s.startup_failures == 2);
+  CHECK(s.startup_failures_by_error[static_cast<std::size_t>(StartupError::no_boot_up)] == 1);
+  CHECK(s.startup_failures_by_error[static_cast<std::size_t>(StartupError::sdo_write_unanswered)] == 1);
+  CHECK(s.other_ends == 0);
+  CHECK(s.unexplained_stops == 0);
+  CHECK(faults::format_soak(s).find("2 failed start-ups (no boot-up message x1") != std::string::npos);
+  // A drive's SDO abort is not something the soak injects: unexplained.
+  ControllerReport aborted;
+  aborted.outcome = Outcome::startup_failed;
+  aborted.startup.error = StartupError::sdo_write_failed;
+  faults::account_soak_tour(s, aborted, true);
+  CHECK(s.startup_failures == 3);
+  CHECK(s.unexplained_stops == 1);
+  // A stop request (the soak never makes one) is "other", and unexplained.
+  ControllerReport requested;
+  requested.outcome = Outcome::stopped_on_request;
+  faults::account_soak_tour(s, requested, true);
+  CHECK(s.other_ends == 1);
+  CHECK(s.unexplained_stops == 2);
+  // The tour still running when the soak ends is neither.
+  ControllerReport running;
+  faults::account_soak_tour(s, running, false);
+  CHECK(s.other_ends == 1);
+  CHECK(s.unexplained_stops == 2);
+  CHECK(!s.pass());
+}

@@ -50,6 +50,32 @@ const CaseInfo* find_case(const char* id);
 /// tour restarted (a new controller on the same buses, no heap) whenever it
 /// ends, with random bus faults at a low rate on every frame. `progress` is
 /// called about every 10 % (may be null).
+/// How one tour of the soak ended (recorded in SoakResult::tours, first tour_capacity tours).
+struct SoakTour {
+  std::uint64_t start_cycle = 0, end_cycle = 0;  ///< harness cycles (end: the cycle it finished in)
+  controller::Outcome outcome = controller::Outcome::none;  ///< none: still running at the end
+  controller::StartupError startup_error = controller::StartupError::none;
+  int startup_joint = -1;
+  supervisor::Reason reason = supervisor::Reason::none;
+  std::size_t reached = 0, missed = 0;
+  std::array<Scalar, controller::joint_count> start_q{};  ///< the true arm's joints when the tour began
+};
+/// A contact the simulator reported during the soak, with where the tour was.
+struct SoakContact {
+  std::uint64_t cycle = 0;
+  int link = 0, box = 0;     ///< sim::panda_link_name(link); the scene's box index
+  Scalar onset_depth_m = 0;  ///< the depth at the onset (the monitor keeps the deepest overall)
+  std::uint32_t tour = 0;    ///< 0-based tour index
+  int target = -1;           ///< the tour's current target index
+  controller::Phase phase = controller::Phase::idle;
+  Scalar fabric_clearance_m = 0;  ///< the fabric's smallest covering-sphere clearance at that cycle
+  Scalar fitted_clearance_m = 0;  ///< ... and cuRobo-sphere clearance (the spheres its barrier acts on)
+  int closest_point = -1;         ///< the fabric's collision point with fabric_clearance_m
+  Scalar time_scale = 0;          ///< the motion generator's rate sigma
+  unsigned limited = 0;           ///< the generator's panda::LimitFlags of the last step
+};
+inline constexpr std::size_t soak_tour_capacity = 256, soak_contact_capacity = 32;
+
 struct SoakResult {
   std::uint64_t cycles = 0;
   std::uint32_t sessions = 0;  ///< controller runs (tours) started
@@ -57,7 +83,15 @@ struct SoakResult {
   std::uint32_t supervisor_stops = 0;               ///< tours ended by the supervisor
   std::uint32_t unexplained_stops = 0;              ///< ...for a reason no injected fault explains
   std::array<std::uint32_t, 64> stops_by_reason{};  ///< indexed by supervisor::Reason
-  std::uint32_t other_ends = 0;  ///< tours that ended neither completed nor by the supervisor
+  /// Tours whose start-up failed (the drives never enabled), by controller::StartupError. Random
+  /// frame loss explains a missing boot-up message (NMT reset and boot-up are sent once, no retry),
+  /// a start-up write left unanswered by all its 1 + sdo_max_retries requests, and a supervisor
+  /// refusal for feedback loss; any other start-up failure counts in unexplained_stops.
+  std::uint32_t startup_failures = 0;
+  std::array<std::uint32_t, 8> startup_failures_by_error{};
+  /// Tours that ended neither completed, nor by the supervisor, nor in a failed start-up (a stop
+  /// request, which the soak never makes): each is also an unexplained stop.
+  std::uint32_t other_ends = 0;
   /// Allocations from the end of the set-up (harness built, drives powered, the first cycle run)
   /// to the end of the last cycle; only counted if run_soak was given an allocation counter.
   std::uint64_t allocations_after_start = 0;
@@ -67,8 +101,18 @@ struct SoakResult {
   std::uint64_t sdo_retries = 0;      ///< SDO start-up requests sent again (ControllerReport::sdo_retries)
   std::uint64_t sdo_stale_responses = 0;  ///< late SDO answers rejected
   Invariants invariants{};
+  std::array<SoakTour, soak_tour_capacity> tours{};  ///< the first tour_count tours (capacity-bound)
+  std::size_t tour_count = 0;
+  std::array<SoakContact, soak_contact_capacity> contact_log{};
+  std::size_t contact_count = 0;
   bool pass() const { return invariants.hold() && unexplained_stops == 0 && injected.total() > 0; }
 };
+/// Whether random frame loss explains a start-up failure (see SoakResult::startup_failures).
+bool startup_failure_explained_by_frame_loss(const controller::StartupFailure& f);
+/// Adds one tour's report to the soak's totals and classifies how it ended (`ended`: the tour
+/// finished; false for the tour still running when the soak stops). No allocation.
+void account_soak_tour(SoakResult& s, const controller::ControllerReport& rep, bool ended);
+
 /// `tour_targets`: how many of the reachable cubbies one tour visits (0: all of them, about 50 s).
 SoakResult run_soak(const panda::CubbyFabricModel& model, std::uint64_t cycles, std::uint64_t seed,
                     void (*progress)(std::uint64_t done, std::uint64_t total) = nullptr,
@@ -77,6 +121,8 @@ SoakResult run_soak(const panda::CubbyFabricModel& model, std::uint64_t cycles, 
 /// The README table (Markdown) of the results.
 std::string format_table(const std::vector<CaseResult>& results);
 std::string format_soak(const SoakResult& soak);
+/// One line per tour that did not complete and per contact (for analysis; `scene` names the boxes).
+std::string format_soak_details(const SoakResult& soak, const sim::Scene& scene);
 /// One line per case for a terminal / test log.
 std::string describe(const CaseResult& r);
 
