@@ -52,6 +52,7 @@ CubbyFabricModel make_cubby_fabric_model(const BasePose& base, const CubbyFabric
   for (int k = 0; k < cover_point_count; ++k) {
     m.collision_points[fitted_point_count + k] = cover[k].center;
     m.collision_radii[fitted_point_count + k] = cover[k].radius_m;
+    m.cover_capsule[k] = cover[k].capsule;
   }
   return m;
 }
@@ -221,7 +222,10 @@ Status evaluate_cubby_fabric(const CubbyFabricModel& model, CubbyFabricData& dat
   for (int k = 0; k < collision_point_count; ++k) {
     TaskState<3, dof>& pt = data.points[k];
     const bool cover = k >= fitted_point_count;
-    const bool barrier = p.layers >= 3 && (!cover || p.cover_barrier);
+    const bool barrier =
+        p.layers >= 3 &&
+        (!cover || p.cover_barrier ||
+         ((p.cover_barrier_capsules >> model.cover_capsule[k - fitted_point_count]) & 1u) != 0);
     if (barrier)
       point_state(data.kinematics, model.collision_points[k], pt);
     else

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
 #include "loom/sim/faults/campaign.hpp"
 #if LOOM_HAVE_COUNTER
@@ -126,4 +127,39 @@ TEST_CASE("soak bookkeeping: every tour ending is classified, a failed start-up 
   CHECK(s.other_ends == 1);
   CHECK(s.unexplained_stops == 2);
   CHECK(!s.pass());
+}
+
+TEST_CASE(
+    "soak regression: from the posture of the soak's contact the finger capsule stays clear of the walls") {
+  // The 1,000,000-cycle soak (seed 1) at 158dbf7: its 16th tour started from this posture (the
+  // true arm, printed to 4 decimals by loom-faults --soak) and 20,215 cycles later, on its way to
+  // the third cubby (front-low-right) at full rate (time scale 1, no generator limit), Franka's
+  // finger capsule touched wall2, 0.3 mm deep, while the cuRobo spheres the barrier acted on kept
+  // 35.7 mm: the capsule spans the gap between the open fingers, which no cuRobo sphere covers.
+  // From the rounded posture, without the finger capsule's barrier (robots/panda
+  // CubbyFabricParams::cover_barrier_capsules), the same approach ran the capsule's covering
+  // spheres to 4.4 mm: so close a pass turns into a contact with a small change of the start.
+  // The fabric's covering-sphere clearance bounds the capsules' from below (capsule_cover.hpp),
+  // so we require that clearance to stay above one covering inflation (5 mm).
+  const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
+  faults::HarnessConfig config = faults::default_harness_config(model);
+  const double q0[] = {-1.6766, -0.1300, 0.0541, -1.9910, -0.2367, 3.3704, 0.3025};
+  for (int j = 0; j < panda::dof; ++j) config.arm.q0(j) = q0[j];
+  std::vector<controller::Target> tour;
+  for (const panda::Cubby& c : model.scene.cubbies) {
+    controller::Target t;
+    if (c.reachable && controller::make_cubby_target(model.scene, c.name, t)) tour.push_back(t);
+  }
+  faults::FaultHarness h(model, config, tour);
+  h.start();
+  h.run(30000);  // past the contact's cycle (20,215) and the third target
+  const faults::Invariants& inv = h.invariants();
+  const controller::ControllerReport& rep = h.controller().report();
+  INFO("contacts " << inv.contacts << ", deepest " << inv.contact_depth_m << " m; fabric clearance "
+                   << rep.min_clearance_m << " m; targets reached " << rep.targets_reached << ", missed "
+                   << rep.targets_missed);
+  CHECK(inv.contacts == 0);
+  CHECK(inv.hold());
+  CHECK(rep.min_clearance_m > Scalar(panda::capsule_cover_inflation_m));
+  CHECK(rep.targets_reached >= 2);
 }

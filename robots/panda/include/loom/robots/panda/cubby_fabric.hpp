@@ -78,6 +78,16 @@ struct CubbyFabricParams {
   /// with the fitted ones, and as a guard beside them a barrier strong enough
   /// to matter held the arm at the same edges, a weak one let contacts through.
   bool cover_barrier = false;
+  /// Capsules (bit c: franka_capsules[c]) whose covering spheres get the cover barrier even with
+  /// cover_barrier off. On: the finger capsule (index 9, hand frame, (0, +-0.05, 0.1), r = 0.02).
+  /// It spans the gap between the open fingers, where the cuRobo set has no sphere (its four finger
+  /// spheres sit at |y| >= 0.05), so a wall edge between the fingers is invisible to the fitted
+  /// barrier: in the 1,000,000-cycle fault soak the hand touched wall2 (0.3 mm deep) while the
+  /// fitted spheres kept 35.7 mm (the covering sphere at the capsule's middle: -4.9 mm). With this
+  /// capsule's five covering spheres under the barrier the nominal sim-plant sweep (loom-paper
+  /// cubbies --bases nominal --no-ablation) went from 89/90 pairs (98.9 %, min clearance 15 mm) to
+  /// 90/90 (28 mm), mean time 5.28 -> 5.49 s.
+  std::uint32_t cover_barrier_capsules = 1u << 9;
   CircleRepulsionTerm::Params cover_collision{Scalar(0.01), Scalar(1e-10), true, PolicyForm::geometric};
   Scalar collision_margin_m = Scalar(0.0);   ///< subtracted from the clearance the barrier sees
   Scalar collision_floor_m = Scalar(0.002);  ///< clearance below this is clamped (inside a wall)
@@ -118,6 +128,7 @@ struct CubbyFabricModel {
   std::array<Vec<3>, default_configuration_count> default_end_effector{};  ///< TCP of each candidate
   std::array<PointOnFrame<Scalar>, collision_point_count> collision_points{};
   std::array<Scalar, collision_point_count> collision_radii{};
+  std::array<int, cover_point_count> cover_capsule{};  ///< franka_capsules index of each covering sphere
   PointOnFrame<Scalar> end_effector{Frame::tcp, Vec<3>::Zero()};
 };
 
