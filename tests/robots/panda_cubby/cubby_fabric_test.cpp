@@ -276,10 +276,6 @@ TEST_CASE(
   for (Vec<7>& q : model.default_configurations) q(5) = Scalar(panda::PandaModel::q_max_rad[5] + 0.3);
   model.params.default_config.lambda_dc = Scalar(10);
   model.params.default_config.k = Scalar(100);
-  // The finger capsule's barrier (on by default) keeps this hand farther from the walls on the
-  // way, and joint 6 then stays 0.45 rad short of its limit (no hard-bound step): without it the
-  // pressing this case is built on happens.
-  model.params.cover_barrier_capsules = 0;
   panda::CubbyMotionGenerator gen(model);
   const panda::MotionLimits limits = panda::MotionLimits::panda(Scalar(0.9));
   gen.reset(start);

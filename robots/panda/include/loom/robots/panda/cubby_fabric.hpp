@@ -42,6 +42,10 @@ inline constexpr int fitted_point_count = PandaModel::collision_sphere_count;
 inline constexpr int cover_point_count = capsule_cover_count;
 inline constexpr int collision_point_count = fitted_point_count + cover_point_count;
 inline constexpr int default_configuration_count = 5;
+/// CubbyFabricParams::cover_barrier_capsules bit of Franka's finger capsule (franka_capsules[9]).
+inline constexpr std::uint32_t finger_capsule_bit = 1u << 9;
+static_assert(franka_capsules[9].frame == Frame::hand && franka_capsules[9].radius_m == 0.02,
+              "finger_capsule_bit names the finger capsule");
 
 /// Every parameter of the cubby fabric, in one place. Values are ours (the
 /// paper publishes the structure, not its gains), tuned on the cubby tour.
@@ -79,15 +83,17 @@ struct CubbyFabricParams {
   /// to matter held the arm at the same edges, a weak one let contacts through.
   bool cover_barrier = false;
   /// Capsules (bit c: franka_capsules[c]) whose covering spheres get the cover barrier even with
-  /// cover_barrier off. On: the finger capsule (index 9, hand frame, (0, +-0.05, 0.1), r = 0.02).
-  /// It spans the gap between the open fingers, where the cuRobo set has no sphere (its four finger
-  /// spheres sit at |y| >= 0.05), so a wall edge between the fingers is invisible to the fitted
-  /// barrier: in the 1,000,000-cycle fault soak the hand touched wall2 (0.3 mm deep) while the
-  /// fitted spheres kept 35.7 mm (the covering sphere at the capsule's middle: -4.9 mm). With this
-  /// capsule's five covering spheres under the barrier the nominal sim-plant sweep (loom-paper
-  /// cubbies --bases nominal --no-ablation) went from 89/90 pairs (98.9 %, min clearance 15 mm) to
-  /// 90/90 (28 mm), mean time 5.28 -> 5.49 s.
-  std::uint32_t cover_barrier_capsules = 1u << 9;
+  /// cover_barrier off. The finger capsule (index 9, finger_capsule_bit; hand frame,
+  /// (0, +-0.05, 0.1), r = 0.02) spans the gap between the open fingers, where the cuRobo set has
+  /// no sphere (its four finger spheres sit at |y| >= 0.05), so a wall edge between the fingers is
+  /// invisible to the fitted barrier: in the 1,000,000-cycle fault soak the hand touched wall2
+  /// (0.3 mm deep) while the fitted spheres kept 35.7 mm. With this capsule's five covering spheres
+  /// under the barrier, the nominal sim-plant sweep (loom-paper cubbies --bases nominal
+  /// --no-ablation) went from 89/90 pairs (98.9 %, min clearance 15 mm) to 90/90 (28 mm), but the
+  /// fast runs lost targets: path consistency at 1.5 m/s reached 5 of 7 (test_sim_paper_speeds
+  /// wants 7), loom-panda's tour at one of its six speeds 4 of 5, and the soak's tours 133 of 166
+  /// targets within 8 s against 140 of 168. So it is off until the barrier is tuned for speed.
+  std::uint32_t cover_barrier_capsules = 0;
   CircleRepulsionTerm::Params cover_collision{Scalar(0.01), Scalar(1e-10), true, PolicyForm::geometric};
   Scalar collision_margin_m = Scalar(0.0);   ///< subtracted from the clearance the barrier sees
   Scalar collision_floor_m = Scalar(0.002);  ///< clearance below this is clamped (inside a wall)
