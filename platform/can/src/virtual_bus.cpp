@@ -108,6 +108,7 @@ void VirtualBusEngine::set_faults(const FaultConfig& faults) {
   faults_ = faults;
   // splitmix64 needs no particular seed; mixing the seed once makes seeds 0, 1, 2 unrelated.
   rng_state_ = faults.seed ^ 0x9E3779B97F4A7C15ull;
+  faulted_ = 0;
   faults_active_ = faults.drop_ppm || faults.delay_ppm || faults.duplicate_ppm || faults.corrupt_ppm ||
                    faults.error_frame_ppm || faults.bus_off_ppm;
 }
@@ -285,7 +286,8 @@ std::size_t VirtualBusEngine::transmit(const Candidate& c) {
   Frame f = tx.tx_.front().frame;
   const std::uint64_t frame_ns = tx.tx_.front().duration_ns;
   const bool eligible = faults_active_ && (f.id & faults_.id_mask) == (faults_.id_match & faults_.id_mask) &&
-                        (faults_.sender < 0 || faults_.sender == static_cast<int>(tx.index_));
+                        (faults_.sender < 0 || faults_.sender == static_cast<int>(tx.index_)) &&
+                        (faults_.max_faults == 0 || faulted_ < faults_.max_faults);
 
   // Always the same dice in the same order for an eligible attempt, so one
   // fault's outcome never shifts the random stream of the others.
@@ -299,6 +301,7 @@ std::size_t VirtualBusEngine::transmit(const Candidate& c) {
     corrupt_bit = random();
     duplicate = roll(faults_.duplicate_ppm);
     delay = roll(faults_.delay_ppm);
+    if (error_frame || bus_off || drop || corrupt || duplicate || delay) ++faulted_;
   }
 
   if (bus_off) {

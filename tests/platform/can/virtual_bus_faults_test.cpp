@@ -172,6 +172,17 @@ TEST_CASE("sender filter: only the named node's frames are faulted") {
   CHECK(lost.got.empty());
 }
 
+TEST_CASE("max_faults: only the first eligible frames are faulted, the rest arrive") {
+  FaultConfig f = only(&FaultConfig::drop_ppm, 1'000'000);
+  f.max_faults = 1;
+  const Run one = run_with(f);
+  CHECK(one.injected.dropped == 1);
+  REQUIRE(one.got.size() == frames_per_run - 1);
+  CHECK(one.got.front().seq == 1);  // the first frame was the one lost
+  f.max_faults = 3;
+  CHECK(run_with(f).injected.dropped == 3);
+}
+
 TEST_CASE("corrupt fault: exactly the injected frames carry one flipped payload bit") {
   const Run run = run_with(only(&FaultConfig::corrupt_ppm, 100'000));
   REQUIRE(run.got.size() == frames_per_run);

@@ -63,6 +63,9 @@ struct FaultConfig {
   std::uint32_t id_match = 0;
   /// Only frames sent by this node (its index on the bus) are faulted; -1: every node's.
   int sender = -1;
+  /// Stop after this many frames were faulted (0: no limit): "the first such frame" even when
+  /// several of them go out in one cycle. Counted from set_faults().
+  std::uint32_t max_faults = 0;
 };
 
 /// What the fault injector did (not what the nodes noticed).
@@ -237,6 +240,7 @@ class VirtualBusEngine {
   FaultConfig faults_{};
   FaultCounters injected_{};
   bool faults_active_ = false;
+  std::uint32_t faulted_ = 0;  ///< frames faulted since set_faults (for FaultConfig::max_faults)
   std::uint64_t rng_state_ = 0;
   std::span<VirtualBusNode> nodes_;
   std::span<detail::ScheduledDelivery> scheduled_;
