@@ -148,6 +148,109 @@ TEST_CASE("heartbeat consumer times out each node on its own timeout and recover
   CHECK_FALSE(silent.health(4)->seen);
 }
 
+namespace {
+/// What a BootUpSequence step sent: (node, frame) pairs.
+struct SentResets {
+  std::array<can::Frame, 8> frames{};
+  std::array<std::uint8_t, 8> nodes{};
+  std::size_t count = 0;
+  auto sink() {
+    return [this](std::uint8_t node, const can::Frame& f) {
+      if (count < frames.size()) {
+        nodes[count] = node;
+        frames[count++] = f;
+      }
+    };
+  }
+};
+Heartbeat boot_up(std::uint8_t node) {
+  return Heartbeat{node, NmtState::boot_up};
+}
+}  // namespace
+
+TEST_CASE("boot-up sequence: one addressed reset per node, done once every boot-up came after it") {
+  BootUpSequence<3> b(NmtCommand::reset_communication, 100 * ms, 2);
+  REQUIRE(b.add_node(1));
+  REQUIRE(b.add_node(2));
+  CHECK_FALSE(b.add_node(2));  // already watched
+  CHECK_FALSE(b.add_node(0));  // not a node ID
+  CHECK_FALSE(b.add_node(128));
+  CHECK(b.status() == BootUpStatus::idle);
+  // A boot-up before any reset (a power-on boot-up still queued) says nothing about the reset.
+  CHECK_FALSE(b.on_heartbeat(boot_up(1)));
+  CHECK(b.node(1)->ignored_boot_ups == 1);
+  SentResets s;
+  CHECK(b.step(0, s.sink()) == BootUpStatus::waiting);
+  REQUIRE(s.count == 2);
+  CHECK(same_on_wire(s.frames[0], make_frame(0x000, {0x82, 0x01})));  // reset communication, node 1
+  CHECK(same_on_wire(s.frames[1], make_frame(0x000, {0x82, 0x02})));
+  CHECK(s.nodes[1] == 2);
+  CHECK_FALSE(b.add_node(3));  // started: the node list is fixed
+  // Heartbeats that are not boot-ups, and boot-ups of nodes not watched, do not count.
+  CHECK_FALSE(b.on_heartbeat(Heartbeat{1, NmtState::pre_operational}));
+  CHECK_FALSE(b.on_heartbeat(boot_up(9)));
+  CHECK(b.on_heartbeat(boot_up(1)));
+  CHECK_FALSE(b.on_heartbeat(boot_up(1)));  // a repeat
+  CHECK(b.step(1 * ms, s.sink()) == BootUpStatus::waiting);
+  CHECK(s.count == 2);  // nothing due
+  CHECK(b.on_heartbeat(boot_up(2)));
+  CHECK(b.step(2 * ms, s.sink()) == BootUpStatus::done);
+  CHECK(b.retries() == 0);
+  CHECK(b.node(1)->resets == 1);
+  CHECK(b.step(500 * ms, s.sink()) == BootUpStatus::done);  // stays done, sends nothing
+  CHECK(s.count == 2);
+}
+
+TEST_CASE("boot-up sequence: a node without boot-up gets its reset again after the timeout, others not") {
+  BootUpSequence<2> b(NmtCommand::reset_node, 100 * ms, 2);
+  REQUIRE(b.add_node(4));
+  REQUIRE(b.add_node(5));
+  SentResets s;
+  b.step(0, s.sink());
+  REQUIRE(s.count == 2);
+  CHECK(same_on_wire(s.frames[0], make_frame(0x000, {0x81, 0x04})));  // reset node, node 4
+  CHECK(b.on_heartbeat(boot_up(4)));                                  // node 5's reset or boot-up lost
+  CHECK(b.step(100 * ms, s.sink()) == BootUpStatus::waiting);         // exactly at the timeout: not yet
+  CHECK(s.count == 2);
+  CHECK(b.step(101 * ms, s.sink()) == BootUpStatus::waiting);
+  REQUIRE(s.count == 3);
+  CHECK(s.nodes[2] == 5);
+  CHECK(same_on_wire(s.frames[2], make_frame(0x000, {0x81, 0x05})));
+  CHECK(b.retries() == 1);
+  CHECK(b.on_heartbeat(boot_up(5)));
+  CHECK(b.step(102 * ms, s.sink()) == BootUpStatus::done);
+  CHECK(b.node(5)->resets == 2);
+  CHECK(b.node(4)->resets == 1);
+  CHECK(b.failed_node() == 0);
+}
+
+TEST_CASE("boot-up sequence: a silent node fails after 1 + max_retries resets, each a full timeout apart") {
+  BootUpSequence<1> b(NmtCommand::reset_communication, 100 * ms, nmt_reset_max_retries);
+  REQUIRE(b.add_node(7));
+  SentResets s;
+  std::uint64_t failed_at = 0;
+  std::size_t sent = 0;
+  for (std::uint64_t t = 0; t <= 1000 * ms; t += ms) {
+    s.count = 0;
+    if (b.step(t, s.sink()) == BootUpStatus::failed) {
+      failed_at = t;
+      break;
+    }
+    sent += s.count;
+  }
+  CHECK(sent == 1u + nmt_reset_max_retries);
+  CHECK(b.retries() == nmt_reset_max_retries);
+  CHECK(b.failed_node() == 7);
+  CHECK(b.failed_attempts() == 1 + nmt_reset_max_retries);
+  // Resets at 0, 101, 202, ... ms (each due 1 ms past its timeout), the failure 101 ms after the last.
+  CHECK(failed_at == (1u + nmt_reset_max_retries) * 101 * ms);
+  // A boot-up after the failure changes nothing.
+  b.on_heartbeat(boot_up(7));
+  CHECK(b.step(failed_at + ms, s.sink()) == BootUpStatus::failed);
+  // The documented defaults: the start-up gives up inside the former single 2 s wait.
+  static_assert((1u + nmt_reset_max_retries) * boot_up_timeout_ns <= 2'000'000'000u);
+}
+
 TEST_CASE("EMCY golden frame, decode and the consumer's active-error flag") {
   EmcyMessage m{3, 0x2310, 0x03, {0xDE, 0xAD, 0xBE, 0xEF, 0x01}};
   CHECK(same_on_wire(encode_emcy(m), make_frame(0x083, {0x10, 0x23, 0x03, 0xDE, 0xAD, 0xBE, 0xEF, 0x01})));

@@ -204,4 +204,143 @@ class HeartbeatConsumer {
   FrameCounters counters_{};
 };
 
+/// Time the master waits for a node's boot-up message after an NMT reset command
+/// before it sends the command again (ns). CiA 301 (7.2.8, network management) sets
+/// no such time: NMT module control is unconfirmed, and the only sign that a reset
+/// took effect is the boot-up message (COB-ID 0x700 + node, one byte 0x00), sent once
+/// when the node leaves Initialisation for Pre-operational; neither is repeated by the
+/// node. Reset communication only re-initialises the communication objects
+/// (0x1000-0x1FFF): the virtual drives (sim/drives) answer within their next 1 ms
+/// cycle. 300 ms is 300 such cycles; with the retries below the start-up gives up after
+/// 6 x 300 ms = 1.8 s, inside the single 2 s wait it had before it retried. A slow node
+/// is not hurt by a retry: CiA 301's NMT state diagram leaves Initialisation only for
+/// Pre-operational, with the boot-up message, so a reset reaching a node still
+/// initialising is not acted on and the boot-up that follows counts; one reaching it just
+/// after its boot-up resets it once more, before any start-up SDO write (those start only
+/// once every boot-up is in and go out after the reset, from the same sender on the same
+/// bus), and its second boot-up is ignored.
+inline constexpr std::uint64_t boot_up_timeout_ns = 300'000'000;
+
+/// Times an NMT reset is sent again to a node whose boot-up message has not arrived
+/// (at most 1 + 5 resets per node). A node fails to boot when its reset or its boot-up
+/// is lost, q = 1 - (1 - p)^2 at a frame loss rate p; N nodes fail with about
+/// N q^(1 + retries): for the Panda's 7 drives 3.3e-4 at p = 10 % and 7e-12 at p = 1 %
+/// (the same count as sdo_max_retries, with the same reasoning).
+inline constexpr std::uint8_t nmt_reset_max_retries = 5;
+
+enum class BootUpStatus : std::uint8_t {
+  idle,     ///< not started
+  waiting,  ///< resets sent, boot-up messages outstanding
+  done,     ///< every node sent its boot-up message after a reset of ours
+  failed,   ///< a node sent none after 1 + max_retries resets: failed_node()
+};
+
+/// Per node: resets sent and whether its boot-up came.
+struct BootUpNode {
+  std::uint8_t node = 0;
+  std::uint8_t resets = 0;             ///< NMT resets sent to this node
+  std::uint64_t reset_ns = 0;          ///< when the last one was sent
+  bool booted = false;                 ///< a boot-up message arrived after the first reset
+  std::uint32_t ignored_boot_ups = 0;  ///< boot-up messages before any reset of ours (not counted as booted)
+};
+
+/// The NMT master's start-up: reset every node (addressed to the node, so that each
+/// attempt is the same frame and a lost one costs only its node a retry), wait for each
+/// boot-up message, and send the reset again to a node whose boot-up has not arrived
+/// within timeout_ns, up to max_retries times. A boot-up counts only after the node's
+/// first reset: one sent before (a power-on boot-up still queued) says nothing about
+/// the reset. Fixed capacity, no heap.
+template <std::size_t Capacity>
+class BootUpSequence {
+ public:
+  constexpr BootUpSequence() = default;
+  explicit constexpr BootUpSequence(NmtCommand reset, std::uint64_t timeout_ns = boot_up_timeout_ns,
+                                    std::uint8_t max_retries = nmt_reset_max_retries)
+      : reset_(reset), timeout_ns_(timeout_ns), max_retries_(max_retries) {}
+
+  /// Watch `node` (1..127); false if invalid, already added, full, or started.
+  constexpr bool add_node(std::uint8_t node) {
+    if (!is_valid_node_id(node) || find(node) != nullptr || count_ == Capacity ||
+        status_ != BootUpStatus::idle)
+      return false;
+    nodes_[count_] = BootUpNode{};
+    nodes_[count_++].node = node;
+    return true;
+  }
+
+  /// A decoded heartbeat: a boot-up of a node whose reset was sent marks it booted.
+  /// Returns true if it did (a repeat of an already counted one returns false).
+  constexpr bool on_heartbeat(const Heartbeat& hb) {
+    if (hb.state != NmtState::boot_up) return false;
+    BootUpNode* n = find(hb.node);
+    if (n == nullptr || n->booted) return false;
+    if (n->resets == 0) {
+      ++n->ignored_boot_ups;
+      return false;
+    }
+    n->booted = true;
+    return true;
+  }
+
+  /// Advance at now_ns: `send(node, frame)` is called for every reset due (the first
+  /// ones, and the retries of nodes that timed out). Call every cycle after feeding the
+  /// received heartbeats.
+  template <class Send>
+  constexpr BootUpStatus step(std::uint64_t now_ns, Send&& send) {
+    if (status_ == BootUpStatus::done || status_ == BootUpStatus::failed) return status_;
+    if (count_ == 0) return status_;
+    bool all = true;
+    for (std::size_t i = 0; i < count_; ++i) {
+      BootUpNode& n = nodes_[i];
+      if (n.booted) continue;
+      all = false;
+      const bool due = n.resets == 0 || (now_ns > n.reset_ns && now_ns - n.reset_ns > timeout_ns_);
+      if (!due) continue;
+      if (n.resets > max_retries_) {
+        failed_ = i;
+        return status_ = BootUpStatus::failed;
+      }
+      if (n.resets > 0) ++retries_;
+      ++n.resets;
+      n.reset_ns = now_ns;
+      send(n.node, encode_nmt(reset_, n.node));
+    }
+    return status_ = all ? BootUpStatus::done : BootUpStatus::waiting;
+  }
+
+  constexpr BootUpStatus status() const { return status_; }
+  /// Resets sent again after a timeout, over every node.
+  constexpr std::uint32_t retries() const { return retries_; }
+  /// After failed: the node that sent no boot-up, and the resets it was sent (1 + max_retries).
+  constexpr std::uint8_t failed_node() const {
+    return status_ == BootUpStatus::failed ? nodes_[failed_].node : 0;
+  }
+  constexpr std::uint8_t failed_attempts() const {
+    return status_ == BootUpStatus::failed ? nodes_[failed_].resets : 0;
+  }
+  constexpr const BootUpNode* node(std::uint8_t id) const {
+    for (std::size_t i = 0; i < count_; ++i)
+      if (nodes_[i].node == id) return &nodes_[i];
+    return nullptr;
+  }
+  constexpr std::size_t size() const { return count_; }
+  constexpr std::uint8_t max_retries() const { return max_retries_; }
+  constexpr std::uint64_t timeout_ns() const { return timeout_ns_; }
+
+ private:
+  constexpr BootUpNode* find(std::uint8_t id) {
+    for (std::size_t i = 0; i < count_; ++i)
+      if (nodes_[i].node == id) return &nodes_[i];
+    return nullptr;
+  }
+  NmtCommand reset_ = NmtCommand::reset_communication;
+  std::uint64_t timeout_ns_ = boot_up_timeout_ns;
+  std::uint8_t max_retries_ = nmt_reset_max_retries;
+  std::array<BootUpNode, Capacity> nodes_{};
+  std::size_t count_ = 0;
+  std::size_t failed_ = 0;
+  std::uint32_t retries_ = 0;
+  BootUpStatus status_ = BootUpStatus::idle;
+};
+
 }  // namespace loom::canopen
