@@ -149,19 +149,24 @@ TEST_CASE("a drive that never answers gives a clear start-up failure naming it, 
   test::IdealDrivesConfig dc = drives_at_front(model);
   dc.silent_joint = 4;  // panda_joint5, node 5 on bus 1
   ControllerOptions opt;
-  opt.boot_timeout_ns = 500'000'000;
+  opt.boot_timeout_ns = 200'000'000;
   Harness h(model, opt, busplan::panda_default_config(), dc);
   h.start();
   const std::uint64_t cycles = h.run(5'000);
   const ControllerReport& r = h.controller().report();
   REQUIRE(h.controller().finished());
-  CHECK(cycles >= 500);
-  CHECK(cycles < 520);
+  // 1 + nmt_max_retries resets 200 ms apart, the last one's full 200 ms (1 ms cycles), then the failure.
+  const std::uint64_t attempts = 1u + opt.nmt_max_retries;
+  CHECK(cycles >= attempts * 200);
+  CHECK(cycles < attempts * 200 + 20);
   CHECK(r.outcome == Outcome::startup_failed);
   CHECK(r.startup.error == StartupError::no_boot_up);
+  CHECK(std::string(to_string(r.startup.error)) == "no boot-up message after every NMT reset retry");
   CHECK(r.startup.joint == 4);
   CHECK(r.startup.node == 5);
   CHECK(r.startup.bus == 1);
+  CHECK(r.startup.attempts == attempts);
+  CHECK(r.nmt_retries == opt.nmt_max_retries);  // only the silent drive was asked again
   for (int j = 0; j < 7; ++j) CHECK(h.drives().drive(j).state != cia402::DriveState::operation_enabled);
 }
 
@@ -179,6 +184,72 @@ TEST_CASE("a drive that aborts its start-up writes gives a start-up failure with
   CHECK(r.startup.node == 3);
   CHECK(r.startup.abort_code == canopen::sdo_abort::object_does_not_exist);
   CHECK(r.startup.object.index == 0x1400);  // the first write: RPDO1 communication parameter
+}
+
+namespace {
+/// Drops the first frame with identifier `id` sent by lockstep node `sender` (0 the controller,
+/// 1 the drives) on bus `b` (only that one: max_faults), stepping until it is gone.
+template <class H>
+void lose_first_frame(H& h, std::size_t b, std::uint32_t id, int sender) {
+  can::FaultConfig f;
+  f.drop_ppm = 1'000'000;
+  f.id_mask = 0x7FF;
+  f.id_match = id;
+  f.sender = sender;
+  f.max_faults = 1;
+  h.bus(b).set_faults(f);
+  for (int k = 0; k < 3000 && h.bus(b).fault_counters().dropped == 0; ++k) h.step();
+  REQUIRE(h.bus(b).fault_counters().dropped == 1);
+  h.bus(b).set_faults(can::FaultConfig{});
+}
+
+/// Steps to the running phase; the cycles it took.
+template <class H>
+int run_to_running(H& h) {
+  int cycles = 0;
+  while (h.controller().phase() != Phase::running && !h.controller().finished() && cycles < 3000) {
+    h.step();
+    ++cycles;
+  }
+  return cycles;
+}
+}  // namespace
+
+TEST_CASE("a lost NMT reset is sent again to its drive after the boot-up timeout: start-up succeeds") {
+  // The NMT resets go out one per drive in the first cycle, in joint order: the first on bus 1
+  // is joint 5's (node 5). Its drive's power-on boot-up came before the reset and must not be
+  // taken for the reset's answer.
+  const auto& model = shared_model();
+  ControllerOptions opt;
+  opt.stop_after_last_target = false;
+  Harness h(model, opt, busplan::panda_default_config(), drives_at_front(model));
+  h.start();
+  lose_first_frame(h, 1, canopen::cob::nmt, 0);
+  run_to_running(h);
+  REQUIRE(h.controller().phase() == Phase::running);
+  const ControllerReport& r = h.controller().report();
+  CHECK(r.nmt_retries == 1);
+  CHECK(r.sdo_retries == 0);
+  // The retry waited for its timeout.
+  CHECK(h.now_ns() > opt.boot_timeout_ns);
+  for (int j = 0; j < 7; ++j) CHECK(h.drives().drive(j).state == cia402::DriveState::operation_enabled);
+}
+
+TEST_CASE("a lost boot-up message gets its drive a second NMT reset: start-up succeeds, one retry counted") {
+  const auto& model = shared_model();
+  ControllerOptions opt;
+  opt.stop_after_last_target = false;
+  Harness h(model, opt, busplan::panda_default_config(), drives_at_front(model));
+  h.start();
+  // The power-on boot-ups were delivered in start(); the next one of node 3 answers the reset.
+  lose_first_frame(h, 0, canopen::heartbeat_cob_id(3), 1);
+  run_to_running(h);
+  REQUIRE(h.controller().phase() == Phase::running);
+  const ControllerReport& r = h.controller().report();
+  CHECK(r.nmt_retries == 1);
+  CHECK(r.sdo_retries == 0);
+  CHECK(h.now_ns() > opt.boot_timeout_ns);
+  for (int j = 0; j < 7; ++j) CHECK(h.drives().drive(j).state == cia402::DriveState::operation_enabled);
 }
 
 namespace {

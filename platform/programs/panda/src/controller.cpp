@@ -67,7 +67,7 @@ const char* to_string(StartupError e) {
     case StartupError::none:
       return "none";
     case StartupError::no_boot_up:
-      return "no boot-up message";
+      return "no boot-up message after every NMT reset retry";
     case StartupError::sdo_write_failed:
       return "SDO start-up write aborted by the drive";
     case StartupError::sdo_write_unanswered:
@@ -178,10 +178,14 @@ void PandaController::start(std::uint64_t now_ns) {
     fail_startup(f);
     return;
   }
-  // CiA 301: reset communication makes every node re-initialise its
-  // communication objects and announce itself with a boot-up message, so the
-  // start-up writes below begin from a known state whatever ran before.
-  queue_all(canopen::encode_nmt(canopen::NmtCommand::reset_communication, canopen::nmt_all_nodes));
+  // CiA 301: reset communication makes a node re-initialise its communication
+  // objects and announce itself with a boot-up message, so the start-up writes
+  // begin from a known state whatever ran before. The resets go out with the
+  // first cycle (compute, Phase::booting), one addressed to each drive, and are
+  // sent again to a drive whose boot-up does not come (canopen::BootUpSequence).
+  boot_ = canopen::BootUpSequence<joint_count>(canopen::NmtCommand::reset_communication,
+                                               options_.boot_timeout_ns, options_.nmt_max_retries);
+  for (const Joint& jt : joints_) boot_.add_node(jt.cfg.node_id);
   set_phase(Phase::booting);
 }
 
@@ -314,7 +318,7 @@ void PandaController::dispatch(std::size_t bus, const can::Frame& f) {
       if (canopen::decode_heartbeat(f, hb) == canopen::FrameStatus::ok) {
         jt.heartbeat_ns = now_ns_;
         jt.nmt = hb.state;
-        if (hb.state == canopen::NmtState::boot_up && phase_ == Phase::booting) jt.booted = true;
+        if (phase_ == Phase::booting) boot_.on_heartbeat(hb);
         taken = true;
       }
       break;
@@ -521,25 +525,22 @@ void PandaController::compute() {
 
   switch (phase_) {
     case Phase::booting: {
-      bool all = true;
-      int first_missing = -1;
-      for (int j = 0; j < joint_count; ++j)
-        if (!joints_[j].booted) {
-          all = false;
-          if (first_missing < 0) first_missing = j;
-        }
-      if (all) {
+      const canopen::BootUpStatus s = boot_.step(now_ns_, [this](std::uint8_t node, const can::Frame& f) {
+        queue(joints_[static_cast<std::size_t>(joint_of_node_[node])].bus, f);
+      });
+      if (s == canopen::BootUpStatus::done) {
         for (Joint& jt : joints_)
           jt.startup = canopen::SdoSequence<cia402::startup_write_capacity>(
               jt.cfg.node_id, cia402::make_startup_writes(jt.cfg), options_.sdo_timeout_ns,
               options_.sdo_max_retries);
         set_phase(Phase::configuring);
-      } else if (age(now_ns_, phase_start_ns_) > options_.boot_timeout_ns) {
+      } else if (s == canopen::BootUpStatus::failed) {
         StartupFailure f;
         f.error = StartupError::no_boot_up;
-        f.joint = first_missing;
-        f.node = joints_[first_missing].cfg.node_id;
-        f.bus = joints_[first_missing].bus;
+        f.node = boot_.failed_node();
+        f.joint = joint_of_node_[f.node];
+        f.bus = joints_[static_cast<std::size_t>(f.joint)].bus;
+        f.attempts = boot_.failed_attempts();
         fail_startup(f);
         return;
       }
@@ -768,6 +769,7 @@ const ControllerReport& PandaController::report() {
                               (report_.running_ns == 0 && s != cia402::DriveState::operation_enabled));
   }
   report_.drives_quick_stopped = all_quick;
+  report_.nmt_retries = boot_.retries();
   report_.sdo_retries = sdo_.retries();
   report_.sdo_stale_responses = sdo_.stale_responses();
   report_.supervisor_state = supervisor_.state();

@@ -251,9 +251,9 @@ std::string describe_startup(const StartupFailure& f, const BusConfig& cfg,
     case StartupError::no_boot_up:
       std::snprintf(
           buf, sizeof buf,
-          "drive %s (node %u on %s) sent no boot-up message after NMT reset communication: check that "
-          "the drive (or loom-sim) runs on %s, its node id and its power",
-          joint, f.node, bus.c_str(), bus.c_str());
+          "drive %s (node %u on %s) sent no boot-up message after %u NMT reset communication commands: "
+          "check that the drive (or loom-sim) runs on %s, its node id and its power",
+          joint, f.node, bus.c_str(), static_cast<unsigned>(f.attempts), bus.c_str());
       break;
     case StartupError::sdo_write_failed:
       std::snprintf(buf, sizeof buf,
@@ -374,6 +374,8 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
       r.drives_quick_stopped ? "quick-stopped" : "NOT all quick-stopped");
   if (r.outcome == Outcome::startup_failed)
     std::printf("  start-up failure: %s\n", describe_startup(r.startup, bus_config, o.interfaces).c_str());
+  std::printf("  NMT start-up: %u resets sent again after no boot-up message\n",
+              static_cast<unsigned>(r.nmt_retries));
   std::printf("  SDO start-up: %u requests retried after a timeout, %u late answers rejected\n",
               static_cast<unsigned>(r.sdo_retries), static_cast<unsigned>(r.sdo_stale_responses));
   std::printf("  trajectory: max velocity %.0f %%, acceleration %.0f %%, jerk %.0f %% of the Panda limits\n",
@@ -409,17 +411,18 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
   if (o.json) {
     std::string j = "{\"program\":\"loom-panda\",\"outcome\":\"";
     j += to_string(r.outcome);
-    char buf[512];
+    char buf[768];
     std::snprintf(
         buf, sizeof buf,
         "\",\"targets\":%zu,\"reached\":%zu,\"missed\":%zu,\"min_clearance_m\":%.4f,\"deadline_misses\":%llu,"
-        "\"cycles\":%llu,\"sdo_retries\":%u,\"sdo_stale_responses\":%u,"
+        "\"cycles\":%llu,\"nmt_retries\":%u,\"sdo_retries\":%u,\"sdo_stale_responses\":%u,"
         "\"wake_p50_us\":%.1f,\"wake_p99_us\":%.1f,\"wake_p999_us\":%.1f,\"wake_max_us\":%.1f,"
         "\"supervisor\":\"%s\",\"supervisor_reason\":\"%s\",\"quick_stopped\":%s,\"time_per_target_s\":[",
         r.target_count, r.targets_reached, r.targets_missed, static_cast<double>(r.min_clearance_m),
         static_cast<unsigned long long>(r.deadline_misses), static_cast<unsigned long long>(r.cycles),
-        static_cast<unsigned>(r.sdo_retries), static_cast<unsigned>(r.sdo_stale_responses), p50, p99, p999,
-        pmax, supervisor::to_string(r.supervisor_state), supervisor::to_string(r.supervisor_reason),
+        static_cast<unsigned>(r.nmt_retries), static_cast<unsigned>(r.sdo_retries),
+        static_cast<unsigned>(r.sdo_stale_responses), p50, p99, p999, pmax,
+        supervisor::to_string(r.supervisor_state), supervisor::to_string(r.supervisor_reason),
         r.drives_quick_stopped ? "true" : "false");
     j += buf;
     for (std::size_t i = 0; i < r.target_count; ++i) {

@@ -66,8 +66,12 @@ struct ControllerOptions {
   /// Fraction of the Panda's velocity/acceleration/jerk limits the motion generator uses;
   /// the supervisor enforces the full limits, so this is the margin between them.
   Scalar motion_limit_fraction = Scalar(0.9);
-  /// Every drive must send its boot-up message within this time after NMT reset communication.
-  std::uint64_t boot_timeout_ns = 2'000'000'000;
+  /// Each drive must send its boot-up message within this time after an NMT reset communication
+  /// addressed to it (the reasoning behind 300 ms is at canopen::boot_up_timeout_ns) ...
+  std::uint64_t boot_timeout_ns = canopen::boot_up_timeout_ns;
+  /// ... else the reset is sent to it again, up to this many times (canopen::nmt_reset_max_retries:
+  /// 5), before the start-up fails with StartupError::no_boot_up.
+  std::uint8_t nmt_max_retries = canopen::nmt_reset_max_retries;
   /// Each attempt of an SDO start-up write must be confirmed within this time (the reasoning
   /// behind 100 ms is at canopen::sdo_write_timeout_ns) ...
   std::uint64_t sdo_timeout_ns = canopen::sdo_write_timeout_ns;
@@ -88,8 +92,8 @@ struct ControllerOptions {
 
 /// Where the controller is.
 enum class Phase : std::uint8_t {
-  idle,            ///< constructed, not started
-  booting,         ///< NMT reset communication sent, waiting for every boot-up message
+  idle,     ///< constructed, not started
+  booting,  ///< NMT reset communication sent to each drive (again on a timeout), waiting for every boot-up
   configuring,     ///< SDO start-up writes (PDO mappings, mode, interpolation period, heartbeat)
   enabling,        ///< NMT start sent, CiA 402 state machines enabling the drives
   running,         ///< the fabric drives the arm through the targets
@@ -110,7 +114,9 @@ const char* to_string(Outcome o);
 
 enum class StartupError : std::uint8_t {
   none,
-  no_boot_up,        ///< no boot-up message from the drive after reset communication
+  /// no boot-up message from the drive after any of its 1 + nmt_max_retries NMT resets (the drive or
+  /// the bus is gone: one lost reset or boot-up is retried)
+  no_boot_up,
   sdo_write_failed,  ///< a start-up write was aborted by the drive (its abort code in the failure)
   /// a start-up write got no answer to any of its 1 + sdo_max_retries requests (the drive or the bus
   /// is gone: one lost frame is retried)
@@ -127,7 +133,7 @@ struct StartupFailure {
   std::uint8_t bus = 0;
   canopen::ObjectAddress object{};  ///< sdo_write_failed / _unanswered: the object written
   std::uint32_t abort_code = 0;     ///< sdo_write_failed: the drive's abort code; _unanswered: 0x05040000
-  std::uint8_t attempts = 0;        ///< sdo_write_unanswered: requests sent for that write
+  std::uint8_t attempts = 0;  ///< sdo_write_unanswered: requests sent for that write; no_boot_up: resets sent
   cia402::DriveMachineStatus drive_status = cia402::DriveMachineStatus::idle;  ///< enable_failed
   supervisor::Reason supervisor_reason = supervisor::Reason::none;             ///< supervisor_refused
 };
@@ -175,6 +181,9 @@ struct ControllerReport {
   std::uint64_t encode_errors = 0;    ///< targets that could not be scaled into counts
   std::uint64_t deadline_misses = 0;  ///< passed in by the caller (the executive's late cycles)
   std::uint64_t events_dropped = 0;   ///< progress events lost because nobody polled
+  /// NMT resets sent again to a drive whose boot-up message did not come within boot_timeout_ns
+  /// (the reset or the boot-up lost).
+  std::uint32_t nmt_retries = 0;
   /// SDO start-up requests sent again after their timeout (a frame lost on the way there or back).
   std::uint32_t sdo_retries = 0;
   /// Late SDO answers to a request already retried, rejected (not taken for the answer to another
@@ -325,7 +334,6 @@ class PandaController {
     std::uint8_t bus = 0;
     cia402::JointFeedback feedback{};
     bool has_feedback = false;
-    bool booted = false;
     std::uint64_t heartbeat_ns = 0;
     canopen::NmtState nmt = canopen::NmtState::boot_up;
     cia402::DriveStateMachine machine{};
@@ -360,6 +368,7 @@ class PandaController {
   std::array<std::int8_t, 128> joint_of_node_{};  ///< -1: not ours
   std::array<TxQueue, max_buses> tx_{};
   std::array<can::Frame, rx_batch> rx_{};
+  canopen::BootUpSequence<joint_count> boot_{};
   canopen::SdoClient<joint_count> sdo_{};
   canopen::EmcyConsumer<joint_count> emcy_{};
   canopen::SyncProducer sync_producer_{};
