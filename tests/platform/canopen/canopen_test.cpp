@@ -168,8 +168,29 @@ Heartbeat boot_up(std::uint8_t node) {
 }
 }  // namespace
 
-TEST_CASE("boot-up sequence: one addressed reset per node, done once every boot-up came after it") {
-  BootUpSequence<3> b(NmtCommand::reset_communication, 100 * ms, 2);
+TEST_CASE("boot-up sequence: one reset to all nodes, done once every boot-up came after it") {
+  BootUpSequence<2> b(NmtCommand::reset_communication, 100 * ms, 2);
+  REQUIRE(b.add_node(1));
+  REQUIRE(b.add_node(2));
+  CHECK_FALSE(b.on_heartbeat(boot_up(2)));  // before the reset: not its answer
+  SentResets s;
+  CHECK(b.step(0, s.sink()) == BootUpStatus::waiting);
+  REQUIRE(s.count == 1);
+  CHECK(s.nodes[0] == nmt_all_nodes);
+  CHECK(same_on_wire(s.frames[0], make_frame(0x000, {0x82, 0x00})));  // reset communication, all nodes
+  CHECK(b.node(1)->resets == 1);
+  CHECK(b.node(2)->resets == 1);
+  CHECK(b.on_heartbeat(boot_up(1)));
+  CHECK(b.step(50 * ms, s.sink()) == BootUpStatus::waiting);
+  CHECK(s.count == 1);
+  CHECK(b.on_heartbeat(boot_up(2)));
+  CHECK(b.step(51 * ms, s.sink()) == BootUpStatus::done);
+  CHECK(b.retries() == 0);
+}
+
+TEST_CASE(
+    "boot-up sequence without the broadcast: an addressed reset per node, done once every boot-up came") {
+  BootUpSequence<3> b(NmtCommand::reset_communication, 100 * ms, 2, false);
   REQUIRE(b.add_node(1));
   REQUIRE(b.add_node(2));
   CHECK_FALSE(b.add_node(2));  // already watched
@@ -201,21 +222,21 @@ TEST_CASE("boot-up sequence: one addressed reset per node, done once every boot-
   CHECK(s.count == 2);
 }
 
-TEST_CASE("boot-up sequence: a node without boot-up gets its reset again after the timeout, others not") {
+TEST_CASE("boot-up sequence: a node without boot-up gets its reset again, addressed, after the timeout") {
   BootUpSequence<2> b(NmtCommand::reset_node, 100 * ms, 2);
   REQUIRE(b.add_node(4));
   REQUIRE(b.add_node(5));
   SentResets s;
   b.step(0, s.sink());
-  REQUIRE(s.count == 2);
-  CHECK(same_on_wire(s.frames[0], make_frame(0x000, {0x81, 0x04})));  // reset node, node 4
+  REQUIRE(s.count == 1);
+  CHECK(same_on_wire(s.frames[0], make_frame(0x000, {0x81, 0x00})));  // reset node, all nodes
   CHECK(b.on_heartbeat(boot_up(4)));                                  // node 5's reset or boot-up lost
   CHECK(b.step(100 * ms, s.sink()) == BootUpStatus::waiting);         // exactly at the timeout: not yet
-  CHECK(s.count == 2);
+  CHECK(s.count == 1);
   CHECK(b.step(101 * ms, s.sink()) == BootUpStatus::waiting);
-  REQUIRE(s.count == 3);
-  CHECK(s.nodes[2] == 5);
-  CHECK(same_on_wire(s.frames[2], make_frame(0x000, {0x81, 0x05})));
+  REQUIRE(s.count == 2);
+  CHECK(s.nodes[1] == 5);
+  CHECK(same_on_wire(s.frames[1], make_frame(0x000, {0x81, 0x05})));  // to node 5 only
   CHECK(b.retries() == 1);
   CHECK(b.on_heartbeat(boot_up(5)));
   CHECK(b.step(102 * ms, s.sink()) == BootUpStatus::done);

@@ -215,10 +215,10 @@ int run_to_running(H& h) {
 }
 }  // namespace
 
-TEST_CASE("a lost NMT reset is sent again to its drive after the boot-up timeout: start-up succeeds") {
-  // The NMT resets go out one per drive in the first cycle, in joint order: the first on bus 1
-  // is joint 5's (node 5). Its drive's power-on boot-up came before the reset and must not be
-  // taken for the reset's answer.
+TEST_CASE("a lost NMT reset is sent again to each drive that missed it after the boot-up timeout") {
+  // The reset goes out in the first cycle as one frame to all nodes on each bus: lost on bus 1,
+  // joints 5-7 miss it. Their power-on boot-ups came before it and must not be taken for its
+  // answers; each of the three is then reset again, addressed.
   const auto& model = shared_model();
   ControllerOptions opt;
   opt.stop_after_last_target = false;
@@ -228,7 +228,7 @@ TEST_CASE("a lost NMT reset is sent again to its drive after the boot-up timeout
   run_to_running(h);
   REQUIRE(h.controller().phase() == Phase::running);
   const ControllerReport& r = h.controller().report();
-  CHECK(r.nmt_retries == 1);
+  CHECK(r.nmt_retries == 3);
   CHECK(r.sdo_retries == 0);
   // The retry waited for its timeout.
   CHECK(h.now_ns() > opt.boot_timeout_ns);

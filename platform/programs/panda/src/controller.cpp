@@ -180,9 +180,10 @@ void PandaController::start(std::uint64_t now_ns) {
   }
   // CiA 301: reset communication makes a node re-initialise its communication
   // objects and announce itself with a boot-up message, so the start-up writes
-  // begin from a known state whatever ran before. The resets go out with the
-  // first cycle (compute, Phase::booting), one addressed to each drive, and are
-  // sent again to a drive whose boot-up does not come (canopen::BootUpSequence).
+  // begin from a known state whatever ran before. The reset goes out with the
+  // first cycle (compute, Phase::booting) to all nodes, one frame per bus, and is
+  // sent again, addressed, to a drive whose boot-up does not come
+  // (canopen::BootUpSequence).
   boot_ = canopen::BootUpSequence<joint_count>(canopen::NmtCommand::reset_communication,
                                                options_.boot_timeout_ns, options_.nmt_max_retries);
   for (const Joint& jt : joints_) boot_.add_node(jt.cfg.node_id);
@@ -526,15 +527,12 @@ void PandaController::compute() {
   switch (phase_) {
     case Phase::booting: {
       const canopen::BootUpStatus s = boot_.step(now_ns_, [this](std::uint8_t node, const can::Frame& f) {
-        queue(joints_[static_cast<std::size_t>(joint_of_node_[node])].bus, f);
+        if (node == canopen::nmt_all_nodes)
+          queue_all(f);
+        else
+          queue(joints_[static_cast<std::size_t>(joint_of_node_[node])].bus, f);
       });
-      if (s == canopen::BootUpStatus::done) {
-        for (Joint& jt : joints_)
-          jt.startup = canopen::SdoSequence<cia402::startup_write_capacity>(
-              jt.cfg.node_id, cia402::make_startup_writes(jt.cfg), options_.sdo_timeout_ns,
-              options_.sdo_max_retries);
-        set_phase(Phase::configuring);
-      } else if (s == canopen::BootUpStatus::failed) {
+      if (s == canopen::BootUpStatus::failed) {
         StartupFailure f;
         f.error = StartupError::no_boot_up;
         f.node = boot_.failed_node();
@@ -544,8 +542,15 @@ void PandaController::compute() {
         fail_startup(f);
         return;
       }
-      break;
+      if (s != canopen::BootUpStatus::done) break;
+      for (Joint& jt : joints_)
+        jt.startup = canopen::SdoSequence<cia402::startup_write_capacity>(
+            jt.cfg.node_id, cia402::make_startup_writes(jt.cfg), options_.sdo_timeout_ns,
+            options_.sdo_max_retries);
+      set_phase(Phase::configuring);
+      // The first start-up writes go out in this same cycle: no cycle is lost between the phases.
     }
+      [[fallthrough]];
     case Phase::configuring: {
       bool all_done = true;
       for (int j = 0; j < joint_count; ++j) {

@@ -244,19 +244,25 @@ struct BootUpNode {
   std::uint32_t ignored_boot_ups = 0;  ///< boot-up messages before any reset of ours (not counted as booted)
 };
 
-/// The NMT master's start-up: reset every node (addressed to the node, so that each
-/// attempt is the same frame and a lost one costs only its node a retry), wait for each
-/// boot-up message, and send the reset again to a node whose boot-up has not arrived
-/// within timeout_ns, up to max_retries times. A boot-up counts only after the node's
-/// first reset: one sent before (a power-on boot-up still queued) says nothing about
-/// the reset. Fixed capacity, no heap.
+/// The NMT master's start-up: reset every node, wait for each boot-up message, and send
+/// the reset again, addressed to the node, to a node whose boot-up has not arrived within
+/// timeout_ns, up to max_retries times. The first reset is one frame to all nodes (node 0,
+/// CiA 301 7.2.8: `send` gets node nmt_all_nodes and puts it on every bus) unless
+/// `broadcast_first` is false, then one addressed frame per node: on a bus of several
+/// nodes the broadcast takes one frame's bus time instead of one per node. A boot-up counts
+/// only after the node's first reset: one sent before (a power-on boot-up still queued)
+/// says nothing about the reset. Fixed capacity, no heap.
 template <std::size_t Capacity>
 class BootUpSequence {
  public:
   constexpr BootUpSequence() = default;
   explicit constexpr BootUpSequence(NmtCommand reset, std::uint64_t timeout_ns = boot_up_timeout_ns,
-                                    std::uint8_t max_retries = nmt_reset_max_retries)
-      : reset_(reset), timeout_ns_(timeout_ns), max_retries_(max_retries) {}
+                                    std::uint8_t max_retries = nmt_reset_max_retries,
+                                    bool broadcast_first = true)
+      : reset_(reset),
+        timeout_ns_(timeout_ns),
+        max_retries_(max_retries),
+        broadcast_first_(broadcast_first) {}
 
   /// Watch `node` (1..127); false if invalid, already added, full, or started.
   constexpr bool add_node(std::uint8_t node) {
@@ -283,12 +289,20 @@ class BootUpSequence {
   }
 
   /// Advance at now_ns: `send(node, frame)` is called for every reset due (the first
-  /// ones, and the retries of nodes that timed out). Call every cycle after feeding the
-  /// received heartbeats.
+  /// one(s), node nmt_all_nodes for the broadcast, and the retries of nodes that timed
+  /// out). Call every cycle after feeding the received heartbeats.
   template <class Send>
   constexpr BootUpStatus step(std::uint64_t now_ns, Send&& send) {
     if (status_ == BootUpStatus::done || status_ == BootUpStatus::failed) return status_;
     if (count_ == 0) return status_;
+    if (status_ == BootUpStatus::idle && broadcast_first_) {
+      send(nmt_all_nodes, encode_nmt(reset_, nmt_all_nodes));
+      for (std::size_t i = 0; i < count_; ++i) {
+        nodes_[i].resets = 1;
+        nodes_[i].reset_ns = now_ns;
+      }
+      return status_ = BootUpStatus::waiting;
+    }
     bool all = true;
     for (std::size_t i = 0; i < count_; ++i) {
       BootUpNode& n = nodes_[i];
@@ -336,6 +350,7 @@ class BootUpSequence {
   NmtCommand reset_ = NmtCommand::reset_communication;
   std::uint64_t timeout_ns_ = boot_up_timeout_ns;
   std::uint8_t max_retries_ = nmt_reset_max_retries;
+  bool broadcast_first_ = true;
   std::array<BootUpNode, Capacity> nodes_{};
   std::size_t count_ = 0;
   std::size_t failed_ = 0;

@@ -66,11 +66,11 @@ struct ControllerOptions {
   /// Fraction of the Panda's velocity/acceleration/jerk limits the motion generator uses;
   /// the supervisor enforces the full limits, so this is the margin between them.
   Scalar motion_limit_fraction = Scalar(0.9);
-  /// Each drive must send its boot-up message within this time after an NMT reset communication
-  /// addressed to it (the reasoning behind 300 ms is at canopen::boot_up_timeout_ns) ...
+  /// Each drive must send its boot-up message within this time after the NMT reset communication
+  /// (the reasoning behind 300 ms is at canopen::boot_up_timeout_ns) ...
   std::uint64_t boot_timeout_ns = canopen::boot_up_timeout_ns;
-  /// ... else the reset is sent to it again, up to this many times (canopen::nmt_reset_max_retries:
-  /// 5), before the start-up fails with StartupError::no_boot_up.
+  /// ... else the reset is sent to it again, addressed to it, up to this many times
+  /// (canopen::nmt_reset_max_retries: 5), before the start-up fails with StartupError::no_boot_up.
   std::uint8_t nmt_max_retries = canopen::nmt_reset_max_retries;
   /// Each attempt of an SDO start-up write must be confirmed within this time (the reasoning
   /// behind 100 ms is at canopen::sdo_write_timeout_ns) ...
@@ -92,8 +92,8 @@ struct ControllerOptions {
 
 /// Where the controller is.
 enum class Phase : std::uint8_t {
-  idle,     ///< constructed, not started
-  booting,  ///< NMT reset communication sent to each drive (again on a timeout), waiting for every boot-up
+  idle,            ///< constructed, not started
+  booting,         ///< NMT reset communication sent (again on a timeout), waiting for each boot-up
   configuring,     ///< SDO start-up writes (PDO mappings, mode, interpolation period, heartbeat)
   enabling,        ///< NMT start sent, CiA 402 state machines enabling the drives
   running,         ///< the fabric drives the arm through the targets
