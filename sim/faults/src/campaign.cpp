@@ -481,6 +481,92 @@ CaseResult bus_sdo_response_late(const panda::CubbyFabricModel& m) {
   return r;
 }
 
+/// One frame dropped on one bus during the NMT boot-up (Phase::booting): the first with
+/// identifier `id` from `sender` after the controller started (FaultConfig::max_faults = 1: exactly
+/// one, even where several such frames go out in one cycle, as the addressed NMT retries to the
+/// drives of one bus do). Armed in the first cycle, so the drives' power-on boot-ups (delivered
+/// while the harness started) are not the one dropped.
+struct BootUpFrameLost {
+  std::size_t bus = 0;
+  can::FaultConfig faults{};
+  bool armed = false, done = false;
+  static void hook(FaultHarness& h, FaultHarness::HookPoint where, std::uint64_t, void* user) {
+    auto& w = *static_cast<BootUpFrameLost*>(user);
+    if (w.done || !h.controller_alive() || where != FaultHarness::HookPoint::cycle_start) return;
+    if (!w.armed) {
+      h.bus(w.bus).set_faults(w.faults);
+      w.armed = true;
+      return;
+    }
+    if (h.bus(w.bus).fault_counters().total() > 0 || h.controller().phase() != controller::Phase::booting) {
+      h.bus(w.bus).set_faults(can::FaultConfig{});
+      w.done = true;
+    }
+  }
+};
+
+std::string nmt_counts(const ControllerReport& rep) {
+  return num(rep.nmt_retries) + (rep.nmt_retries == 1 ? " NMT reset" : " NMT resets") + " sent again, " +
+         num(rep.sdo_retries) + (rep.sdo_retries == 1 ? " SDO request" : " SDO requests") + " retried";
+}
+
+/// The first frame `id` from `sender` on joint `joint`'s (0-based) bus lost during the boot-up, then
+/// the standard tour; `retries`: the NMT resets that must be sent again.
+CaseResult boot_up_frame_lost(const panda::CubbyFabricModel& m, int joint, std::uint32_t id, int sender,
+                              std::uint64_t seed, std::uint32_t retries) {
+  CaseResult r;
+  BootUpFrameLost w;
+  w.bus = default_harness_config(m).buses.joints[static_cast<std::size_t>(joint)].bus;
+  w.faults.seed = seed;
+  w.faults.drop_ppm = 1'000'000;
+  w.faults.id_mask = 0x7FF;
+  w.faults.id_match = id;
+  w.faults.sender = sender;
+  w.faults.max_faults = 1;
+  auto h = std::make_unique<FaultHarness>(m, default_harness_config(m), standard_tour(m));
+  h->set_hook(&BootUpFrameLost::hook, &w);
+  h->start();
+  h->run(max_cycles);
+  for (int k = 0; k < 200; ++k) h->step();
+  record(*h, r);
+  const ControllerReport& rep = h->controller().report();
+  r.injections = h->injected().dropped;
+  r.injected = num(r.injections) + (r.injections == 1 ? " frame dropped" : " frames dropped");
+  r.visible = rep.nmt_retries == retries;
+  r.visible_as = nmt_counts(rep);
+  r.expected_met =
+      completed_all(r) && w.done && r.injections == 1 && rep.nmt_retries == retries && rep.sdo_retries == 0;
+  return r;
+}
+
+CaseResult bus_nmt_reset_lost(const panda::CubbyFabricModel& m) {
+  // The reset is one frame to all nodes on each bus (CiA 301 node 0): lost on bus 2, the three
+  // drives there (joints 5-7) miss it.
+  CaseResult r = boot_up_frame_lost(m, 4, canopen::cob::nmt, static_cast<int>(controller_node), 1313, 3);
+  r.fault = "bus: the NMT reset communication (to all nodes) on bus 2 dropped: joints 5-7 miss it";
+  r.expected =
+      "the reset sent again to each of the three drives after the 300 ms boot-up timeout, start-up "
+      "succeeds, task completes; the retries counted";
+  r.note =
+      "a frame lost on the bus is lost for every drive on it; the retries go to each drive, addressed; "
+      "their power-on boot-ups, received before the reset, are not taken for its answers";
+  return r;
+}
+
+CaseResult bus_boot_up_lost(const panda::CubbyFabricModel& m) {
+  const std::uint8_t node = default_harness_config(m).buses.joints[2].drive.node_id;
+  CaseResult r =
+      boot_up_frame_lost(m, 2, canopen::heartbeat_cob_id(node), static_cast<int>(drive_node), 1414, 1);
+  r.fault = "bus: joint 3's boot-up message after the NMT reset dropped";
+  r.expected =
+      "the reset sent again to joint 3's drive after its 300 ms boot-up timeout, start-up succeeds, task "
+      "completes; the retry counted";
+  r.note =
+      "CiA 301: the NMT command and the boot-up message are unconfirmed and sent once; only the master's "
+      "retry recovers";
+  return r;
+}
+
 // ----------------------------------------------------------------- drive faults
 
 /// After a stop, a new controller run on the same arm: the reset path (NMT reset
@@ -1005,6 +1091,8 @@ constexpr CaseInfo cases[] = {
     {"bus-drop-startup-10", "bus", bus_drop_startup},
     {"bus-sdo-response-lost", "bus", bus_sdo_response_lost},
     {"bus-sdo-response-late", "bus", bus_sdo_response_late},
+    {"bus-nmt-reset-lost", "bus", bus_nmt_reset_lost},
+    {"bus-boot-up-lost", "bus", bus_boot_up_lost},
     {"drive-fault", "drive", drive_fault},
     {"drive-reboot", "drive", drive_reboot},
     {"drive-silent", "drive", drive_silent},
@@ -1085,6 +1173,7 @@ SoakResult run_soak(const panda::CubbyFabricModel& m, std::uint64_t cycles, std:
     s.unexpected += t.unexpected;
     s.send_failures += t.send_failures;
     s.duplicates_seen += t.duplicates;
+    s.nmt_retries += rep.nmt_retries;
     s.sdo_retries += rep.sdo_retries;
     s.sdo_stale_responses += rep.sdo_stale_responses;
     s.error_frames_seen = t.error_frames;  // the bus node's own counter: cumulative over sessions
@@ -1190,8 +1279,9 @@ std::string format_soak(const SoakResult& s) {
        " duplicated, " + num(s.injected.delayed) + " delayed, " + num(s.injected.error_frames) +
        " error frames; seen: " + num(s.feedback_missing) + " missing feedback PDOs, " +
        num(s.error_frames_seen) + " error frames, " + num(s.duplicates_seen) + " duplicates, " +
-       num(s.sdo_retries) + " SDO retries, " + num(s.sdo_stale_responses) + " late SDO answers; " +
-       worst_text(s.invariants, true) + "; " + (s.pass() ? "pass" : "FAIL");
+       num(s.nmt_retries) + " NMT reset retries, " + num(s.sdo_retries) + " SDO retries, " +
+       num(s.sdo_stale_responses) + " late SDO answers; " + worst_text(s.invariants, true) + "; " +
+       (s.pass() ? "pass" : "FAIL");
   return t;
 }
 

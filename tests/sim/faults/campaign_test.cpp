@@ -125,6 +125,14 @@ TEST_SUITE("bus") {
     CHECK(r.injections == 1);
     CHECK(r.controller_outcome == controller::Outcome::completed);
   }
+  TEST_CASE("the NMT reset lost on one bus, or one boot-up message: the reset sent again, tour completes") {
+    for (const char* id : {"bus-nmt-reset-lost", "bus-boot-up-lost"}) {
+      const CaseResult r = run(id);
+      check_passes(r);
+      CHECK(r.injections == 1);
+      CHECK(r.controller_outcome == controller::Outcome::completed);
+    }
+  }
 }
 
 TEST_SUITE("drive") {

@@ -64,6 +64,7 @@ struct SoakResult {
   can::FaultCounters injected{};
   std::uint64_t feedback_missing = 0, unexpected = 0, send_failures = 0, error_frames_seen = 0;
   std::uint64_t duplicates_seen = 0;  ///< repeats the controller counted (BusReport::duplicates)
+  std::uint64_t nmt_retries = 0;      ///< NMT resets sent again (ControllerReport::nmt_retries)
   std::uint64_t sdo_retries = 0;      ///< SDO start-up requests sent again (ControllerReport::sdo_retries)
   std::uint64_t sdo_stale_responses = 0;  ///< late SDO answers rejected
   Invariants invariants{};
