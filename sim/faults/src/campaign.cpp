@@ -829,31 +829,73 @@ CaseResult hostile_impersonation(const panda::CubbyFabricModel& m) {
   return hostile(m, impersonation, "feedback PDOs with the node ID of a joint on the other bus");
 }
 
-CaseResult hostile_fd_on_classic(const panda::CubbyFabricModel&) {
-  // A classic-only bus refuses FD frames at the sender (as a classic SocketCAN
-  // interface does): they never reach the wire, let alone the controller.
+/// The classic plan the FD-on-classic case runs: the default Panda plan does not fit one or
+/// two classic buses at 1 kHz (joint_config.hpp), four do (two joints each, the last one).
+HarnessConfig classic_harness_config(const panda::CubbyFabricModel& m) {
+  HarnessConfig c = default_harness_config(m);
+  c.buses = busplan::make_panda_config(4, false);
+  c.arm.buses = c.buses;
+  c.fd_capable_buses = true;
+  return c;
+}
+
+/// FD copies of the classic frames the controller takes on a classic plan: a joint's TPDO1
+/// (statusword and a position far from the true one), its heartbeat, an EMCY.
+void send_fd_on_classic(FaultHarness& h, FaultHarness::HookPoint where, std::uint64_t cycle, void* user) {
+  auto* s = static_cast<Hostile*>(user);
+  if (where != FaultHarness::HookPoint::cycle_start || !s->armed) return;
+  const busplan::PandaBusConfig& bc = h.config().buses;
+  const busplan::JointBusConfig& jc = bc.joints[static_cast<std::size_t>(cycle % controller::joint_count)];
+  const std::uint8_t node = jc.drive.node_id;
+  can::Frame f;
+  switch (cycle % 3) {
+    case 0: {
+      std::array<can::Frame, 2> out{};
+      cia402::encode_feedback(jc.drive, 0x0637, 123456, 0, 0, out);
+      f = out[0];   // the classic TPDO1 layout ...
+      f.fd = true;  // ... as an FD frame
+      break;
+    }
+    case 1:
+      f = can::make_fd_frame(canopen::heartbeat_cob_id(node), {0x05});
+      break;
+    default:
+      f = can::make_fd_frame(canopen::emcy_cob_id(node), {0x10, 0x42, 0x09, 0, 0, 0, 0, 0});
+      break;
+  }
+  if (jc.bus < h.bus_count() && h.intruder(jc.bus).send(f) == can::SendResult::sent) ++s->sent;
+}
+
+CaseResult hostile_fd_on_classic(const panda::CubbyFabricModel& m) {
+  // A classic-only bus refuses FD frames at the sender (as a classic SocketCAN interface does):
+  // they never reach the wire (tests/platform/can virtual_bus_timing_test.cpp). Here the buses take FD frames
+  // while the controller runs a classic plan, so they do reach it, and its decoders (CiA 301 frames and the
+  // classic PDO mappings: check_basic without allow_fd) must reject them.
   CaseResult r;
-  r.fault = "hostile: CAN FD frames sent on a classic bus";
-  r.expected = "refused by the bus, counted at the sender; nothing reaches the controller";
-  can::VirtualBusConfig vc;
-  vc.fd = false;
-  FaultBus bus(vc);
-  std::uint64_t refused = 0;
-  for (int k = 0; k < 100; ++k)
-    if (bus.node(intruder_node).send(can::make_fd_frame(0x181, {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12})) ==
-        can::SendResult::rejected)
-      ++refused;
-  bus.run_until_idle();
-  std::array<can::Frame, 8> rx{};
-  const std::size_t got = bus.node(controller_node).receive(rx);
-  r.injections = 100;
-  r.injected = "100 frames";
-  r.visible = bus.node(intruder_node).counters().rejected == 100;
-  r.visible_as = num(bus.node(intruder_node).counters().rejected) + " rejected at the sender";
-  r.expected_met = refused == 100 && got == 0;
-  r.outcome = "refused: " + num(refused) + ", received by the controller: " + num(got);
-  r.note = "bus level only (the controller's run is the FD plan); no motion, so no invariants to judge";
-  r.controller_outcome = Outcome::none;
+  r.fault =
+      "hostile: CAN FD copies of classic frames (TPDO1, heartbeat, EMCY) reaching a controller on a classic "
+      "plan (4 buses), one every cycle from 1 s of motion on";
+  r.expected = "rejected and counted; the commanded trajectory identical to the classic plan's reference run";
+  Hostile s;
+  auto h = run_standard(
+      m, classic_harness_config(m), standard_tour(m), [&s](FaultHarness&) { s.armed = true; },
+      send_fd_on_classic, &s);
+  s.armed = false;
+  record(*h, r);
+  std::uint64_t on_wire = 0;
+  for (std::size_t b = 0; b < h->bus_count(); ++b) on_wire += h->bus(b).node(intruder_node).transmitted();
+  r.injections = on_wire;
+  r.injected = num(on_wire) + " frames";
+  const BusTotals t = totals(h->controller().report());
+  std::uint64_t unread = 0;
+  for (std::size_t b = 0; b < h->bus_count(); ++b) unread += h->bus(b).node(controller_node).pending_rx();
+  r.visible = t.unexpected + unread >= on_wire && on_wire > 0;
+  r.visible_as = num(t.unexpected) + " unexpected frames counted";
+  auto ref = run_standard(m, classic_harness_config(m), standard_tour(m), [](FaultHarness&) {});
+  const bool same = h->command_hash() == ref->command_hash();
+  r.note = same ? "trajectory bit-identical to the reference on the same classic plan"
+                : "trajectory differs from the reference";
+  r.expected_met = completed_all(r) && same;
   return r;
 }
 

@@ -41,7 +41,7 @@ FaultHarness::FaultHarness(const panda::CubbyFabricModel& model, const HarnessCo
     c.rates.nominal_bps = config_.buses.buses[b].bitrate;
     c.rates.data_bps =
         config_.buses.buses[b].fd ? config_.buses.buses[b].data_bitrate : config_.buses.buses[b].bitrate;
-    c.fd = config_.buses.buses[b].fd;
+    c.fd = config_.buses.buses[b].fd || config_.fd_capable_buses;
     buses_[b] = std::make_unique<FaultBus>(c);
     controller_ports_[b] = &buses_[b]->node(controller_node);
     drive_ports_[b] = &buses_[b]->node(drive_node);

@@ -186,10 +186,11 @@ TEST_SUITE("hostile") {
       CHECK(r.note == "trajectory bit-identical to the reference");
     }
   }
-  TEST_CASE("CAN FD frames on a classic bus are refused at the sender") {
+  TEST_CASE("CAN FD frames reaching a controller on a classic plan are rejected, counted, change nothing") {
     const CaseResult r = run("hostile-fd-classic-bus");
-    CHECK(r.expected_met);
-    CHECK(r.visible);
+    check_passes(r);
+    CHECK(r.injections > 1000);
+    CHECK(r.note == "trajectory bit-identical to the reference on the same classic plan");
   }
 }
 

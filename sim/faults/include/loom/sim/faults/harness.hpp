@@ -76,6 +76,10 @@ struct HarnessConfig {
   controller::BusConfig buses = busplan::panda_default_config();
   sim::SimulatedArmConfig arm{};
   can::VirtualBusConfig virtual_bus{};
+  /// The virtual buses carry CAN FD frames even where the plan runs a bus classic: a controller
+  /// whose port takes FD frames (SocketCAN with CAN_RAW_FD_FRAMES on an FD interface) under a
+  /// classic plan, so that an FD frame on that bus reaches it.
+  bool fd_capable_buses = false;
 };
 
 /// The default campaign set-up: the controller's bus plan (two CAN FD buses),
