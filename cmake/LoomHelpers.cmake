@@ -121,13 +121,20 @@ endfunction()
 # no CAN) and skipped (exit 77) where none can be had. A cross-built binary
 # cannot run natively in the host's user-mode Linux, so in a cross build the
 # test is registered as an explicit skip with the reason: the host build runs it.
+# PROGRAM target: the test's own executable; a cross build leaves it out of
+# "all" (it can never run here), to be built by name for a target with CAN.
 # RUN_SERIAL: nothing else runs beside it (for timing-sensitive runs: a guest
 # kernel sharing two cores with other tests misses its deadlines).
 function(loom_add_vcan_test_command)
-  cmake_parse_arguments(ARG "RUN_SERIAL" "NAME" "COMMAND" ${ARGN})
+  cmake_parse_arguments(ARG "RUN_SERIAL" "NAME;PROGRAM" "COMMAND" ${ARGN})
   if(CMAKE_CROSSCOMPILING)
+    set(built_by_name "")
+    if(ARG_PROGRAM)
+      set_target_properties(${ARG_PROGRAM} PROPERTIES EXCLUDE_FROM_ALL ON)
+      set(built_by_name " (to run it on such a target: cmake --build ${CMAKE_BINARY_DIR} --target ${ARG_PROGRAM})")
+    endif()
     add_test(NAME ${ARG_NAME} COMMAND sh -c
-      "echo 'SKIP: vcan tests of a cross build (${CMAKE_SYSTEM_PROCESSOR}) need a target kernel with CAN; the host build runs them'; exit 77")
+      "echo 'SKIP: vcan tests of a cross build (${CMAKE_SYSTEM_PROCESSOR}) need a target kernel with CAN; the host build runs them${built_by_name}'; exit 77")
   else()
     add_test(NAME ${ARG_NAME} COMMAND ${PROJECT_SOURCE_DIR}/scripts/vcan -- ${ARG_COMMAND}
              WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

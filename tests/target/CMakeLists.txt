@@ -14,13 +14,15 @@ endif()
 if(NOT LOOM_BARE_METAL)
   if(TARGET loom::panda)
     if(NOT LOOM_SCALAR_FLOAT)
-      add_executable(record_fabric_reference fabric/record_reference.cpp)
+      # Developer tools, built by name (`cmake --build build --target ...`): the
+      # recorder when a reference is re-recorded, the counter by scripts/measure-target.
+      add_executable(record_fabric_reference EXCLUDE_FROM_ALL fabric/record_reference.cpp)
       target_link_libraries(record_fabric_reference PRIVATE loom_firmware_cycle)
       loom_add_doctest(test_target_fabric_reference_on_host SOURCES fabric/reference_host_test.cpp
                        LIBS loom_firmware_cycle)
     endif()
     # The same control cycle for instruction counting under qemu-aarch64.
-    add_executable(fabric_cycle_count fabric/cycle_count_main.cpp)
+    add_executable(fabric_cycle_count EXCLUDE_FROM_ALL fabric/cycle_count_main.cpp)
     target_link_libraries(fabric_cycle_count PRIVATE loom_firmware_cycle)
   endif()
   return()

@@ -5,4 +5,6 @@ endif()
 add_executable(loom-faults main.cpp)
 target_link_libraries(loom-faults PRIVATE loom::sim_faults)
 target_compile_options(loom-faults PRIVATE -Wall -Wextra)
-install(TARGETS loom-faults RUNTIME DESTINATION bin)
+# OPTIONAL: the aarch64 preset leaves sim/programs out of "all" (see
+# ../CMakeLists.txt); `cmake --install` then skips loom-faults unless built by name.
+install(TARGETS loom-faults RUNTIME DESTINATION bin OPTIONAL)

@@ -25,4 +25,6 @@ target_compile_options(loom_paper_cubbies PRIVATE -Wall -Wextra -Wshadow)
 
 add_executable(loom-paper main.cpp)
 target_link_libraries(loom-paper PRIVATE loom_paper_experiments loom_paper_cubbies)
-install(TARGETS loom-paper RUNTIME DESTINATION bin)
+# OPTIONAL: where loom-paper is left out of "all" (above), `cmake --install`
+# skips it unless it was built by name.
+install(TARGETS loom-paper RUNTIME DESTINATION bin OPTIONAL)

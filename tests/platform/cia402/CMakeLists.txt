@@ -12,7 +12,8 @@ if(TARGET loom::socketcan AND NOT LOOM_BARE_METAL AND CMAKE_SYSTEM_NAME STREQUAL
   target_link_libraries(test_platform_protocols_vcan PRIVATE loom::cia402 loom::mit loom::socketcan loom_test_support)
   target_compile_definitions(test_platform_protocols_vcan PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
   set_target_properties(test_platform_protocols_vcan PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
-  loom_add_vcan_test_command(NAME test_platform_protocols_vcan COMMAND $<TARGET_FILE:test_platform_protocols_vcan>)
+  loom_add_vcan_test_command(NAME test_platform_protocols_vcan PROGRAM test_platform_protocols_vcan
+    COMMAND $<TARGET_FILE:test_platform_protocols_vcan>)
 endif()
 if(LOOM_HAVE_ALLOC_COUNTER AND TARGET loom::can)
   loom_add_doctest(test_platform_protocols_alloc SOURCES protocols_alloc_test.cpp

@@ -1,7 +1,8 @@
 // Host program: runs a Panda fabric closed-loop for 1,000 cycles and records,
 // per cycle, the state fed to it and the acceleration it returned. The
 // Cortex-M7 images replay those states and compare their accelerations with
-// these. Host-only (uses stdio); rerun it when a fabric's maths changes:
+// these. Host-only (uses stdio), built by name; rerun it when a fabric's maths changes:
+//   cmake --build build --target record_fabric_reference
 //   build/bin/record_fabric_reference layer1 tests/target/fabric/panda_layer1_reference.bin
 //   build/bin/record_fabric_reference cubby tests/target/fabric/panda_cubby_reference.bin
 #include <cstdio>

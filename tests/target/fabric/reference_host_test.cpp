@@ -55,7 +55,8 @@ double worst_difference(const char* file) {
 TEST_CASE("the host reproduces the recorded layer-1 accelerations within 1e-9 (1 + |qdd|)") {
   const double worst = worst_difference<loom::firmware::PandaLayer1>("panda_layer1_reference.bin");
   INFO(
-      "if the fabric's maths changed on purpose, re-record with build/bin/record_fabric_reference layer1 "
+      "if the fabric's maths changed on purpose, re-record with `cmake --build build --target "
+      "record_fabric_reference` and build/bin/record_fabric_reference layer1 "
       "tests/target/fabric/panda_layer1_reference.bin");
   CHECK(worst <= 1e-9);
 }
@@ -63,9 +64,9 @@ TEST_CASE("the host reproduces the recorded layer-1 accelerations within 1e-9 (1
 TEST_CASE("the host reproduces the recorded cubby-fabric accelerations within 1e-9 (1 + |qdd|)") {
   const double worst = worst_difference<loom::firmware::PandaCubby>("panda_cubby_reference.bin");
   INFO(
-      "if the cubby fabric or its defaults changed on purpose, re-record with "
-      "build/bin/record_fabric_reference "
-      "cubby tests/target/fabric/panda_cubby_reference.bin");
+      "if the cubby fabric or its defaults changed on purpose, re-record with `cmake --build build "
+      "--target record_fabric_reference` and build/bin/record_fabric_reference cubby "
+      "tests/target/fabric/panda_cubby_reference.bin");
   CHECK(worst <= 1e-9);
 }
 

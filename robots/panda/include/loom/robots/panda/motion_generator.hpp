@@ -219,10 +219,13 @@ class CubbyMotionGenerator {
     const Scalar rate = pn2 > Scalar(0) ? qd_.dot(p_next) / pn2 : sigma_next;
     sigma_ = std::fmin(std::fmax(rate, sigma_min), Scalar(1));
     // Below the lowest rate the fabric would run ahead of the arm without
-    // bound: one outlier acceleration (the float build, pressing joint 6 at its
-    // limit: 1e9 rad/s^2 for one step) left p at 1e6 rad/s, the played rate
-    // stuck at sigma_min, and p grew to 1e10 while the arm stood still. There
-    // the fabric's velocity is cut to what the arm executes along it.
+    // bound. A collision point inside a wall (clearance floored at
+    // collision_floor_m) makes the barrier's geometry 1e9 to 1e17 rad/s^2 in
+    // both builds; the test that presses joint 6 starts so, in the left
+    // candidate posture of base (-0.1, +0.1, 0) (measured with a scratch run of
+    // that test, 2026-12-17). In the float build that left p at 1e6 rad/s, the
+    // played rate stuck at sigma_min, and p grew to 1e10 while the arm stood
+    // still. There the fabric's velocity is cut to what the arm executes along it.
     p_ = rate < sigma_min ? p_next * (std::fmax(rate, Scalar(0)) / sigma_min) : p_next;
     return s;
   }
