@@ -51,31 +51,14 @@ struct CircleRepulsionTerm {
   TermEval<1> evaluate(const Vec<1>& x_in, const Vec<1>& xd_in) const {
     TermEval<1> e;
     const Scalar x = x_in(0), xd = xd_in(0);
-    if (!std::isfinite(x) || !std::isfinite(xd)) {
-      e.status = Status::non_finite_input;
-      return e;
-    }
-    if (!(x > Scalar(0))) {
-      e.status = Status::out_of_range;
-      return e;
-    }
+    if (!barrier_in_domain(x, xd, e)) return e;
     const Scalar s = gate(xd);
     const Scalar metric = params.k_b / (x * x);
     e.L = Scalar(0.5) * s * metric * xd * xd;
     e.M(0, 0) = s * metric;
     e.f(0) = -s * params.k_b * xd * xd / (x * x * x);
     const Scalar pi_l = Scalar(4) * params.alpha_b / int_power<9>(x);
-    if (params.form == PolicyForm::geometric) {
-      e.pi(0) = xd * xd * pi_l;
-      e.Mpi(0) = e.M(0, 0) * e.pi(0);
-    } else {
-      e.pi(0) = pi_l;
-      e.Mpi(0) = metric * pi_l;
-    }
-    if (!all_finite(e.M) || !all_finite(e.f) || !all_finite(e.Mpi)) {
-      e = TermEval<1>{};
-      e.status = Status::non_finite_output;
-    }
+    finish_barrier(e, metric, xd, pi_l, params.form);
     return e;
   }
 };

@@ -62,14 +62,7 @@ struct JointLimitTerm {
   TermEval<1> evaluate(const Vec<1>& x_in, const Vec<1>& xd_in) const {
     TermEval<1> e;
     const Scalar x = x_in(0), xd = xd_in(0);
-    if (!std::isfinite(x) || !std::isfinite(xd)) {
-      e.status = Status::non_finite_input;
-      return e;
-    }
-    if (!(x > Scalar(0))) {
-      e.status = Status::out_of_range;
-      return e;
-    }
+    if (!barrier_in_domain(x, xd, e)) return e;
     const Scalar s = gate(xd);
     const Scalar metric = params.lambda / x;
     e.L = Scalar(0.5) * s * metric * xd * xd;
@@ -77,17 +70,7 @@ struct JointLimitTerm {
     e.f(0) = -s * params.lambda * xd * xd / (Scalar(2) * x * x);
     const Scalar pi_l = Scalar(2) * params.alpha_1 / (x * x * x) +
                         params.alpha_2 * params.alpha_3 * logistic(-params.alpha_3 * (x - params.alpha_4));
-    if (params.form == PolicyForm::geometric) {
-      e.pi(0) = xd * xd * pi_l;
-      e.Mpi(0) = e.M(0, 0) * e.pi(0);
-    } else {
-      e.pi(0) = pi_l;
-      e.Mpi(0) = metric * pi_l;
-    }
-    if (!all_finite(e.M) || !all_finite(e.f) || !all_finite(e.Mpi)) {
-      e = TermEval<1>{};
-      e.status = Status::non_finite_output;
-    }
+    finish_barrier(e, metric, xd, pi_l, params.form);
     return e;
   }
 };

@@ -12,6 +12,9 @@
 //   TermRole role() const;                         which channels it feeds
 //   Scalar potential(x) const;                     forcing potential psi: -dpsi/dx = M pi_l
 //   Scalar acceleration_potential(x) const;        psi_1: pi_l = -dpsi_1/dx
+#include <cmath>
+
+#include "loom/core/numeric.hpp"
 #include "loom/core/scalar.hpp"
 #include "loom/core/status.hpp"
 
@@ -55,6 +58,41 @@ struct TermEval {
 /// xd, with the "off" piece at xd = 0 exactly.
 inline Scalar velocity_switch(Scalar xd) {
   return xd < Scalar(0) ? Scalar(1) : Scalar(0);
+}
+
+/// The 1-D barriers (joint limit, circle repulsion) share their domain and
+/// their two policy forms; only the metric and the potential differ.
+/// Domain: finite (x, xd) with x > 0 (on or past the limit / obstacle is
+/// outside it). False, with e.status set, where the term gives nothing.
+inline bool barrier_in_domain(Scalar x, Scalar xd, TermEval<1>& e) {
+  if (!std::isfinite(x) || !std::isfinite(xd)) {
+    e.status = Status::non_finite_input;
+    return false;
+  }
+  if (!(x > Scalar(0))) {
+    e.status = Status::out_of_range;
+    return false;
+  }
+  return true;
+}
+
+/// The policy of a 1-D barrier with position-only metric `metric` (before the
+/// velocity gate; e.M already holds the gated one) and Lagrangian policy pi_l:
+/// geometric pi_g = xd^2 pi_l with Mpi = M pi_g, or Lagrangian pi_l whose
+/// force metric * pi_l stays on when the gate switches the metric off (see
+/// TermEval::Mpi). A non-finite result empties e with Status::non_finite_output.
+inline void finish_barrier(TermEval<1>& e, Scalar metric, Scalar xd, Scalar pi_l, PolicyForm form) {
+  if (form == PolicyForm::geometric) {
+    e.pi(0) = xd * xd * pi_l;
+    e.Mpi(0) = e.M(0, 0) * e.pi(0);
+  } else {
+    e.pi(0) = pi_l;
+    e.Mpi(0) = metric * pi_l;
+  }
+  if (!all_finite(e.M) || !all_finite(e.f) || !all_finite(e.Mpi)) {
+    e = TermEval<1>{};
+    e.status = Status::non_finite_output;
+  }
 }
 
 }  // namespace loom
