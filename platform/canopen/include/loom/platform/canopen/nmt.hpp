@@ -224,7 +224,7 @@ inline constexpr std::uint64_t boot_up_timeout_ns = 300'000'000;
 /// Times an NMT reset is sent again to a node whose boot-up message has not arrived
 /// (at most 1 + 5 resets per node). A node fails to boot when its reset or its boot-up
 /// is lost, q = 1 - (1 - p)^2 at a frame loss rate p; N nodes fail with about
-/// N q^(1 + retries): for the Panda's 7 drives 3.3e-4 at p = 10 % and 7e-12 at p = 1 %
+/// N q^(1 + retries): for the Panda's 7 drives 3.3e-4 at p = 10 % and 4e-10 at p = 1 %
 /// (the same count as sdo_max_retries, with the same reasoning).
 inline constexpr std::uint8_t nmt_reset_max_retries = 5;
 
