@@ -125,6 +125,14 @@ TEST_SUITE("bus") {
     CHECK(r.injections == 1);
     CHECK(r.controller_outcome == controller::Outcome::completed);
   }
+  TEST_CASE("the NMT reset lost on one bus, or one boot-up message: the reset sent again, tour completes") {
+    for (const char* id : {"bus-nmt-reset-lost", "bus-boot-up-lost"}) {
+      const CaseResult r = run(id);
+      check_passes(r);
+      CHECK(r.injections == 1);
+      CHECK(r.controller_outcome == controller::Outcome::completed);
+    }
+  }
 }
 
 TEST_SUITE("drive") {
@@ -178,10 +186,11 @@ TEST_SUITE("hostile") {
       CHECK(r.note == "trajectory bit-identical to the reference");
     }
   }
-  TEST_CASE("CAN FD frames on a classic bus are refused at the sender") {
+  TEST_CASE("CAN FD frames reaching a controller on a classic plan are rejected, counted, change nothing") {
     const CaseResult r = run("hostile-fd-classic-bus");
-    CHECK(r.expected_met);
-    CHECK(r.visible);
+    check_passes(r);
+    CHECK(r.injections > 1000);
+    CHECK(r.note == "trajectory bit-identical to the reference on the same classic plan");
   }
 }
 
