@@ -1018,19 +1018,24 @@ CaseResult command_goal_every_cycle(const panda::CubbyFabricModel& m) {
 
 CaseResult command_speed(const panda::CubbyFabricModel&) {
   CaseResult r;
-  r.fault = "command: execution speed 5 m/s (loom-panda accepts at most 2.5 m/s)";
-  r.expected = "task completes; the motion generator holds every joint within its limits";
+  r.fault = "command: execution speed 5 m/s (the controller runs at most 2.5 m/s)";
+  r.expected = "refused at start-up with a clear error, before any frame is sent; the arm stays at rest";
   panda::CubbyFabricParams p;
   p.desired_speed_m_s = Scalar(5);
   const panda::CubbyFabricModel fast = panda::make_cubby_fabric_model({}, p);
   auto h = run_standard(fast, default_harness_config(fast), standard_tour(fast), [](FaultHarness&) {});
   record(*h, r);
   const ControllerReport& rep = h->controller().report();
+  std::uint64_t sent = 0;
+  for (std::size_t b = 0; b < rep.bus_count; ++b) sent += rep.buses[b].sent;
   r.injections = 1;
   r.injected = "1 speed request";
-  r.visible = rep.limited_cycles > 0;
-  r.visible_as = num(rep.limited_cycles) + " limited cycles";
-  r.expected_met = completed_all(r);
+  r.visible = rep.startup.error == controller::StartupError::invalid_execution_speed;
+  r.visible_as = std::string("start-up error: ") + controller::to_string(rep.startup.error);
+  r.note = num(sent) +
+           " frames sent (PandaController::start checks the model's speed against "
+           "controller::max_execution_speed_m_s; before, the tour ran and missed its target in 8 s)";
+  r.expected_met = rep.outcome == controller::Outcome::startup_failed && r.visible && sent == 0;
   return r;
 }
 
@@ -1041,7 +1046,7 @@ CaseResult command_limits(const panda::CubbyFabricModel& m) {
   HarnessConfig cfg = default_harness_config(m);
   cfg.controller.motion_limit_fraction = Scalar(1.5);
   panda::CubbyFabricParams p;
-  p.desired_speed_m_s = Scalar(5);
+  p.desired_speed_m_s = Scalar(controller::max_execution_speed_m_s);  // the fastest the controller runs
   const panda::CubbyFabricModel fast = panda::make_cubby_fabric_model({}, p);
   auto h = run_standard(fast, cfg, standard_tour(fast), [](FaultHarness&) {});
   record(*h, r);

@@ -170,6 +170,36 @@ TEST_CASE("a drive that never answers gives a clear start-up failure naming it, 
   for (int j = 0; j < 7; ++j) CHECK(h.drives().drive(j).state != cia402::DriveState::operation_enabled);
 }
 
+TEST_CASE(
+    "an execution speed outside (0, 2.5] m/s is refused at start with a clear error, before any frame") {
+  for (const double speed : {5.0, 2.6, 0.0, -1.0, std::nan("")}) {
+    CAPTURE(speed);
+    panda::CubbyFabricParams params;
+    params.desired_speed_m_s = Scalar(speed);
+    const panda::CubbyFabricModel model = panda::make_cubby_fabric_model({}, params);
+    Harness h(model, ControllerOptions{}, busplan::panda_default_config(), drives_at_front(model));
+    REQUIRE(h.controller().set_targets(tour(model, {"left-high"})));
+    h.start();
+    h.run(100);
+    const ControllerReport& r = h.controller().report();
+    REQUIRE(h.controller().finished());
+    CHECK(r.outcome == Outcome::startup_failed);
+    CHECK(r.startup.error == StartupError::invalid_execution_speed);
+    CHECK(std::string(to_string(r.startup.error)) == "execution speed outside (0, 2.5] m/s");
+    for (const BusReport& b : r.buses) CHECK(b.sent == 0);
+  }
+  // The limit itself is accepted: the start-up goes on to reset the drives.
+  panda::CubbyFabricParams params;
+  params.desired_speed_m_s = Scalar(max_execution_speed_m_s);
+  const panda::CubbyFabricModel model = panda::make_cubby_fabric_model({}, params);
+  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), drives_at_front(model));
+  REQUIRE(h.controller().set_targets(tour(model, {"left-high"})));
+  h.start();
+  h.run(10);
+  CHECK(h.controller().report().outcome == Outcome::none);
+  CHECK(h.controller().report().buses[0].sent > 0);
+}
+
 TEST_CASE("a drive that aborts its start-up writes gives a start-up failure with the object and abort code") {
   const auto& model = shared_model();
   test::IdealDrivesConfig dc = drives_at_front(model);

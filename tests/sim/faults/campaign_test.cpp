@@ -5,16 +5,10 @@
 // the limits and commanded velocity/acceleration/jerk within them, the true
 // arm inside its position and velocity limits, no contact, no NaN).
 //
-// One case is known to fail today and is marked should_fail, so that the suite
-// stays green and a fix shows up as "should have failed":
-//   command-speed: at 5 m/s the generator holds every joint within its
-//     limits (the discrete stopping curve fixed the acceleration overshoot that
-//     failed it before) and, since it plays the fabric time-scaled instead of
-//     clipping its acceleration, the arm stays on the fabric's path: no contact
-//     in the simulator's capsule check (it was 5 contacts, 47 mm deepest). It
-//     still misses its target (left-high) within the case's 8 s (0/1 reached);
-//     on loom-panda's five-cubby tour with 20 s per target, 2 of 5 are reached
-//     at 5 m/s, without contact (not analysed further).
+// command-speed was marked should_fail while a 5 m/s request ran: the time-scaled
+// generator then held every joint within its limits without contact, but the
+// tour missed its target in 8 s. The controller now refuses a speed above
+// controller::max_execution_speed_m_s at start-up, which is what the case checks.
 #include "loom/sim/faults/campaign.hpp"
 
 #include <doctest/doctest.h>
@@ -205,13 +199,10 @@ TEST_SUITE("command") {
     const CaseResult r = run("command-limits");
     check_passes(r);
   }
-  TEST_CASE(
-      "KNOWN BUG: an execution speed of 5 m/s: the tour completes, the generator holding every joint in its "
-      "limits, no contact" *
-      doctest::should_fail()) {
+  TEST_CASE("an execution speed of 5 m/s is refused at start-up with a clear error, before any frame") {
     const CaseResult r = run("command-speed");
     check_passes(r);
-    CHECK(r.controller_outcome == controller::Outcome::completed);
+    CHECK(r.controller_outcome == controller::Outcome::startup_failed);
   }
 }
 

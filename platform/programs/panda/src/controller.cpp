@@ -76,6 +76,9 @@ const char* to_string(StartupError e) {
       return "CiA 402 enable failed";
     case StartupError::supervisor_refused:
       return "supervisor refused to enable";
+    case StartupError::invalid_execution_speed:
+      static_assert(max_execution_speed_m_s == 2.5, "the text below names the limit");
+      return "execution speed outside (0, 2.5] m/s";
   }
   return "unknown";
 }
@@ -175,6 +178,13 @@ void PandaController::start(std::uint64_t now_ns) {
     StartupFailure f;
     f.error = StartupError::enable_failed;
     f.drive_status = cia402::DriveMachineStatus::unknown_state;
+    fail_startup(f);
+    return;
+  }
+  const double speed = static_cast<double>(model_->params.desired_speed_m_s);
+  if (!(speed > 0.0 && speed <= max_execution_speed_m_s)) {  // also false for NaN
+    StartupFailure f;
+    f.error = StartupError::invalid_execution_speed;
     fail_startup(f);
     return;
   }

@@ -62,7 +62,7 @@ void usage(std::FILE* out) {
                "                     %s\n"
                "  --targets-file F   one target per line (a cubby name or x,y,z); '#' starts a comment\n"
                "  --base x,y,yaw     robot base pose in the cubby world (m, m, rad; default 0,0,0)\n"
-               "  --speed m/s        end-effector execution speed of the fabric (default 0.5)\n"
+               "  --speed m/s        end-effector execution speed of the fabric, 0.01 to 2.5 (default 0.5)\n"
                "  --duration s       stop after this long at most (default: when the tour is done)\n"
                "  --period-us US     control period (default 1000 = 1 kHz)\n"
                "  --dwell s          time to stay at a reached target (default 0.2)\n"
@@ -211,7 +211,7 @@ int parse_args(int argc, char** argv, Options& o) {
         return 2;
       }
     } else if (a == "--speed") {
-      number("--speed", o.speed, 0.01, 2.5);
+      number("--speed", o.speed, 0.01, max_execution_speed_m_s);
     } else if (a == "--duration") {
       number("--duration", o.duration_s, 0, 1e6);
     } else if (a == "--period-us") {
@@ -279,6 +279,10 @@ std::string describe_startup(const StartupFailure& f, const BusConfig& cfg,
     case StartupError::supervisor_refused:
       std::snprintf(buf, sizeof buf, "the supervisor refused to enable: %s (joint %d)",
                     supervisor::to_string(f.supervisor_reason), f.joint + 1);
+      break;
+    case StartupError::invalid_execution_speed:
+      std::snprintf(buf, sizeof buf, "%s (the model's speed is not one this controller runs)",
+                    to_string(f.error));
       break;
     case StartupError::none:
       std::snprintf(buf, sizeof buf, "none");

@@ -39,6 +39,14 @@ inline constexpr std::size_t max_buses = busplan::panda_max_buses;
 inline constexpr std::size_t max_targets = 64;
 inline constexpr std::size_t target_name_capacity = 40;
 inline constexpr std::size_t event_capacity = 64;
+/// The highest end-effector execution speed (CubbyFabricParams::desired_speed_m_s)
+/// the controller runs: the paper's fastest is 2.0 m/s (Table config_path_diff),
+/// and the motion generator's time scaling is tested to 2.5 m/s without contact
+/// (tests/platform/panda_controller/sim_speeds_test.cpp). Beyond it the fabric's
+/// paths are played slower than asked anyway (at 5 m/s the fault campaign's tour
+/// missed its target in 8 s); start() refuses such a model with
+/// StartupError::invalid_execution_speed before anything is sent.
+inline constexpr double max_execution_speed_m_s = 2.5;
 
 using BusConfig = busplan::PandaBusConfig;
 
@@ -123,6 +131,9 @@ enum class StartupError : std::uint8_t {
   sdo_write_unanswered,
   enable_failed,       ///< the CiA 402 state machine failed (no TPDO, fault, timeout)
   supervisor_refused,  ///< the supervisor refused to enable (its reason is in the report)
+  /// the model's execution speed is not in (0, max_execution_speed_m_s] (or not a number): nothing
+  /// is sent
+  invalid_execution_speed,
 };
 const char* to_string(StartupError e);
 
