@@ -89,7 +89,7 @@ TEST_CASE("soak bookkeeping: every tour ending is classified, a failed start-up 
   completed.targets_reached = 9;
   completed.targets_missed = 1;
   faults::account_soak_tour(s, completed, true);
-  // A lost boot-up message (NMT is sent once) and a start-up write whose every request was lost:
+  // A boot-up that never came (every reset lost) and a start-up write whose every request was lost:
   // what the soak's random frame loss can do, counted as failed start-ups, not as "other".
   ControllerReport no_boot;
   no_boot.outcome = Outcome::startup_failed;
@@ -107,7 +107,8 @@ TEST_CASE("soak bookkeeping: every tour ending is classified, a failed start-up 
   CHECK(s.startup_failures_by_error[static_cast<std::size_t>(StartupError::sdo_write_unanswered)] == 1);
   CHECK(s.other_ends == 0);
   CHECK(s.unexplained_stops == 0);
-  CHECK(faults::format_soak(s).find("2 failed start-ups (no boot-up message x1") != std::string::npos);
+  CHECK(faults::format_soak(s).find(
+            "2 failed start-ups (no boot-up message after every NMT reset retry x1") != std::string::npos);
   // A drive's SDO abort is not something the soak injects: unexplained.
   ControllerReport aborted;
   aborted.outcome = Outcome::startup_failed;

@@ -84,7 +84,7 @@ struct SoakResult {
   std::uint32_t unexplained_stops = 0;              ///< ...for a reason no injected fault explains
   std::array<std::uint32_t, 64> stops_by_reason{};  ///< indexed by supervisor::Reason
   /// Tours whose start-up failed (the drives never enabled), by controller::StartupError. Random
-  /// frame loss explains a missing boot-up message (NMT reset and boot-up are sent once, no retry),
+  /// frame loss explains a boot-up that never came (each reset retried, all of them or the answers lost),
   /// a start-up write left unanswered by all its 1 + sdo_max_retries requests, and a supervisor
   /// refusal for feedback loss; any other start-up failure counts in unexplained_stops.
   std::uint32_t startup_failures = 0;
@@ -98,6 +98,7 @@ struct SoakResult {
   can::FaultCounters injected{};
   std::uint64_t feedback_missing = 0, unexpected = 0, send_failures = 0, error_frames_seen = 0;
   std::uint64_t duplicates_seen = 0;  ///< repeats the controller counted (BusReport::duplicates)
+  std::uint64_t nmt_retries = 0;      ///< NMT resets sent again (ControllerReport::nmt_retries)
   std::uint64_t sdo_retries = 0;      ///< SDO start-up requests sent again (ControllerReport::sdo_retries)
   std::uint64_t sdo_stale_responses = 0;  ///< late SDO answers rejected
   Invariants invariants{};
