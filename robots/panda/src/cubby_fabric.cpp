@@ -53,20 +53,34 @@ CubbyFabricModel make_cubby_fabric_model(const BasePose& base, const CubbyFabric
     m.collision_points[fitted_point_count + k] = cover[k].center;
     m.collision_radii[fitted_point_count + k] = cover[k].radius_m;
   }
+  // Which candidates the scene leaves free (CubbyFabricParams::default_config_min_clearance_m).
+  for (int c = 0; c < default_configuration_count; ++c) {
+    forward_kinematics(m.kinematics, d, m.default_configurations[c]);
+    Scalar clearance = Scalar(1e30);
+    for (int k = 0; k < fitted_point_count; ++k)
+      clearance = std::fmin(clearance, m.scene.distance(point_position(d, m.collision_points[k])).distance -
+                                           m.collision_radii[k]);
+    m.default_clearance_m[c] = clearance;
+    m.default_selectable[c] = clearance >= params.default_config_min_clearance_m;
+  }
   return m;
 }
 
 int select_default_configuration(const CubbyFabricModel& model, const Vec<3>& target) {
-  int best = 0;
-  Scalar best_d = (model.default_end_effector[0] - target).squaredNorm();
-  for (int c = 1; c < default_configuration_count; ++c) {
+  int best = -1, best_any = 0;
+  Scalar best_d = Scalar(1e30), best_any_d = Scalar(1e30);
+  for (int c = 0; c < default_configuration_count; ++c) {
     const Scalar d = (model.default_end_effector[c] - target).squaredNorm();
-    if (d < best_d) {
+    if (d < best_any_d) {
+      best_any_d = d;
+      best_any = c;
+    }
+    if (model.default_selectable[c] && d < best_d) {
       best_d = d;
       best = c;
     }
   }
-  return best;
+  return best >= 0 ? best : best_any;
 }
 
 int nearest_cubby(const CubbyScene& scene, const Vec<3>& x) {

@@ -156,6 +156,49 @@ TEST_CASE("the default configurations are inside the joint limits and clear of t
   }
 }
 
+TEST_CASE("a default configuration the scene does not leave free is never selected") {
+  // The paper's perturbed bases (loom-paper's paper_bases). Shifted 0.1 m toward a side shelf
+  // without rotation, the candidate pointing at that shelf puts the hand into the shelf's side
+  // wall (fitted-sphere clearance -27 mm); everywhere else every candidate is free (>= +9 mm).
+  const Scalar pi6 = Scalar(std::acos(-1.0) / 6);
+  const panda::BasePose bases[] = {{0, 0, 0},
+                                   {0, 0, pi6},
+                                   {Scalar(-0.1), Scalar(0.1), pi6},
+                                   {Scalar(-0.1), Scalar(0.1), -pi6},
+                                   {Scalar(-0.1), Scalar(-0.1), pi6},
+                                   {Scalar(-0.1), Scalar(-0.1), -pi6},
+                                   {Scalar(-0.1), Scalar(0.1), 0},
+                                   {Scalar(-0.1), Scalar(-0.1), 0}};
+  for (std::size_t b = 0; b < std::size(bases); ++b) {
+    CAPTURE(b);
+    const panda::CubbyFabricModel model = panda::make_cubby_fabric_model(bases[b]);
+    int free = 0;
+    for (int c = 0; c < panda::default_configuration_count; ++c) {
+      CHECK(model.default_selectable[c] == (model.default_clearance_m[c] >= Scalar(0)));
+      free += model.default_selectable[c] ? 1 : 0;
+    }
+    CHECK(free == (b < 6 ? 5 : 4));
+    if (b == 6) CHECK_FALSE(model.default_selectable[0]);  // hand to the left, into the left shelf
+    if (b == 7) CHECK_FALSE(model.default_selectable[4]);  // hand to the right
+    for (std::size_t i = 0; i < panda::reachable_cubby_count; ++i) {
+      const Vec<3>& target = model.scene.cubbies[model.scene.reachable(i)].target;
+      const int chosen = panda::select_default_configuration(model, target);
+      CHECK(model.default_selectable[chosen]);
+      // The nearest of the free candidates.
+      for (int c = 0; c < panda::default_configuration_count; ++c)
+        if (model.default_selectable[c])
+          CHECK((model.default_end_effector[chosen] - target).squaredNorm() <=
+                (model.default_end_effector[c] - target).squaredNorm());
+    }
+  }
+  // With none free, the nearest of all.
+  panda::CubbyFabricParams strict{};
+  strict.default_config_min_clearance_m = Scalar(1);
+  const panda::CubbyFabricModel none = panda::make_cubby_fabric_model({}, strict);
+  for (int c = 0; c < panda::default_configuration_count; ++c) CHECK_FALSE(none.default_selectable[c]);
+  CHECK(panda::select_default_configuration(none, none.default_end_effector[3]) == 3);
+}
+
 TEST_CASE(
     "the motion generator reaches a cubby target without contact, inside the velocity, acceleration and jerk "
     "limits, bit-identically twice") {

@@ -56,6 +56,16 @@ struct CubbyFabricParams {
   /// A light posture pull: heavier ones make the arm spend its speed on
   /// null-space motion the end-effector execution energy does not see.
   DefaultConfigTerm<dof>::Params default_config{Scalar(0.03), Scalar(3), Scalar(3), PolicyForm::geometric};
+  /// A candidate is a ready posture only where the scene leaves it free: one
+  /// whose fitted collision spheres (the points the barrier acts on) come
+  /// closer than this to a wall is not selected (select_default_configuration).
+  /// The candidates are postures in the robot's frame; with the base shifted
+  /// 0.1 m toward a side shelf (bases (-0.1,+-0.1,0)) the one pointing at that
+  /// shelf puts the hand 27 mm into the shelf's side wall, the barrier holds it
+  /// there against the posture pull, and a run started in it never left (every
+  /// pair from left-low, right-low and right-high on those bases). 0 m keeps
+  /// every candidate of the other six bases (the closest is at +9 mm).
+  Scalar default_config_min_clearance_m = Scalar(0);
   // ---- Layer 2 ----
   ExtractionShape extraction{};
   ColumnGatedAttractorShape target_cubby{{}, Vec<3>::Zero(), true, Scalar(2)};
@@ -116,6 +126,10 @@ struct CubbyFabricModel {
   CubbyFabricParams params{};
   std::array<Vec<dof>, default_configuration_count> default_configurations{};
   std::array<Vec<3>, default_configuration_count> default_end_effector{};  ///< TCP of each candidate
+  /// Fitted-sphere clearance of each candidate against the scene, and whether
+  /// it is at least params.default_config_min_clearance_m (then selectable).
+  std::array<Scalar, default_configuration_count> default_clearance_m{};
+  std::array<bool, default_configuration_count> default_selectable{};
   std::array<PointOnFrame<Scalar>, collision_point_count> collision_points{};
   std::array<Scalar, collision_point_count> collision_radii{};
   PointOnFrame<Scalar> end_effector{Frame::tcp, Vec<3>::Zero()};
@@ -144,7 +158,9 @@ struct CubbyFabricData {
   std::uint32_t term_failures = 0;            ///< terms that could not contribute this cycle
 };
 
-/// Index of the candidate whose end effector is closest to `target`.
+/// Index of the candidate whose end effector is closest to `target`, among
+/// those the scene leaves free (default_selectable); the closest of all when
+/// none is.
 int select_default_configuration(const CubbyFabricModel& model, const Vec<3>& target);
 
 /// Index of the cubby whose interior is nearest to the point `x`.
