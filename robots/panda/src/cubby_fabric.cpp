@@ -57,7 +57,7 @@ CubbyFabricModel make_cubby_fabric_model(const BasePose& base, const CubbyFabric
   for (int c = 0; c < default_configuration_count; ++c) {
     forward_kinematics(m.kinematics, d, m.default_configurations[c]);
     Scalar clearance = Scalar(1e30);
-    for (int k = 0; k < fitted_point_count; ++k)
+    for (int k = fitted_point_count; k < collision_point_count; ++k)
       clearance = std::fmin(clearance, m.scene.distance(point_position(d, m.collision_points[k])).distance -
                                            m.collision_radii[k]);
     m.default_clearance_m[c] = clearance;

@@ -157,9 +157,10 @@ TEST_CASE("the default configurations are inside the joint limits and clear of t
 }
 
 TEST_CASE("a default configuration the scene does not leave free is never selected") {
-  // The paper's perturbed bases (loom-paper's paper_bases). Shifted 0.1 m toward a side shelf
-  // without rotation, the candidate pointing at that shelf puts the hand into the shelf's side
-  // wall (fitted-sphere clearance -27 mm); everywhere else every candidate is free (>= +9 mm).
+  // The paper's bases (loom-paper's paper_bases). Shifted 0.1 m toward a side shelf without
+  // rotation, the candidate pointing at that shelf puts the hand into the shelf's side wall
+  // (covering spheres -46 mm); on the four (-0.1,+-0.1,+-pi/6) bases one candidate each is 7-15 mm
+  // in; nominal and rotated, every candidate is free (>= 39 mm).
   const Scalar pi6 = Scalar(std::acos(-1.0) / 6);
   const panda::BasePose bases[] = {{0, 0, 0},
                                    {0, 0, pi6},
@@ -177,9 +178,16 @@ TEST_CASE("a default configuration the scene does not leave free is never select
       CHECK(model.default_selectable[c] == (model.default_clearance_m[c] >= Scalar(0)));
       free += model.default_selectable[c] ? 1 : 0;
     }
-    CHECK(free == (b < 6 ? 5 : 4));
+    CHECK(free == (b < 2 ? 5 : 4));
     if (b == 6) CHECK_FALSE(model.default_selectable[0]);  // hand to the left, into the left shelf
     if (b == 7) CHECK_FALSE(model.default_selectable[4]);  // hand to the right
+    // The clearance is the covering spheres' at rest in the candidate.
+    panda::CubbyFabricData d;
+    for (int c = 0; c < panda::default_configuration_count; ++c) {
+      panda::evaluate_cubby_fabric(model, d, {model.scene.cubbies[0].target, 0},
+                                   model.default_configurations[c], Vec<7>::Zero());
+      CHECK(std::fabs(d.min_clearance_m - model.default_clearance_m[c]) < Scalar(1e-5));
+    }
     for (std::size_t i = 0; i < panda::reachable_cubby_count; ++i) {
       const Vec<3>& target = model.scene.cubbies[model.scene.reachable(i)].target;
       const int chosen = panda::select_default_configuration(model, target);

@@ -57,14 +57,18 @@ struct CubbyFabricParams {
   /// null-space motion the end-effector execution energy does not see.
   DefaultConfigTerm<dof>::Params default_config{Scalar(0.03), Scalar(3), Scalar(3), PolicyForm::geometric};
   /// A candidate is a ready posture only where the scene leaves it free: one
-  /// whose fitted collision spheres (the points the barrier acts on) come
+  /// whose covering spheres (capsule_cover.hpp: a lower bound, within 5 mm, on
+  /// the clearance of Franka's capsules, the simulator's contact model) come
   /// closer than this to a wall is not selected (select_default_configuration).
-  /// The candidates are postures in the robot's frame; with the base shifted
+  /// The candidates are postures in the robot's frame. With the base shifted
   /// 0.1 m toward a side shelf (bases (-0.1,+-0.1,0)) the one pointing at that
-  /// shelf puts the hand 27 mm into the shelf's side wall, the barrier holds it
-  /// there against the posture pull, and a run started in it never left (every
-  /// pair from left-low, right-low and right-high on those bases). 0 m keeps
-  /// every candidate of the other six bases (the closest is at +9 mm).
+  /// shelf puts the hand into the shelf's side wall (covering spheres -46 mm,
+  /// the simulator's capsules 41 mm deep): a run started there began in
+  /// contact, the barrier held the arm against the posture pull, and it never
+  /// left (every pair from left-low, right-low and right-high on those bases).
+  /// On the four (-0.1,+-0.1,+-pi/6) bases one candidate each is 7-15 mm in
+  /// (capsules 2-15 mm deep, although the fitted spheres read +9..+20 mm).
+  /// Nominal and rotated: every candidate is at least 39 mm clear.
   Scalar default_config_min_clearance_m = Scalar(0);
   // ---- Layer 2 ----
   ExtractionShape extraction{};
@@ -126,7 +130,7 @@ struct CubbyFabricModel {
   CubbyFabricParams params{};
   std::array<Vec<dof>, default_configuration_count> default_configurations{};
   std::array<Vec<3>, default_configuration_count> default_end_effector{};  ///< TCP of each candidate
-  /// Fitted-sphere clearance of each candidate against the scene, and whether
+  /// Covering-sphere clearance of each candidate against the scene, and whether
   /// it is at least params.default_config_min_clearance_m (then selectable).
   std::array<Scalar, default_configuration_count> default_clearance_m{};
   std::array<bool, default_configuration_count> default_selectable{};
