@@ -82,6 +82,38 @@ TEST_CASE("a pair whose start cubby was never reached is not a success, whatever
   CHECK(unposed.note.rfind("start cubby not reached", 0) == 0);
 }
 
+TEST_CASE(
+    "sim plant: on the bases shifted toward a side shelf the pairs from its cubbies start clear of it and "
+    "succeed") {
+  // The default configuration pointing at the nearer side shelf is 41 mm into its side wall there
+  // (Franka's capsules); the pair used to start in it and never leave: 10,007 contact cycles and
+  // "start cubby not reached" for right-low -> front-low-left on (-0.1,-0.1,0).
+  struct Case {
+    const char* base;
+    const char* from;
+    const char* to;
+  };
+  for (const Case c : {Case{"(-0.1,-0.1,0)", "right-low", "front-low-left"},
+                       Case{"(-0.1,+0.1,0)", "left-low", "front-low-right"}}) {
+    INFO(c.base << " " << c.from << " -> " << c.to);
+    paper::CubbyBase base{};
+    for (const paper::CubbyBase& b : paper::paper_bases())
+      if (b.name == c.base) base = b;
+    REQUIRE(base.name == c.base);
+    const panda::CubbyFabricModel model = panda::make_cubby_fabric_model(base.pose);
+    const int from = model.scene.find(c.from);
+    const int start = panda::select_default_configuration(model, model.scene.cubbies[from].target);
+    CHECK(paper::capsule_penetration(model.scene, model.default_configurations[start], nullptr) < 0);
+    const paper::PairResult r =
+        paper::run_pair(model, from, model.scene.find(c.to), paper::CubbyRunOptions{});
+    INFO(r.note);
+    CHECK(r.start_reached);
+    CHECK(r.success);
+    CHECK(r.contacts == 0);
+    CHECK(r.min_clearance_m > 0);
+  }
+}
+
 TEST_CASE("without the collision layer the same fabric hits the cubbies (the contact checks can fail)") {
   // front-low-left -> front-mid-right crosses the divider walls when nothing avoids them.
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
