@@ -56,6 +56,20 @@ struct CubbyFabricParams {
   /// A light posture pull: heavier ones make the arm spend its speed on
   /// null-space motion the end-effector execution energy does not see.
   DefaultConfigTerm<dof>::Params default_config{Scalar(0.03), Scalar(3), Scalar(3), PolicyForm::geometric};
+  /// A candidate is a ready posture only where the scene leaves it free: one
+  /// whose covering spheres (capsule_cover.hpp: a lower bound, within 5 mm, on
+  /// the clearance of Franka's capsules, the simulator's contact model) come
+  /// closer than this to a wall is not selected (select_default_configuration).
+  /// The candidates are postures in the robot's frame. With the base shifted
+  /// 0.1 m toward a side shelf (bases (-0.1,+-0.1,0)) the one pointing at that
+  /// shelf puts the hand into the shelf's side wall (covering spheres -46 mm,
+  /// the simulator's capsules 41 mm deep): a run started there began in
+  /// contact, the barrier held the arm against the posture pull, and it never
+  /// left (every pair from left-low, right-low and right-high on those bases).
+  /// On the four (-0.1,+-0.1,+-pi/6) bases one candidate each is 7-15 mm in
+  /// (capsules 2-15 mm deep, although the fitted spheres read +9..+20 mm).
+  /// Nominal and rotated: every candidate is at least 39 mm clear.
+  Scalar default_config_min_clearance_m = Scalar(0);
   // ---- Layer 2 ----
   ExtractionShape extraction{};
   ColumnGatedAttractorShape target_cubby{{}, Vec<3>::Zero(), true, Scalar(2)};
@@ -116,6 +130,10 @@ struct CubbyFabricModel {
   CubbyFabricParams params{};
   std::array<Vec<dof>, default_configuration_count> default_configurations{};
   std::array<Vec<3>, default_configuration_count> default_end_effector{};  ///< TCP of each candidate
+  /// Covering-sphere clearance of each candidate against the scene, and whether
+  /// it is at least params.default_config_min_clearance_m (then selectable).
+  std::array<Scalar, default_configuration_count> default_clearance_m{};
+  std::array<bool, default_configuration_count> default_selectable{};
   std::array<PointOnFrame<Scalar>, collision_point_count> collision_points{};
   std::array<Scalar, collision_point_count> collision_radii{};
   PointOnFrame<Scalar> end_effector{Frame::tcp, Vec<3>::Zero()};
@@ -144,7 +162,9 @@ struct CubbyFabricData {
   std::uint32_t term_failures = 0;            ///< terms that could not contribute this cycle
 };
 
-/// Index of the candidate whose end effector is closest to `target`.
+/// Index of the candidate whose end effector is closest to `target`, among
+/// those the scene leaves free (default_selectable); the closest of all when
+/// none is.
 int select_default_configuration(const CubbyFabricModel& model, const Vec<3>& target);
 
 /// Index of the cubby whose interior is nearest to the point `x`.
