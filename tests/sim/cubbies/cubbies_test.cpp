@@ -114,6 +114,35 @@ TEST_CASE(
   }
 }
 
+TEST_CASE("a contact or a limit violation on the way to the start cubby fails the pair and counts to it") {
+  paper::PairResult move;  // a clean, successful second leg
+  move.reached = move.success = true;
+  move.min_clearance_m = 0.02;
+  paper::PairResult start = move;  // a clean first leg
+  const paper::PairResult clean = paper::judged_with_start(move, start);
+  CHECK(clean.success);
+  CHECK(clean.contacts == 0);
+  CHECK(clean.note.empty());
+
+  start.contacts = 3;  // the simulator saw the arm in a wall on its way to the start cubby
+  start.max_depth_m = 0.041;
+  start.min_clearance_m = -0.046;
+  const paper::PairResult touched = paper::judged_with_start(move, start);
+  CHECK_FALSE(touched.success);
+  CHECK(touched.start_reached);
+  CHECK(touched.contacts == 3);
+  CHECK(touched.max_depth_m == doctest::Approx(0.041));
+  CHECK(touched.min_clearance_m == doctest::Approx(-0.046));
+  CHECK(touched.note == "contact on the way to the start cubby");
+
+  start = move;
+  start.limit_violation = true;
+  const paper::PairResult limited = paper::judged_with_start(move, start);
+  CHECK_FALSE(limited.success);
+  CHECK(limited.limit_violation);
+  CHECK(limited.note == "joint limit on the way to the start cubby");
+}
+
 TEST_CASE("without the collision layer the same fabric hits the cubbies (the contact checks can fail)") {
   // front-low-left -> front-mid-right crosses the divider walls when nothing avoids them.
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();

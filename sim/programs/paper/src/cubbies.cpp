@@ -400,18 +400,27 @@ std::vector<PairResult> run_sim(const panda::CubbyFabricModel& model, const Vec<
 
 }  // namespace
 
-namespace {
 /// A pair is the problem "from cubby A to cubby B": when the arm never got to
-/// A, the move that followed did not solve it, whatever it reached.
-PairResult judged_with_start(PairResult r, bool start_reached) {
-  r.start_reached = start_reached;
-  if (!start_reached) {
+/// A, the move that followed did not solve it, whatever it reached. The way to
+/// A is part of the run: a contact or a joint-limit violation on it counts to
+/// the pair (the simulator's check does not stop watching while the arm gets
+/// into its start posture).
+PairResult judged_with_start(PairResult r, const PairResult& start) {
+  r.start_reached = start.reached;
+  r.contacts += start.contacts;
+  r.max_depth_m = std::max(r.max_depth_m, start.max_depth_m);
+  r.limit_violation = r.limit_violation || start.limit_violation;
+  r.min_clearance_m = std::min(r.min_clearance_m, start.min_clearance_m);
+  const char* why = !start.reached          ? "start cubby not reached"
+                    : start.contacts > 0    ? "contact on the way to the start cubby"
+                    : start.limit_violation ? "joint limit on the way to the start cubby"
+                                            : nullptr;
+  if (why != nullptr) {
     r.success = false;
-    r.note = r.note.empty() ? "start cubby not reached" : "start cubby not reached; " + r.note;
+    r.note = r.note.empty() ? why : std::string(why) + "; " + r.note;
   }
   return r;
 }
-}  // namespace
 
 PairResult run_pair(const panda::CubbyFabricModel& base_model, int from, int to,
                     const CubbyRunOptions& options, CubbyTrace* trace) {
@@ -420,14 +429,14 @@ PairResult run_pair(const panda::CubbyFabricModel& base_model, int from, int to,
       model, model.scene.cubbies[from].target)];
   if (options.plant == CubbyPlant::sim) {
     const std::vector<PairResult> legs = run_sim(model, q0, {from, to}, options, 0, trace);
-    return judged_with_start(legs[1], legs[0].reached);
+    return judged_with_start(legs[1], legs[0]);
   }
   panda::CubbyMotionGenerator gen(model, limits_of(options));
   gen.reset(q0);
   CubbyRunOptions settle = options;
   settle.time_limit_s = options.settle_s;
   const PairResult start = drive(model, gen, -1, from, settle, 0, nullptr);
-  return judged_with_start(drive(model, gen, from, to, options, 0, trace), start.reached);
+  return judged_with_start(drive(model, gen, from, to, options, 0, trace), start);
 }
 
 std::vector<PairResult> run_tour(const panda::CubbyFabricModel& base_model, const std::vector<int>& cubbies,

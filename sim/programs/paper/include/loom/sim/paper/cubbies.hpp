@@ -108,6 +108,12 @@ struct CubbyTrace {
   std::vector<double> speed;
 };
 
+/// The verdict of a pair from its two legs: `move` (from the start cubby to the
+/// target) judged with `start` (to the start cubby). The pair fails if the start
+/// was not reached, or had a contact or a joint-limit violation on the way; those
+/// count to the pair's contacts, depth, limit violation and clearance.
+PairResult judged_with_start(PairResult move, const PairResult& start);
+
 /// One run: settle in cubby `from`, then go to cubby `to` (indices into the
 /// scene). Sim plant: the arm starts at rest in the default configuration
 /// nearest `from`; the controller's tour is {from, to}.
