@@ -8,6 +8,8 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <string>
+#include <vector>
 
 #include "loom/sim/faults/campaign.hpp"
 #if LOOM_HAVE_COUNTER
@@ -23,7 +25,8 @@ int soak_cycles() {
   char* end = nullptr;
   const long cycles = std::strtol(text, &end, 10);
   if (end == text || *end != '\0' || cycles <= 0 || cycles > 100000000) {
-    std::fprintf(stderr, "error: LOOM_SOAK_CYCLES must be a positive integer (at most 1e8), got '%s'\n", text);
+    std::fprintf(stderr, "error: LOOM_SOAK_CYCLES must be a positive integer (at most 1e8), got '%s'\n",
+                 text);
     std::exit(2);
   }
   return static_cast<int>(cycles);
@@ -41,8 +44,7 @@ TEST_CASE("soak: random low-rate bus faults on a cubby tour never break an invar
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
   std::printf("soak: %d cycles\n", cycles);  // (stdout's buffer exists before the window)
 #if LOOM_HAVE_COUNTER
-  const faults::SoakResult s =
-      faults::run_soak(model, cycles, 7, progress, 0, test::allocation_count);
+  const faults::SoakResult s = faults::run_soak(model, cycles, 7, progress, 0, test::allocation_count);
   CHECK(s.allocations_after_start == 0);
 #else
   const faults::SoakResult s = faults::run_soak(model, cycles, 7, progress);
@@ -76,3 +78,100 @@ TEST_CASE("soak: no allocation after start-up, restarts of the controller includ
   CHECK(s.allocations_after_start == 0);
 }
 #endif
+
+TEST_CASE("soak bookkeeping: every tour ending is classified, a failed start-up explicitly") {
+  using controller::ControllerReport;
+  using controller::Outcome;
+  using controller::StartupError;
+  faults::SoakResult s;
+  ControllerReport completed;
+  completed.outcome = Outcome::completed;
+  completed.targets_reached = 9;
+  completed.targets_missed = 1;
+  faults::account_soak_tour(s, completed, true);
+  // A boot-up that never came (every reset lost) and a start-up write whose every request was lost:
+  // what the soak's random frame loss can do, counted as failed start-ups, not as "other".
+  ControllerReport no_boot;
+  no_boot.outcome = Outcome::startup_failed;
+  no_boot.startup.error = StartupError::no_boot_up;
+  no_boot.startup.joint = 3;
+  faults::account_soak_tour(s, no_boot, true);
+  ControllerReport unanswered;
+  unanswered.outcome = Outcome::startup_failed;
+  unanswered.startup.error = StartupError::sdo_write_unanswered;
+  faults::account_soak_tour(s, unanswered, true);
+  CHECK(s.targets_reached == 9);
+  CHECK(s.targets_missed == 1);
+  CHECK(s.startup_failures == 2);
+  CHECK(s.startup_failures_by_error[static_cast<std::size_t>(StartupError::no_boot_up)] == 1);
+  CHECK(s.startup_failures_by_error[static_cast<std::size_t>(StartupError::sdo_write_unanswered)] == 1);
+  CHECK(s.other_ends == 0);
+  CHECK(s.unexplained_stops == 0);
+  CHECK(faults::format_soak(s).find(
+            "2 failed start-ups (no boot-up message after every NMT reset retry x1") != std::string::npos);
+  // A drive's SDO abort is not something the soak injects: unexplained.
+  ControllerReport aborted;
+  aborted.outcome = Outcome::startup_failed;
+  aborted.startup.error = StartupError::sdo_write_failed;
+  faults::account_soak_tour(s, aborted, true);
+  CHECK(s.startup_failures == 3);
+  CHECK(s.unexplained_stops == 1);
+  // A stop request (the soak never makes one) is "other", and unexplained.
+  ControllerReport requested;
+  requested.outcome = Outcome::stopped_on_request;
+  faults::account_soak_tour(s, requested, true);
+  CHECK(s.other_ends == 1);
+  CHECK(s.unexplained_stops == 2);
+  // The tour still running when the soak ends is neither.
+  ControllerReport running;
+  faults::account_soak_tour(s, running, false);
+  CHECK(s.other_ends == 1);
+  CHECK(s.unexplained_stops == 2);
+  CHECK(!s.pass());
+}
+
+namespace {
+// The tour of run_soak (every reachable cubby) from `q0`, no bus faults, 30,000 cycles.
+controller::ControllerReport tour_from(const panda::CubbyFabricModel& model, const double (&q0)[7],
+                                       faults::Invariants& inv) {
+  faults::HarnessConfig config = faults::default_harness_config(model);
+  for (int j = 0; j < panda::dof; ++j) config.arm.q0(j) = q0[j];
+  std::vector<controller::Target> tour;
+  for (const panda::Cubby& c : model.scene.cubbies) {
+    controller::Target t;
+    if (c.reachable && controller::make_cubby_target(model.scene, c.name, t)) tour.push_back(t);
+  }
+  faults::FaultHarness h(model, config, tour);
+  h.start();
+  h.run(30000);  // past the contact's cycle (20,215) and the third target
+  inv = h.invariants();
+  return h.controller().report();
+}
+}  // namespace
+
+TEST_CASE("soak regression: the tour from the posture of the soak's contact") {
+  // The 1,000,000-cycle soak (seed 1) at 158dbf7: its 16th tour started from this posture (the
+  // true arm, printed to 4 decimals by loom-faults --soak) and 20,215 cycles later, on its way to
+  // the third cubby (front-low-right) at full rate (time scale 1, no generator limit), Franka's
+  // finger capsule touched wall2, 0.3 mm deep, while the cuRobo spheres the barrier acted on kept
+  // 35.7 mm: the capsule spans the gap between the open fingers, which no cuRobo sphere covers.
+  const double q0[] = {-1.6766, -0.1300, 0.0541, -1.9910, -0.2367, 3.3704, 0.3025};
+  faults::Invariants inv;
+  SUBCASE("the default fabric: no contact, with 4.4 mm of covering-sphere clearance (measured)") {
+    const controller::ControllerReport rep = tour_from(panda::make_cubby_fabric_model(), q0, inv);
+    INFO("contacts " << inv.contacts << ", fabric clearance " << rep.min_clearance_m << " m");
+    CHECK(inv.hold());
+    // The covering spheres' clearance bounds the capsules' from below (capsule_cover.hpp).
+    CHECK(rep.min_clearance_m > 0);
+    CHECK(rep.targets_reached >= 2);
+  }
+  SUBCASE("the finger capsule's barrier keeps more than one covering inflation (5 mm)") {
+    panda::CubbyFabricParams params;
+    params.cover_barrier_capsules = panda::finger_capsule_bit;
+    const controller::ControllerReport rep = tour_from(panda::make_cubby_fabric_model({}, params), q0, inv);
+    INFO("contacts " << inv.contacts << ", fabric clearance " << rep.min_clearance_m << " m");
+    CHECK(inv.hold());
+    CHECK(rep.min_clearance_m > Scalar(panda::capsule_cover_inflation_m));  // measured: 27 mm
+    CHECK(rep.targets_reached >= 2);
+  }
+}
