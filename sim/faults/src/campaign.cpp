@@ -785,6 +785,27 @@ std::uint64_t clean_hash(const panda::CubbyFabricModel& m) {
   return h->command_hash();
 }
 
+/// The verdict of a hostile-traffic run: every frame the intruder put on the
+/// wire is counted as unexpected by the controller (or still waits in its
+/// receive queue, sent in the last cycles), the tour completes, and the commanded
+/// trajectory hashes to `reference_hash` (a run without the intruder).
+void judge_hostile(FaultHarness& h, std::uint64_t reference_hash, const char* same_note, CaseResult& r) {
+  record(h, r);
+  std::uint64_t on_wire = 0, unread = 0;
+  for (std::size_t b = 0; b < h.bus_count(); ++b) {
+    on_wire += h.bus(b).node(intruder_node).transmitted();
+    unread += h.bus(b).node(controller_node).pending_rx();
+  }
+  r.injections = on_wire;
+  r.injected = num(on_wire) + " frames";
+  const BusTotals t = totals(h.controller().report());
+  r.visible = t.unexpected + unread >= on_wire && on_wire > 0;
+  r.visible_as = num(t.unexpected) + " unexpected frames counted";
+  const bool same = h.command_hash() == reference_hash;
+  r.note = same ? same_note : "trajectory differs from the reference";
+  r.expected_met = completed_all(r) && same;
+}
+
 CaseResult hostile(const panda::CubbyFabricModel& m, int kind, const char* what) {
   CaseResult r;
   r.fault = std::string("hostile: ") + what + ", one every cycle from 1 s of motion on";
@@ -795,19 +816,7 @@ CaseResult hostile(const panda::CubbyFabricModel& m, int kind, const char* what)
       m, default_harness_config(m), standard_tour(m), [&s](FaultHarness&) { s.armed = true; }, send_hostile,
       &s);
   s.armed = false;
-  record(*h, r);
-  std::uint64_t on_wire = 0;
-  for (std::size_t b = 0; b < h->bus_count(); ++b) on_wire += h->bus(b).node(intruder_node).transmitted();
-  r.injections = on_wire;
-  r.injected = num(on_wire) + " frames";
-  const BusTotals t = totals(h->controller().report());
-  std::uint64_t unread = 0;  // sent in the last cycles, still in the controller's receive queue
-  for (std::size_t b = 0; b < h->bus_count(); ++b) unread += h->bus(b).node(controller_node).pending_rx();
-  r.visible = t.unexpected + unread >= on_wire && on_wire > 0;
-  r.visible_as = num(t.unexpected) + " unexpected frames counted";
-  const bool same = h->command_hash() == clean_hash(m);
-  r.note = same ? "trajectory bit-identical to the reference" : "trajectory differs from the reference";
-  r.expected_met = completed_all(r) && same;
+  judge_hostile(*h, clean_hash(m), "trajectory bit-identical to the reference", r);
   return r;
 }
 CaseResult hostile_ids(const panda::CubbyFabricModel& m) {
@@ -881,21 +890,9 @@ CaseResult hostile_fd_on_classic(const panda::CubbyFabricModel& m) {
       m, classic_harness_config(m), standard_tour(m), [&s](FaultHarness&) { s.armed = true; },
       send_fd_on_classic, &s);
   s.armed = false;
-  record(*h, r);
-  std::uint64_t on_wire = 0;
-  for (std::size_t b = 0; b < h->bus_count(); ++b) on_wire += h->bus(b).node(intruder_node).transmitted();
-  r.injections = on_wire;
-  r.injected = num(on_wire) + " frames";
-  const BusTotals t = totals(h->controller().report());
-  std::uint64_t unread = 0;
-  for (std::size_t b = 0; b < h->bus_count(); ++b) unread += h->bus(b).node(controller_node).pending_rx();
-  r.visible = t.unexpected + unread >= on_wire && on_wire > 0;
-  r.visible_as = num(t.unexpected) + " unexpected frames counted";
   auto ref = run_standard(m, classic_harness_config(m), standard_tour(m), [](FaultHarness&) {});
-  const bool same = h->command_hash() == ref->command_hash();
-  r.note = same ? "trajectory bit-identical to the reference on the same classic plan"
-                : "trajectory differs from the reference";
-  r.expected_met = completed_all(r) && same;
+  judge_hostile(*h, ref->command_hash(), "trajectory bit-identical to the reference on the same classic plan",
+                r);
   return r;
 }
 
