@@ -104,6 +104,10 @@ TEST_CASE("--set changes the named fabric parameter and refuses unknown names") 
   CHECK(p.boost_gain_scale == Scalar(0.25));
   CHECK(paper::set_fabric_param(p, "default_config.lambda_dc", 0.5));
   CHECK(p.default_config.lambda_dc == Scalar(0.5));
+  CHECK(paper::set_fabric_param(p, "extraction.alpha_2", 3));
+  CHECK(p.extraction.alpha_2 == Scalar(3));
+  CHECK(paper::set_fabric_param(p, "waypoint.k", 7));
+  CHECK(p.waypoint.k == Scalar(7));
   CHECK_FALSE(paper::set_fabric_param(p, "no_such_parameter", 1));
   CHECK_FALSE(paper::set_fabric_param(p, "", 1));
 }

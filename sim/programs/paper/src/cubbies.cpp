@@ -203,10 +203,16 @@ constexpr FabricParamField fabric_param_fields[] = {
     {"objective.k", [](panda::CubbyFabricParams& p) -> Scalar& { return p.objective.k; }},
     {"objective.m_low", [](panda::CubbyFabricParams& p) -> Scalar& { return p.objective.m_low; }},
     {"objective.m_high", [](panda::CubbyFabricParams& p) -> Scalar& { return p.objective.m_high; }},
+    {"objective.alpha_m", [](panda::CubbyFabricParams& p) -> Scalar& { return p.objective.alpha_m; }},
+    {"objective.radius", [](panda::CubbyFabricParams& p) -> Scalar& { return p.objective.radius; }},
     {"straight_line.mass", [](panda::CubbyFabricParams& p) -> Scalar& { return p.straight_line.mass; }},
     {"straight_line.k", [](panda::CubbyFabricParams& p) -> Scalar& { return p.straight_line.k; }},
     {"speed.damping_low", [](panda::CubbyFabricParams& p) -> Scalar& { return p.speed.damping_low; }},
     {"speed.damping_high", [](panda::CubbyFabricParams& p) -> Scalar& { return p.speed.damping_high; }},
+    {"extraction.m_high", [](panda::CubbyFabricParams& p) -> Scalar& { return p.extraction.m_high; }},
+    {"extraction.alpha_2", [](panda::CubbyFabricParams& p) -> Scalar& { return p.extraction.alpha_2; }},
+    {"waypoint.mass", [](panda::CubbyFabricParams& p) -> Scalar& { return p.waypoint.mass; }},
+    {"waypoint.k", [](panda::CubbyFabricParams& p) -> Scalar& { return p.waypoint.k; }},
 };
 }  // namespace
 
