@@ -725,3 +725,212 @@ TEST_CASE(
   CHECK(c.stale_responses() == 1);
   CHECK(c.retries() == 1);
 }
+
+namespace {
+/// A drive's SDO server with an object dictionary, for the reboot tests: it applies every
+/// expedited download it receives and confirms it. reboot() is a reboot of its own: CiA 301's
+/// Initialisation restores the defaults (here: nothing written) and the node sends its boot-up
+/// message, which the test hands to the sequence as the controller does (on_boot_up).
+struct RebootingServer {
+  static constexpr std::size_t capacity = 8;
+  std::uint8_t node = 4;
+  std::array<SdoWrite, capacity> objects{};
+  std::size_t count = 0;
+  void reboot() { count = 0; }
+  /// Apply a download; returns its confirmation.
+  can::Frame apply(const SdoRequest& r) {
+    std::size_t i = 0;
+    while (i < count && !(objects[i].address == r.address)) ++i;
+    if (i == count && count < capacity) ++count;
+    if (i < capacity) objects[i] = SdoWrite{r.address, r.value, r.size};
+    return encode_sdo_download_response(node, r.address);
+  }
+  /// True if the dictionary is what the whole list, applied in order to a fresh server, leaves.
+  template <std::size_t C>
+  bool configured_by(const SdoWriteList<C>& list) const {
+    RebootingServer fresh;
+    for (std::size_t k = 0; k < list.count; ++k) {
+      const SdoWrite& w = list.writes[k];
+      fresh.apply(SdoRequest{SdoRequestKind::download, w.address, w.value, w.size});
+    }
+    if (fresh.count != count) return false;
+    for (std::size_t k = 0; k < fresh.count; ++k) {
+      bool found = false;
+      for (std::size_t i = 0; i < count; ++i)
+        found =
+            found || (objects[i].address == fresh.objects[k].address &&
+                      objects[i].value == fresh.objects[k].value && objects[i].size == fresh.objects[k].size);
+      if (!found) return false;
+    }
+    return true;
+  }
+};
+
+/// What the server does with the n-th request it receives (from 0, over the whole run).
+enum class OnRequest : std::uint8_t {
+  answer,
+  answer_then_reboot,  ///< confirms it, then reboots: the boot-up follows the confirmation
+  reboot_then_answer,  ///< reboots first, then takes the request: the boot-up, then the confirmation
+  reboot_unanswered,   ///< reboots as it arrives: the request is lost with the old state
+};
+
+/// The PDO mapping procedure of one RPDO (append_pdo_mapping_writes' order): the COB-ID is
+/// written twice, invalid and then valid, as in every start-up list.
+SdoWriteList<8> reboot_test_list() {
+  SdoWriteList<8> list;
+  PdoMapping<2> m;
+  m.add(0x6040, 0, 16);
+  m.add(0x607A, 0, 32);
+  REQUIRE(append_pdo_mapping_writes(list, PdoKind::rpdo, 1, 0x204, m));
+  return list;
+}
+
+/// Runs `seq` against `server` to its end, one step per millisecond; a confirmation or boot-up
+/// arrives before the next step, in the order the server sent them (one CAN segment).
+template <std::size_t C, class Plan>
+SdoSequenceStatus run_rebooting(SdoSequence<C>& seq, SdoClient<1>& c, RebootingServer& server, Plan plan,
+                                std::size_t& requests) {
+  can::Frame out;
+  std::uint64_t t = 0;
+  for (int step = 0; step < 10'000; ++step, t += ms) {
+    const SdoSequenceStatus s = seq.step(c, t, out);
+    if (s == SdoSequenceStatus::done || s == SdoSequenceStatus::failed) return s;
+    if (s != SdoSequenceStatus::send) continue;
+    SdoRequest req;
+    REQUIRE(decode_sdo_request(out, server.node, req) == FrameStatus::ok);
+    if (req.kind == SdoRequestKind::abort) continue;
+    const OnRequest what = plan(requests++);
+    if (what == OnRequest::reboot_then_answer || what == OnRequest::reboot_unanswered) {
+      server.reboot();
+      seq.on_boot_up(c);
+    }
+    if (what != OnRequest::reboot_unanswered) c.on_frame(server.apply(req), t + ms / 2);
+    if (what == OnRequest::answer_then_reboot) {
+      server.reboot();
+      seq.on_boot_up(c);
+    }
+  }
+  return seq.status();
+}
+}  // namespace
+
+TEST_CASE("SDO sequence: a node that reboots after k confirmed writes is configured again from the first") {
+  const SdoWriteList<8> list = reboot_test_list();
+  REQUIRE(list.count == 7);
+  for (std::size_t k = 1; k <= list.count; ++k) {
+    CAPTURE(k);
+    SdoClient<1> c;
+    c.add_node(4);
+    RebootingServer server;
+    SdoSequence<8> seq(4, list, 5 * ms);
+    std::size_t requests = 0;
+    const auto plan = [k](std::size_t n) {
+      return n + 1 == k ? OnRequest::answer_then_reboot : OnRequest::answer;
+    };
+    CHECK(run_rebooting(seq, c, server, plan, requests) == SdoSequenceStatus::done);
+    // Without the restart the server would hold only the writes after its reboot: PDO invalid
+    // or unmapped, the drive's PDOs missing at the enable.
+    CHECK(server.configured_by(list));
+    CHECK(seq.reconfigurations() == 1);
+    CHECK(requests == k + list.count);  // the k before the reboot, then the whole list
+    CHECK(seq.completed() == list.count);
+    CHECK(seq.retries() == 0);
+    CHECK(c.stale_responses() == 0);
+  }
+}
+
+TEST_CASE(
+    "SDO sequence: a boot-up after the list is done runs it again; one before it started does nothing") {
+  const SdoWriteList<8> list = reboot_test_list();
+  SdoClient<1> c;
+  c.add_node(4);
+  RebootingServer server;
+  SdoSequence<8> seq(4, list, 5 * ms);
+  CHECK_FALSE(seq.on_boot_up(c));  // not started: nothing written that could be lost
+  CHECK(seq.reconfigurations() == 0);
+  std::size_t requests = 0;
+  const auto answer = [](std::size_t) { return OnRequest::answer; };
+  REQUIRE(run_rebooting(seq, c, server, answer, requests) == SdoSequenceStatus::done);
+  // Done, but not yet operational (the master's NMT start waits for every drive): the node
+  // reboots and loses everything.
+  server.reboot();
+  CHECK(seq.on_boot_up(c));
+  CHECK(seq.status() == SdoSequenceStatus::idle);
+  CHECK_FALSE(seq.on_boot_up(c));  // a second boot-up before the restart's first write: one restart
+  CHECK(seq.reconfigurations() == 1);
+  CHECK(run_rebooting(seq, c, server, answer, requests) == SdoSequenceStatus::done);
+  CHECK(requests == 2 * list.count);
+  CHECK(server.configured_by(list));
+}
+
+TEST_CASE("SDO sequence: a reboot with a write in flight: the request given up, its late answer stale") {
+  const SdoWriteList<8> list = reboot_test_list();
+  for (const OnRequest how : {OnRequest::reboot_unanswered, OnRequest::reboot_then_answer}) {
+    for (std::size_t k = 0; k < list.count; ++k) {
+      CAPTURE(k);
+      CAPTURE(static_cast<int>(how));
+      SdoClient<1> c;
+      c.add_node(4);
+      RebootingServer server;
+      SdoSequence<8> seq(4, list, 5 * ms);
+      std::size_t requests = 0;
+      const auto plan = [k, how](std::size_t n) { return n == k ? how : OnRequest::answer; };
+      CHECK(run_rebooting(seq, c, server, plan, requests) == SdoSequenceStatus::done);
+      CHECK(server.configured_by(list));
+      CHECK(seq.reconfigurations() == 1);
+      CHECK(seq.completed() == list.count);
+      // The lost request was to the object of the restart's first write (the COB-ID, written
+      // invalid first and valid last) with another value.
+      const bool same_object_as_first = k > 0 && list.writes[k].address == list.writes[0].address;
+      if (how == OnRequest::reboot_then_answer) {
+        // The rebooted server took write k and answered it after its boot-up: that answer is
+        // rejected, never taken for a write of the restart.
+        CHECK(c.stale_responses() == 1);
+        CHECK(seq.retries() == 0);
+      } else {
+        // Its answer never comes. Only for the COB-ID does that cost something: the first answer to
+        // the restart's write 0 is taken as the stale one (SdoClient: never a wrong confirmation),
+        // and write 0 is confirmed on its retry.
+        CHECK(c.stale_responses() == (same_object_as_first ? 1u : 0u));
+        CHECK(seq.retries() == (same_object_as_first ? 1u : 0u));
+      }
+      CHECK(requests == k + 1 + list.count + seq.retries());
+    }
+  }
+}
+
+TEST_CASE("SDO sequence: a node rebooting again and again fails after max_reconfigurations restarts") {
+  const SdoWriteList<8> list = reboot_test_list();
+  SdoClient<1> c;
+  c.add_node(4);
+  RebootingServer server;
+  SdoSequence<8> seq(4, list, 5 * ms);
+  REQUIRE(seq.max_reconfigurations() == sdo_max_reconfigurations);
+  std::size_t requests = 0;
+  // Every run: the first write confirmed, then a reboot.
+  const auto always = [](std::size_t) { return OnRequest::answer_then_reboot; };
+  CHECK(run_rebooting(seq, c, server, always, requests) == SdoSequenceStatus::failed);
+  CHECK(seq.rebooted());
+  CHECK_FALSE(seq.timed_out());
+  CHECK(seq.abort_code() == 0);
+  CHECK(seq.reconfigurations() == sdo_max_reconfigurations);
+  CHECK(seq.failed_write() == 0);  // under way: its confirmation came, not yet taken by a step
+  CHECK(requests == 1u + sdo_max_reconfigurations);  // one write per run, 1 + 3 runs
+  can::Frame out;
+  CHECK(seq.step(c, 1000 * ms, out) == SdoSequenceStatus::failed);  // sends nothing more
+  CHECK_FALSE(seq.on_boot_up(c));
+
+  // With no restart allowed, the first boot-up fails it.
+  SdoClient<1> c0;
+  c0.add_node(4);
+  RebootingServer s0;
+  SdoSequence<8> strict(4, list, 5 * ms, sdo_max_retries, 0);
+  requests = 0;
+  const auto second = [](std::size_t n) {
+    return n == 1 ? OnRequest::answer_then_reboot : OnRequest::answer;
+  };
+  CHECK(run_rebooting(strict, c0, s0, second, requests) == SdoSequenceStatus::failed);
+  CHECK(strict.rebooted());
+  CHECK(strict.reconfigurations() == 0);
+  CHECK(strict.failed_write() == 1);
+}

@@ -218,7 +218,9 @@ class HeartbeatConsumer {
 /// initialising is not acted on and the boot-up that follows counts; one reaching it just
 /// after its boot-up resets it once more, before any start-up SDO write (those start only
 /// once every boot-up is in and go out after the reset, from the same sender on the same
-/// bus), and its second boot-up is ignored.
+/// bus). Its second boot-up is ignored here; should it come once the SDO configuration has
+/// begun, the configuration takes it for a reboot and runs that node's list again
+/// (SdoSequence::on_boot_up): one write list more, never a node left half configured.
 inline constexpr std::uint64_t boot_up_timeout_ns = 300'000'000;
 
 /// Times an NMT reset is sent again to a node whose boot-up message has not arrived

@@ -530,6 +530,19 @@ class SdoClient {
     note_abandoned(*t);
     *t = SdoTransfer{node};
   }
+  /// Give up the transfer of `node` whatever its state: the server rebooted (boot-up
+  /// message), so its answer to the request in flight, if any, is no answer to a later
+  /// request. That answer may still come -- the request may have reached the server after
+  /// its reboot -- and is then rejected as stale, as after a timeout (see above).
+  void cancel(std::uint8_t node) {
+    SdoTransfer* t = find(node);
+    if (t == nullptr) return;
+    if (t->state == SdoTransferState::in_progress)
+      note_unanswered(*t);
+    else
+      note_abandoned(*t);
+    *t = SdoTransfer{node};
+  }
   const FrameCounters& counters() const { return counters_; }
   /// Requests sent again by retry(), all nodes, since construction.
   std::uint32_t retries() const { return retries_; }

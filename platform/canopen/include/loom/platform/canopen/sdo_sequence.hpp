@@ -81,25 +81,70 @@ inline constexpr std::uint64_t sdo_write_timeout_ns = 100'000'000;
 /// run in parallel.
 inline constexpr std::uint8_t sdo_max_retries = 5;
 
+/// Times a write list is begun again because its node sent a boot-up message in the middle of
+/// it (on_boot_up), before the sequence fails. CiA 301 (7.2.8.3.2.1) sends the boot-up once each
+/// time a node leaves Initialisation, which restores its communication objects (0x1000-0x1FFF:
+/// the PDO configuration, the heartbeat time): during the configuration it says the node
+/// rebooted on its own (a watchdog, a brown-out) or acted on a reset sent just as its earlier
+/// boot-up arrived (BootUpSequence's retry, nmt.hpp), and what was written may be gone. One
+/// restart covers one such event; a node that reboots three more times within its own
+/// configuration (a few tens of ms for the Panda's lists, startup.hpp) is in a reset loop that a
+/// fifth configuration would not end. So at most 1 + 3 runs of the list per node, then failed()
+/// with rebooted().
+inline constexpr std::uint8_t sdo_max_reconfigurations = 3;
+
 enum class SdoSequenceStatus : std::uint8_t {
-  idle,     ///< not started
+  idle,     ///< not started, or begun again after a boot-up (the next step() sends the first write)
   send,     ///< `out` holds a request: send it this cycle
   waiting,  ///< a request is in flight
   done,     ///< every write confirmed
-  failed,   ///< a write was aborted, or timed out 1 + max_retries times: see failed_write / abort_code
+  failed,   ///< a write was aborted, or timed out 1 + max_retries times: see failed_write / abort_code;
+            ///< or the node rebooted more than max_reconfigurations times: rebooted()
 };
 
 /// Runs a write list through an SdoClient (any capacity), one write at a time.
 /// A write that times out is sent again (SdoClient::retry) up to `max_retries`
 /// times; an abort by the server fails at once (the server said no: asking again
-/// gets the same answer).
+/// gets the same answer). A boot-up message of the node, fed with on_boot_up, begins the
+/// list again from its first write, up to `max_reconfigurations` times.
 template <std::size_t Capacity>
 class SdoSequence {
  public:
   constexpr SdoSequence() = default;
   constexpr SdoSequence(std::uint8_t node, const SdoWriteList<Capacity>& list, std::uint64_t timeout_ns,
-                        std::uint8_t max_retries = sdo_max_retries)
-      : node_(node), list_(list), timeout_ns_(timeout_ns), max_retries_(max_retries) {}
+                        std::uint8_t max_retries = sdo_max_retries,
+                        std::uint8_t max_reconfigurations = sdo_max_reconfigurations)
+      : node_(node),
+        list_(list),
+        timeout_ns_(timeout_ns),
+        max_retries_(max_retries),
+        max_reconfigurations_(max_reconfigurations) {}
+
+  /// The node sent a boot-up message (NMT state 0x00): it went through Initialisation and the
+  /// writes confirmed so far may be lost (see sdo_max_reconfigurations), whether the list is
+  /// under way or done. The list is run again from its first write, which the next step() sends;
+  /// the request in flight, if any, is given up (SdoClient::cancel: its answer, should it still
+  /// come, is stale). Counted in reconfigurations(). A boot-up beyond max_reconfigurations fails
+  /// the sequence instead (rebooted(); failed_write() is the write under way, abort_code() 0,
+  /// nothing to send: the node did not lose a transfer of ours, it lost its state). Returns true
+  /// if it restarted or failed the sequence; false before the first step() or before the first
+  /// step() after a restart (nothing written since: a second boot-up there changes nothing), and
+  /// after a failure.
+  template <class Client>
+  bool on_boot_up(Client& client) {
+    if (status_ == SdoSequenceStatus::idle || status_ == SdoSequenceStatus::failed) return false;
+    client.cancel(node_);
+    if (reconfigurations_ >= max_reconfigurations_) {
+      rebooted_ = true;
+      fail(next_, 0);
+      return true;
+    }
+    ++reconfigurations_;
+    next_ = 0;
+    attempts_ = 0;
+    status_ = SdoSequenceStatus::idle;
+    return true;
+  }
 
   /// Advance: call every cycle after feeding received frames to the client.
   /// Returns send when `out` must be transmitted: the next request, a retry of a
@@ -154,6 +199,11 @@ class SdoSequence {
   /// After a timeout failure: the requests sent for the failed write (1 + max_retries).
   std::uint8_t failed_attempts() const { return attempts_; }
   std::uint8_t max_retries() const { return max_retries_; }
+  /// Times the list was begun again after a boot-up message of the node (on_boot_up).
+  std::uint8_t reconfigurations() const { return reconfigurations_; }
+  std::uint8_t max_reconfigurations() const { return max_reconfigurations_; }
+  /// True after the failure on a boot-up beyond max_reconfigurations (not a timeout, not an abort).
+  bool rebooted() const { return rebooted_; }
 
  private:
   SdoSequenceStatus fail(std::size_t which, std::uint32_t code) {
@@ -165,7 +215,10 @@ class SdoSequence {
   SdoWriteList<Capacity> list_{};
   std::uint64_t timeout_ns_ = 0;
   std::uint8_t max_retries_ = sdo_max_retries;
+  std::uint8_t max_reconfigurations_ = sdo_max_reconfigurations;
   std::uint8_t attempts_ = 0;
+  std::uint8_t reconfigurations_ = 0;
+  bool rebooted_ = false;
   std::uint32_t retries_ = 0;
   std::size_t next_ = 0;
   std::size_t failed_write_ = 0;
