@@ -350,6 +350,69 @@ TEST_CASE("a drive whose SDO answers are all lost fails the start-up after 1 + s
   for (int j = 0; j < 7; ++j) CHECK(h.drives().drive(j).state != cia402::DriveState::operation_enabled);
 }
 
+TEST_CASE(
+    "a drive that reboots during its SDO configuration is configured again from its first write, one "
+    "re-configuration counted") {
+  const auto& model = shared_model();
+  const auto writes = static_cast<std::uint32_t>(
+      cia402::make_startup_writes(busplan::panda_default_config().joints[3].drive).count);
+  for (const std::uint32_t k : {1u, 7u, writes - 1, writes}) {
+    CAPTURE(k);
+    test::IdealDrivesConfig dc = drives_at_front(model);
+    dc.reboot_joint = 3;  // panda_joint4, node 4 on bus 0
+    dc.reboot_after_writes = k;
+    ControllerOptions opt;
+    opt.stop_after_last_target = false;
+    Harness h(model, opt, busplan::panda_default_config(), dc);
+    h.start();
+    run_to_running(h);
+    const ControllerReport& r = h.controller().report();
+    INFO("outcome " << std::string(to_string(r.outcome)) << ", start-up error "
+                    << std::string(to_string(r.startup.error)));
+    REQUIRE(h.controller().phase() == Phase::running);
+    REQUIRE(h.drives().drive(3).own_reboots == 1);
+    // Every write after the reboot: the drive holds its whole configuration (before, the boot-up
+    // was ignored and the drive kept only the writes after it).
+    CHECK(h.drives().drive(3).writes_since_boot == writes);
+    CHECK(h.drives().drive(3).sdo_writes == k + writes);
+    CHECK(r.sdo_reconfigurations == 1);
+    CHECK(r.sdo_retries == 0);
+    CHECK(r.sdo_stale_responses == 0);
+    CHECK(r.nmt_retries == 0);
+    for (int j = 0; j < 7; ++j) {
+      CHECK(h.drives().drive(j).state == cia402::DriveState::operation_enabled);
+      if (j != 3) CHECK(h.drives().drive(j).sdo_writes == writes);
+    }
+  }
+}
+
+TEST_CASE("a drive that keeps rebooting during its SDO configuration fails the start-up, named") {
+  const auto& model = shared_model();
+  test::IdealDrivesConfig dc = drives_at_front(model);
+  dc.reboot_joint = 5;  // panda_joint6, node 6 on bus 1
+  dc.reboot_after_writes = 2;
+  dc.reboots = 100;
+  ControllerOptions opt;
+  Harness h(model, opt, busplan::panda_default_config(), dc);
+  h.start();
+  h.run(5'000);
+  const ControllerReport& r = h.controller().report();
+  REQUIRE(h.controller().finished());
+  CHECK(r.outcome == Outcome::startup_failed);
+  CHECK(r.startup.error == StartupError::rebooted_while_configuring);
+  CHECK(std::string(to_string(r.startup.error)) ==
+        "drive rebooted during its SDO configuration after every re-configuration");
+  CHECK(r.startup.joint == 5);
+  CHECK(r.startup.node == 6);
+  CHECK(r.startup.bus == 1);
+  CHECK(r.startup.attempts == 1 + canopen::sdo_max_reconfigurations);
+  CHECK(r.sdo_reconfigurations == canopen::sdo_max_reconfigurations);
+  CHECK(h.drives().drive(5).own_reboots == 1 + canopen::sdo_max_reconfigurations);
+  // The boot-up beyond the limit fails it at once: no further write to the drive.
+  CHECK(h.drives().drive(5).sdo_writes == 2u * (1 + canopen::sdo_max_reconfigurations));
+  for (int j = 0; j < 7; ++j) CHECK(h.drives().drive(j).state != cia402::DriveState::operation_enabled);
+}
+
 TEST_CASE("a stop request while moving decelerates within the limits and quick-stops every drive") {
   const auto& model = shared_model();
   Harness h(model, ControllerOptions{}, busplan::panda_default_config(), drives_at_front(model));

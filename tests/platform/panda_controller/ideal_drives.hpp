@@ -30,6 +30,11 @@ struct IdealDrivesConfig {
   int silent_joint = -1;      ///< this joint's drive never answers anything (0-based)
   int refuse_sdo_joint = -1;  ///< this joint's drive aborts every SDO write
   int stuck_joint = -1;       ///< this joint\'s drive ignores controlwords (stays switch-on disabled)
+  /// This joint's drive reboots on its own (boot-up message, defaults back) right after it answered
+  /// its reboot_after_writes-th SDO write since its last boot, `reboots` times.
+  int reboot_joint = -1;
+  std::uint32_t reboot_after_writes = 0;
+  int reboots = 1;
 };
 
 class IdealDrives {
@@ -45,6 +50,8 @@ class IdealDrives {
     std::uint16_t heartbeat_ms = 0;
     std::uint64_t last_heartbeat_ns = 0;
     std::uint32_t sdo_writes = 0, syncs = 0, quick_stops = 0;
+    std::uint32_t writes_since_boot = 0;  ///< SDO writes taken since the last boot-up
+    int own_reboots = 0;                  ///< reboots of its own (reboot_joint)
     int index = 0;
   };
 
@@ -100,6 +107,7 @@ class IdealDrives {
     d.state = cia402::DriveState::switch_on_disabled;
     d.previous_cw = 0;
     d.has_target = false;
+    d.writes_since_boot = 0;
     bus(d).send(canopen::encode_heartbeat(d.cfg.node_id, canopen::NmtState::boot_up));
   }
 
@@ -156,6 +164,12 @@ class IdealDrives {
           if (req.address.index == cia402::object::producer_heartbeat_time.index)
             d.heartbeat_ms = static_cast<std::uint16_t>(req.value);
           bus(d).send(canopen::encode_sdo_download_response(d.cfg.node_id, req.address));
+          ++d.writes_since_boot;
+          if (static_cast<int>(j) == config_.reboot_joint && d.own_reboots < config_.reboots &&
+              d.writes_since_boot == config_.reboot_after_writes) {
+            ++d.own_reboots;
+            boot(static_cast<int>(j));  // its boot-up follows the answer
+          }
         }
         return;
       }

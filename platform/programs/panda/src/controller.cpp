@@ -72,6 +72,8 @@ const char* to_string(StartupError e) {
       return "SDO start-up write aborted by the drive";
     case StartupError::sdo_write_unanswered:
       return "SDO start-up write unanswered after every retry";
+    case StartupError::rebooted_while_configuring:
+      return "drive rebooted during its SDO configuration after every re-configuration";
     case StartupError::enable_failed:
       return "CiA 402 enable failed";
     case StartupError::supervisor_refused:
@@ -329,7 +331,15 @@ void PandaController::dispatch(std::size_t bus, const can::Frame& f) {
       if (canopen::decode_heartbeat(f, hb) == canopen::FrameStatus::ok) {
         jt.heartbeat_ns = now_ns_;
         jt.nmt = hb.state;
-        if (phase_ == Phase::booting) boot_.on_heartbeat(hb);
+        if (phase_ == Phase::booting) {
+          boot_.on_heartbeat(hb);
+        } else if (phase_ == Phase::configuring && hb.state == canopen::NmtState::boot_up) {
+          // The drive went through Initialisation after its boot-up of the start-up: it rebooted
+          // (or took a reset retry late) and its communication objects are back at their defaults,
+          // whatever was written. Its configuration begins again from the first write, in or after
+          // its list (a drive already done waits for the NMT start: it is not operational yet).
+          jt.startup.on_boot_up(sdo_);
+        }
         taken = true;
       }
       break;
@@ -556,7 +566,7 @@ void PandaController::compute() {
       for (Joint& jt : joints_)
         jt.startup = canopen::SdoSequence<cia402::startup_write_capacity>(
             jt.cfg.node_id, cia402::make_startup_writes(jt.cfg), options_.sdo_timeout_ns,
-            options_.sdo_max_retries);
+            options_.sdo_max_retries, options_.sdo_max_reconfigurations);
       set_phase(Phase::configuring);
       // The first start-up writes go out in this same cycle: no cycle is lost between the phases.
     }
@@ -570,9 +580,11 @@ void PandaController::compute() {
         if (s == canopen::SdoSequenceStatus::send) queue(jt.bus, out);
         if (jt.startup.status() == canopen::SdoSequenceStatus::failed) {
           StartupFailure f;
-          f.error =
-              jt.startup.timed_out() ? StartupError::sdo_write_unanswered : StartupError::sdo_write_failed;
-          f.attempts = jt.startup.failed_attempts();
+          f.error = jt.startup.rebooted()    ? StartupError::rebooted_while_configuring
+                    : jt.startup.timed_out() ? StartupError::sdo_write_unanswered
+                                             : StartupError::sdo_write_failed;
+          f.attempts = jt.startup.rebooted() ? static_cast<std::uint8_t>(1 + jt.startup.reconfigurations())
+                                             : jt.startup.failed_attempts();
           f.joint = j;
           f.node = jt.cfg.node_id;
           f.bus = jt.bus;
@@ -787,6 +799,8 @@ const ControllerReport& PandaController::report() {
   report_.nmt_retries = boot_.retries();
   report_.sdo_retries = sdo_.retries();
   report_.sdo_stale_responses = sdo_.stale_responses();
+  report_.sdo_reconfigurations = 0;
+  for (const Joint& jt : joints_) report_.sdo_reconfigurations += jt.startup.reconfigurations();
   report_.supervisor_state = supervisor_.state();
   report_.phase = phase_;
   return report_;

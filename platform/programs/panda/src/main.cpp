@@ -268,6 +268,14 @@ std::string describe_startup(const StartupFailure& f, const BusConfig& cfg,
                     joint, f.node, bus.c_str(), f.object.index, f.object.sub,
                     static_cast<unsigned>(f.attempts));
       break;
+    case StartupError::rebooted_while_configuring:
+      std::snprintf(buf, sizeof buf,
+                    "drive %s (node %u on %s) sent %u boot-up messages during its start-up writes (the "
+                    "last during 0x%04X:%02X) and lost its configuration each time: check the drive's "
+                    "power and its own fault log",
+                    joint, f.node, bus.c_str(), static_cast<unsigned>(f.attempts), f.object.index,
+                    f.object.sub);
+      break;
     case StartupError::enable_failed:
       if (f.joint < 0)
         std::snprintf(buf, sizeof buf,
@@ -380,8 +388,11 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
     std::printf("  start-up failure: %s\n", describe_startup(r.startup, bus_config, o.interfaces).c_str());
   std::printf("  NMT start-up: %u resets sent again after no boot-up message\n",
               static_cast<unsigned>(r.nmt_retries));
-  std::printf("  SDO start-up: %u requests retried after a timeout, %u late answers rejected\n",
-              static_cast<unsigned>(r.sdo_retries), static_cast<unsigned>(r.sdo_stale_responses));
+  std::printf(
+      "  SDO start-up: %u requests retried after a timeout, %u late answers rejected, %u drives configured "
+      "again after a reboot\n",
+      static_cast<unsigned>(r.sdo_retries), static_cast<unsigned>(r.sdo_stale_responses),
+      static_cast<unsigned>(r.sdo_reconfigurations));
   std::printf("  trajectory: max velocity %.0f %%, acceleration %.0f %%, jerk %.0f %% of the Panda limits\n",
               static_cast<double>(r.max_velocity_ratio) * 100,
               static_cast<double>(r.max_acceleration_ratio) * 100,
@@ -420,13 +431,14 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
         buf, sizeof buf,
         "\",\"targets\":%zu,\"reached\":%zu,\"missed\":%zu,\"min_clearance_m\":%.4f,\"deadline_misses\":%llu,"
         "\"cycles\":%llu,\"nmt_retries\":%u,\"sdo_retries\":%u,\"sdo_stale_responses\":%u,"
+        "\"sdo_reconfigurations\":%u,"
         "\"wake_p50_us\":%.1f,\"wake_p99_us\":%.1f,\"wake_p999_us\":%.1f,\"wake_max_us\":%.1f,"
         "\"supervisor\":\"%s\",\"supervisor_reason\":\"%s\",\"quick_stopped\":%s,\"time_per_target_s\":[",
         r.target_count, r.targets_reached, r.targets_missed, static_cast<double>(r.min_clearance_m),
         static_cast<unsigned long long>(r.deadline_misses), static_cast<unsigned long long>(r.cycles),
         static_cast<unsigned>(r.nmt_retries), static_cast<unsigned>(r.sdo_retries),
-        static_cast<unsigned>(r.sdo_stale_responses), p50, p99, p999, pmax,
-        supervisor::to_string(r.supervisor_state), supervisor::to_string(r.supervisor_reason),
+        static_cast<unsigned>(r.sdo_stale_responses), static_cast<unsigned>(r.sdo_reconfigurations), p50, p99,
+        p999, pmax, supervisor::to_string(r.supervisor_state), supervisor::to_string(r.supervisor_reason),
         r.drives_quick_stopped ? "true" : "false");
     j += buf;
     for (std::size_t i = 0; i < r.target_count; ++i) {

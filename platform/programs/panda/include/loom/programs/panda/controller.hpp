@@ -86,6 +86,11 @@ struct ControllerOptions {
   /// ... else it is sent again, up to this many times (canopen::sdo_max_retries: 5), before the
   /// start-up fails with StartupError::sdo_write_unanswered.
   std::uint8_t sdo_max_retries = canopen::sdo_max_retries;
+  /// A drive that sends a boot-up message while it is being configured (before the NMT start) lost
+  /// its configuration: its start-up writes are begun again from the first, up to this many times
+  /// per drive (canopen::sdo_max_reconfigurations: 3, the reasoning is there), before the start-up
+  /// fails with StartupError::rebooted_while_configuring.
+  std::uint8_t sdo_max_reconfigurations = canopen::sdo_max_reconfigurations;
   /// Stop the drives once the last target is done (false: hold at the last target until a stop request).
   bool stop_after_last_target = true;
   supervisor::SupervisorConfig supervisor{};
@@ -129,6 +134,9 @@ enum class StartupError : std::uint8_t {
   /// a start-up write got no answer to any of its 1 + sdo_max_retries requests (the drive or the bus
   /// is gone: one lost frame is retried)
   sdo_write_unanswered,
+  /// the drive sent a boot-up message during its SDO configuration 1 + sdo_max_reconfigurations
+  /// times (it keeps rebooting: a reset loop, its power)
+  rebooted_while_configuring,
   enable_failed,       ///< the CiA 402 state machine failed (no TPDO, fault, timeout)
   supervisor_refused,  ///< the supervisor refused to enable (its reason is in the report)
   /// the model's execution speed is not in (0, max_execution_speed_m_s] (or not a number): nothing
@@ -144,7 +152,9 @@ struct StartupFailure {
   std::uint8_t bus = 0;
   canopen::ObjectAddress object{};  ///< sdo_write_failed / _unanswered: the object written
   std::uint32_t abort_code = 0;     ///< sdo_write_failed: the drive's abort code; _unanswered: 0x05040000
-  std::uint8_t attempts = 0;  ///< sdo_write_unanswered: requests sent for that write; no_boot_up: resets sent
+  /// sdo_write_unanswered: requests sent for that write; no_boot_up: resets sent;
+  /// rebooted_while_configuring: boot-up messages during the configuration (1 + sdo_max_reconfigurations)
+  std::uint8_t attempts = 0;
   cia402::DriveMachineStatus drive_status = cia402::DriveMachineStatus::idle;  ///< enable_failed
   supervisor::Reason supervisor_reason = supervisor::Reason::none;             ///< supervisor_refused
 };
@@ -200,6 +210,9 @@ struct ControllerReport {
   /// Late SDO answers to a request already retried, rejected (not taken for the answer to another
   /// write; also counted in the bus's `unexpected`).
   std::uint32_t sdo_stale_responses = 0;
+  /// Drives configured again from their first start-up write after a boot-up message during their
+  /// SDO configuration (the drive rebooted and lost what was written), over every drive.
+  std::uint32_t sdo_reconfigurations = 0;
   /// Largest |commanded| / limit over the transmitted trajectory (backward differences at the period).
   Scalar max_velocity_ratio = 0, max_acceleration_ratio = 0, max_jerk_ratio = 0;
   int max_jerk_joint = -1;  ///< where the largest jerk ratio occurred
