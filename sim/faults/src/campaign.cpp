@@ -617,6 +617,58 @@ CaseResult drive_reboot(const panda::CubbyFabricModel& m) {
   return r;
 }
 
+/// Joint `joint`'s (0-based) drive reboots on its own in the SDO start-up: power_on (boot-up
+/// message, defaults back) right after the drive answered the write that makes `answered` of its
+/// writes, in the same cycle, so its boot-up follows that answer on the bus.
+struct RebootDuringConfiguration {
+  int joint = 0;
+  std::size_t answered = 0;
+  bool done = false;
+  static void hook(FaultHarness& h, FaultHarness::HookPoint where, std::uint64_t, void* user) {
+    auto& w = *static_cast<RebootDuringConfiguration*>(user);
+    if (w.done || !h.controller_alive() || where != FaultHarness::HookPoint::after_drives) return;
+    if (h.controller().phase() != controller::Phase::configuring) return;
+    // The controller confirmed completed() writes and sent the next one this cycle; the drive
+    // answered it in this cycle's step 3 (lockstep): completed() + 1 answered.
+    if (h.controller().startup_writes(w.joint).completed() + 1 < w.answered) return;
+    const std::size_t b = h.config().buses.joints[static_cast<std::size_t>(w.joint)].bus;
+    h.arm().drive(w.joint).power_on(h.arm().time_ns(), h.drive_port(b), h.arm().state().q(w.joint));
+    w.done = true;
+  }
+};
+
+CaseResult drive_reboot_during_sdo(const panda::CubbyFabricModel& m) {
+  CaseResult r;
+  r.fault = "drive: joint 4 reboots on its own during its SDO start-up, after 10 of its writes answered";
+  r.expected =
+      "its boot-up taken as lost configuration: its writes begun again from the first, start-up succeeds, "
+      "task completes; the re-configuration counted";
+  RebootDuringConfiguration w;
+  w.joint = 3;
+  w.answered = 10;
+  auto h = std::make_unique<FaultHarness>(m, default_harness_config(m), standard_tour(m));
+  h->set_hook(&RebootDuringConfiguration::hook, &w);
+  h->start();
+  h->run(max_cycles);
+  for (int k = 0; k < 200; ++k) h->step();
+  record(*h, r);
+  const ControllerReport& rep = h->controller().report();
+  r.injections = w.done ? 1 : 0;
+  r.injected = num(r.injections) + (r.injections == 1 ? " reboot" : " reboots");
+  r.visible = rep.sdo_reconfigurations == 1;
+  r.visible_as =
+      num(rep.sdo_reconfigurations) +
+      (rep.sdo_reconfigurations == 1 ? " drive configured again, " : " drives configured again, ") +
+      sdo_counts(rep);
+  r.note =
+      "CiA 301: a boot-up message means the drive left Initialisation, its PDOs back at their defaults; "
+      "before, it was ignored and the start-up failed: the drive refused a later mapping write, to a PDO "
+      "valid again (CiA 301 7.4.8.8)";
+  r.expected_met = completed_all(r) && r.injections == 1 && rep.sdo_reconfigurations == 1 &&
+                   rep.sdo_retries == 0 && rep.sdo_stale_responses == 0 && rep.nmt_retries == 0;
+  return r;
+}
+
 CaseResult drive_silent(const panda::CubbyFabricModel& m) {
   CaseResult r;
   r.fault = "drive: joint 6 stops answering (disconnected: nothing to or from its node)";
@@ -1139,6 +1191,7 @@ constexpr CaseInfo cases[] = {
     {"bus-boot-up-lost", "bus", bus_boot_up_lost},
     {"drive-fault", "drive", drive_fault},
     {"drive-reboot", "drive", drive_reboot},
+    {"drive-reboot-during-sdo", "drive", drive_reboot_during_sdo},
     {"drive-silent", "drive", drive_silent},
     {"drive-freeze", "drive", drive_freeze},
     {"drive-jump", "drive", drive_jump},
@@ -1203,6 +1256,7 @@ void account_soak_tour(SoakResult& s, const ControllerReport& rep, bool ended) {
   s.nmt_retries += rep.nmt_retries;
   s.sdo_retries += rep.sdo_retries;
   s.sdo_stale_responses += rep.sdo_stale_responses;
+  s.sdo_reconfigurations += rep.sdo_reconfigurations;
   s.error_frames_seen = t.error_frames;  // the bus node's own counter: cumulative over sessions
   // No strings here: this runs inside the allocation-free window.
   if (rep.outcome == Outcome::supervisor_fault) {
@@ -1427,7 +1481,8 @@ std::string format_soak(const SoakResult& s) {
        " error frames; seen: " + num(s.feedback_missing) + " missing feedback PDOs, " +
        num(s.error_frames_seen) + " error frames, " + num(s.duplicates_seen) + " duplicates, " +
        num(s.nmt_retries) + " NMT reset retries, " + num(s.sdo_retries) + " SDO retries, " +
-       num(s.sdo_stale_responses) + " late SDO answers; " + worst_text(s.invariants, true) + "; " +
+       num(s.sdo_stale_responses) + " late SDO answers, " + num(s.sdo_reconfigurations) +
+       " re-configurations after a reboot; " + worst_text(s.invariants, true) + "; " +
        (s.pass() ? "pass" : "FAIL");
   return t;
 }

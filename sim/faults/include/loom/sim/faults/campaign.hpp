@@ -100,7 +100,8 @@ struct SoakResult {
   std::uint64_t duplicates_seen = 0;  ///< repeats the controller counted (BusReport::duplicates)
   std::uint64_t nmt_retries = 0;      ///< NMT resets sent again (ControllerReport::nmt_retries)
   std::uint64_t sdo_retries = 0;      ///< SDO start-up requests sent again (ControllerReport::sdo_retries)
-  std::uint64_t sdo_stale_responses = 0;  ///< late SDO answers rejected
+  std::uint64_t sdo_stale_responses = 0;   ///< late SDO answers rejected
+  std::uint64_t sdo_reconfigurations = 0;  ///< drives configured again after a reboot (ControllerReport)
   Invariants invariants{};
   std::array<SoakTour, soak_tour_capacity> tours{};  ///< the first tour_count tours (capacity-bound)
   std::size_t tour_count = 0;

@@ -335,6 +335,10 @@ class PandaController {
   const panda::CubbyMotionGenerator& generator() const { return generator_; }
   const supervisor::Supervisor<joint_count>& supervisor() const { return supervisor_; }
   const cia402::DriveStateMachine& drive(int joint) const { return joints_[joint].machine; }
+  /// The joint's SDO start-up writes (progress: completed(), reconfigurations()).
+  const canopen::SdoSequence<cia402::startup_write_capacity>& startup_writes(int joint) const {
+    return joints_[joint].startup;
+  }
   const BusConfig& bus_config() const { return config_; }
   int current_target() const { return target_index_; }
   /// The position targets sent this cycle (rad).
