@@ -413,6 +413,47 @@ TEST_CASE("a drive that keeps rebooting during its SDO configuration fails the s
   for (int j = 0; j < 7; ++j) CHECK(h.drives().drive(j).state != cia402::DriveState::operation_enabled);
 }
 
+TEST_CASE("a drive that reboots on its NMT start, while the drives enable, is configured and started again") {
+  const auto& model = shared_model();
+  const auto writes = static_cast<std::uint32_t>(
+      cia402::make_startup_writes(busplan::panda_default_config().joints[1].drive).count);
+  test::IdealDrivesConfig dc = drives_at_front(model);
+  dc.reboot_joint = 1;  // panda_joint2, node 2 on bus 0
+  dc.reboot_at_nmt_start = true;
+  ControllerOptions opt;
+  opt.stop_after_last_target = false;
+  Harness h(model, opt, busplan::panda_default_config(), dc);
+  h.start();
+  run_to_running(h);
+  const ControllerReport& r = h.controller().report();
+  INFO("outcome " << std::string(to_string(r.outcome)) << ", start-up error "
+                  << std::string(to_string(r.startup.error)));
+  REQUIRE(h.controller().phase() == Phase::running);
+  CHECK(h.drives().drive(1).own_reboots == 1);
+  CHECK(h.drives().drive(1).writes_since_boot == writes);
+  CHECK(h.drives().drive(1).sdo_writes == 2 * writes);
+  CHECK(r.sdo_reconfigurations == 1);
+  for (int j = 0; j < 7; ++j) {
+    CHECK(h.drives().drive(j).nmt == canopen::NmtState::operational);
+    CHECK(h.drives().drive(j).state == cia402::DriveState::operation_enabled);
+    CHECK(h.controller().drive(j).status() == cia402::DriveMachineStatus::reached);
+  }
+
+  // Rebooting on every start: named failure after sdo_max_reconfigurations, the others quick-stopped.
+  dc.reboots = 100;
+  Harness g(model, opt, busplan::panda_default_config(), dc);
+  g.start();
+  g.run(5'000);
+  const ControllerReport& f = g.controller().report();
+  REQUIRE(g.controller().finished());
+  CHECK(f.outcome == Outcome::startup_failed);
+  CHECK(f.startup.error == StartupError::rebooted_while_configuring);
+  CHECK(f.startup.joint == 1);
+  CHECK(f.sdo_reconfigurations == canopen::sdo_max_reconfigurations);
+  CHECK(g.drives().drive(1).own_reboots == 1 + canopen::sdo_max_reconfigurations);
+  for (int j = 0; j < 7; ++j) CHECK(g.drives().drive(j).state != cia402::DriveState::operation_enabled);
+}
+
 TEST_CASE("a stop request while moving decelerates within the limits and quick-stops every drive") {
   const auto& model = shared_model();
   Harness h(model, ControllerOptions{}, busplan::panda_default_config(), drives_at_front(model));

@@ -34,6 +34,7 @@ struct IdealDrivesConfig {
   /// its reboot_after_writes-th SDO write since its last boot, `reboots` times.
   int reboot_joint = -1;
   std::uint32_t reboot_after_writes = 0;
+  bool reboot_at_nmt_start = false;  ///< instead: reboots as soon as it is started (NMT start)
   int reboots = 1;
 };
 
@@ -126,6 +127,11 @@ class IdealDrives {
             break;
           case canopen::NmtCommand::start_remote_node:
             d.nmt = canopen::NmtState::operational;
+            if (static_cast<int>(j) == config_.reboot_joint && config_.reboot_at_nmt_start &&
+                d.own_reboots < config_.reboots) {
+              ++d.own_reboots;
+              boot(static_cast<int>(j));
+            }
             break;
           case canopen::NmtCommand::stop_remote_node:
             d.nmt = canopen::NmtState::stopped;

@@ -333,12 +333,21 @@ void PandaController::dispatch(std::size_t bus, const can::Frame& f) {
         jt.nmt = hb.state;
         if (phase_ == Phase::booting) {
           boot_.on_heartbeat(hb);
-        } else if (phase_ == Phase::configuring && hb.state == canopen::NmtState::boot_up) {
+        } else if (hb.state == canopen::NmtState::boot_up &&
+                   (phase_ == Phase::configuring ||
+                    (phase_ == Phase::enabling && !supervisor_enable_requested_))) {
           // The drive went through Initialisation after its boot-up of the start-up: it rebooted
           // (or took a reset retry late) and its communication objects are back at their defaults,
           // whatever was written. Its configuration begins again from the first write, in or after
-          // its list (a drive already done waits for the NMT start: it is not operational yet).
-          jt.startup.on_boot_up(sdo_);
+          // its list. While the drives enable (NMT start sent, the supervisor not yet asked) the
+          // drive is pre-operational again and in switch on disabled: its state machine starts
+          // afresh (no statusword from before the reboot counts), and compute() sends it its writes,
+          // then its NMT start. (Once the supervisor is asked, its checks stop the start-up.)
+          if (jt.startup.on_boot_up(sdo_) && phase_ == Phase::enabling) {  // (failed: compute() says so)
+            jt.reconfiguring = true;
+            jt.machine = cia402::DriveStateMachine(jt.cfg.timeouts);
+            jt.has_feedback = false;
+          }
         }
         taken = true;
       }
@@ -515,6 +524,27 @@ void PandaController::track_target() {
   }
 }
 
+bool PandaController::step_startup_writes(int j) {
+  Joint& jt = joints_[j];
+  can::Frame out;
+  if (jt.startup.step(sdo_, now_ns_, out) == canopen::SdoSequenceStatus::send) queue(jt.bus, out);
+  if (jt.startup.status() != canopen::SdoSequenceStatus::failed) return true;
+  StartupFailure f;
+  f.error = jt.startup.rebooted()    ? StartupError::rebooted_while_configuring
+            : jt.startup.timed_out() ? StartupError::sdo_write_unanswered
+                                     : StartupError::sdo_write_failed;
+  f.attempts = jt.startup.rebooted() ? static_cast<std::uint8_t>(1 + jt.startup.reconfigurations())
+                                     : jt.startup.failed_attempts();
+  f.joint = j;
+  f.node = jt.cfg.node_id;
+  f.bus = jt.bus;
+  const cia402::StartupWrites w = cia402::make_startup_writes(jt.cfg);
+  if (jt.startup.failed_write() < w.count) f.object = w.writes[jt.startup.failed_write()].address;
+  f.abort_code = jt.startup.abort_code();
+  fail_startup(f);
+  return false;
+}
+
 void PandaController::compute() {
   if (phase_ == Phase::idle || phase_ == Phase::finished) return;
 
@@ -575,25 +605,7 @@ void PandaController::compute() {
       bool all_done = true;
       for (int j = 0; j < joint_count; ++j) {
         Joint& jt = joints_[j];
-        can::Frame out;
-        const canopen::SdoSequenceStatus s = jt.startup.step(sdo_, now_ns_, out);
-        if (s == canopen::SdoSequenceStatus::send) queue(jt.bus, out);
-        if (jt.startup.status() == canopen::SdoSequenceStatus::failed) {
-          StartupFailure f;
-          f.error = jt.startup.rebooted()    ? StartupError::rebooted_while_configuring
-                    : jt.startup.timed_out() ? StartupError::sdo_write_unanswered
-                                             : StartupError::sdo_write_failed;
-          f.attempts = jt.startup.rebooted() ? static_cast<std::uint8_t>(1 + jt.startup.reconfigurations())
-                                             : jt.startup.failed_attempts();
-          f.joint = j;
-          f.node = jt.cfg.node_id;
-          f.bus = jt.bus;
-          const cia402::StartupWrites w = cia402::make_startup_writes(jt.cfg);
-          if (jt.startup.failed_write() < w.count) f.object = w.writes[jt.startup.failed_write()].address;
-          f.abort_code = jt.startup.abort_code();
-          fail_startup(f);
-          return;
-        }
+        if (!step_startup_writes(j)) return;
         all_done = all_done && jt.startup.status() == canopen::SdoSequenceStatus::done;
       }
       if (all_done) {
@@ -607,7 +619,18 @@ void PandaController::compute() {
     case Phase::enabling: {
       bool all_reached = true;
       for (int j = 0; j < joint_count; ++j) {
-        const Joint& jt = joints_[j];
+        Joint& jt = joints_[j];
+        if (jt.reconfiguring) {
+          // Rebooted after the NMT start (see dispatch): its writes again, then its own NMT start
+          // and enable; the others hold meanwhile and the supervisor is not asked before it is back.
+          if (!step_startup_writes(j)) return;
+          all_reached = false;
+          if (jt.startup.status() != canopen::SdoSequenceStatus::done) continue;
+          queue(jt.bus, canopen::encode_nmt(canopen::NmtCommand::start_remote_node, jt.cfg.node_id));
+          jt.machine.request_enable(now_ns_);
+          jt.reconfiguring = false;
+          continue;
+        }
         if (cia402::is_failure(jt.machine.status())) {
           StartupFailure f;
           f.error = StartupError::enable_failed;

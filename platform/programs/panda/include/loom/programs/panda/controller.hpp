@@ -366,6 +366,7 @@ class PandaController {
     canopen::NmtState nmt = canopen::NmtState::boot_up;
     cia402::DriveStateMachine machine{};
     canopen::SdoSequence<cia402::startup_write_capacity> startup{};
+    bool reconfiguring = false;  ///< rebooted after the NMT start: its writes again, then its NMT start
     std::array<SeenFrame, seen_kinds> seen{};  ///< taken in this receive phase
   };
   struct TxQueue {
@@ -379,6 +380,9 @@ class PandaController {
   void send(std::size_t bus, const can::Frame& f);
   void dispatch(std::size_t bus, const can::Frame& f);
   void fail_startup(const StartupFailure& failure);
+  /// One step of joint j's start-up writes (the request to send queued); false if they failed
+  /// (the start-up is then failed, naming the joint).
+  bool step_startup_writes(int j);
   void begin_quick_stop();
   void begin_target(int index);
   void track_target();
