@@ -620,32 +620,34 @@ CaseResult drive_reboot(const panda::CubbyFabricModel& m) {
 /// Joint `joint`'s (0-based) drive reboots on its own in the SDO start-up: power_on (boot-up
 /// message, defaults back) right after the drive answered the write that makes `answered` of its
 /// writes, in the same cycle, so its boot-up follows that answer on the bus.
+/// With `at_nmt_start`, instead: in the cycle the controller sent the NMT start (Phase::enabling),
+/// right after the drive took it.
 struct RebootDuringConfiguration {
   int joint = 0;
   std::size_t answered = 0;
+  bool at_nmt_start = false;
   bool done = false;
   static void hook(FaultHarness& h, FaultHarness::HookPoint where, std::uint64_t, void* user) {
     auto& w = *static_cast<RebootDuringConfiguration*>(user);
     if (w.done || !h.controller_alive() || where != FaultHarness::HookPoint::after_drives) return;
-    if (h.controller().phase() != controller::Phase::configuring) return;
-    // The controller confirmed completed() writes and sent the next one this cycle; the drive
-    // answered it in this cycle's step 3 (lockstep): completed() + 1 answered.
-    if (h.controller().startup_writes(w.joint).completed() + 1 < w.answered) return;
+    if (w.at_nmt_start) {
+      if (h.controller().phase() != controller::Phase::enabling) return;
+    } else {
+      if (h.controller().phase() != controller::Phase::configuring) return;
+      // The controller confirmed completed() writes and sent the next one this cycle; the drive
+      // answered it in this cycle's step 3 (lockstep): completed() + 1 answered.
+      if (h.controller().startup_writes(w.joint).completed() + 1 < w.answered) return;
+    }
     const std::size_t b = h.config().buses.joints[static_cast<std::size_t>(w.joint)].bus;
     h.arm().drive(w.joint).power_on(h.arm().time_ns(), h.drive_port(b), h.arm().state().q(w.joint));
     w.done = true;
   }
 };
 
-CaseResult drive_reboot_during_sdo(const panda::CubbyFabricModel& m) {
+/// The standard tour with `w` rebooting a drive in the start-up; passes if the start-up configured it
+/// again once, without an SDO or NMT retry, and the tour completed.
+CaseResult reboot_during_startup(const panda::CubbyFabricModel& m, RebootDuringConfiguration& w) {
   CaseResult r;
-  r.fault = "drive: joint 4 reboots on its own during its SDO start-up, after 10 of its writes answered";
-  r.expected =
-      "its boot-up taken as lost configuration: its writes begun again from the first, start-up succeeds, "
-      "task completes; the re-configuration counted";
-  RebootDuringConfiguration w;
-  w.joint = 3;
-  w.answered = 10;
   auto h = std::make_unique<FaultHarness>(m, default_harness_config(m), standard_tour(m));
   h->set_hook(&RebootDuringConfiguration::hook, &w);
   h->start();
@@ -660,12 +662,39 @@ CaseResult drive_reboot_during_sdo(const panda::CubbyFabricModel& m) {
       num(rep.sdo_reconfigurations) +
       (rep.sdo_reconfigurations == 1 ? " drive configured again, " : " drives configured again, ") +
       sdo_counts(rep);
+  r.expected_met = completed_all(r) && r.injections == 1 && rep.sdo_reconfigurations == 1 &&
+                   rep.sdo_retries == 0 && rep.sdo_stale_responses == 0 && rep.nmt_retries == 0;
+  return r;
+}
+
+CaseResult drive_reboot_during_sdo(const panda::CubbyFabricModel& m) {
+  RebootDuringConfiguration w;
+  w.joint = 3;
+  w.answered = 10;
+  CaseResult r = reboot_during_startup(m, w);
+  r.fault = "drive: joint 4 reboots on its own during its SDO start-up, after 10 of its writes answered";
+  r.expected =
+      "its boot-up taken as lost configuration: its writes begun again from the first, start-up succeeds, "
+      "task completes; the re-configuration counted";
   r.note =
       "CiA 301: a boot-up message means the drive left Initialisation, its PDOs back at their defaults; "
       "before, it was ignored and the start-up failed: the drive refused a later mapping write, to a PDO "
       "valid again (CiA 301 7.4.8.8)";
-  r.expected_met = completed_all(r) && r.injections == 1 && rep.sdo_reconfigurations == 1 &&
-                   rep.sdo_retries == 0 && rep.sdo_stale_responses == 0 && rep.nmt_retries == 0;
+  return r;
+}
+
+CaseResult drive_reboot_at_nmt_start(const panda::CubbyFabricModel& m) {
+  RebootDuringConfiguration w;
+  w.joint = 1;
+  w.at_nmt_start = true;
+  CaseResult r = reboot_during_startup(m, w);
+  r.fault = "drive: joint 2 reboots on its own right after its NMT start, while the drives enable";
+  r.expected =
+      "its writes again from the first, then its own NMT start and enable, the others holding; start-up "
+      "succeeds, task completes; the re-configuration counted";
+  r.note =
+      "before, the boot-up was ignored and the start-up failed (CiA 402 enable failed): the drive, "
+      "pre-operational again, was never started";
   return r;
 }
 
@@ -1192,6 +1221,7 @@ constexpr CaseInfo cases[] = {
     {"drive-fault", "drive", drive_fault},
     {"drive-reboot", "drive", drive_reboot},
     {"drive-reboot-during-sdo", "drive", drive_reboot_during_sdo},
+    {"drive-reboot-at-nmt-start", "drive", drive_reboot_at_nmt_start},
     {"drive-silent", "drive", drive_silent},
     {"drive-freeze", "drive", drive_freeze},
     {"drive-jump", "drive", drive_jump},

@@ -140,13 +140,14 @@ TEST_SUITE("drive") {
     check_passes(r);
     CHECK(r.joint == 4);
   }
-  TEST_CASE(
-      "a drive reboots during its SDO start-up: configured again from its first write, tour completes") {
-    const CaseResult r = run("drive-reboot-during-sdo");
-    check_passes(r);
-    CHECK(r.injections == 1);
-    CHECK(r.controller_outcome == controller::Outcome::completed);
-    CHECK(r.targets_reached == r.target_count);
+  TEST_CASE("a drive reboots during its SDO start-up or on its NMT start: configured again, tour completes") {
+    for (const char* id : {"drive-reboot-during-sdo", "drive-reboot-at-nmt-start"}) {
+      const CaseResult r = run(id);
+      check_passes(r);
+      CHECK(r.injections == 1);
+      CHECK(r.controller_outcome == controller::Outcome::completed);
+      CHECK(r.targets_reached == r.target_count);
+    }
   }
   TEST_CASE("a drive stops answering: a safe stop for its stale feedback") {
     const CaseResult r = run("drive-silent");
