@@ -86,8 +86,9 @@ struct ControllerOptions {
   /// ... else it is sent again, up to this many times (canopen::sdo_max_retries: 5), before the
   /// start-up fails with StartupError::sdo_write_unanswered.
   std::uint8_t sdo_max_retries = canopen::sdo_max_retries;
-  /// A drive that sends a boot-up message while it is being configured (before the NMT start) lost
-  /// its configuration: its start-up writes are begun again from the first, up to this many times
+  /// A drive that sends a boot-up message while it is being configured, or enabled before the
+  /// supervisor is asked, lost its configuration: its start-up writes are begun again from the first
+  /// (then, if it had been started, its own NMT start and enable), up to this many times
   /// per drive (canopen::sdo_max_reconfigurations: 3, the reasoning is there), before the start-up
   /// fails with StartupError::rebooted_while_configuring.
   std::uint8_t sdo_max_reconfigurations = canopen::sdo_max_reconfigurations;
@@ -134,8 +135,8 @@ enum class StartupError : std::uint8_t {
   /// a start-up write got no answer to any of its 1 + sdo_max_retries requests (the drive or the bus
   /// is gone: one lost frame is retried)
   sdo_write_unanswered,
-  /// the drive sent a boot-up message during its SDO configuration 1 + sdo_max_reconfigurations
-  /// times (it keeps rebooting: a reset loop, its power)
+  /// the drive sent a boot-up message during its SDO configuration or its enable 1 +
+  /// sdo_max_reconfigurations times (it keeps rebooting: a reset loop, its power)
   rebooted_while_configuring,
   enable_failed,       ///< the CiA 402 state machine failed (no TPDO, fault, timeout)
   supervisor_refused,  ///< the supervisor refused to enable (its reason is in the report)
@@ -211,7 +212,8 @@ struct ControllerReport {
   /// write; also counted in the bus's `unexpected`).
   std::uint32_t sdo_stale_responses = 0;
   /// Drives configured again from their first start-up write after a boot-up message during their
-  /// SDO configuration (the drive rebooted and lost what was written), over every drive.
+  /// SDO configuration or their enable (the drive rebooted and lost what was written), over every
+  /// drive.
   std::uint32_t sdo_reconfigurations = 0;
   /// Largest |commanded| / limit over the transmitted trajectory (backward differences at the period).
   Scalar max_velocity_ratio = 0, max_acceleration_ratio = 0, max_jerk_ratio = 0;
