@@ -72,6 +72,8 @@ const char* to_string(StartupError e) {
       return "SDO start-up write aborted by the drive";
     case StartupError::sdo_write_unanswered:
       return "SDO start-up write unanswered after every retry";
+    case StartupError::rebooted_while_configuring:
+      return "drive rebooted during its SDO configuration after every re-configuration";
     case StartupError::enable_failed:
       return "CiA 402 enable failed";
     case StartupError::supervisor_refused:
@@ -329,7 +331,24 @@ void PandaController::dispatch(std::size_t bus, const can::Frame& f) {
       if (canopen::decode_heartbeat(f, hb) == canopen::FrameStatus::ok) {
         jt.heartbeat_ns = now_ns_;
         jt.nmt = hb.state;
-        if (phase_ == Phase::booting) boot_.on_heartbeat(hb);
+        if (phase_ == Phase::booting) {
+          boot_.on_heartbeat(hb);
+        } else if (hb.state == canopen::NmtState::boot_up &&
+                   (phase_ == Phase::configuring ||
+                    (phase_ == Phase::enabling && !supervisor_enable_requested_))) {
+          // The drive went through Initialisation after its boot-up of the start-up: it rebooted
+          // (or took a reset retry late) and its communication objects are back at their defaults,
+          // whatever was written. Its configuration begins again from the first write, in or after
+          // its list. While the drives enable (NMT start sent, the supervisor not yet asked) the
+          // drive is pre-operational again and in switch on disabled: its state machine starts
+          // afresh (no statusword from before the reboot counts), and compute() sends it its writes,
+          // then its NMT start. (Once the supervisor is asked, its checks stop the start-up.)
+          if (jt.startup.on_boot_up(sdo_) && phase_ == Phase::enabling) {  // (failed: compute() says so)
+            jt.reconfiguring = true;
+            jt.machine = cia402::DriveStateMachine(jt.cfg.timeouts);
+            jt.has_feedback = false;
+          }
+        }
         taken = true;
       }
       break;
@@ -505,6 +524,27 @@ void PandaController::track_target() {
   }
 }
 
+bool PandaController::step_startup_writes(int j) {
+  Joint& jt = joints_[j];
+  can::Frame out;
+  if (jt.startup.step(sdo_, now_ns_, out) == canopen::SdoSequenceStatus::send) queue(jt.bus, out);
+  if (jt.startup.status() != canopen::SdoSequenceStatus::failed) return true;
+  StartupFailure f;
+  f.error = jt.startup.rebooted()    ? StartupError::rebooted_while_configuring
+            : jt.startup.timed_out() ? StartupError::sdo_write_unanswered
+                                     : StartupError::sdo_write_failed;
+  f.attempts = jt.startup.rebooted() ? static_cast<std::uint8_t>(1 + jt.startup.reconfigurations())
+                                     : jt.startup.failed_attempts();
+  f.joint = j;
+  f.node = jt.cfg.node_id;
+  f.bus = jt.bus;
+  const cia402::StartupWrites w = cia402::make_startup_writes(jt.cfg);
+  if (jt.startup.failed_write() < w.count) f.object = w.writes[jt.startup.failed_write()].address;
+  f.abort_code = jt.startup.abort_code();
+  fail_startup(f);
+  return false;
+}
+
 void PandaController::compute() {
   if (phase_ == Phase::idle || phase_ == Phase::finished) return;
 
@@ -556,7 +596,7 @@ void PandaController::compute() {
       for (Joint& jt : joints_)
         jt.startup = canopen::SdoSequence<cia402::startup_write_capacity>(
             jt.cfg.node_id, cia402::make_startup_writes(jt.cfg), options_.sdo_timeout_ns,
-            options_.sdo_max_retries);
+            options_.sdo_max_retries, options_.sdo_max_reconfigurations);
       set_phase(Phase::configuring);
       // The first start-up writes go out in this same cycle: no cycle is lost between the phases.
     }
@@ -565,23 +605,7 @@ void PandaController::compute() {
       bool all_done = true;
       for (int j = 0; j < joint_count; ++j) {
         Joint& jt = joints_[j];
-        can::Frame out;
-        const canopen::SdoSequenceStatus s = jt.startup.step(sdo_, now_ns_, out);
-        if (s == canopen::SdoSequenceStatus::send) queue(jt.bus, out);
-        if (jt.startup.status() == canopen::SdoSequenceStatus::failed) {
-          StartupFailure f;
-          f.error =
-              jt.startup.timed_out() ? StartupError::sdo_write_unanswered : StartupError::sdo_write_failed;
-          f.attempts = jt.startup.failed_attempts();
-          f.joint = j;
-          f.node = jt.cfg.node_id;
-          f.bus = jt.bus;
-          const cia402::StartupWrites w = cia402::make_startup_writes(jt.cfg);
-          if (jt.startup.failed_write() < w.count) f.object = w.writes[jt.startup.failed_write()].address;
-          f.abort_code = jt.startup.abort_code();
-          fail_startup(f);
-          return;
-        }
+        if (!step_startup_writes(j)) return;
         all_done = all_done && jt.startup.status() == canopen::SdoSequenceStatus::done;
       }
       if (all_done) {
@@ -595,7 +619,18 @@ void PandaController::compute() {
     case Phase::enabling: {
       bool all_reached = true;
       for (int j = 0; j < joint_count; ++j) {
-        const Joint& jt = joints_[j];
+        Joint& jt = joints_[j];
+        if (jt.reconfiguring) {
+          // Rebooted after the NMT start (see dispatch): its writes again, then its own NMT start
+          // and enable; the others hold meanwhile and the supervisor is not asked before it is back.
+          if (!step_startup_writes(j)) return;
+          all_reached = false;
+          if (jt.startup.status() != canopen::SdoSequenceStatus::done) continue;
+          queue(jt.bus, canopen::encode_nmt(canopen::NmtCommand::start_remote_node, jt.cfg.node_id));
+          jt.machine.request_enable(now_ns_);
+          jt.reconfiguring = false;
+          continue;
+        }
         if (cia402::is_failure(jt.machine.status())) {
           StartupFailure f;
           f.error = StartupError::enable_failed;
@@ -787,6 +822,8 @@ const ControllerReport& PandaController::report() {
   report_.nmt_retries = boot_.retries();
   report_.sdo_retries = sdo_.retries();
   report_.sdo_stale_responses = sdo_.stale_responses();
+  report_.sdo_reconfigurations = 0;
+  for (const Joint& jt : joints_) report_.sdo_reconfigurations += jt.startup.reconfigurations();
   report_.supervisor_state = supervisor_.state();
   report_.phase = phase_;
   return report_;
