@@ -107,3 +107,18 @@ TEST_CASE("the collision spheres are cuRobo v2 minus link0, fingers moved into t
   CHECK(k == PandaModel::collision_sphere_count);
   CHECK(fingers == 4);
 }
+
+TEST_CASE("tcp_reach_bound_m is the triangle-inequality sum of the DH rows, rounded up by < 0.1 mm") {
+  const auto& dh = PandaModel::dh;
+  CHECK(PandaModel::shoulder_height_m == dh[0].d_m);
+  CHECK(dh[1].a_m == 0.0);  // joints 1 and 2 share the shoulder
+  CHECK(dh[1].d_m == 0.0);
+  CHECK(dh[5].a_m == 0.0);  // o5 = o6
+  CHECK(dh[5].d_m == 0.0);
+  CHECK(dh[3].d_m == 0.0);
+  CHECK(dh[6].d_m == 0.0);
+  const double sum = dh[2].d_m + std::abs(dh[3].a_m) + std::hypot(dh[4].a_m, dh[4].d_m) +
+                     std::hypot(dh[6].a_m, PandaModel::flange_d_m + PandaModel::tcp_offset_m);
+  CHECK(PandaModel::tcp_reach_bound_m >= sum);
+  CHECK(PandaModel::tcp_reach_bound_m - sum < 1e-4);
+}

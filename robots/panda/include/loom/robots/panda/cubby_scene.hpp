@@ -141,6 +141,10 @@ struct CubbyScene {
   /// none, distance() visits every wall).
   std::array<WallGroup, cubby_wall_group_count> wall_groups{};
   std::size_t wall_group_count = 0;
+  /// Where the robot's base sits in the world: walls and cubbies above are in
+  /// the robot's frame (make_cubby_scene moved them there); this turns a world
+  /// point into it (to_robot_frame).
+  BasePose base{};
 
   /// Index of the cubby called `name`, or -1.
   int find(const char* name) const {
@@ -208,6 +212,12 @@ inline Vec<3> dir_to_base(const BasePose& b, const Vec<3>& v) {
 }
 }  // namespace detail
 
+/// A world point in the frame of the robot of `scene` (the frame the fabric,
+/// its targets and the scene's walls are in).
+inline Vec<3> to_robot_frame(const CubbyScene& scene, const Vec<3>& world) {
+  return detail::to_base(scene.base, world);
+}
+
 /// The cubby scene expressed in the frame of a robot whose base sits at
 /// `base` in the world.
 inline CubbyScene make_cubby_scene(const BasePose& base = {}) {
@@ -273,6 +283,7 @@ inline CubbyScene make_cubby_scene(const BasePose& base = {}) {
     first += group_sizes[g];
   }
   scene.wall_group_count = cubby_wall_group_count;
+  scene.base = base;
 
   // Cubbies. Front shelf columns named from the robot's view (left = +y).
   static constexpr const char* front_names[9] = {"front-low-left", "front-low-center", "front-low-right",

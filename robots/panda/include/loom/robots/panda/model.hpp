@@ -94,6 +94,22 @@ struct PandaModel {
   /// `tcp_xyz` default "0 0 0.1034"; libfranka F_T_EE translation z = 0.1034.
   static constexpr double tcp_offset_m = 0.1034;
 
+  // ---- reach --------------------------------------------------------------
+  /// The shoulder: joints 1 and 2 share the origin of frame 1, d_1 = 0.333 m
+  /// above the base, on its z axis; no joint moves it.
+  static constexpr double shoulder_height_m = 0.333;
+  /// No configuration puts the TCP farther than this from the shoulder, by the
+  /// triangle inequality along the chain of frame origins (our bound from the
+  /// DH rows above, not Franka's "reach 855 mm", which has no stated reference
+  /// point): o2 -> o3 is d_3 = 0.316; o3 -> o4 is a_3 = 0.0825; o4 -> o5 is
+  /// a_4 x4 + d_5 z5 with x4 and z5 orthogonal (alpha_4 = -pi/2), hypot(0.0825,
+  /// 0.384) = 0.392762; o5 = o6; o6 -> tcp is a_6 x6 + (0.107 + 0.1034) z7 with
+  /// x6 and z7 orthogonal, hypot(0.088, 0.2104) = 0.228061. Sum 1.019323,
+  /// rounded up. A target farther than this plus the reach tolerance is one no
+  /// motion can reach (PandaController refuses it). The tests check the sum
+  /// against the table and that sampled configurations come within 0.1 m of it.
+  static constexpr double tcp_reach_bound_m = 1.0194;
+
   // ---- joint limits (Franka docs, control parameters, "Limits for Panda":
   // frankaemika/docs source/control-parameters-joint-panda.csv @1da6bd33;
   // copied from ../shared/reference/panda/panda_limits.csv) -------------
