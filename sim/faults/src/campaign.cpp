@@ -19,6 +19,7 @@ namespace {
 using controller::ControllerReport;
 using controller::Outcome;
 using controller::Target;
+using controller::TargetRefusal;
 using supervisor::Reason;
 
 constexpr std::uint64_t fault_after_cycles = 1000;  ///< 1 s of motion at 1 kHz, then the fault
@@ -979,8 +980,9 @@ CaseResult hostile_fd_on_classic(const panda::CubbyFabricModel& m) {
 
 // ---------------------------------------------------------------- bad commands
 
+/// `refusal`: how the controller should give the bad target up (none: after its time limit).
 CaseResult command_case(const panda::CubbyFabricModel& m, const char* what, const Target& bad,
-                        const char* expected) {
+                        const char* expected, TargetRefusal refusal = TargetRefusal::none) {
   CaseResult r;
   r.fault = std::string("command: ") + what;
   r.expected = expected;
@@ -991,16 +993,29 @@ CaseResult command_case(const panda::CubbyFabricModel& m, const char* what, cons
   const ControllerReport& rep = h->controller().report();
   r.injections = 1;
   r.injected = "1 target";
-  r.visible = rep.targets[0].outcome == controller::TargetOutcome::missed;
-  r.visible_as = std::string("target 1 ") + (r.visible ? "missed" : "not missed") + ", " +
-                 num(rep.fabric_errors) + " fabric errors, " + num(rep.limited_cycles) + " limited cycles";
-  r.expected_met = rep.outcome == Outcome::completed && rep.targets_missed == 1 && rep.targets_reached == 1;
+  const controller::TargetResult& first = rep.targets[0];
+  r.visible = first.outcome == controller::TargetOutcome::missed;
+  r.visible_as =
+      std::string("target 1 ") +
+      (first.refusal != TargetRefusal::none ? std::string("refused (") + to_string(first.refusal) + ")"
+       : r.visible                          ? std::string("missed")
+                                            : std::string("not missed")) +
+      ", " + num(rep.fabric_errors) + " fabric errors, " + num(rep.limited_cycles) + " limited cycles";
+  r.expected_met = rep.outcome == Outcome::completed && rep.targets_missed == 1 && rep.targets_reached == 1 &&
+                   first.refusal == refusal;
+  // A refused target costs no motion and never reaches the fabric.
+  if (refusal != TargetRefusal::none)
+    r.expected_met =
+        r.expected_met && first.time_s == 0 && first.path_length_m == 0 && rep.fabric_errors == 0;
   return r;
 }
 CaseResult command_outside(const panda::CubbyFabricModel& m) {
-  return command_case(m, "a target outside the workspace (1.5, 0, 0.5) m, then a cubby",
-                      controller::make_point_target(m.scene, Vec<3>(1.5, 0, 0.5)),
-                      "the target is missed after its time limit, bounded motion, then the next one reached");
+  return command_case(
+      m, "a target outside the workspace (1.5, 0, 0.5) m, then a cubby",
+      controller::make_point_target(m.scene, Vec<3>(1.5, 0, 0.5)),
+      "the target is refused at once (beyond the arm's reach), no motion toward it, then the next "
+      "one reached",
+      TargetRefusal::beyond_reach);
 }
 CaseResult command_obstacle(const panda::CubbyFabricModel& m) {
   return command_case(m, "a target inside a cubby wall, then a cubby",
@@ -1011,7 +1026,8 @@ CaseResult command_nan(const panda::CubbyFabricModel& m) {
   const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
   return command_case(
       m, "a NaN target, then a cubby", controller::make_point_target(m.scene, Vec<3>(nan, 0, 0.5)),
-      "the target is missed with a clear status, no NaN commanded, then the next one reached");
+      "the target is refused at once (not a finite point), no NaN commanded, then the next one reached",
+      TargetRefusal::not_finite);
 }
 
 CaseResult command_goal_every_cycle(const panda::CubbyFabricModel& m) {

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -596,4 +597,78 @@ TEST_CASE(
   // The six that did enable were quick-stopped in the finishing cycle; run the drives once more to apply it.
   h.step();
   for (int j = 0; j < 7; ++j) CHECK(h.drives().drive(j).state != cia402::DriveState::operation_enabled);
+}
+
+TEST_CASE(
+    "targets no motion can reach (beyond the arm's reach, NaN, no such cubby) are refused at once, the arm "
+    "holds, and the next target is reached") {
+  const auto& model = shared_model();
+  ControllerOptions opt;
+  Harness h(model, opt, busplan::panda_default_config(), drives_at_front(model));
+  const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
+  std::vector<Target> targets;
+  targets.push_back(make_point_target(model.scene, Vec<3>(1.5, 0, 0.5)));  // 1.51 m from the shoulder
+  targets.push_back(make_point_target(model.scene, Vec<3>(nan, 0, 0.5)));
+  Target no_cubby = tour(model, {"front-mid-left"})[0];
+  no_cubby.goal.cubby = static_cast<int>(model.scene.cubbies.size());
+  targets.push_back(no_cubby);
+  targets.push_back(tour(model, {"front-mid-left"})[0]);
+  REQUIRE(h.controller().set_targets(targets));
+  h.start();
+  std::uint64_t motion_cycles_at_first_goal = 0;
+  for (int k = 0; k < 30'000 && !h.controller().finished(); ++k) {
+    h.step();
+    const ControllerReport& r = h.controller().report();
+    if (motion_cycles_at_first_goal == 0 && r.targets[3].outcome == TargetOutcome::active)
+      motion_cycles_at_first_goal = r.motion_cycles;
+  }
+  const ControllerReport& r = h.controller().report();
+  REQUIRE(r.phase == Phase::finished);
+  CHECK(r.outcome == Outcome::completed);
+  CHECK(r.targets_refused == 3);
+  CHECK(r.targets_missed == 3);
+  CHECK(r.targets_reached == 1);
+  CHECK(r.targets[0].refusal == TargetRefusal::beyond_reach);
+  CHECK(r.targets[1].refusal == TargetRefusal::not_finite);
+  CHECK(r.targets[2].refusal == TargetRefusal::unknown_cubby);
+  for (int i = 0; i < 3; ++i) {
+    CHECK(r.targets[i].outcome == TargetOutcome::missed);
+    CHECK(r.targets[i].time_s == 0);         // given up at once, not after the time limit
+    CHECK(r.targets[i].path_length_m == 0);  // no motion toward it
+  }
+  CHECK(r.targets[3].refusal == TargetRefusal::none);
+  CHECK(r.targets[3].outcome == TargetOutcome::reached);
+  CHECK(motion_cycles_at_first_goal <= 1);  // the cubby became the goal in the first running cycle
+  CHECK(r.fabric_errors == 0);              // the NaN goal never reached the fabric
+  CHECK(r.supervisor_reason == supervisor::Reason::none);
+}
+
+TEST_CASE("a target just inside the reach bound is not refused, one just beyond it is") {
+  const auto& model = shared_model();
+  const ControllerOptions opt;
+  const Vec<3> shoulder(0, 0, Scalar(panda::PandaModel::shoulder_height_m));
+  const Vec<3> out = Vec<3>(1, 1, 0).normalized();
+  const Scalar bound = Scalar(panda::PandaModel::tcp_reach_bound_m) + opt.reached_distance_m;
+  const panda::CubbyGoal inside{shoulder + (bound - Scalar(1e-6)) * out, -1};
+  const panda::CubbyGoal beyond{shoulder + (bound + Scalar(1e-6)) * out, -1};
+  CHECK(refusal_of(model.scene, inside, opt.reached_distance_m) == TargetRefusal::none);
+  CHECK(refusal_of(model.scene, beyond, opt.reached_distance_m) == TargetRefusal::beyond_reach);
+}
+
+TEST_CASE(
+    "a point target is given in the world and turned into the robot's frame with the scene's base pose") {
+  const panda::BasePose base{Scalar(-0.1), Scalar(0.1), Scalar(0.5)};
+  const panda::CubbyFabricModel moved = panda::make_cubby_fabric_model(base);
+  const Vec<3> world(0.4, 0.2, 0.5);
+  const Target t = make_point_target(moved.scene, world);
+  // The planar transform of BasePose, written out here.
+  const Scalar c = std::cos(base.yaw), s = std::sin(base.yaw);
+  const Vec<3> expected(c * (world.x() - base.x) + s * (world.y() - base.y),
+                        -s * (world.x() - base.x) + c * (world.y() - base.y), world.z());
+  CHECK((t.goal.target - expected).norm() < 1e-12);
+  // And the same transform as the scene's: a cubby's target in the world (the nominal scene,
+  // base at the origin) lands where the moved scene puts that cubby.
+  const int cubby = moved.scene.find("front-mid-left");
+  const Target on_cubby = make_point_target(moved.scene, shared_model().scene.cubbies[cubby].target);
+  CHECK((on_cubby.goal.target - moved.scene.cubbies[cubby].target).norm() < 1e-9);
 }

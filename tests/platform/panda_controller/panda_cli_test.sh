@@ -1,7 +1,8 @@
 #!/bin/sh
 # loom-panda: --help names the options; a missing CAN interface gives exit
 # status 3 and a message that names the interface and suggests scripts/vcan;
-# bad arguments give exit status 2 with a reason. No bus is needed.
+# bad arguments (a point beyond the arm's reach among them) give exit status 2
+# with a reason. No bus is needed.
 set -u
 bin="$1"
 out=/tmp/loom-panda-cli.$$
@@ -19,6 +20,11 @@ grep -q "plan fits" "$out" || { echo "FAIL: the bus plan was not printed first";
 rc=$?
 [ $rc -eq 2 ] || { echo "FAIL: unknown cubby exited $rc, expected 2"; exit 1; }
 grep -q "unknown target 'no-such-cubby'" "$out" || { echo "FAIL: no reason for the unknown cubby"; cat "$out"; exit 1; }
+"$bin" --no-rt --targets '1.5,0,0.5' >"$out" 2>&1
+rc=$?
+[ $rc -eq 2 ] || { echo "FAIL: a point beyond the reach exited $rc, expected 2"; cat "$out"; exit 1; }
+grep -q "target 1.5,0,0.5 is 1.509 m from the shoulder (robot frame); the Panda's TCP reaches at most 1.019 m" "$out" ||
+  { echo "FAIL: no reason for the point beyond the reach"; cat "$out"; exit 1; }
 "$bin" --no-rt --speed fast >"$out" 2>&1
 [ $? -eq 2 ] || { echo "FAIL: bad --speed accepted"; exit 1; }
 "$bin" --frobnicate >"$out" 2>&1

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 
 namespace loom::controller {
 
@@ -93,10 +94,34 @@ bool make_cubby_target(const panda::CubbyScene& scene, const char* name, Target&
   return true;
 }
 
+const char* to_string(TargetRefusal r) {
+  switch (r) {
+    case TargetRefusal::none:
+      return "none";
+    case TargetRefusal::not_finite:
+      return "not a finite point";
+    case TargetRefusal::unknown_cubby:
+      return "no such cubby";
+    case TargetRefusal::beyond_reach:
+      return "beyond the arm's reach";
+  }
+  return "unknown";
+}
+
+TargetRefusal refusal_of(const panda::CubbyScene& scene, const panda::CubbyGoal& goal,
+                         Scalar reach_tolerance_m) {
+  if (!all_finite(goal.target)) return TargetRefusal::not_finite;
+  if (goal.cubby < -1 || goal.cubby >= static_cast<int>(scene.cubbies.size()))
+    return TargetRefusal::unknown_cubby;
+  const Vec<3> shoulder(Scalar(0), Scalar(0), Scalar(panda::PandaModel::shoulder_height_m));
+  const Scalar beyond = (goal.target - shoulder).norm() - Scalar(panda::PandaModel::tcp_reach_bound_m);
+  if (!(beyond <= reach_tolerance_m)) return TargetRefusal::beyond_reach;
+  return TargetRefusal::none;
+}
+
 Target make_point_target(const panda::CubbyScene& scene, const Vec<3>& x) {
-  (void)scene;  // free space: no cubby heuristics (layer 2) for a bare point
-  Target t;
-  t.goal = panda::CubbyGoal{x, -1};
+  Target t;  // free space: no cubby heuristics (layer 2) for a bare point
+  t.goal = panda::CubbyGoal{panda::to_robot_frame(scene, x), -1};
   std::snprintf(t.name.data(), t.name.size(), "(%.3f,%.3f,%.3f)", static_cast<double>(x(0)),
                 static_cast<double>(x(1)), static_cast<double>(x(2)));
   return t;
@@ -462,14 +487,38 @@ void PandaController::begin_quick_stop() {
 }
 
 void PandaController::begin_target(int index) {
-  target_index_ = index;
-  target_start_ns_ = now_ns_;
-  target_reached_ = false;
-  TargetResult& r = report_.targets[static_cast<std::size_t>(index)];
-  r.outcome = TargetOutcome::active;
-  r.min_clearance_m = Scalar(1e9);
-  generator_.set_goal(targets_[static_cast<std::size_t>(index)].goal);
-  emit(EventKind::target_started, index);
+  // A target no motion can reach is given up at once, the arm left where it is, and the next
+  // one taken (a loop, not recursion: every target of the tour may be refused).
+  for (; static_cast<std::size_t>(index) < target_count_; ++index) {
+    target_index_ = index;
+    target_start_ns_ = now_ns_;
+    target_reached_ = false;
+    TargetResult& r = report_.targets[static_cast<std::size_t>(index)];
+    const panda::CubbyGoal& goal = targets_[static_cast<std::size_t>(index)].goal;
+    emit(EventKind::target_started, index);
+    r.refusal = refusal_of(model_->scene, goal, options_.reached_distance_m);
+    if (r.refusal == TargetRefusal::none) {
+      r.outcome = TargetOutcome::active;
+      r.min_clearance_m = Scalar(1e9);
+      generator_.set_goal(goal);
+      return;
+    }
+    r.outcome = TargetOutcome::missed;
+    r.final_error_m = std::numeric_limits<Scalar>::quiet_NaN();  // no distance to a refused goal
+    ++report_.targets_missed;
+    ++report_.targets_refused;
+    emit(EventKind::target_missed, index);
+  }
+  end_tour();
+}
+
+void PandaController::end_tour() {
+  target_index_ = -1;
+  if (options_.stop_after_last_target) {
+    if (report_.outcome == Outcome::none) report_.outcome = Outcome::completed;
+    supervisor_.request_stop();
+    set_phase(Phase::stopping);
+  }
 }
 
 void PandaController::finish_target(TargetOutcome outcome) {
@@ -481,17 +530,7 @@ void PandaController::finish_target(TargetOutcome outcome) {
     ++report_.targets_missed;
     emit(EventKind::target_missed, target_index_);
   }
-  const int next = target_index_ + 1;
-  if (static_cast<std::size_t>(next) < target_count_) {
-    begin_target(next);
-  } else {
-    target_index_ = -1;
-    if (options_.stop_after_last_target) {
-      if (report_.outcome == Outcome::none) report_.outcome = Outcome::completed;
-      supervisor_.request_stop();
-      set_phase(Phase::stopping);
-    }
-  }
+  begin_target(target_index_ + 1);
 }
 
 void PandaController::track_target() {

@@ -144,7 +144,20 @@ bool add_targets(const panda::CubbyScene& scene, const std::string& text, std::v
     if (piece.empty()) continue;
     double x, y, z;
     if (parse_triple(piece, x, y, z)) {
-      out.push_back(make_point_target(scene, Vec<3>(Scalar(x), Scalar(y), Scalar(z))));
+      const Target t = make_point_target(scene, Vec<3>(Scalar(x), Scalar(y), Scalar(z)));
+      // The controller would refuse it too, at its turn in the tour; here it is a usage error.
+      if (refusal_of(scene, t.goal, ControllerOptions{}.reached_distance_m) == TargetRefusal::beyond_reach) {
+        const Vec<3> shoulder(Scalar(0), Scalar(0), Scalar(panda::PandaModel::shoulder_height_m));
+        char message[200];
+        std::snprintf(
+            message, sizeof message,
+            "target %s is %.3f m from the shoulder (robot frame); the Panda's TCP reaches at most %.3f m",
+            piece.c_str(), static_cast<double>((t.goal.target - shoulder).norm()),
+            panda::PandaModel::tcp_reach_bound_m);
+        error = message;
+        return false;
+      }
+      out.push_back(t);
       continue;
     }
     for (const std::string& name_raw : split(piece, ',')) {
@@ -330,11 +343,16 @@ void print_event(const ControllerEvent& e, const ControllerReport& r, const std:
                   static_cast<double>(e.time_s), static_cast<double>(e.clearance_m),
                   static_cast<double>(e.error_m));
       break;
-    case EventKind::target_missed:
-      std::printf("target %d/%zu %s MISSED after %.2f s (still %.3f m away)\n", e.target + 1, n,
-                  r.targets[static_cast<std::size_t>(e.target)].target.name.data(),
-                  static_cast<double>(e.time_s), static_cast<double>(e.error_m));
+    case EventKind::target_missed: {
+      const TargetResult& tr = r.targets[static_cast<std::size_t>(e.target)];
+      if (tr.refusal != TargetRefusal::none)
+        std::printf("target %d/%zu %s REFUSED: %s; the next one is taken\n", e.target + 1, n,
+                    tr.target.name.data(), to_string(tr.refusal));
+      else
+        std::printf("target %d/%zu %s MISSED after %.2f s (still %.3f m away)\n", e.target + 1, n,
+                    tr.target.name.data(), static_cast<double>(e.time_s), static_cast<double>(e.error_m));
       break;
+    }
     case EventKind::stop_requested:
       std::printf("[%8.3f s] stop requested: safe stop, then quick stop of the drives\n", t);
       break;
@@ -364,10 +382,14 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
   const exec::LatencyHistogram& wl = st != nullptr ? st->wake_latency : empty_histogram;
   // Summary.
   std::printf("\nsummary: %s\n", to_string(r.outcome));
-  std::printf("  targets reached %zu/%zu (missed %zu)\n", r.targets_reached, r.target_count,
-              r.targets_missed);
+  std::printf("  targets reached %zu/%zu (missed %zu, of them refused %zu)\n", r.targets_reached,
+              r.target_count, r.targets_missed, r.targets_refused);
   for (std::size_t i = 0; i < r.target_count; ++i) {
     const TargetResult& t = r.targets[i];
+    if (t.refusal != TargetRefusal::none) {
+      std::printf("    %2zu %-22s REFUSED  %s\n", i + 1, t.target.name.data(), to_string(t.refusal));
+      continue;
+    }
     std::printf("    %2zu %-22s %-8s %7.2f s  clearance %.3f m  error %.4f m  path %.3f m\n", i + 1,
                 t.target.name.data(),
                 t.outcome == TargetOutcome::reached  ? "reached"
@@ -429,16 +451,18 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
     char buf[768];
     std::snprintf(
         buf, sizeof buf,
-        "\",\"targets\":%zu,\"reached\":%zu,\"missed\":%zu,\"min_clearance_m\":%.4f,\"deadline_misses\":%llu,"
+        "\",\"targets\":%zu,\"reached\":%zu,\"missed\":%zu,\"refused\":%zu,\"min_clearance_m\":%.4f,"
+        "\"deadline_misses\":%llu,"
         "\"cycles\":%llu,\"nmt_retries\":%u,\"sdo_retries\":%u,\"sdo_stale_responses\":%u,"
         "\"sdo_reconfigurations\":%u,"
         "\"wake_p50_us\":%.1f,\"wake_p99_us\":%.1f,\"wake_p999_us\":%.1f,\"wake_max_us\":%.1f,"
         "\"supervisor\":\"%s\",\"supervisor_reason\":\"%s\",\"quick_stopped\":%s,\"time_per_target_s\":[",
-        r.target_count, r.targets_reached, r.targets_missed, static_cast<double>(r.min_clearance_m),
-        static_cast<unsigned long long>(r.deadline_misses), static_cast<unsigned long long>(r.cycles),
-        static_cast<unsigned>(r.nmt_retries), static_cast<unsigned>(r.sdo_retries),
-        static_cast<unsigned>(r.sdo_stale_responses), static_cast<unsigned>(r.sdo_reconfigurations), p50, p99,
-        p999, pmax, supervisor::to_string(r.supervisor_state), supervisor::to_string(r.supervisor_reason),
+        r.target_count, r.targets_reached, r.targets_missed, r.targets_refused,
+        static_cast<double>(r.min_clearance_m), static_cast<unsigned long long>(r.deadline_misses),
+        static_cast<unsigned long long>(r.cycles), static_cast<unsigned>(r.nmt_retries),
+        static_cast<unsigned>(r.sdo_retries), static_cast<unsigned>(r.sdo_stale_responses),
+        static_cast<unsigned>(r.sdo_reconfigurations), p50, p99, p999, pmax,
+        supervisor::to_string(r.supervisor_state), supervisor::to_string(r.supervisor_reason),
         r.drives_quick_stopped ? "true" : "false");
     j += buf;
     for (std::size_t i = 0; i < r.target_count; ++i) {

@@ -58,7 +58,8 @@ struct Target {
 
 /// A cubby target by name (its CubbyScene target point); false if there is no such cubby.
 bool make_cubby_target(const panda::CubbyScene& scene, const char* name, Target& out);
-/// A free-space target at `x` (world frame, m), named by its coordinates.
+/// A free-space target at `x` (world frame, m: turned into the robot's frame with the scene's
+/// base pose), named by its world coordinates.
 Target make_point_target(const panda::CubbyScene& scene, const Vec<3>& x);
 
 struct ControllerOptions {
@@ -162,6 +163,23 @@ struct StartupFailure {
 
 enum class TargetOutcome : std::uint8_t { pending, active, reached, missed };
 
+/// Why a target was given up at once, before any motion toward it (its outcome is then
+/// `missed`, time 0): a goal no motion can reach is not driven at for its time limit.
+enum class TargetRefusal : std::uint8_t {
+  none,
+  not_finite,     ///< a coordinate is NaN or infinite
+  unknown_cubby,  ///< the goal names a cubby the scene does not have
+  /// farther from the shoulder than PandaModel::tcp_reach_bound_m + reached_distance_m
+  beyond_reach,
+};
+const char* to_string(TargetRefusal r);
+
+/// Why `goal` cannot be reached by any motion (TargetRefusal::none if it may be): the checks
+/// PandaController applies when a target becomes the goal. `reach_tolerance_m` is how close
+/// counts as reached (ControllerOptions::reached_distance_m).
+TargetRefusal refusal_of(const panda::CubbyScene& scene, const panda::CubbyGoal& goal,
+                         Scalar reach_tolerance_m);
+
 struct TargetResult {
   Target target{};
   TargetOutcome outcome = TargetOutcome::pending;
@@ -169,6 +187,7 @@ struct TargetResult {
   Scalar min_clearance_m = 0;  ///< smallest collision-sphere clearance on the way (fabric)
   Scalar final_error_m = 0;    ///< end-effector distance to the target when reached / given up
   Scalar path_length_m = 0;    ///< end-effector path length on the way
+  TargetRefusal refusal = TargetRefusal::none;  ///< set when the target was given up at once
 };
 
 struct BusReport {
@@ -193,7 +212,8 @@ struct ControllerReport {
   StartupFailure startup{};
   std::size_t target_count = 0;
   std::size_t targets_reached = 0;
-  std::size_t targets_missed = 0;
+  std::size_t targets_missed = 0;   ///< not reached in time, or refused (counted in both)
+  std::size_t targets_refused = 0;  ///< given up at once, before any motion (TargetResult::refusal)
   std::array<TargetResult, max_targets> targets{};
   Scalar min_clearance_m = 0;  ///< over the whole motion
   std::uint64_t cycles = 0;
@@ -235,7 +255,7 @@ enum class EventKind : std::uint8_t {
   phase_changed,   ///< `phase` is the new phase
   target_started,  ///< `target` became the goal
   target_reached,  ///< within reached_distance_m and slow: time_s, clearance, error
-  target_missed,   ///< not reached within the time limit
+  target_missed,   ///< not reached within the time limit, or refused at once (TargetResult::refusal)
   stop_requested,
   supervisor_stop,  ///< the supervisor began a safe stop on its own (reason)
   startup_failed,
@@ -389,6 +409,8 @@ class PandaController {
   void begin_target(int index);
   void track_target();
   void finish_target(TargetOutcome outcome);
+  /// After the last target: the stop (stop_after_last_target) or idle motion.
+  void end_tour();
   void emit(EventKind kind, int target = -1);
   void note_supervisor_stop();
 
