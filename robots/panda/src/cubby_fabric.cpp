@@ -62,7 +62,6 @@ CubbyFabricModel make_cubby_fabric_model(const BasePose& base, const CubbyFabric
       clearance = std::fmin(clearance, m.scene.distance(point_position(d, m.collision_points[k])).distance -
                                            m.collision_radii[k]);
     m.default_clearance_m[c] = clearance;
-    m.default_selectable[c] = clearance >= params.default_config_min_clearance_m;
   }
   return m;
 }
@@ -76,7 +75,7 @@ int select_default_configuration(const CubbyFabricModel& model, const Vec<3>& ta
       best_any_d = d;
       best_any = c;
     }
-    if (model.default_selectable[c] && d < best_d) {
+    if (default_selectable(model, c) && d < best_d) {
       best_d = d;
       best = c;
     }

@@ -175,12 +175,12 @@ TEST_CASE("a default configuration the scene does not leave free is never select
     const panda::CubbyFabricModel model = panda::make_cubby_fabric_model(bases[b]);
     int free = 0;
     for (int c = 0; c < panda::default_configuration_count; ++c) {
-      CHECK(model.default_selectable[c] == (model.default_clearance_m[c] >= Scalar(0)));
-      free += model.default_selectable[c] ? 1 : 0;
+      CHECK(panda::default_selectable(model, c) == (model.default_clearance_m[c] >= Scalar(0)));
+      free += panda::default_selectable(model, c) ? 1 : 0;
     }
     CHECK(free == (b < 2 ? 5 : 4));
-    if (b == 6) CHECK_FALSE(model.default_selectable[0]);  // hand to the left, into the left shelf
-    if (b == 7) CHECK_FALSE(model.default_selectable[4]);  // hand to the right
+    if (b == 6) CHECK_FALSE(panda::default_selectable(model, 0));  // hand to the left, into the left shelf
+    if (b == 7) CHECK_FALSE(panda::default_selectable(model, 4));  // hand to the right
     // The clearance is the covering spheres' at rest in the candidate.
     panda::CubbyFabricData d;
     for (int c = 0; c < panda::default_configuration_count; ++c) {
@@ -191,10 +191,10 @@ TEST_CASE("a default configuration the scene does not leave free is never select
     for (std::size_t i = 0; i < panda::reachable_cubby_count; ++i) {
       const Vec<3>& target = model.scene.cubbies[model.scene.reachable(i)].target;
       const int chosen = panda::select_default_configuration(model, target);
-      CHECK(model.default_selectable[chosen]);
+      CHECK(panda::default_selectable(model, chosen));
       // The nearest of the free candidates.
       for (int c = 0; c < panda::default_configuration_count; ++c)
-        if (model.default_selectable[c])
+        if (panda::default_selectable(model, c))
           CHECK((model.default_end_effector[chosen] - target).squaredNorm() <=
                 (model.default_end_effector[c] - target).squaredNorm());
     }
@@ -203,8 +203,14 @@ TEST_CASE("a default configuration the scene does not leave free is never select
   panda::CubbyFabricParams strict{};
   strict.default_config_min_clearance_m = Scalar(1);
   const panda::CubbyFabricModel none = panda::make_cubby_fabric_model({}, strict);
-  for (int c = 0; c < panda::default_configuration_count; ++c) CHECK_FALSE(none.default_selectable[c]);
+  for (int c = 0; c < panda::default_configuration_count; ++c)
+    CHECK_FALSE(panda::default_selectable(none, c));
   CHECK(panda::select_default_configuration(none, none.default_end_effector[3]) == 3);
+  // The threshold is read when selecting: the same model with it changed after the build
+  // (as loom-paper's --set does) selects by the new value.
+  panda::CubbyFabricModel relaxed = none;
+  relaxed.params.default_config_min_clearance_m = Scalar(0);
+  for (int c = 0; c < panda::default_configuration_count; ++c) CHECK(panda::default_selectable(relaxed, c));
 }
 
 TEST_CASE(

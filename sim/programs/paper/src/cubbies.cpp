@@ -207,6 +207,8 @@ constexpr FabricParamField fabric_param_fields[] = {
     {"straight_line.k", [](panda::CubbyFabricParams& p) -> Scalar& { return p.straight_line.k; }},
     {"speed.damping_low", [](panda::CubbyFabricParams& p) -> Scalar& { return p.speed.damping_low; }},
     {"speed.damping_high", [](panda::CubbyFabricParams& p) -> Scalar& { return p.speed.damping_high; }},
+    {"default_config_min_clearance_m",
+     [](panda::CubbyFabricParams& p) -> Scalar& { return p.default_config_min_clearance_m; }},
 };
 }  // namespace
 

@@ -146,10 +146,10 @@ struct CubbyFabricModel {
   CubbyFabricParams params{};
   std::array<Vec<dof>, default_configuration_count> default_configurations{};
   std::array<Vec<3>, default_configuration_count> default_end_effector{};  ///< TCP of each candidate
-  /// Covering-sphere clearance of each candidate against the scene, and whether
-  /// it is at least params.default_config_min_clearance_m (then selectable).
+  /// Covering-sphere clearance of each candidate against the scene (computed
+  /// once, here; default_selectable compares it with the parameter, so a
+  /// changed params.default_config_min_clearance_m takes effect at once).
   std::array<Scalar, default_configuration_count> default_clearance_m{};
-  std::array<bool, default_configuration_count> default_selectable{};
   std::array<PointOnFrame<Scalar>, collision_point_count> collision_points{};
   std::array<Scalar, collision_point_count> collision_radii{};
   std::array<int, cover_point_count> cover_capsule{};  ///< franka_capsules index of each covering sphere
@@ -178,6 +178,11 @@ struct CubbyFabricData {
   int current_cubby = -1;                     ///< cubby the end effector is nearest to (layer 2)
   std::uint32_t term_failures = 0;            ///< terms that could not contribute this cycle
 };
+
+/// Whether candidate `c` is at least params.default_config_min_clearance_m clear of the scene.
+inline bool default_selectable(const CubbyFabricModel& model, int c) {
+  return model.default_clearance_m[c] >= model.params.default_config_min_clearance_m;
+}
 
 /// Index of the candidate whose end effector is closest to `target`, among
 /// those the scene leaves free (default_selectable); the closest of all when
