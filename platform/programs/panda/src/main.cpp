@@ -382,8 +382,9 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
   const exec::LatencyHistogram& wl = st != nullptr ? st->wake_latency : empty_histogram;
   // Summary.
   std::printf("\nsummary: %s\n", to_string(r.outcome));
-  std::printf("  targets reached %zu/%zu (missed %zu, of them refused %zu)\n", r.targets_reached,
-              r.target_count, r.targets_missed, r.targets_refused);
+  std::printf("  targets reached %zu/%zu (missed %zu", r.targets_reached, r.target_count, r.targets_missed);
+  if (r.targets_refused > 0) std::printf(", %zu of them refused before any motion", r.targets_refused);
+  std::printf(")\n");
   for (std::size_t i = 0; i < r.target_count; ++i) {
     const TargetResult& t = r.targets[i];
     if (t.refusal != TargetRefusal::none) {
