@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -350,6 +351,110 @@ TEST_CASE("a drive whose SDO answers are all lost fails the start-up after 1 + s
   for (int j = 0; j < 7; ++j) CHECK(h.drives().drive(j).state != cia402::DriveState::operation_enabled);
 }
 
+TEST_CASE(
+    "a drive that reboots during its SDO configuration is configured again from its first write, one "
+    "re-configuration counted") {
+  const auto& model = shared_model();
+  const auto writes = static_cast<std::uint32_t>(
+      cia402::make_startup_writes(busplan::panda_default_config().joints[3].drive).count);
+  for (const std::uint32_t k : {1u, 7u, writes - 1, writes}) {
+    CAPTURE(k);
+    test::IdealDrivesConfig dc = drives_at_front(model);
+    dc.reboot_joint = 3;  // panda_joint4, node 4 on bus 0
+    dc.reboot_after_writes = k;
+    ControllerOptions opt;
+    opt.stop_after_last_target = false;
+    Harness h(model, opt, busplan::panda_default_config(), dc);
+    h.start();
+    run_to_running(h);
+    const ControllerReport& r = h.controller().report();
+    INFO("outcome " << std::string(to_string(r.outcome)) << ", start-up error "
+                    << std::string(to_string(r.startup.error)));
+    REQUIRE(h.controller().phase() == Phase::running);
+    REQUIRE(h.drives().drive(3).own_reboots == 1);
+    // Every write after the reboot: the drive holds its whole configuration (before, the boot-up
+    // was ignored and the drive kept only the writes after it).
+    CHECK(h.drives().drive(3).writes_since_boot == writes);
+    CHECK(h.drives().drive(3).sdo_writes == k + writes);
+    CHECK(r.sdo_reconfigurations == 1);
+    CHECK(r.sdo_retries == 0);
+    CHECK(r.sdo_stale_responses == 0);
+    CHECK(r.nmt_retries == 0);
+    for (int j = 0; j < 7; ++j) {
+      CHECK(h.drives().drive(j).state == cia402::DriveState::operation_enabled);
+      if (j != 3) CHECK(h.drives().drive(j).sdo_writes == writes);
+    }
+  }
+}
+
+TEST_CASE("a drive that keeps rebooting during its SDO configuration fails the start-up, named") {
+  const auto& model = shared_model();
+  test::IdealDrivesConfig dc = drives_at_front(model);
+  dc.reboot_joint = 5;  // panda_joint6, node 6 on bus 1
+  dc.reboot_after_writes = 2;
+  dc.reboots = 100;
+  ControllerOptions opt;
+  Harness h(model, opt, busplan::panda_default_config(), dc);
+  h.start();
+  h.run(5'000);
+  const ControllerReport& r = h.controller().report();
+  REQUIRE(h.controller().finished());
+  CHECK(r.outcome == Outcome::startup_failed);
+  CHECK(r.startup.error == StartupError::rebooted_while_configuring);
+  CHECK(std::string(to_string(r.startup.error)) ==
+        "drive rebooted during its SDO configuration after every re-configuration");
+  CHECK(r.startup.joint == 5);
+  CHECK(r.startup.node == 6);
+  CHECK(r.startup.bus == 1);
+  CHECK(r.startup.attempts == 1 + canopen::sdo_max_reconfigurations);
+  CHECK(r.sdo_reconfigurations == canopen::sdo_max_reconfigurations);
+  CHECK(h.drives().drive(5).own_reboots == 1 + canopen::sdo_max_reconfigurations);
+  // The boot-up beyond the limit fails it at once: no further write to the drive.
+  CHECK(h.drives().drive(5).sdo_writes == 2u * (1 + canopen::sdo_max_reconfigurations));
+  for (int j = 0; j < 7; ++j) CHECK(h.drives().drive(j).state != cia402::DriveState::operation_enabled);
+}
+
+TEST_CASE("a drive that reboots on its NMT start, while the drives enable, is configured and started again") {
+  const auto& model = shared_model();
+  const auto writes = static_cast<std::uint32_t>(
+      cia402::make_startup_writes(busplan::panda_default_config().joints[1].drive).count);
+  test::IdealDrivesConfig dc = drives_at_front(model);
+  dc.reboot_joint = 1;  // panda_joint2, node 2 on bus 0
+  dc.reboot_at_nmt_start = true;
+  ControllerOptions opt;
+  opt.stop_after_last_target = false;
+  Harness h(model, opt, busplan::panda_default_config(), dc);
+  h.start();
+  run_to_running(h);
+  const ControllerReport& r = h.controller().report();
+  INFO("outcome " << std::string(to_string(r.outcome)) << ", start-up error "
+                  << std::string(to_string(r.startup.error)));
+  REQUIRE(h.controller().phase() == Phase::running);
+  CHECK(h.drives().drive(1).own_reboots == 1);
+  CHECK(h.drives().drive(1).writes_since_boot == writes);
+  CHECK(h.drives().drive(1).sdo_writes == 2 * writes);
+  CHECK(r.sdo_reconfigurations == 1);
+  for (int j = 0; j < 7; ++j) {
+    CHECK(h.drives().drive(j).nmt == canopen::NmtState::operational);
+    CHECK(h.drives().drive(j).state == cia402::DriveState::operation_enabled);
+    CHECK(h.controller().drive(j).status() == cia402::DriveMachineStatus::reached);
+  }
+
+  // Rebooting on every start: named failure after sdo_max_reconfigurations, the others quick-stopped.
+  dc.reboots = 100;
+  Harness g(model, opt, busplan::panda_default_config(), dc);
+  g.start();
+  g.run(5'000);
+  const ControllerReport& f = g.controller().report();
+  REQUIRE(g.controller().finished());
+  CHECK(f.outcome == Outcome::startup_failed);
+  CHECK(f.startup.error == StartupError::rebooted_while_configuring);
+  CHECK(f.startup.joint == 1);
+  CHECK(f.sdo_reconfigurations == canopen::sdo_max_reconfigurations);
+  CHECK(g.drives().drive(1).own_reboots == 1 + canopen::sdo_max_reconfigurations);
+  for (int j = 0; j < 7; ++j) CHECK(g.drives().drive(j).state != cia402::DriveState::operation_enabled);
+}
+
 TEST_CASE("a stop request while moving decelerates within the limits and quick-stops every drive") {
   const auto& model = shared_model();
   Harness h(model, ControllerOptions{}, busplan::panda_default_config(), drives_at_front(model));
@@ -492,4 +597,78 @@ TEST_CASE(
   // The six that did enable were quick-stopped in the finishing cycle; run the drives once more to apply it.
   h.step();
   for (int j = 0; j < 7; ++j) CHECK(h.drives().drive(j).state != cia402::DriveState::operation_enabled);
+}
+
+TEST_CASE(
+    "targets no motion can reach (beyond the arm's reach, NaN, no such cubby) are refused at once, the arm "
+    "holds, and the next target is reached") {
+  const auto& model = shared_model();
+  ControllerOptions opt;
+  Harness h(model, opt, busplan::panda_default_config(), drives_at_front(model));
+  const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
+  std::vector<Target> targets;
+  targets.push_back(make_point_target(model.scene, Vec<3>(1.5, 0, 0.5)));  // 1.51 m from the shoulder
+  targets.push_back(make_point_target(model.scene, Vec<3>(nan, 0, 0.5)));
+  Target no_cubby = tour(model, {"front-mid-left"})[0];
+  no_cubby.goal.cubby = static_cast<int>(model.scene.cubbies.size());
+  targets.push_back(no_cubby);
+  targets.push_back(tour(model, {"front-mid-left"})[0]);
+  REQUIRE(h.controller().set_targets(targets));
+  h.start();
+  std::uint64_t motion_cycles_at_first_goal = 0;
+  for (int k = 0; k < 30'000 && !h.controller().finished(); ++k) {
+    h.step();
+    const ControllerReport& r = h.controller().report();
+    if (motion_cycles_at_first_goal == 0 && r.targets[3].outcome == TargetOutcome::active)
+      motion_cycles_at_first_goal = r.motion_cycles;
+  }
+  const ControllerReport& r = h.controller().report();
+  REQUIRE(r.phase == Phase::finished);
+  CHECK(r.outcome == Outcome::completed);
+  CHECK(r.targets_refused == 3);
+  CHECK(r.targets_missed == 3);
+  CHECK(r.targets_reached == 1);
+  CHECK(r.targets[0].refusal == TargetRefusal::beyond_reach);
+  CHECK(r.targets[1].refusal == TargetRefusal::not_finite);
+  CHECK(r.targets[2].refusal == TargetRefusal::unknown_cubby);
+  for (int i = 0; i < 3; ++i) {
+    CHECK(r.targets[i].outcome == TargetOutcome::missed);
+    CHECK(r.targets[i].time_s == 0);         // given up at once, not after the time limit
+    CHECK(r.targets[i].path_length_m == 0);  // no motion toward it
+  }
+  CHECK(r.targets[3].refusal == TargetRefusal::none);
+  CHECK(r.targets[3].outcome == TargetOutcome::reached);
+  CHECK(motion_cycles_at_first_goal <= 1);  // the cubby became the goal in the first running cycle
+  CHECK(r.fabric_errors == 0);              // the NaN goal never reached the fabric
+  CHECK(r.supervisor_reason == supervisor::Reason::none);
+}
+
+TEST_CASE("a target just inside the reach bound is not refused, one just beyond it is") {
+  const auto& model = shared_model();
+  const ControllerOptions opt;
+  const Vec<3> shoulder(0, 0, Scalar(panda::PandaModel::shoulder_height_m));
+  const Vec<3> out = Vec<3>(1, 1, 0).normalized();
+  const Scalar bound = Scalar(panda::PandaModel::tcp_reach_bound_m) + opt.reached_distance_m;
+  const panda::CubbyGoal inside{shoulder + (bound - Scalar(1e-6)) * out, -1};
+  const panda::CubbyGoal beyond{shoulder + (bound + Scalar(1e-6)) * out, -1};
+  CHECK(refusal_of(model.scene, inside, opt.reached_distance_m) == TargetRefusal::none);
+  CHECK(refusal_of(model.scene, beyond, opt.reached_distance_m) == TargetRefusal::beyond_reach);
+}
+
+TEST_CASE(
+    "a point target is given in the world and turned into the robot's frame with the scene's base pose") {
+  const panda::BasePose base{Scalar(-0.1), Scalar(0.1), Scalar(0.5)};
+  const panda::CubbyFabricModel moved = panda::make_cubby_fabric_model(base);
+  const Vec<3> world(0.4, 0.2, 0.5);
+  const Target t = make_point_target(moved.scene, world);
+  // The planar transform of BasePose, written out here.
+  const Scalar c = std::cos(base.yaw), s = std::sin(base.yaw);
+  const Vec<3> expected(c * (world.x() - base.x) + s * (world.y() - base.y),
+                        -s * (world.x() - base.x) + c * (world.y() - base.y), world.z());
+  CHECK((t.goal.target - expected).norm() < 1e-12);
+  // And the same transform as the scene's: a cubby's target in the world (the nominal scene,
+  // base at the origin) lands where the moved scene puts that cubby.
+  const int cubby = moved.scene.find("front-mid-left");
+  const Target on_cubby = make_point_target(moved.scene, shared_model().scene.cubbies[cubby].target);
+  CHECK((on_cubby.goal.target - moved.scene.cubbies[cubby].target).norm() < 1e-9);
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 
 namespace loom::controller {
 
@@ -72,6 +73,8 @@ const char* to_string(StartupError e) {
       return "SDO start-up write aborted by the drive";
     case StartupError::sdo_write_unanswered:
       return "SDO start-up write unanswered after every retry";
+    case StartupError::rebooted_while_configuring:
+      return "drive rebooted during its SDO configuration after every re-configuration";
     case StartupError::enable_failed:
       return "CiA 402 enable failed";
     case StartupError::supervisor_refused:
@@ -91,10 +94,34 @@ bool make_cubby_target(const panda::CubbyScene& scene, const char* name, Target&
   return true;
 }
 
+const char* to_string(TargetRefusal r) {
+  switch (r) {
+    case TargetRefusal::none:
+      return "none";
+    case TargetRefusal::not_finite:
+      return "not a finite point";
+    case TargetRefusal::unknown_cubby:
+      return "no such cubby";
+    case TargetRefusal::beyond_reach:
+      return "beyond the arm's reach";
+  }
+  return "unknown";
+}
+
+TargetRefusal refusal_of(const panda::CubbyScene& scene, const panda::CubbyGoal& goal,
+                         Scalar reach_tolerance_m) {
+  if (!all_finite(goal.target)) return TargetRefusal::not_finite;
+  if (goal.cubby < -1 || goal.cubby >= static_cast<int>(scene.cubbies.size()))
+    return TargetRefusal::unknown_cubby;
+  const Vec<3> shoulder(Scalar(0), Scalar(0), Scalar(panda::PandaModel::shoulder_height_m));
+  const Scalar beyond = (goal.target - shoulder).norm() - Scalar(panda::PandaModel::tcp_reach_bound_m);
+  if (!(beyond <= reach_tolerance_m)) return TargetRefusal::beyond_reach;
+  return TargetRefusal::none;
+}
+
 Target make_point_target(const panda::CubbyScene& scene, const Vec<3>& x) {
-  (void)scene;  // free space: no cubby heuristics (layer 2) for a bare point
-  Target t;
-  t.goal = panda::CubbyGoal{x, -1};
+  Target t;  // free space: no cubby heuristics (layer 2) for a bare point
+  t.goal = panda::CubbyGoal{panda::to_robot_frame(scene, x), -1};
   std::snprintf(t.name.data(), t.name.size(), "(%.3f,%.3f,%.3f)", static_cast<double>(x(0)),
                 static_cast<double>(x(1)), static_cast<double>(x(2)));
   return t;
@@ -329,7 +356,24 @@ void PandaController::dispatch(std::size_t bus, const can::Frame& f) {
       if (canopen::decode_heartbeat(f, hb) == canopen::FrameStatus::ok) {
         jt.heartbeat_ns = now_ns_;
         jt.nmt = hb.state;
-        if (phase_ == Phase::booting) boot_.on_heartbeat(hb);
+        if (phase_ == Phase::booting) {
+          boot_.on_heartbeat(hb);
+        } else if (hb.state == canopen::NmtState::boot_up &&
+                   (phase_ == Phase::configuring ||
+                    (phase_ == Phase::enabling && !supervisor_enable_requested_))) {
+          // The drive went through Initialisation after its boot-up of the start-up: it rebooted
+          // (or took a reset retry late) and its communication objects are back at their defaults,
+          // whatever was written. Its configuration begins again from the first write, in or after
+          // its list. While the drives enable (NMT start sent, the supervisor not yet asked) the
+          // drive is pre-operational again and in switch on disabled: its state machine starts
+          // afresh (no statusword from before the reboot counts), and compute() sends it its writes,
+          // then its NMT start. (Once the supervisor is asked, its checks stop the start-up.)
+          if (jt.startup.on_boot_up(sdo_) && phase_ == Phase::enabling) {  // (failed: compute() says so)
+            jt.reconfiguring = true;
+            jt.machine = cia402::DriveStateMachine(jt.cfg.timeouts);
+            jt.has_feedback = false;
+          }
+        }
         taken = true;
       }
       break;
@@ -443,14 +487,38 @@ void PandaController::begin_quick_stop() {
 }
 
 void PandaController::begin_target(int index) {
-  target_index_ = index;
-  target_start_ns_ = now_ns_;
-  target_reached_ = false;
-  TargetResult& r = report_.targets[static_cast<std::size_t>(index)];
-  r.outcome = TargetOutcome::active;
-  r.min_clearance_m = Scalar(1e9);
-  generator_.set_goal(targets_[static_cast<std::size_t>(index)].goal);
-  emit(EventKind::target_started, index);
+  // A target no motion can reach is given up at once, the arm left where it is, and the next
+  // one taken (a loop, not recursion: every target of the tour may be refused).
+  for (; static_cast<std::size_t>(index) < target_count_; ++index) {
+    target_index_ = index;
+    target_start_ns_ = now_ns_;
+    target_reached_ = false;
+    TargetResult& r = report_.targets[static_cast<std::size_t>(index)];
+    const panda::CubbyGoal& goal = targets_[static_cast<std::size_t>(index)].goal;
+    emit(EventKind::target_started, index);
+    r.refusal = refusal_of(model_->scene, goal, options_.reached_distance_m);
+    if (r.refusal == TargetRefusal::none) {
+      r.outcome = TargetOutcome::active;
+      r.min_clearance_m = Scalar(1e9);
+      generator_.set_goal(goal);
+      return;
+    }
+    r.outcome = TargetOutcome::missed;
+    r.final_error_m = std::numeric_limits<Scalar>::quiet_NaN();  // no distance to a refused goal
+    ++report_.targets_missed;
+    ++report_.targets_refused;
+    emit(EventKind::target_missed, index);
+  }
+  end_tour();
+}
+
+void PandaController::end_tour() {
+  target_index_ = -1;
+  if (options_.stop_after_last_target) {
+    if (report_.outcome == Outcome::none) report_.outcome = Outcome::completed;
+    supervisor_.request_stop();
+    set_phase(Phase::stopping);
+  }
 }
 
 void PandaController::finish_target(TargetOutcome outcome) {
@@ -462,17 +530,7 @@ void PandaController::finish_target(TargetOutcome outcome) {
     ++report_.targets_missed;
     emit(EventKind::target_missed, target_index_);
   }
-  const int next = target_index_ + 1;
-  if (static_cast<std::size_t>(next) < target_count_) {
-    begin_target(next);
-  } else {
-    target_index_ = -1;
-    if (options_.stop_after_last_target) {
-      if (report_.outcome == Outcome::none) report_.outcome = Outcome::completed;
-      supervisor_.request_stop();
-      set_phase(Phase::stopping);
-    }
-  }
+  begin_target(target_index_ + 1);
 }
 
 void PandaController::track_target() {
@@ -503,6 +561,27 @@ void PandaController::track_target() {
   } else if (age(now_ns_, target_reached_ns_) >= options_.dwell_ns) {
     finish_target(TargetOutcome::reached);
   }
+}
+
+bool PandaController::step_startup_writes(int j) {
+  Joint& jt = joints_[j];
+  can::Frame out;
+  if (jt.startup.step(sdo_, now_ns_, out) == canopen::SdoSequenceStatus::send) queue(jt.bus, out);
+  if (jt.startup.status() != canopen::SdoSequenceStatus::failed) return true;
+  StartupFailure f;
+  f.error = jt.startup.rebooted()    ? StartupError::rebooted_while_configuring
+            : jt.startup.timed_out() ? StartupError::sdo_write_unanswered
+                                     : StartupError::sdo_write_failed;
+  f.attempts = jt.startup.rebooted() ? static_cast<std::uint8_t>(1 + jt.startup.reconfigurations())
+                                     : jt.startup.failed_attempts();
+  f.joint = j;
+  f.node = jt.cfg.node_id;
+  f.bus = jt.bus;
+  const cia402::StartupWrites w = cia402::make_startup_writes(jt.cfg);
+  if (jt.startup.failed_write() < w.count) f.object = w.writes[jt.startup.failed_write()].address;
+  f.abort_code = jt.startup.abort_code();
+  fail_startup(f);
+  return false;
 }
 
 void PandaController::compute() {
@@ -556,7 +635,7 @@ void PandaController::compute() {
       for (Joint& jt : joints_)
         jt.startup = canopen::SdoSequence<cia402::startup_write_capacity>(
             jt.cfg.node_id, cia402::make_startup_writes(jt.cfg), options_.sdo_timeout_ns,
-            options_.sdo_max_retries);
+            options_.sdo_max_retries, options_.sdo_max_reconfigurations);
       set_phase(Phase::configuring);
       // The first start-up writes go out in this same cycle: no cycle is lost between the phases.
     }
@@ -565,23 +644,7 @@ void PandaController::compute() {
       bool all_done = true;
       for (int j = 0; j < joint_count; ++j) {
         Joint& jt = joints_[j];
-        can::Frame out;
-        const canopen::SdoSequenceStatus s = jt.startup.step(sdo_, now_ns_, out);
-        if (s == canopen::SdoSequenceStatus::send) queue(jt.bus, out);
-        if (jt.startup.status() == canopen::SdoSequenceStatus::failed) {
-          StartupFailure f;
-          f.error =
-              jt.startup.timed_out() ? StartupError::sdo_write_unanswered : StartupError::sdo_write_failed;
-          f.attempts = jt.startup.failed_attempts();
-          f.joint = j;
-          f.node = jt.cfg.node_id;
-          f.bus = jt.bus;
-          const cia402::StartupWrites w = cia402::make_startup_writes(jt.cfg);
-          if (jt.startup.failed_write() < w.count) f.object = w.writes[jt.startup.failed_write()].address;
-          f.abort_code = jt.startup.abort_code();
-          fail_startup(f);
-          return;
-        }
+        if (!step_startup_writes(j)) return;
         all_done = all_done && jt.startup.status() == canopen::SdoSequenceStatus::done;
       }
       if (all_done) {
@@ -595,7 +658,18 @@ void PandaController::compute() {
     case Phase::enabling: {
       bool all_reached = true;
       for (int j = 0; j < joint_count; ++j) {
-        const Joint& jt = joints_[j];
+        Joint& jt = joints_[j];
+        if (jt.reconfiguring) {
+          // Rebooted after the NMT start (see dispatch): its writes again, then its own NMT start
+          // and enable; the others hold meanwhile and the supervisor is not asked before it is back.
+          if (!step_startup_writes(j)) return;
+          all_reached = false;
+          if (jt.startup.status() != canopen::SdoSequenceStatus::done) continue;
+          queue(jt.bus, canopen::encode_nmt(canopen::NmtCommand::start_remote_node, jt.cfg.node_id));
+          jt.machine.request_enable(now_ns_);
+          jt.reconfiguring = false;
+          continue;
+        }
         if (cia402::is_failure(jt.machine.status())) {
           StartupFailure f;
           f.error = StartupError::enable_failed;
@@ -787,6 +861,8 @@ const ControllerReport& PandaController::report() {
   report_.nmt_retries = boot_.retries();
   report_.sdo_retries = sdo_.retries();
   report_.sdo_stale_responses = sdo_.stale_responses();
+  report_.sdo_reconfigurations = 0;
+  for (const Joint& jt : joints_) report_.sdo_reconfigurations += jt.startup.reconfigurations();
   report_.supervisor_state = supervisor_.state();
   report_.phase = phase_;
   return report_;

@@ -213,6 +213,8 @@ constexpr FabricParamField fabric_param_fields[] = {
     {"extraction.alpha_2", [](panda::CubbyFabricParams& p) -> Scalar& { return p.extraction.alpha_2; }},
     {"waypoint.mass", [](panda::CubbyFabricParams& p) -> Scalar& { return p.waypoint.mass; }},
     {"waypoint.k", [](panda::CubbyFabricParams& p) -> Scalar& { return p.waypoint.k; }},
+    {"default_config_min_clearance_m",
+     [](panda::CubbyFabricParams& p) -> Scalar& { return p.default_config_min_clearance_m; }},
 };
 }  // namespace
 

@@ -58,7 +58,8 @@ struct Target {
 
 /// A cubby target by name (its CubbyScene target point); false if there is no such cubby.
 bool make_cubby_target(const panda::CubbyScene& scene, const char* name, Target& out);
-/// A free-space target at `x` (world frame, m), named by its coordinates.
+/// A free-space target at `x` (world frame, m: turned into the robot's frame with the scene's
+/// base pose), named by its world coordinates.
 Target make_point_target(const panda::CubbyScene& scene, const Vec<3>& x);
 
 struct ControllerOptions {
@@ -86,6 +87,12 @@ struct ControllerOptions {
   /// ... else it is sent again, up to this many times (canopen::sdo_max_retries: 5), before the
   /// start-up fails with StartupError::sdo_write_unanswered.
   std::uint8_t sdo_max_retries = canopen::sdo_max_retries;
+  /// A drive that sends a boot-up message while it is being configured, or enabled before the
+  /// supervisor is asked, lost its configuration: its start-up writes are begun again from the first
+  /// (then, if it had been started, its own NMT start and enable), up to this many times
+  /// per drive (canopen::sdo_max_reconfigurations: 3, the reasoning is there), before the start-up
+  /// fails with StartupError::rebooted_while_configuring.
+  std::uint8_t sdo_max_reconfigurations = canopen::sdo_max_reconfigurations;
   /// Stop the drives once the last target is done (false: hold at the last target until a stop request).
   bool stop_after_last_target = true;
   supervisor::SupervisorConfig supervisor{};
@@ -129,6 +136,9 @@ enum class StartupError : std::uint8_t {
   /// a start-up write got no answer to any of its 1 + sdo_max_retries requests (the drive or the bus
   /// is gone: one lost frame is retried)
   sdo_write_unanswered,
+  /// the drive sent a boot-up message during its SDO configuration or its enable 1 +
+  /// sdo_max_reconfigurations times (it keeps rebooting: a reset loop, its power)
+  rebooted_while_configuring,
   enable_failed,       ///< the CiA 402 state machine failed (no TPDO, fault, timeout)
   supervisor_refused,  ///< the supervisor refused to enable (its reason is in the report)
   /// the model's execution speed is not in (0, max_execution_speed_m_s] (or not a number): nothing
@@ -144,12 +154,31 @@ struct StartupFailure {
   std::uint8_t bus = 0;
   canopen::ObjectAddress object{};  ///< sdo_write_failed / _unanswered: the object written
   std::uint32_t abort_code = 0;     ///< sdo_write_failed: the drive's abort code; _unanswered: 0x05040000
-  std::uint8_t attempts = 0;  ///< sdo_write_unanswered: requests sent for that write; no_boot_up: resets sent
+  /// sdo_write_unanswered: requests sent for that write; no_boot_up: resets sent;
+  /// rebooted_while_configuring: boot-up messages during the configuration (1 + sdo_max_reconfigurations)
+  std::uint8_t attempts = 0;
   cia402::DriveMachineStatus drive_status = cia402::DriveMachineStatus::idle;  ///< enable_failed
   supervisor::Reason supervisor_reason = supervisor::Reason::none;             ///< supervisor_refused
 };
 
 enum class TargetOutcome : std::uint8_t { pending, active, reached, missed };
+
+/// Why a target was given up at once, before any motion toward it (its outcome is then
+/// `missed`, time 0): a goal no motion can reach is not driven at for its time limit.
+enum class TargetRefusal : std::uint8_t {
+  none,
+  not_finite,     ///< a coordinate is NaN or infinite
+  unknown_cubby,  ///< the goal names a cubby the scene does not have
+  /// farther from the shoulder than PandaModel::tcp_reach_bound_m + reached_distance_m
+  beyond_reach,
+};
+const char* to_string(TargetRefusal r);
+
+/// Why `goal` cannot be reached by any motion (TargetRefusal::none if it may be): the checks
+/// PandaController applies when a target becomes the goal. `reach_tolerance_m` is how close
+/// counts as reached (ControllerOptions::reached_distance_m).
+TargetRefusal refusal_of(const panda::CubbyScene& scene, const panda::CubbyGoal& goal,
+                         Scalar reach_tolerance_m);
 
 struct TargetResult {
   Target target{};
@@ -158,6 +187,7 @@ struct TargetResult {
   Scalar min_clearance_m = 0;  ///< smallest collision-sphere clearance on the way (fabric)
   Scalar final_error_m = 0;    ///< end-effector distance to the target when reached / given up
   Scalar path_length_m = 0;    ///< end-effector path length on the way
+  TargetRefusal refusal = TargetRefusal::none;  ///< set when the target was given up at once
 };
 
 struct BusReport {
@@ -182,7 +212,8 @@ struct ControllerReport {
   StartupFailure startup{};
   std::size_t target_count = 0;
   std::size_t targets_reached = 0;
-  std::size_t targets_missed = 0;
+  std::size_t targets_missed = 0;   ///< not reached in time, or refused (counted in both)
+  std::size_t targets_refused = 0;  ///< given up at once, before any motion (TargetResult::refusal)
   std::array<TargetResult, max_targets> targets{};
   Scalar min_clearance_m = 0;  ///< over the whole motion
   std::uint64_t cycles = 0;
@@ -200,6 +231,10 @@ struct ControllerReport {
   /// Late SDO answers to a request already retried, rejected (not taken for the answer to another
   /// write; also counted in the bus's `unexpected`).
   std::uint32_t sdo_stale_responses = 0;
+  /// Drives configured again from their first start-up write after a boot-up message during their
+  /// SDO configuration or their enable (the drive rebooted and lost what was written), over every
+  /// drive.
+  std::uint32_t sdo_reconfigurations = 0;
   /// Largest |commanded| / limit over the transmitted trajectory (backward differences at the period).
   Scalar max_velocity_ratio = 0, max_acceleration_ratio = 0, max_jerk_ratio = 0;
   int max_jerk_joint = -1;  ///< where the largest jerk ratio occurred
@@ -220,7 +255,7 @@ enum class EventKind : std::uint8_t {
   phase_changed,   ///< `phase` is the new phase
   target_started,  ///< `target` became the goal
   target_reached,  ///< within reached_distance_m and slow: time_s, clearance, error
-  target_missed,   ///< not reached within the time limit
+  target_missed,   ///< not reached within the time limit, or refused at once (TargetResult::refusal)
   stop_requested,
   supervisor_stop,  ///< the supervisor began a safe stop on its own (reason)
   startup_failed,
@@ -322,6 +357,10 @@ class PandaController {
   const panda::CubbyMotionGenerator& generator() const { return generator_; }
   const supervisor::Supervisor<joint_count>& supervisor() const { return supervisor_; }
   const cia402::DriveStateMachine& drive(int joint) const { return joints_[joint].machine; }
+  /// The joint's SDO start-up writes (progress: completed(), reconfigurations()).
+  const canopen::SdoSequence<cia402::startup_write_capacity>& startup_writes(int joint) const {
+    return joints_[joint].startup;
+  }
   const BusConfig& bus_config() const { return config_; }
   int current_target() const { return target_index_; }
   /// The position targets sent this cycle (rad).
@@ -349,6 +388,7 @@ class PandaController {
     canopen::NmtState nmt = canopen::NmtState::boot_up;
     cia402::DriveStateMachine machine{};
     canopen::SdoSequence<cia402::startup_write_capacity> startup{};
+    bool reconfiguring = false;  ///< rebooted after the NMT start: its writes again, then its NMT start
     std::array<SeenFrame, seen_kinds> seen{};  ///< taken in this receive phase
   };
   struct TxQueue {
@@ -362,10 +402,15 @@ class PandaController {
   void send(std::size_t bus, const can::Frame& f);
   void dispatch(std::size_t bus, const can::Frame& f);
   void fail_startup(const StartupFailure& failure);
+  /// One step of joint j's start-up writes (the request to send queued); false if they failed
+  /// (the start-up is then failed, naming the joint).
+  bool step_startup_writes(int j);
   void begin_quick_stop();
   void begin_target(int index);
   void track_target();
   void finish_target(TargetOutcome outcome);
+  /// After the last target: the stop (stop_after_last_target) or idle motion.
+  void end_tour();
   void emit(EventKind kind, int target = -1);
   void note_supervisor_stop();
 
