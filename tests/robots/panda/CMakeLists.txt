@@ -12,12 +12,12 @@ endfunction()
 
 loom_panda_test(test_panda_derivatives SOURCES derivatives_test.cpp LIBS loom::panda LABELS portable)
 loom_panda_test(test_panda_task_maps SOURCES task_maps_test.cpp LIBS loom::panda LABELS portable)
-loom_panda_test(test_panda_reach SOURCES reach_test.cpp LIBS loom::panda)
 if(LOOM_BARE_METAL)
   return()
 endif()
 loom_panda_test(test_panda_model SOURCES model_test.cpp LIBS loom::panda)
 loom_panda_test(test_panda_fk_vectors SOURCES fk_vectors_test.cpp LIBS loom::panda)
+loom_panda_test(test_panda_reach SOURCES reach_test.cpp LIBS loom::panda)
 
 if(LOOM_HAVE_ALLOC_COUNTER)
   loom_panda_test(test_panda_no_allocation SOURCES no_allocation_test.cpp
