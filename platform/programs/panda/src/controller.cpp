@@ -495,12 +495,12 @@ void PandaController::begin_target(int index) {
     target_reached_ = false;
     TargetResult& r = report_.targets[static_cast<std::size_t>(index)];
     const panda::CubbyGoal& goal = targets_[static_cast<std::size_t>(index)].goal;
-    emit(EventKind::target_started, index);
     r.refusal = refusal_of(model_->scene, goal, options_.reached_distance_m);
     if (r.refusal == TargetRefusal::none) {
       r.outcome = TargetOutcome::active;
       r.min_clearance_m = Scalar(1e9);
       generator_.set_goal(goal);
+      emit(EventKind::target_started, index);
       return;
     }
     r.outcome = TargetOutcome::missed;

@@ -253,7 +253,7 @@ struct ControllerReport {
 
 enum class EventKind : std::uint8_t {
   phase_changed,   ///< `phase` is the new phase
-  target_started,  ///< `target` became the goal
+  target_started,  ///< `target` became the goal (a refused one gives target_missed only)
   target_reached,  ///< within reached_distance_m and slow: time_s, clearance, error
   target_missed,   ///< not reached within the time limit, or refused at once (TargetResult::refusal)
   stop_requested,
