@@ -108,13 +108,17 @@ const char* to_string(TargetRefusal r) {
   return "unknown";
 }
 
+Scalar distance_from_shoulder_m(const Vec<3>& robot_frame_point) {
+  return (robot_frame_point - Vec<3>(Scalar(0), Scalar(0), Scalar(panda::PandaModel::shoulder_height_m)))
+      .norm();
+}
+
 TargetRefusal refusal_of(const panda::CubbyScene& scene, const panda::CubbyGoal& goal,
                          Scalar reach_tolerance_m) {
   if (!all_finite(goal.target)) return TargetRefusal::not_finite;
   if (goal.cubby < -1 || goal.cubby >= static_cast<int>(scene.cubbies.size()))
     return TargetRefusal::unknown_cubby;
-  const Vec<3> shoulder(Scalar(0), Scalar(0), Scalar(panda::PandaModel::shoulder_height_m));
-  const Scalar beyond = (goal.target - shoulder).norm() - Scalar(panda::PandaModel::tcp_reach_bound_m);
+  const Scalar beyond = distance_from_shoulder_m(goal.target) - Scalar(panda::PandaModel::tcp_reach_bound_m);
   if (!(beyond <= reach_tolerance_m)) return TargetRefusal::beyond_reach;
   return TargetRefusal::none;
 }

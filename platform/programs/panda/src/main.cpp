@@ -147,12 +147,11 @@ bool add_targets(const panda::CubbyScene& scene, const std::string& text, std::v
       const Target t = make_point_target(scene, Vec<3>(Scalar(x), Scalar(y), Scalar(z)));
       // The controller would refuse it too, at its turn in the tour; here it is a usage error.
       if (refusal_of(scene, t.goal, ControllerOptions{}.reached_distance_m) == TargetRefusal::beyond_reach) {
-        const Vec<3> shoulder(Scalar(0), Scalar(0), Scalar(panda::PandaModel::shoulder_height_m));
         char message[200];
         std::snprintf(
             message, sizeof message,
             "target %s is %.3f m from the shoulder (robot frame); the Panda's TCP reaches at most %.3f m",
-            piece.c_str(), static_cast<double>((t.goal.target - shoulder).norm()),
+            piece.c_str(), static_cast<double>(distance_from_shoulder_m(t.goal.target)),
             panda::PandaModel::tcp_reach_bound_m);
         error = message;
         return false;

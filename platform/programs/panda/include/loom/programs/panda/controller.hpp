@@ -174,6 +174,10 @@ enum class TargetRefusal : std::uint8_t {
 };
 const char* to_string(TargetRefusal r);
 
+/// Distance of a robot-frame point from the Panda's shoulder (PandaModel::shoulder_height_m on the
+/// base's z axis), the point tcp_reach_bound_m is measured from.
+Scalar distance_from_shoulder_m(const Vec<3>& robot_frame_point);
+
 /// Why `goal` cannot be reached by any motion (TargetRefusal::none if it may be): the checks
 /// PandaController applies when a target becomes the goal. `reach_tolerance_m` is how close
 /// counts as reached (ControllerOptions::reached_distance_m).
