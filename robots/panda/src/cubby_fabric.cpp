@@ -212,6 +212,7 @@ Status evaluate_cubby_fabric(const CubbyFabricModel& model, CubbyFabricData& dat
     extraction.shape = p.extraction;
     extraction.shape.current = model.scene.cubbies[data.current_cubby];
     extraction.shape.target = target;
+    extraction.extra_speed2 = p.extraction_joint_length_m * p.extraction_joint_length_m * qd.squaredNorm();
     count(data, accumulate(ch, ee, extraction));
 
     IsotropicTerm<ColumnGatedAttractorShape> target_cubby;

@@ -119,6 +119,76 @@ TEST_CASE("the cubby fabric's geometry is HD2: scaling qd by l scales the geomet
   }
 }
 
+TEST_CASE("the extraction pushes with (|xd|^2 + extra_speed2) pi_l; its metric and curvature do not change") {
+  const panda::CubbyScene scene = panda::make_cubby_scene();
+  panda::IsotropicTerm<panda::ExtractionShape> paper_term;
+  paper_term.shape.current = scene.cubbies[scene.find("front-mid-center")];
+  paper_term.shape.target = scene.cubbies[scene.find("front-mid-right")];
+  panda::IsotropicTerm<panda::ExtractionShape> ours = paper_term;
+  ours.extra_speed2 = Scalar(0.09 * 1.5 * 1.5);  // ell = 0.3 m/rad, |qd| = 1.5 rad/s
+  // The hand 5 cm inside the cubby, moving slowly sideways.
+  const Vec<3> x = paper_term.shape.current.target + Scalar(0.1) * paper_term.shape.current.outward;
+  const Vec<3> xd(0, Scalar(0.01), 0);
+  const auto a = paper_term.evaluate(x, xd), b = ours.evaluate(x, xd);
+  const panda::IsotropicShape shape = paper_term.shape(x);
+  REQUIRE(shape.g > Scalar(0.5));  // far from the target's column: the extraction is on
+  REQUIRE(shape.pi_l.norm() > Scalar(1));
+  const Scalar tol = is_double ? Scalar(1e-12) : Scalar(1e-5);
+  CHECK((a.pi - xd.squaredNorm() * shape.pi_l).norm() <= tol * shape.pi_l.norm());
+  CHECK((b.pi - (xd.squaredNorm() + ours.extra_speed2) * shape.pi_l).norm() <= tol * b.pi.norm());
+  CHECK(b.pi.dot(paper_term.shape.current.outward) >
+        Scalar(100) * a.pi.dot(paper_term.shape.current.outward));
+  CHECK(b.M == a.M);
+  CHECK(b.f == a.f);
+  CHECK(b.L == a.L);
+}
+
+TEST_CASE(
+    "with the hand in a cubby and the joints moving in its null space, the extraction pushes the hand out "
+    "only with ell > 0, and the geometry stays HD2") {
+  panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
+  REQUIRE(model.params.extraction_joint_length_m > 0);
+  const int inside = model.scene.find("front-mid-center"), goal_cubby = model.scene.find("front-mid-right");
+  // Bring the hand into front-mid-center (the ideal plant: the generator's own state).
+  panda::CubbyMotionGenerator gen(model);
+  gen.reset(model.default_configurations[2]);
+  gen.set_goal({model.scene.cubbies[inside].target, inside});
+  for (int t = 0; t < 6000; ++t) gen.step(Scalar(1e-3));
+  REQUIRE(gen.goal_error() < Scalar(0.01));
+  const Vec<7> q = gen.position();
+  // A joint velocity the hand's position does not see: the null-space projection of a fixed vector.
+  panda::CubbyFabricData d;
+  const panda::CubbyGoal goal{model.scene.cubbies[goal_cubby].target, goal_cubby};
+  panda::evaluate_cubby_fabric(model, d, goal, q, Vec<7>::Zero());
+  REQUIRE(d.current_cubby == inside);
+  const Eigen::Matrix<Scalar, 3, 7> J = d.end_effector.J;
+  const Eigen::Matrix<Scalar, 7, 7> N =
+      Eigen::Matrix<Scalar, 7, 7>::Identity() - J.transpose() * (J * J.transpose()).inverse() * J;
+  const Vec<7> qd = N * (Vec<7>() << 1, -1, 1, -1, 1, -1, 1).finished();
+  REQUIRE((J * qd).norm() < Scalar(1e-6) * qd.norm());
+  REQUIRE(qd.norm() > Scalar(0.5));
+
+  auto outward_push = [&](const panda::CubbyFabricModel& m, const Vec<7>& v, panda::CubbyFabricData& out) {
+    panda::evaluate_cubby_fabric(m, out, goal, q, v);
+    // The hand's acceleration from the geometry channel alone, along the cubby's outward normal.
+    const Vec<7> qdd_geometry = out.channels.energy.M.ldlt().solve(out.channels.geometry.Mpi);
+    return (J * qdd_geometry).dot(model.scene.cubbies[inside].outward);
+  };
+  panda::CubbyFabricData ours, scaled;
+  const Scalar push = outward_push(model, qd, ours);
+  panda::CubbyFabricModel paper_model = model;
+  paper_model.params.extraction_joint_length_m = 0;
+  panda::CubbyFabricData paper_data;
+  const Scalar paper_push = outward_push(paper_model, qd, paper_data);
+  // The rest of the geometry is the same in both (|xd| = 0: the paper's extraction is silent).
+  CHECK(push - paper_push > Scalar(0.1));  // m/s^2, out of the cubby
+  // HD2 at this state too: qd scaled by 2.5, the geometry force by 6.25.
+  outward_push(model, Vec<7>(Scalar(2.5) * qd), scaled);
+  CHECK((scaled.channels.geometry.Mpi - Scalar(6.25) * ours.channels.geometry.Mpi).norm() <=
+        (is_double ? Scalar(1e-9) : Scalar(1e-3)) *
+            (Scalar(1) + Scalar(6.25) * ours.channels.geometry.Mpi.norm()));
+}
+
 TEST_CASE("a non-finite configuration, velocity or target gives an error status and zero acceleration") {
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
   panda::CubbyFabricData d;
@@ -262,8 +332,14 @@ TEST_CASE(
   // 2.35 rad/s toward it (0.9 of 2.61): braking with all of 0.9 * 12.5 rad/s^2 takes 0.25 rad,
   // the hard bound's curve (80 % of it) wants 0.31 rad, so it engages at once and must stop
   // the joint in time. Before it, the uniform scaling could let a joint run into the limit
-  // clamp (a velocity step the supervisor stops on).
-  const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
+  // clamp (a velocity step the supervisor stops on). A posture pull beyond the limit keeps the
+  // fabric from braking the joint by itself (its joint-limit barrier did, with the lighter
+  // collision metric), so that the generator's bound must.
+  panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
+  for (Vec<7>& posture : model.default_configurations)
+    posture(5) = Scalar(panda::PandaModel::q_max_rad[5] + 0.3);
+  model.params.default_config.lambda_dc = Scalar(10);
+  model.params.default_config.k = Scalar(100);
   panda::CubbyMotionGenerator gen(model);
   const panda::MotionLimits limits = panda::MotionLimits::panda(Scalar(0.9));
   Vec<7> q = model.default_configurations[2], qd = Vec<7>::Zero();

@@ -114,6 +114,42 @@ TEST_CASE(
   }
 }
 
+TEST_CASE(
+    "sim plant: pairs whose hand crept under a shelf board reach their target; with the paper's extraction "
+    "factor and the heavier barrier metric they do not") {
+  // These two were among the 8 of 720 pairs not reached within 10 s: the hand crawled under the
+  // board between two cubbies, 0.005-0.05 m/s, while the joints moved at 0.4-2.3 rad/s
+  // (CubbyFabricParams::extraction_joint_length_m and the collision metric's k_b say why).
+  struct Case {
+    const char* base;
+    const char* from;
+    const char* to;
+  };
+  for (const Case c : {Case{"rotated-30ccw", "front-low-left", "front-mid-left"},
+                       Case{"(-0.1,-0.1,-pi/6)", "front-mid-center", "front-mid-right"}}) {
+    INFO(c.base << " " << c.from << " -> " << c.to);
+    paper::CubbyBase base{};
+    for (const paper::CubbyBase& b : paper::paper_bases())
+      if (b.name == c.base) base = b;
+    REQUIRE(base.name == c.base);
+    const panda::CubbyFabricModel model = panda::make_cubby_fabric_model(base.pose);
+    const int from = model.scene.find(c.from), to = model.scene.find(c.to);
+    const paper::PairResult r = paper::run_pair(model, from, to, paper::CubbyRunOptions{});
+    INFO(r.note);
+    CHECK(r.success);
+    CHECK(r.time_to_target_s < 6.0);  // of the 10 s limit; simulated time, not wall-clock
+    CHECK(r.contacts == 0);
+
+    panda::CubbyFabricParams before = model.params;
+    before.extraction_joint_length_m = 0;  // the paper's |xd|^2
+    before.collision.k_b = Scalar(0.02);   // the barrier metric of the earlier tuning
+    const paper::PairResult old = paper::run_pair(panda::make_cubby_fabric_model(base.pose, before), from, to,
+                                                  paper::CubbyRunOptions{});
+    CHECK_FALSE(old.success);
+    CHECK(old.note == "not reached in time");
+  }
+}
+
 TEST_CASE("a contact or a limit violation on the way to the start cubby fails the pair and counts to it") {
   paper::PairResult move;  // a clean, successful second leg
   move.reached = move.success = true;

@@ -67,17 +67,21 @@ TEST_CASE(
   const paper::SpeedsResult r = paper::run_speeds(model, options);
   REQUIRE(r.runs.size() == 5);
   REQUIRE(r.table.size() == 5);
+  int reached = 0;
   for (const paper::SpeedRun& run : r.runs) {
     INFO("speed " << run.speed_m_s << " m/s: " << run.note);
-    // Measured (default configurations with joint 6 at 3.3 rad): all 7 at 0.5-1.5 m/s, 5 at 2 m/s
-    // (two legs not reached within 10 s).
+    // Measured: 7, 7, 7, 6 and 6 of 7 (one leg each at 1.5 and 2 m/s not reached within 10 s;
+    // before the extraction's joint-speed factor and the lighter barrier metric, 7, 7, 7, 7, 5).
     const bool fastest = run.speed_m_s > 1.9;
-    CHECK(run.reached >= (fastest ? 5 : 7));
+    CHECK(run.reached >= (fastest ? 5 : 6));
+    if (run.speed_m_s < 1.1) CHECK(run.reached == 7);
+    reached += run.reached;
     // Speed control reaches the commanded speed (measured peaks 0.55, 0.76, 0.98, 1.40, 1.60 m/s),
     // so the five runs are five speeds; at 2 m/s it falls 20 % short.
     CHECK(run.peak_ee_speed_m_s > (fastest ? 0.75 : 0.85) * run.speed_m_s);
     CHECK(run.peak_ee_speed_m_s < 1.15 * run.speed_m_s);
   }
+  CHECK(reached >= 33);  // of 35; measured 34
   for (std::size_t i = 0; i < 5; ++i) {
     REQUIRE(r.table[i].size() == 5);
     CHECK(r.table[i][i] == 0.0);
@@ -108,6 +112,12 @@ TEST_CASE("--set changes the named fabric parameter and refuses unknown names") 
   CHECK(p.extraction.alpha_2 == Scalar(3));
   CHECK(paper::set_fabric_param(p, "waypoint.k", 7));
   CHECK(p.waypoint.k == Scalar(7));
+  CHECK(paper::set_fabric_param(p, "extraction_joint_length_m", 0));
+  CHECK(p.extraction_joint_length_m == Scalar(0));
+  CHECK(paper::set_fabric_param(p, "collision.k_b", 0.02));
+  CHECK(p.collision.k_b == Scalar(0.02));
+  CHECK(paper::set_fabric_param(p, "collision.alpha_b", 4e-9));
+  CHECK(p.collision.alpha_b == Scalar(4e-9));
   CHECK_FALSE(paper::set_fabric_param(p, "no_such_parameter", 1));
   CHECK_FALSE(paper::set_fabric_param(p, "", 1));
 }

@@ -76,6 +76,15 @@ struct CubbyFabricParams {
   Scalar default_config_min_clearance_m = Scalar(0);
   // ---- Layer 2 ----
   ExtractionShape extraction{};
+  /// ell of the extraction's speed factor [m/rad]: its push is (|xd|^2 + ell^2 |qd|^2) pi_l,
+  /// where the paper's is |xd|^2 pi_l. The paper's factor vanishes while the hand creeps and
+  /// the joints still move: under a shelf board the hand crawled at 0.005-0.05 m/s for 8 s
+  /// with |qd| at 0.4-2.3 rad/s (null-space motion), the extraction outweighed the forcing term
+  /// only above about 0.32 m/s of hand speed, and the objective held the hand under the board
+  /// (8 of the 720 pairs of loom-paper cubbies not reached within 10 s). ell^2 |qd|^2 is HD2 in
+  /// the root velocity, so the root geometry stays HD2 -- path-consistent, and zero at rest, so
+  /// it does not bias where the arm comes to rest. 0 gives the paper's term.
+  Scalar extraction_joint_length_m = Scalar(0.3);
   ColumnGatedAttractorShape target_cubby{{}, Vec<3>::Zero(), true, Scalar(2)};
   ColumnGatedAttractorShape waypoint{{}, Vec<3>::Zero(), false, Scalar(1)};
   // ---- Layer 3 ----
@@ -87,7 +96,20 @@ struct CubbyFabricParams {
   /// so we use the velocity-gated metric s(yd) k_b / y^2 -- the paper's own
   /// obstacle metric in its planar and particle experiments -- which acts
   /// only while a sphere approaches a wall (85 of 90 in the same runs).
-  CircleRepulsionTerm::Params collision{Scalar(0.02), Scalar(2e-9), true, PolicyForm::geometric};
+  /// Gated, it still sums over every sphere moving toward some wall, and
+  /// with k_b = 0.02 a hand inside a cubby was 2-10 times heavier than
+  /// without the barrier (J M^-1 J' of the end effector 0.010-0.062 against
+  /// 0.050-0.233 on a final approach): the last 1-2 cm took seconds (4 of
+  /// the 5 pairs extraction_joint_length_m alone left unreached ended 12-17
+  /// mm short at 10 s, still creeping). k_b = 0.01 halves that mass: with it
+  /// all 720 pairs succeed. It is the lightest that keeps loom-panda's fast
+  /// tours clear: at 0.0075 and 0.005 the tour at 1.5 m/s touched a wall
+  /// (Franka's capsules 4 and 19 mm deep); at 0.01 the covering spheres come
+  /// 1.6 mm into a wall at 2 m/s, inside their 5 mm inflation, with no
+  /// contact in the simulator's check. A stronger potential (alpha_b 3e-9 or
+  /// 4e-9) holds the hand off the walls of the target cubby, and the final
+  /// approach creeps again (pairs 10-14 mm short at 10 s).
+  CircleRepulsionTerm::Params collision{Scalar(0.01), Scalar(2e-9), true, PolicyForm::geometric};
   /// The covering spheres (capsule_cover.hpp) always give the clearance the
   /// fabric reports; with cover_barrier they also get a barrier of their own
   /// (cover_collision). Off: in the nominal sim-plant sweep the covering

@@ -54,6 +54,11 @@ struct IsotropicTerm {
   static constexpr int dim = 3;
   Shape shape{};
   TermRole role_ = TermRole::geometric;
+  /// Added to |xd|^2 in a geometric term's HD2 factor: pi = (|xd|^2 + extra_speed2) pi_l. The
+  /// caller sets it per evaluation from the root velocity (ell^2 |qd|^2 for the extraction,
+  /// CubbyFabricParams::extraction_joint_length_m); being HD2 in qd, it keeps the root geometry
+  /// HD2. Zero: the paper's |xd|^2 pi_l.
+  Scalar extra_speed2 = 0;
 
   TermRole role() const { return role_; }
 
@@ -72,7 +77,7 @@ struct IsotropicTerm {
     e.L = Scalar(0.5) * s.g * speed2;
     e.M = s.g * Mat<3, 3>::Identity();
     e.f = s.grad_g.dot(xd) * xd - Scalar(0.5) * speed2 * s.grad_g;
-    e.pi = role_ == TermRole::geometric ? Vec<3>(speed2 * s.pi_l) : s.pi_l;
+    e.pi = role_ == TermRole::geometric ? Vec<3>((speed2 + extra_speed2) * s.pi_l) : s.pi_l;
     e.Mpi = s.g * e.pi;
     if (!all_finite(e.M) || !all_finite(e.f) || !all_finite(e.Mpi)) {
       e = TermEval<3>{};
