@@ -76,8 +76,8 @@ TEST_CASE(
     CHECK(run.reached >= (fastest ? 5 : 6));
     if (run.speed_m_s < 1.1) CHECK(run.reached == 7);
     reached += run.reached;
-    // Speed control reaches the commanded speed (measured peaks 0.55, 0.76, 0.98, 1.40, 1.60 m/s),
-    // so the five runs are five speeds; at 2 m/s it falls 20 % short.
+    // Speed control reaches the commanded speed (measured peaks 0.55, 0.76, 0.98, 1.40, 1.70 m/s),
+    // so the five runs are five speeds; at 2 m/s it falls 15 % short.
     CHECK(run.peak_ee_speed_m_s > (fastest ? 0.75 : 0.85) * run.speed_m_s);
     CHECK(run.peak_ee_speed_m_s < 1.15 * run.speed_m_s);
   }
@@ -91,10 +91,10 @@ TEST_CASE(
       CHECK(std::isfinite(r.table[i][j]));
       CHECK(r.table[i][j] == r.table[j][i]);
       CHECK(r.table[i][j] >= 0.0);
-      // Measured 1.25-1.62 rad (the paper: 0.027-0.119): the joint paths differ in the null space
+      // Measured 0.93-1.56 rad (the paper: 0.027-0.119): the joint paths differ in the null space
       // (README, "Path consistency"). Bound: what we measured, with room for the last digits.
       CHECK(r.table[i][j] < 1.8);
-      // The end-effector paths agree far better: measured 0.032-0.053 m.
+      // The end-effector paths agree far better: measured 0.031-0.061 m.
       CHECK(r.ee_table[i][j] < 0.07);
       if (i != j) CHECK(r.directed[i][j] > 0.0);
     }
