@@ -102,8 +102,8 @@ struct CubbyFabricParams {
   /// 0.050-0.233 on a final approach): the last 1-2 cm took seconds (4 of
   /// the 5 pairs extraction_joint_length_m alone left unreached ended 12-17
   /// mm short at 10 s, still creeping). k_b = 0.01 halves that mass: with it
-  /// all 720 pairs succeed. It is the lightest that keeps loom-panda's fast
-  /// tours clear: at 0.0075 and 0.005 the tour at 1.5 m/s touched a wall
+  /// all 720 pairs succeed. Of the values tried it is the lightest that keeps
+  /// loom-panda's fast tours clear: at 0.0075 and 0.005 the tour at 1.5 m/s touched a wall
   /// (Franka's capsules 4 and 19 mm deep); at 0.01 the covering spheres come
   /// 1.6 mm into a wall at 2 m/s, inside their 5 mm inflation, with no
   /// contact in the simulator's check. A stronger potential (alpha_b 3e-9 or
