@@ -7,7 +7,7 @@ set -u
 bin="$1"
 out=/tmp/loom-panda-cli.$$
 "$bin" --help >"$out" 2>&1 || { echo "FAIL: --help exited non-zero"; cat "$out"; exit 1; }
-for opt in --bus --virtual --targets --targets-file --base --speed --duration --period-us --json; do
+for opt in --bus --virtual --targets --targets-file --base --speed --duration --period-us --json --set; do
   grep -q -- "$opt" "$out" || { echo "FAIL: --help lacks $opt"; exit 1; }
 done
 "$bin" --no-rt --bus loomnosuch0,loomnosuch1 >"$out" 2>&1
@@ -27,6 +27,11 @@ grep -q "target 1.5,0,0.5 is 1.509 m from the shoulder (robot frame); the Panda'
   { echo "FAIL: no reason for the point beyond the reach"; cat "$out"; exit 1; }
 "$bin" --no-rt --speed fast >"$out" 2>&1
 [ $? -eq 2 ] || { echo "FAIL: bad --speed accepted"; exit 1; }
+"$bin" --no-rt --set no_such_parameter=1 >"$out" 2>&1
+[ $? -eq 2 ] || { echo "FAIL: unknown --set name accepted"; cat "$out"; exit 1; }
+grep -q "collision.k_b" "$out" || { echo "FAIL: the --set error does not list the names"; cat "$out"; exit 1; }
+"$bin" --no-rt --set collision.k_b=much >"$out" 2>&1
+[ $? -eq 2 ] || { echo "FAIL: a --set value that is not a number accepted"; cat "$out"; exit 1; }
 "$bin" --frobnicate >"$out" 2>&1
 [ $? -eq 2 ] || { echo "FAIL: unknown option accepted"; exit 1; }
 rm -f "$out"

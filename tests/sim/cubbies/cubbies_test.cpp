@@ -14,6 +14,21 @@ using loom::Vec;
 namespace paper = loom::paper;
 namespace panda = loom::panda;
 
+namespace {
+/// One pair of cubbies on one of the paper's bases (paper_bases() names).
+struct PairCase {
+  const char* base;
+  const char* from;
+  const char* to;
+};
+/// The paper base called `name` (a default CubbyBase, empty name, if there is none).
+paper::CubbyBase paper_base(const char* name) {
+  for (const paper::CubbyBase& b : paper::paper_bases())
+    if (b.name == name) return b;
+  return {};
+}
+}  // namespace
+
 TEST_CASE(
     "sim plant: from front-low-left to each of the other 9 cubbies on the nominal base, the simulated arm "
     "ends "
@@ -88,17 +103,10 @@ TEST_CASE(
   // The default configuration pointing at the nearer side shelf is 41 mm into its side wall there
   // (Franka's capsules); the pair used to start in it and never leave: 10,007 contact cycles and
   // "start cubby not reached" for right-low -> front-low-left on (-0.1,-0.1,0).
-  struct Case {
-    const char* base;
-    const char* from;
-    const char* to;
-  };
-  for (const Case c : {Case{"(-0.1,-0.1,0)", "right-low", "front-low-left"},
-                       Case{"(-0.1,+0.1,0)", "left-low", "front-low-right"}}) {
+  for (const PairCase c : {PairCase{"(-0.1,-0.1,0)", "right-low", "front-low-left"},
+                           PairCase{"(-0.1,+0.1,0)", "left-low", "front-low-right"}}) {
     INFO(c.base << " " << c.from << " -> " << c.to);
-    paper::CubbyBase base{};
-    for (const paper::CubbyBase& b : paper::paper_bases())
-      if (b.name == c.base) base = b;
+    const paper::CubbyBase base = paper_base(c.base);
     REQUIRE(base.name == c.base);
     const panda::CubbyFabricModel model = panda::make_cubby_fabric_model(base.pose);
     const int from = model.scene.find(c.from);
@@ -120,17 +128,10 @@ TEST_CASE(
   // These two were among the 8 of 720 pairs not reached within 10 s: the hand crawled under the
   // board between two cubbies, 0.005-0.05 m/s, while the joints moved at 0.4-2.3 rad/s
   // (CubbyFabricParams::extraction_joint_length_m and the collision metric's k_b say why).
-  struct Case {
-    const char* base;
-    const char* from;
-    const char* to;
-  };
-  for (const Case c : {Case{"rotated-30ccw", "front-low-left", "front-mid-left"},
-                       Case{"(-0.1,-0.1,-pi/6)", "front-mid-center", "front-mid-right"}}) {
+  for (const PairCase c : {PairCase{"rotated-30ccw", "front-low-left", "front-mid-left"},
+                           PairCase{"(-0.1,-0.1,-pi/6)", "front-mid-center", "front-mid-right"}}) {
     INFO(c.base << " " << c.from << " -> " << c.to);
-    paper::CubbyBase base{};
-    for (const paper::CubbyBase& b : paper::paper_bases())
-      if (b.name == c.base) base = b;
+    const paper::CubbyBase base = paper_base(c.base);
     REQUIRE(base.name == c.base);
     const panda::CubbyFabricModel model = panda::make_cubby_fabric_model(base.pose);
     const int from = model.scene.find(c.from), to = model.scene.find(c.to);

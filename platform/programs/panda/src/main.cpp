@@ -10,6 +10,7 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "loom/platform/busplan/busplan.hpp"
@@ -20,6 +21,7 @@
 #include "loom/platform/rt/rt_setup.hpp"
 #include "loom/platform/socketcan/socketcan_bus.hpp"
 #include "loom/programs/panda/controller.hpp"
+#include "loom/robots/panda/cubby_fabric_params_by_name.hpp"
 #if LOOM_PANDA_HAVE_SIM
 #include "loom/programs/panda/lockstep.hpp"
 #include "loom/sim/scene/cubby_world.hpp"
@@ -44,6 +46,7 @@ void usage(std::FILE* out) {
                "                  [--base x,y,yaw] [--speed m/s] [--duration s] [--period-us 1000]\n"
                "                  [--dwell s] [--target-timeout s] [--priority P] [--cpu N] [--no-rt] "
                "[--json] [--help]\n"
+               "                  [--set NAME=VALUE]...\n"
                "\n"
                "Runs the Panda cubby fabric (paper: geometric fabrics, Franka arm experiments) as the\n"
                "controller of seven CiA 402 drives: brings them up (NMT, SDO start-up writes, CiA 402\n"
@@ -63,6 +66,9 @@ void usage(std::FILE* out) {
                "  --targets-file F   one target per line (a cubby name or x,y,z); '#' starts a comment\n"
                "  --base x,y,yaw     robot base pose in the cubby world (m, m, rad; default 0,0,0)\n"
                "  --speed m/s        end-effector execution speed of the fabric, 0.01 to 2.5 (default 0.5)\n"
+               "  --set NAME=VALUE   change a fabric parameter (CubbyFabricParams, robots/panda\n"
+               "                     cubby_fabric.hpp) for this run, e.g. --set collision.k_b=0.02;\n"
+               "                     the names are those of loom-paper's --set\n"
                "  --duration s       stop after this long at most (default: when the tour is done)\n"
                "  --period-us US     control period (default 1000 = 1 kHz)\n"
                "  --dwell s          time to stay at a reached target (default 0.2)\n"
@@ -89,6 +95,7 @@ struct Options {
   std::string targets_file;
   double base_x = 0, base_y = 0, base_yaw = 0;
   double speed = 0.5;
+  std::vector<std::pair<std::string, double>> fabric_params;  ///< --set NAME=VALUE
   double duration_s = 0;
   int period_us = 1000;
   double dwell_s = 0.2;
@@ -224,6 +231,20 @@ int parse_args(int argc, char** argv, Options& o) {
       }
     } else if (a == "--speed") {
       number("--speed", o.speed, 0.01, max_execution_speed_m_s);
+    } else if (a == "--set") {
+      const std::string v = value("--set");
+      const std::size_t eq = v.find('=');
+      panda::CubbyFabricParams probe;
+      double x = 0;
+      if (eq == std::string::npos || !parse_double(v.substr(eq + 1), x) ||
+          panda::cubby_fabric_param(probe, v.substr(0, eq).c_str()) == nullptr) {
+        std::fprintf(stderr, "loom-panda: --set wants NAME=VALUE with NAME one of:");
+        for (const panda::CubbyFabricParamField& f : panda::cubby_fabric_param_fields)
+          std::fprintf(stderr, " %s", f.name);
+        std::fprintf(stderr, "; got '%s'\n", v.c_str());
+        return 2;
+      }
+      o.fabric_params.emplace_back(v.substr(0, eq), x);
     } else if (a == "--duration") {
       number("--duration", o.duration_s, 0, 1e6);
     } else if (a == "--period-us") {
@@ -592,6 +613,8 @@ int main(int argc, char** argv) {
   // Model and targets (allocation here, before the loop).
   panda::CubbyFabricParams params;
   params.desired_speed_m_s = Scalar(o.speed);
+  for (const auto& [name, value] : o.fabric_params)
+    *panda::cubby_fabric_param(params, name.c_str()) = Scalar(value);
   const panda::BasePose base{Scalar(o.base_x), Scalar(o.base_y), Scalar(o.base_yaw)};
   auto model = std::make_unique<panda::CubbyFabricModel>(panda::make_cubby_fabric_model(base, params));
   std::vector<Target> targets;

@@ -18,6 +18,7 @@
 #include <numbers>
 
 #include "loom/programs/panda/lockstep.hpp"
+#include "loom/robots/panda/cubby_fabric_params_by_name.hpp"
 #include "loom/robots/panda/motion_generator.hpp"
 #include "loom/sim/scene/scene.hpp"
 #include "loom/sim/simulated_arm.hpp"
@@ -186,46 +187,10 @@ panda::CubbyFabricModel with_options(const panda::CubbyFabricModel& base, const 
 
 }  // namespace
 
-namespace {
-struct FabricParamField {
-  const char* name;
-  Scalar& (*field)(panda::CubbyFabricParams&);
-};
-constexpr FabricParamField fabric_param_fields[] = {
-    {"boost_gain_scale", [](panda::CubbyFabricParams& p) -> Scalar& { return p.boost_gain_scale; }},
-    {"joint_execution_weight",
-     [](panda::CubbyFabricParams& p) -> Scalar& { return p.joint_execution_weight; }},
-    {"default_config.lambda_dc",
-     [](panda::CubbyFabricParams& p) -> Scalar& { return p.default_config.lambda_dc; }},
-    {"default_config.k", [](panda::CubbyFabricParams& p) -> Scalar& { return p.default_config.k; }},
-    {"default_config.alpha_psi",
-     [](panda::CubbyFabricParams& p) -> Scalar& { return p.default_config.alpha_psi; }},
-    {"objective.k", [](panda::CubbyFabricParams& p) -> Scalar& { return p.objective.k; }},
-    {"objective.m_low", [](panda::CubbyFabricParams& p) -> Scalar& { return p.objective.m_low; }},
-    {"objective.m_high", [](panda::CubbyFabricParams& p) -> Scalar& { return p.objective.m_high; }},
-    {"objective.alpha_m", [](panda::CubbyFabricParams& p) -> Scalar& { return p.objective.alpha_m; }},
-    {"objective.radius", [](panda::CubbyFabricParams& p) -> Scalar& { return p.objective.radius; }},
-    {"straight_line.mass", [](panda::CubbyFabricParams& p) -> Scalar& { return p.straight_line.mass; }},
-    {"straight_line.k", [](panda::CubbyFabricParams& p) -> Scalar& { return p.straight_line.k; }},
-    {"speed.damping_low", [](panda::CubbyFabricParams& p) -> Scalar& { return p.speed.damping_low; }},
-    {"speed.damping_high", [](panda::CubbyFabricParams& p) -> Scalar& { return p.speed.damping_high; }},
-    {"extraction.m_high", [](panda::CubbyFabricParams& p) -> Scalar& { return p.extraction.m_high; }},
-    {"extraction.alpha_2", [](panda::CubbyFabricParams& p) -> Scalar& { return p.extraction.alpha_2; }},
-    {"extraction_joint_length_m",
-     [](panda::CubbyFabricParams& p) -> Scalar& { return p.extraction_joint_length_m; }},
-    {"collision.k_b", [](panda::CubbyFabricParams& p) -> Scalar& { return p.collision.k_b; }},
-    {"collision.alpha_b", [](panda::CubbyFabricParams& p) -> Scalar& { return p.collision.alpha_b; }},
-    {"waypoint.mass", [](panda::CubbyFabricParams& p) -> Scalar& { return p.waypoint.mass; }},
-    {"waypoint.k", [](panda::CubbyFabricParams& p) -> Scalar& { return p.waypoint.k; }},
-    {"default_config_min_clearance_m",
-     [](panda::CubbyFabricParams& p) -> Scalar& { return p.default_config_min_clearance_m; }},
-};
-}  // namespace
-
 const char* fabric_param_names() {
   static const std::string names = [] {
     std::string s;
-    for (const FabricParamField& f : fabric_param_fields) {
+    for (const panda::CubbyFabricParamField& f : panda::cubby_fabric_param_fields) {
       if (!s.empty()) s += ' ';
       s += f.name;
     }
@@ -235,12 +200,10 @@ const char* fabric_param_names() {
 }
 
 bool set_fabric_param(panda::CubbyFabricParams& params, const std::string& name, double value) {
-  for (const FabricParamField& f : fabric_param_fields)
-    if (name == f.name) {
-      f.field(params) = Scalar(value);
-      return true;
-    }
-  return false;
+  Scalar* field = panda::cubby_fabric_param(params, name.c_str());
+  if (field == nullptr) return false;
+  *field = Scalar(value);
+  return true;
 }
 
 // ---- Sim plant: the controller against the simulated arm in lockstep ----

@@ -97,16 +97,16 @@ struct CubbyFabricParams {
   /// obstacle metric in its planar and particle experiments -- which acts
   /// only while a sphere approaches a wall (85 of 90 in the same runs).
   /// Gated, it still sums over every sphere moving toward some wall, and
-  /// with k_b = 0.02 a hand inside a cubby was 2-10 times heavier than
-  /// without the barrier (J M^-1 J' of the end effector 0.010-0.062 against
-  /// 0.050-0.233 on a final approach): the last 1-2 cm took seconds (4 of
-  /// the 5 pairs extraction_joint_length_m alone left unreached ended 12-17
-  /// mm short at 10 s, still creeping). k_b = 0.01 halves that mass: with it
+  /// with k_b = 0.02 that summed metric made a hand inside a cubby heavy:
+  /// the last 1-2 cm took seconds (loom-paper cubbies --set
+  /// collision.k_b=0.02: 715 of 720, 4 of the 5 misses 12-17 mm short at
+  /// 10 s, still creeping). k_b = 0.01 halves that mass: with it
   /// all 720 pairs succeed. Of the values tried it is the lightest that keeps
   /// loom-panda's fast tours clear: at 0.0075 and 0.005 the tour at 1.5 m/s touched a wall
   /// (Franka's capsules 4 and 19 mm deep); at 0.01 the covering spheres come
   /// 1.6 mm into a wall at 2 m/s, inside their 5 mm inflation, with no
-  /// contact in the simulator's check. A stronger potential (alpha_b 3e-9 or
+  /// contact in the simulator's check (loom-panda --virtual --speed 1.5
+  /// --set collision.k_b=0.005). A stronger potential (alpha_b 3e-9 or
   /// 4e-9) holds the hand off the walls of the target cubby, and the final
   /// approach creeps again (pairs 10-14 mm short at 10 s).
   CircleRepulsionTerm::Params collision{Scalar(0.01), Scalar(2e-9), true, PolicyForm::geometric};
