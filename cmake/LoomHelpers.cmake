@@ -46,7 +46,7 @@ endfunction()
 
 # loom_add_doctest(name SOURCES ... LIBS ... [LABELS ...] [NO_MAIN] [TIMEOUT s])
 # One test executable, one ctest entry named like the executable. The working
-# directory is the source root so tests may read ../shared.
+# directory is the source root so tests may read their data under tests/data.
 function(loom_add_doctest name)
   cmake_parse_arguments(ARG "NO_MAIN" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   # Bare metal: only tests labelled "portable" (no files, no OS) run on the

@@ -1,7 +1,7 @@
 # aarch64 Linux (the PREEMPT_RT controller build), Debian's g++-aarch64-linux-gnu.
 # Tests run under qemu-aarch64 through CMAKE_CROSSCOMPILING_EMULATOR, so plain
-# `ctest` works unchanged (binfmt is not set up on the CI machines, see
-# ../shared/design/MACHINE_NOTES.md "Cortex-M7 under QEMU", last point).
+# `ctest` works unchanged (binfmt is not set up on the CI machines: Debian 12
+# with qemu-user registers no binfmt handler, so the emulator must be named).
 set(CMAKE_SYSTEM_NAME Linux)
 set(CMAKE_SYSTEM_PROCESSOR aarch64)
 

@@ -1,5 +1,5 @@
 # Cortex-M7 bare metal (QEMU mps2-an500), Debian's gcc-arm-none-eabi with newlib.
-# Flags checked in ../shared/design/MACHINE_NOTES.md ("Cortex-M7 under QEMU").
+# The flags below are the ones that run on QEMU mps2-an500 (a Cortex-M7 with fpv5-d16).
 #
 # LOOM_SINGLE_PRECISION_FPU=ON builds for a float-only FPU instead (Cortex-M4F
 # class: -mcpu=cortex-m4 -mfpu=fpv4-sp-d16). The M4 instruction set and FPv4-SP

@@ -1,13 +1,16 @@
 #pragma once
 // Test helper (host only, allocates): the Panda's joint limits read from
-// ../shared/reference/panda/panda_limits.csv (rows "Panda(FER),joint,...",
-// Franka docs' control parameters), so the tests use the documented numbers.
+// tests/data/panda/panda_limits.csv (rows "Panda(FER),joint,...", Franka docs'
+// control parameters), so the tests use the documented numbers. The bare-metal
+// build has no files and uses a literal copy of the same rows.
 #include <array>
 #include <string>
 #if !defined(LOOM_TEST_LIMITS_FROM_LITERALS)
 #include <fstream>
 #include <sstream>
 #endif
+
+#include <doctest/doctest.h>
 
 #include "loom/platform/supervisor/joint_limits.hpp"
 
@@ -19,7 +22,7 @@ inline bool read_panda_limits(supervisor::JointLimits<7>& out, std::string* erro
   if (error) *error = "built without file access (bare metal)";
   return false;
 #else
-  const std::string path = std::string(LOOM_SOURCE_DIR) + "/../shared/reference/panda/panda_limits.csv";
+  const std::string path = std::string(LOOM_SOURCE_DIR) + "/tests/data/panda/panda_limits.csv";
   std::ifstream file(path);
   if (!file) {
     if (error) *error = "cannot open " + path;
@@ -61,11 +64,17 @@ inline bool read_panda_limits(supervisor::JointLimits<7>& out, std::string* erro
 #endif
 }
 
+/// The limits for a test case: from the CSV on the host (a missing file fails
+/// the test case, naming it), the literal copy on bare metal.
 inline supervisor::JointLimits<7> panda_limits() {
   supervisor::JointLimits<7> l;
+#if !defined(LOOM_TEST_LIMITS_FROM_LITERALS)
   std::string error;
-  if (!read_panda_limits(l, &error)) {
-    // Fallback: the same numbers, literally (panda_limits.csv, Panda(FER) rows).
+  const bool read = read_panda_limits(l, &error);
+  REQUIRE_MESSAGE(read, error);
+#else
+  {
+    // The same numbers, literally (panda_limits.csv, Panda(FER) rows).
     l.position_min = {-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973};
     l.position_max = {2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973};
     l.velocity_max = {2.1750, 2.1750, 2.1750, 2.1750, 2.6100, 2.6100, 2.6100};
@@ -73,6 +82,7 @@ inline supervisor::JointLimits<7> panda_limits() {
     l.jerk_max = {7500, 3750, 5000, 6250, 7500, 10000, 10000};
     l.torque_max = {87, 87, 87, 87, 12, 12, 12};
   }
+#endif
   return l;
 }
 

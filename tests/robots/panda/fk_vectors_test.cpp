@@ -1,4 +1,4 @@
-// Poses of every row of ../shared/reference/panda/fk_vectors.csv (issue 3:
+// Poses of every row of tests/data/panda/fk_vectors.csv (issue 3:
 // "Poses against fk_vectors.csv (the published ones included), every row").
 //
 // Tolerances (max abs element difference of the 3x4 pose):
@@ -30,7 +30,7 @@ struct Vector {
 std::vector<Vector> load_vectors() {
   std::vector<Vector> out;
   loom::test::CsvRow header;
-  for (const auto& row : loom::test::read_csv(loom::test::reference_path("fk_vectors.csv"), &header)) {
+  for (const auto& row : loom::test::reference_rows("fk_vectors.csv", &header)) {
     REQUIRE(row.size() == 26);
     Vector v;
     v.id = row[0];

@@ -1,5 +1,5 @@
 // The constants copied into robots/panda/model.hpp equal the reference tables
-// they cite (../shared/reference/panda/*.csv), so a typo in a copy fails here.
+// they cite (tests/data/panda/*.csv), so a typo in a copy fails here.
 #include "loom/robots/panda/model.hpp"
 
 #include <doctest/doctest.h>
@@ -28,8 +28,9 @@ double twist_rad(Twist t) {
 }  // namespace
 
 TEST_CASE("the DH table, flange, hand and TCP constants equal panda_dh.csv") {
-  const auto rows = loom::test::read_csv(loom::test::reference_path("panda_dh.csv"));
-  REQUIRE(rows.size() == 10);
+  const auto rows = loom::test::reference_rows("panda_dh.csv");
+  CHECK(rows.size() == 10);
+  if (rows.size() != 10) return;  // (no exceptions: REQUIRE would not leave the test case)
   for (int i = 0; i < dof; ++i) {
     INFO("joint " << i + 1);
     CHECK(rows[i][0] == "joint" + std::to_string(i + 1));
@@ -59,7 +60,7 @@ TEST_CASE("the joint limits equal the Franka control-parameters rows of panda_li
       {"dddp_max/translation", PandaModel::ee_translational_jerk_max_m_s3},
       {"dddp_max/rotation", PandaModel::ee_rotational_jerk_max_rad_s3}};
   int joint_checked = 0, cartesian_checked = 0;
-  for (const auto& row : loom::test::read_csv(loom::test::reference_path("panda_limits.csv"))) {
+  for (const auto& row : loom::test::reference_rows("panda_limits.csv")) {
     if (row[0] != "Panda(FER)") continue;
     if (row[1] == "joint" && table.count(row[2])) {
       const int j = row[3].back() - '1';
@@ -82,7 +83,7 @@ TEST_CASE("the collision spheres are cuRobo v2 minus link0, fingers moved into t
                                             {"panda_link5", Frame::link5}, {"panda_link6", Frame::link6},
                                             {"panda_link7", Frame::link7}, {"panda_hand", Frame::hand}};
   int k = 0, fingers = 0;
-  for (const auto& row : loom::test::read_csv(loom::test::reference_path("panda_collision_spheres.csv"))) {
+  for (const auto& row : loom::test::reference_rows("panda_collision_spheres.csv")) {
     if (row[0] != "curobo_v2" || row[1] == "panda_link0") continue;
     REQUIRE(k < PandaModel::collision_sphere_count);
     const CollisionSphere& s = PandaModel::collision_spheres[k];

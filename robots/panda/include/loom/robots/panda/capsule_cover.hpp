@@ -17,7 +17,7 @@
 //
 // The capsules are copied from the same source as sim/scene (franka_description
 // robots/common/franka_arm.xacro and end_effectors/common/franka_hand.xacro
-// @b299b39d, ../shared/reference/panda/panda_reference.md 5.3), in our frames
+// @b299b39d, tests/data/panda/panda_reference.md 5.3), in our frames
 // (URDF link frames; link7's sub-frame rotated +pi/4 about z already applied;
 // hand = flange rotated -pi/4). A test compares the two copies. link0 (fixed)
 // and link1 are left out: link1's capsule lies on joint 1's axis, so no joint

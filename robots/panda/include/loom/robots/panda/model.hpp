@@ -5,7 +5,7 @@
 // PandaKinematicsData (kinematics.hpp).
 //
 // Frame conventions (see robots/panda/README.md and
-// ../shared/reference/panda/panda_reference.md section 0):
+// tests/data/panda/panda_reference.md section 0):
 //  * Craig (modified) DH: ^{i-1}T_i = RotX(alpha_{i-1}) TransX(a_{i-1}) RotZ(q_i) TransZ(d_i).
 //  * DH frame i == URDF/MJCF `link{i}`, i = 1..7; the flange is URDF `link8`.
 //  * `hand` = flange rotated -pi/4 about z; `tcp` (`hand_tcp`, libfranka F_T_EE
@@ -74,7 +74,7 @@ struct PandaModel {
   /// Craig DH rows for joints 1..7. Source: Franka docs, control parameters,
   /// "Denavit-Hartenberg parameters" (frankaemika/docs
   /// source/control_parameters.rst @1da6bd33 and @e0258fde, identical numbers);
-  /// copied from ../shared/reference/panda/panda_dh.csv.
+  /// copied from tests/data/panda/panda_dh.csv.
   static constexpr std::array<DhRow, dof> dh{{
       {0.0, 0.333, Twist::zero},               // joint 1
       {0.0, 0.0, Twist::minus_half_pi},        // joint 2
@@ -112,7 +112,7 @@ struct PandaModel {
 
   // ---- joint limits (Franka docs, control parameters, "Limits for Panda":
   // frankaemika/docs source/control-parameters-joint-panda.csv @1da6bd33;
-  // copied from ../shared/reference/panda/panda_limits.csv) -------------
+  // copied from tests/data/panda/panda_limits.csv) -------------
   /// Lower joint position limit, rad.
   static constexpr std::array<double, dof> q_min_rad{-2.8973, -1.7628, -2.8973, -3.0718,
                                                      -2.8973, -0.0175, -2.8973};
@@ -156,7 +156,7 @@ struct PandaModel {
 
   /// Collision spheres: the cuRobo v2 Franka set (NVlabs/curobo
   /// curobo/content/configs/robot/franka.yml @a35a708e, Apache-2.0; copied
-  /// from ../shared/reference/panda/panda_collision_spheres.csv), centres in
+  /// from tests/data/panda/panda_collision_spheres.csv), centres in
   /// URDF link frames (== our frames), with two changes:
   ///  * link0's two spheres are dropped: link0 is the fixed base, their
   ///    Jacobian is zero, so no fabric term on them could ever act;

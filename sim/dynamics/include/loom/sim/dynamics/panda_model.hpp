@@ -2,7 +2,7 @@
 // The Franka Emika Panda as a 7-joint serial chain for the simulator.
 //
 // Kinematics: the official Craig (modified DH) table, frankaemika/docs
-// control_parameters.rst (see ../shared/reference/panda/panda_dh.csv).
+// control_parameters.rst (see tests/data/panda/panda_dh.csv).
 // Inertials of links 1-7: Gaz, Cognetti, Oliva, Robuffo Giordano, De Luca,
 // "Dynamic Identification of the Franka Emika Panda Robot With Retrieval of
 // Feasible Parameters Using Penalty-Based Optimization", IEEE RA-L 2019,
