@@ -3,7 +3,7 @@
 # drive, hostile-input, bad-command and process faults with the safety
 # invariants checked every cycle. Host-only (the case list and its reports
 # allocate; the per-cycle path does not).
-if(LOOM_BARE_METAL OR NOT TARGET loom::panda_controller OR NOT TARGET loom::sim)
+if(LOOM_BARE_METAL OR NOT TARGET loom::controller OR NOT TARGET loom::sim)
   return()
 endif()
 # The campaign library serves the campaign tests and loom-faults (tests/sim);
@@ -12,4 +12,4 @@ if("sim" IN_LIST LOOM_TEST_LABELS_NOT_BUILT)
   set_property(DIRECTORY PROPERTY EXCLUDE_FROM_ALL ON)
 endif()
 loom_sim_library(loom_sim_faults sim_faults SOURCES src/harness.cpp src/campaign.cpp
-  DEPS loom::sim loom::panda_controller loom::canopen loom::cia402 loom::can loom::core)
+  DEPS loom::sim loom::controller loom::canopen loom::cia402 loom::can loom::core)

@@ -19,7 +19,7 @@ target_compile_options(loom_paper_experiments PRIVATE -Wall -Wextra -Wshadow)
 # The Franka cubby experiments (cubbies, speeds): the fabric alone, or loom-panda's
 # controller against the simulated arm in lockstep (--plant sim).
 add_library(loom_paper_cubbies STATIC src/cubbies.cpp src/cubbies_command.cpp)
-target_link_libraries(loom_paper_cubbies PUBLIC loom_paper_experiments loom::panda loom::panda_controller
+target_link_libraries(loom_paper_cubbies PUBLIC loom_paper_experiments loom::panda loom::controller
                       loom::sim)
 target_compile_options(loom_paper_cubbies PRIVATE -Wall -Wextra -Wshadow)
 

@@ -1,7 +1,7 @@
 // The cubby experiments (see cubbies.hpp). Host-only.
 //
 // Two plants. sim (the default): the controller of loom-panda
-// (platform/programs/panda PandaController) brings seven virtual CiA 402
+// (platform/controller PandaController) brings seven virtual CiA 402
 // drives up and runs the fabric as its trajectory generator against sim's
 // simulated arm (rigid-body dynamics, the drives' position loops), all on the
 // in-process virtual bus in lockstep (lockstep.hpp) -- the issue's "simulated
@@ -17,7 +17,7 @@
 #include <memory>
 #include <numbers>
 
-#include "loom/programs/panda/lockstep.hpp"
+#include "loom/platform/controller/lockstep.hpp"
 #include "loom/robots/panda/cubby_fabric_params_by_name.hpp"
 #include "loom/robots/panda/motion_generator.hpp"
 #include "loom/sim/scene/scene.hpp"

@@ -1,7 +1,7 @@
 #pragma once
 // The fault campaign's harness (issue 10): the PandaController and the
 // simulated arm (sim/arm) in lockstep on the in-process virtual bus, as
-// platform/programs/panda/lockstep.hpp runs them, with what a fault campaign
+// platform/controller/lockstep.hpp runs them, with what a fault campaign
 // needs on top:
 //   - a third node on every bus (the "intruder"): hostile frames, a babbling
 //     node, impersonated PDOs are sent from it, as from another device;
@@ -27,7 +27,7 @@
 #include <span>
 
 #include "loom/platform/can/virtual_bus.hpp"
-#include "loom/programs/panda/controller.hpp"
+#include "loom/platform/controller/controller.hpp"
 #include "loom/sim/scene/cubby_world.hpp"
 #include "loom/sim/scene/scene.hpp"
 #include "loom/sim/simulated_arm.hpp"

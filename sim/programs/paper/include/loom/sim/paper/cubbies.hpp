@@ -24,7 +24,7 @@ std::vector<CubbyBase> paper_bases();
 
 /// What moves the arm in a run.
 enum class CubbyPlant {
-  /// The controller of platform/programs/panda (PandaController, lockstep.hpp)
+  /// The controller of platform/controller (PandaController, lockstep.hpp)
   /// against sim's simulated arm -- rigid-body dynamics, seven virtual CiA 402
   /// drives with their own position loops -- on the in-process virtual bus, in
   /// lockstep: exactly reproducible. Measured on the arm's true state.

@@ -20,10 +20,10 @@
 #include "loom/platform/rt/monotonic_clock.hpp"
 #include "loom/platform/rt/rt_setup.hpp"
 #include "loom/platform/socketcan/socketcan_bus.hpp"
-#include "loom/programs/panda/controller.hpp"
+#include "loom/platform/controller/controller.hpp"
 #include "loom/robots/panda/cubby_fabric_params_by_name.hpp"
 #if LOOM_PANDA_HAVE_SIM
-#include "loom/programs/panda/lockstep.hpp"
+#include "loom/platform/controller/lockstep.hpp"
 #include "loom/sim/scene/cubby_world.hpp"
 #include "loom/sim/simulated_arm.hpp"
 #endif

@@ -3,7 +3,7 @@
 #include <doctest/doctest.h>
 
 #include "ideal_drives.hpp"
-#include "loom/programs/panda/lockstep.hpp"
+#include "loom/platform/controller/lockstep.hpp"
 #include "loom/test/alloc_counter.hpp"
 
 using namespace loom;

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "ideal_drives.hpp"
-#include "loom/programs/panda/lockstep.hpp"
+#include "loom/platform/controller/lockstep.hpp"
 
 using namespace loom;
 using namespace loom::controller;

@@ -1,7 +1,7 @@
 // PandaController: bring-up, cubby tour and safe stop (see controller.hpp).
 // Nothing here allocates; the only stdio use is snprintf into fixed names at
 // set-up (make_point_target).
-#include "loom/programs/panda/controller.hpp"
+#include "loom/platform/controller/controller.hpp"
 
 #include <cmath>
 #include <cstdio>

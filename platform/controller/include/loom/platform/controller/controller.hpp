@@ -42,7 +42,7 @@ inline constexpr std::size_t event_capacity = 64;
 /// The highest end-effector execution speed (CubbyFabricParams::desired_speed_m_s)
 /// the controller runs: the paper's fastest is 2.0 m/s (Table config_path_diff),
 /// and the motion generator's time scaling is tested to 2.5 m/s without contact
-/// (tests/platform/panda_controller/sim_speeds_test.cpp). Beyond it the fabric's
+/// (tests/platform/controller/sim_speeds_test.cpp). Beyond it the fabric's
 /// paths are played slower than asked anyway (at 5 m/s the fault campaign's tour
 /// missed its target in 8 s); start() refuses such a model with
 /// StartupError::invalid_execution_speed before anything is sent.

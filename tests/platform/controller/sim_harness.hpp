@@ -2,7 +2,7 @@
 // lockstep tests (sim_lockstep_test.cpp) and the speed sweep (sim_speeds_test.cpp).
 #pragma once
 
-#include "loom/programs/panda/lockstep.hpp"
+#include "loom/platform/controller/lockstep.hpp"
 #include "loom/sim/scene/cubby_world.hpp"
 #include "loom/sim/simulated_arm.hpp"
 

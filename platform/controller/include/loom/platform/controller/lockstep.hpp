@@ -24,7 +24,7 @@
 #include <span>
 
 #include "loom/platform/can/virtual_bus.hpp"
-#include "loom/programs/panda/controller.hpp"
+#include "loom/platform/controller/controller.hpp"
 
 namespace loom::controller {
 
