@@ -146,6 +146,27 @@ TEST_CASE("every geometric term is HD2: pi(x, l xd) = l^2 pi(x, xd), with an HD0
   check_hd2(limit, rng, S(0.05), S(2));
   DefaultConfigTerm<3> dc;
   check_hd2(dc, rng, S(-2), S(2));
+  dc.params.path_damping = S(4);  // -b |xd| xd is HD2 as well
+  check_hd2(dc, rng, S(-2), S(2));
+}
+
+TEST_CASE(
+    "the default configuration's path damping adds -b |xd| xd to the geometry and nothing to the energy") {
+  test::Random rng(19);
+  for (int k = 0; k < 50; ++k) {
+    const Vec<3> x = rng.vec<3>(S(-2), S(2)), xd = rng.vec<3>(S(-2), S(2));
+    DefaultConfigTerm<3> plain, damped;
+    damped.params.path_damping = S(3);
+    const TermEval<3> a = plain.evaluate(x, xd), b = damped.evaluate(x, xd);
+    CHECK(test::close(b.pi, Vec<3>(a.pi - S(3) * xd.norm() * xd), test::identity_tolerance()));
+    CHECK(test::close(b.Mpi, Vec<3>(plain.params.lambda_dc * b.pi), test::identity_tolerance()));
+    CHECK(b.M == a.M);
+    CHECK(b.f == a.f);
+    CHECK(b.L == a.L);
+    // Lagrangian form: no damping (the paper's pi_l is position-only).
+    damped.params.form = plain.params.form = PolicyForm::lagrangian;
+    CHECK(damped.evaluate(x, xd).pi == plain.evaluate(x, xd).pi);
+  }
 }
 
 TEST_CASE("Lagrangian forms are not HD2 (the HD2 check can fail)") {

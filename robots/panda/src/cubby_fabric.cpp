@@ -12,14 +12,9 @@ std::array<Vec<dof>, default_configuration_count> cubby_default_configurations()
   // Hand pointing away from the base at about 0.5 m reach and cubby height
   // (TCP near (0.51, 0, 0.47) for the front one, the approach axis 0.47 rad
   // below horizontal); the other four turn joint 1 by +-pi/4 and +-pi/2.
-  // Joint 7 at pi/4 keeps the fingers level. Joint 6 is at 3.3 rad, 0.45 rad
-  // below its upper limit (3.7525): at 3.5 (TCP z 0.52, approach 0.27 rad
-  // down) the posture pull held joint 6 within 0.25 rad of the limit, and reaching the
-  // near cubbies of the perturbed bases (hand closer to the base) folded it
-  // the rest of the way -- into the motion generator's limit clamp and a stop
-  // by the supervisor (five start cubbies on four bases, all nine pairs from
-  // each). With 3.3 the sim-plant sweep of the nominal base went from 95.6 %
-  // to 98.9 % (loom-paper cubbies --bases nominal).
+  // Joint 7 at pi/4 keeps the fingers level. Joint 6 at 3.3 rad keeps 0.45 rad
+  // from its upper limit (3.7525) for the near cubbies of the perturbed bases
+  // (docs/tuning.md, "Default configurations").
   constexpr Scalar base[dof] = {
       0, Scalar(-0.5), 0, Scalar(-2.7), 0, Scalar(3.3), Scalar(std::numbers::pi / 4)};
   constexpr Scalar turn[default_configuration_count] = {

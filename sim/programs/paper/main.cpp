@@ -20,8 +20,12 @@ constexpr Subcommand subcommands[] = {
      loom::paper::planar_command},
     {"particles", "14 particles around a circular obstacle: path consistency and speed control",
      loom::paper::particles_command},
-    {"cubbies", "Franka Panda in the cubbies: 90 pairs on 8 bases, layer ablation", loom::paper::cubbies_command},
+    {"cubbies",
+     "Franka Panda in the cubbies: 90 pairs on 8 bases, layer ablation; --random N: a random family",
+     loom::paper::cubbies_command},
     {"speeds", "Franka Panda path consistency across 5 execution speeds", loom::paper::speeds_command},
+    {"params", "the cubby fabric's parameters --set can change, with their defaults",
+     loom::paper::params_command},
 };
 
 void print_usage(std::FILE* to) {

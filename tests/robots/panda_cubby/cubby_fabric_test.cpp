@@ -99,23 +99,28 @@ TEST_CASE("cubby terms' metrics and curvature terms match finite differences of 
 }
 
 TEST_CASE("the cubby fabric's geometry is HD2: scaling qd by l scales the geometry force by l^2") {
-  const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
-  panda::CubbyFabricData a, b;
-  std::mt19937 rng(5);
-  const panda::CubbyGoal goal{model.scene.cubbies[model.scene.find("left-high")].target,
-                              model.scene.find("left-high")};
-  for (int i = 0; i < 50; ++i) {
-    const Vec<7> q = random_configuration(rng);
-    Vec<7> qd = random_velocity(rng);
-    const Scalar l = Scalar(2.5);
-    panda::evaluate_cubby_fabric(model, a, goal, q, qd);
-    panda::evaluate_cubby_fabric(model, b, goal, q, Vec<7>(l * qd));
-    // The velocity gates (xd < 0) see the same sign under l > 0, so the geometry scales exactly.
-    const Scalar scale = Scalar(1) + a.channels.geometry.Mpi.norm() * l * l;
-    CHECK((b.channels.geometry.Mpi - l * l * a.channels.geometry.Mpi).norm() <=
-          (is_double ? Scalar(1e-9) : Scalar(1e-3)) * scale);
-    CHECK((b.channels.energy.M - a.channels.energy.M).norm() <=
-          (is_double ? Scalar(1e-9) : Scalar(1e-3)) * (1 + a.channels.energy.M.norm()));
+  // With the posture's path damping -b |qd| qd too (DefaultConfigTerm::Params::path_damping).
+  for (const Scalar path_damping : {Scalar(0), Scalar(5)}) {
+    panda::CubbyFabricParams params;
+    params.default_config.path_damping = path_damping;
+    const panda::CubbyFabricModel model = panda::make_cubby_fabric_model({}, params);
+    panda::CubbyFabricData a, b;
+    std::mt19937 rng(5);
+    const panda::CubbyGoal goal{model.scene.cubbies[model.scene.find("left-high")].target,
+                                model.scene.find("left-high")};
+    for (int i = 0; i < 50; ++i) {
+      const Vec<7> q = random_configuration(rng);
+      Vec<7> qd = random_velocity(rng);
+      const Scalar l = Scalar(2.5);
+      panda::evaluate_cubby_fabric(model, a, goal, q, qd);
+      panda::evaluate_cubby_fabric(model, b, goal, q, Vec<7>(l * qd));
+      // The velocity gates (xd < 0) see the same sign under l > 0, so the geometry scales exactly.
+      const Scalar scale = Scalar(1) + a.channels.geometry.Mpi.norm() * l * l;
+      CHECK((b.channels.geometry.Mpi - l * l * a.channels.geometry.Mpi).norm() <=
+            (is_double ? Scalar(1e-9) : Scalar(1e-3)) * scale);
+      CHECK((b.channels.energy.M - a.channels.energy.M).norm() <=
+            (is_double ? Scalar(1e-9) : Scalar(1e-3)) * (1 + a.channels.energy.M.norm()));
+    }
   }
 }
 

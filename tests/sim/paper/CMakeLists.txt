@@ -9,3 +9,11 @@ if(TARGET loom_paper_cubbies)
   # The cubby path-consistency experiment (about 45 s CPU in release).
   loom_add_doctest(test_sim_paper_speeds SOURCES speeds_test.cpp LIBS loom_paper_cubbies LABELS experiment TIMEOUT 300)
 endif()
+if(TARGET loom-paper AND NOT "experiment" IN_LIST LOOM_TEST_LABELS_NOT_BUILT)
+  # docs/tuning.md's table of defaults and its --set names against the program (no motion run;
+  # where loom-paper is not built by default, neither is this test).
+  loom_program_command(loom_paper_command loom-paper)
+  add_test(NAME test_docs_tuning COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/tuning_doc_test.sh
+           ${PROJECT_SOURCE_DIR}/docs/tuning.md ${loom_paper_command})
+  set_tests_properties(test_docs_tuning PROPERTIES TIMEOUT 60)
+endif()

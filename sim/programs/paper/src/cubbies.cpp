@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <memory>
 #include <numbers>
+#include <random>
 
 #include "loom/platform/controller/lockstep.hpp"
 #include "loom/robots/panda/cubby_fabric_params_by_name.hpp"
@@ -122,15 +123,16 @@ panda::CubbyGoal goal_of(const panda::CubbyFabricModel& model, int cubby) {
   return panda::CubbyGoal{model.scene.cubbies[cubby].target, cubby};
 }
 
-/// Drives `gen` toward cubby `to` for the time limit, measuring as it goes.
-PairResult drive(const panda::CubbyFabricModel& model, panda::CubbyMotionGenerator& gen, int from, int to,
-                 const CubbyRunOptions& options, double t0, CubbyTrace* trace) {
+/// Drives `gen` toward `goal` (a point in cubby goal.cubby) for the time limit, measuring as it goes.
+PairResult drive(const panda::CubbyFabricModel& model, panda::CubbyMotionGenerator& gen, int from,
+                 const panda::CubbyGoal& goal, const CubbyRunOptions& options, double t0, CubbyTrace* trace) {
   constexpr double dt = 1e-3;
+  const int to = goal.cubby;
   PairResult r;
   r.from = from;
   r.to = to;
   r.min_clearance_m = 1e9;
-  gen.set_goal(goal_of(model, to));
+  gen.set_goal(goal);
   const long steps = static_cast<long>(options.time_limit_s / dt + 0.5);
   Vec<3> previous_ee = Vec<3>::Zero();
   bool have_previous = false;
@@ -164,6 +166,11 @@ PairResult drive(const panda::CubbyFabricModel& model, panda::CubbyMotionGenerat
   r.reached = r.final_error_m < options.reach_tolerance_m &&
               panda::nearest_cubby(model.scene, gen.fabric().end_effector.x) == to;
   r.success = r.reached && r.contacts == 0 && !r.limit_violation;
+  if (!r.success)
+    r.note = !r.reached ? (r.final_error_m < options.reach_tolerance_m ? "ended outside the target cubby"
+                                                                       : "not reached in time")
+             : r.contacts > 0 ? "contact"
+                              : "joint limit";
   return r;
 }
 
@@ -239,8 +246,10 @@ std::uint64_t seconds_to_ns(double s) {
 /// One controller run through `targets` (cubby indices) from configuration
 /// q0; per target a PairResult measured on the arm's true state.
 std::vector<PairResult> run_sim(const panda::CubbyFabricModel& model, const Vec<dof>& q0,
-                                const std::vector<int>& targets, const CubbyRunOptions& options, double t0,
-                                CubbyTrace* trace) {
+                                const std::vector<panda::CubbyGoal>& goals, const CubbyRunOptions& options,
+                                double t0, CubbyTrace* trace) {
+  std::vector<int> targets;
+  for (const panda::CubbyGoal& g : goals) targets.push_back(g.cubby);
   controller::ControllerOptions co;
   co.reached_distance_m = Scalar(options.reach_tolerance_m);
   co.target_time_limit_ns = seconds_to_ns(options.time_limit_s);
@@ -251,7 +260,7 @@ std::vector<PairResult> run_sim(const panda::CubbyFabricModel& model, const Vec<
   auto h = std::make_unique<SimLockstep>(model, co, arm.buses, arm);
   std::vector<controller::Target> tour(targets.size());
   for (std::size_t i = 0; i < targets.size(); ++i) {
-    tour[i].goal = goal_of(model, targets[i]);
+    tour[i].goal = goals[i];
     std::snprintf(tour[i].name.data(), tour[i].name.size(), "%s", model.scene.cubbies[targets[i]].name);
   }
   std::vector<PairResult> out(targets.size());
@@ -347,7 +356,7 @@ std::vector<PairResult> run_sim(const panda::CubbyFabricModel& model, const Vec<
     r.final_error_m = double(tr.final_error_m);
     bool in_cubby = true;
     if (i + 1 == targets.size()) {
-      r.final_error_m = double((ee - model.scene.cubbies[targets[i]].target).norm());
+      r.final_error_m = double((ee - goals[i].target).norm());
       in_cubby = panda::nearest_cubby(model.scene, ee) == targets[i];
     }
     r.reached = tr.outcome == controller::TargetOutcome::reached &&
@@ -397,21 +406,25 @@ PairResult judged_with_start(PairResult r, const PairResult& start) {
   return r;
 }
 
-PairResult run_pair(const panda::CubbyFabricModel& base_model, int from, int to,
-                    const CubbyRunOptions& options, CubbyTrace* trace) {
+PairResult run_pair(const panda::CubbyFabricModel& model, int from, int to, const CubbyRunOptions& options,
+                    CubbyTrace* trace) {
+  return run_between(model, goal_of(model, from), goal_of(model, to), options, trace);
+}
+
+PairResult run_between(const panda::CubbyFabricModel& base_model, const panda::CubbyGoal& start,
+                       const panda::CubbyGoal& goal, const CubbyRunOptions& options, CubbyTrace* trace) {
   const panda::CubbyFabricModel model = with_options(base_model, options);
-  const Vec<dof> q0 = model.default_configurations[panda::select_default_configuration(
-      model, model.scene.cubbies[from].target)];
+  const Vec<dof> q0 = model.default_configurations[panda::select_default_configuration(model, start.target)];
   if (options.plant == CubbyPlant::sim) {
-    const std::vector<PairResult> legs = run_sim(model, q0, {from, to}, options, 0, trace);
+    const std::vector<PairResult> legs = run_sim(model, q0, {start, goal}, options, 0, trace);
     return judged_with_start(legs[1], legs[0]);
   }
   panda::CubbyMotionGenerator gen(model, limits_of(options));
   gen.reset(q0);
   CubbyRunOptions settle = options;
   settle.time_limit_s = options.settle_s;
-  const PairResult start = drive(model, gen, -1, from, settle, 0, nullptr);
-  return judged_with_start(drive(model, gen, from, to, options, 0, trace), start);
+  const PairResult first = drive(model, gen, -1, start, settle, 0, nullptr);
+  return judged_with_start(drive(model, gen, start.cubby, goal, options, 0, trace), first);
 }
 
 std::vector<PairResult> run_tour(const panda::CubbyFabricModel& base_model, const std::vector<int>& cubbies,
@@ -421,16 +434,114 @@ std::vector<PairResult> run_tour(const panda::CubbyFabricModel& base_model, cons
   const panda::CubbyFabricModel model = with_options(base_model, options);
   const Vec<dof> q0 = model.default_configurations[panda::select_default_configuration(
       model, model.scene.cubbies[cubbies[0]].target)];
-  if (options.plant == CubbyPlant::sim) return run_sim(model, q0, cubbies, options, 0, trace);
+  std::vector<panda::CubbyGoal> goals;
+  for (int c : cubbies) goals.push_back(goal_of(model, c));
+  if (options.plant == CubbyPlant::sim) return run_sim(model, q0, goals, options, 0, trace);
   panda::CubbyMotionGenerator gen(model, limits_of(options));
   gen.reset(q0);
   double t0 = 0;
   int from = -1;
   for (int c : cubbies) {
-    out.push_back(drive(model, gen, from, c, options, t0, trace));
+    out.push_back(drive(model, gen, from, goal_of(model, c), options, t0, trace));
     t0 = trace && !trace->t.empty() ? trace->t.back() : t0 + options.time_limit_s;
     from = c;
   }
+  return out;
+}
+
+namespace {
+
+/// SplitMix64 (Steele, Lea and Flood 2014): decorrelates the seeds of neighbouring problems.
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+/// Uniform in [0, 1) from the top 53 bits of one draw.
+double unit(std::mt19937_64& rng) {
+  return double(rng() >> 11) * 0x1.0p-53;
+}
+
+double uniform(std::mt19937_64& rng, double lo, double hi) {
+  return lo + (hi - lo) * unit(rng);
+}
+
+/// A point uniform in cubby `c`'s 0.3 m box (robot frame), at least `clearance` from every wall of
+/// the scene and behind the opening plane by as much (rejection sampling).
+Vec<3> point_in_cubby(const panda::CubbyScene& scene, const panda::Cubby& c, double clearance,
+                      std::mt19937_64& rng) {
+  constexpr double half = double(panda::CubbyLayout::cubby_size) / 2;
+  const Vec<3> vertical = Vec<3>::UnitZ();
+  const Vec<3> lateral = vertical.cross(c.outward).normalized();
+  const Vec<3> center = c.opening_center - Scalar(half) * c.outward;
+  for (;;) {
+    const Vec<3> p = center + Scalar(uniform(rng, -half, half)) * c.outward +
+                     Scalar(uniform(rng, -half, half)) * lateral +
+                     Scalar(uniform(rng, -half, half)) * vertical;
+    const double depth = -double((p - c.opening_center).dot(c.outward));
+    if (depth >= clearance && double(scene.distance(p).distance) >= clearance) return p;
+  }
+}
+
+}  // namespace
+
+CubbyProblem random_cubby_problem(std::uint64_t seed, int index, const RandomCubbyFamily& family) {
+  std::mt19937_64 rng(splitmix64(seed ^ splitmix64(std::uint64_t(index))));
+  CubbyProblem p;
+  p.index = index;
+  p.base.x = Scalar(uniform(rng, -family.base_xy_m, family.base_xy_m));
+  p.base.y = Scalar(uniform(rng, -family.base_xy_m, family.base_xy_m));
+  p.base.yaw = Scalar(uniform(rng, -family.base_yaw_rad, family.base_yaw_rad));
+  const panda::CubbyScene scene = panda::make_cubby_scene(p.base);
+  const auto n = std::uint64_t(panda::reachable_cubby_count);
+  const std::uint64_t a = rng() % n;
+  const std::uint64_t b = (a + 1 + rng() % (n - 1)) % n;  // uniform among the other nine
+  p.start.cubby = scene.reachable(std::size_t(a));
+  p.goal.cubby = scene.reachable(std::size_t(b));
+  p.start.target = point_in_cubby(scene, scene.cubbies[p.start.cubby], family.wall_clearance_m, rng);
+  p.goal.target = point_in_cubby(scene, scene.cubbies[p.goal.cubby], family.wall_clearance_m, rng);
+  return p;
+}
+
+RandomSweepResult run_random(std::uint64_t seed, int first, int n, const CubbyRunOptions& options,
+                             const RandomCubbyFamily& family,
+                             const std::function<void(const std::string&)>& progress) {
+  RandomSweepResult out;
+  out.seed = seed;
+  out.min_clearance_m = 1e9;
+  double time_sum = 0;
+  int timed = 0;
+  for (int i = first; i < first + n; ++i) {
+    const CubbyProblem problem = random_cubby_problem(seed, i, family);
+    const panda::CubbyFabricModel model = panda::make_cubby_fabric_model(problem.base);
+    const PairResult r = run_between(model, problem.start, problem.goal, options);
+    ++out.n;
+    out.successes += r.success ? 1 : 0;
+    out.contacts += r.contacts > 0 ? 1 : 0;
+    out.limit_violations += r.limit_violation ? 1 : 0;
+    out.min_clearance_m = std::min(out.min_clearance_m, r.min_clearance_m);
+    if (r.time_to_target_s >= 0) {
+      time_sum += r.time_to_target_s;
+      ++timed;
+    }
+    if (progress) {
+      char line[320];
+      std::snprintf(
+          line, sizeof line,
+          "  [seed %llu #%d] base (%+.3f, %+.3f, %+.1f deg) %-17s -> %-17s %s  error %.4f m  t %.2f s  "
+          "clearance %.3f m%s%s",
+          static_cast<unsigned long long>(seed), i, double(problem.base.x), double(problem.base.y),
+          double(problem.base.yaw) * 180 / std::numbers::pi, model.scene.cubbies[problem.start.cubby].name,
+          model.scene.cubbies[problem.goal.cubby].name, r.success ? "ok  " : "FAIL", r.final_error_m,
+          r.time_to_target_s, r.min_clearance_m, r.note.empty() ? "" : "  -- ", r.note.c_str());
+      progress(line);
+    }
+    out.problems.push_back(problem);
+    out.results.push_back(r);
+  }
+  out.mean_time_s = timed > 0 ? time_sum / timed : -1;
   return out;
 }
 
@@ -556,6 +667,14 @@ SpeedsResult run_speeds(const panda::CubbyFabricModel& model, const SpeedsOption
       r.ee.push_back(r.trace.ee.back());
     }
     for (double sp : r.trace.speed) r.peak_ee_speed_m_s = std::max(r.peak_ee_speed_m_s, sp);
+    for (std::size_t k = 1; k < r.trace.q.size(); ++k) {
+      const double dt = r.trace.t[k] - r.trace.t[k - 1];
+      if (!(dt > 0)) continue;  // the joints of two legs meet at one instant
+      for (int j = 0; j < dof; ++j)
+        r.peak_joint_speed_ratio[j] =
+            std::max(r.peak_joint_speed_ratio[j], std::fabs(double(r.trace.q[k](j) - r.trace.q[k - 1](j))) /
+                                                      dt / panda::PandaModel::qd_max_rad_s[j]);
+    }
     for (std::size_t k = 1; k < r.q.size(); ++k)
       r.peak_joint_speed_rad_s =
           std::max(r.peak_joint_speed_rad_s, double((r.q[k] - r.q[k - 1]).norm()) / (1e-3 * double(step)));

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <string>
 
+#include "loom/robots/panda/cubby_fabric_params_by_name.hpp"
 #include "loom/sim/paper/command.hpp"
 #include "loom/sim/paper/cubbies.hpp"
 #include "loom/sim/paper/output.hpp"
@@ -26,10 +27,14 @@ struct CubbyOptions {
   double time_limit_s = 10;
   CubbyPlant plant = CubbyPlant::sim;
   bool plant_given = false;
+  bool both_plants = false;  ///< speeds --plant both: the ideal plant's table and the sim plant's beside it
   double dwell_s = 0.2;
   std::string pair_from, pair_to;                             ///< --pair FROM,TO: that one pair only
   std::vector<std::pair<std::string, double>> fabric_params;  ///< --set NAME=VALUE
   std::vector<std::string> tour;                              ///< speeds --tour A,B,...
+  int random_n = 0;                                           ///< cubbies --random N (0: the named pairs)
+  unsigned long long seed = 1;                                ///< cubbies --seed S
+  int first = 0;                                              ///< cubbies --first K
 };
 
 std::string parse(int argc, char** argv, CubbyOptions& o) {
@@ -51,9 +56,10 @@ std::string parse(int argc, char** argv, CubbyOptions& o) {
       o.bases = v;
     } else if (a == "--plant") {
       const char* v = value("--plant");
-      if (!v || (std::strcmp(v, "sim") != 0 && std::strcmp(v, "ideal") != 0))
-        return "--plant needs sim or ideal";
+      if (!v || (std::strcmp(v, "sim") != 0 && std::strcmp(v, "ideal") != 0 && std::strcmp(v, "both") != 0))
+        return "--plant needs sim or ideal (speeds: also both)";
       o.plant = std::strcmp(v, "sim") == 0 ? CubbyPlant::sim : CubbyPlant::ideal;
+      o.both_plants = std::strcmp(v, "both") == 0;
       o.plant_given = true;
     } else if (a == "--pair") {
       const char* v = value("--pair");
@@ -87,6 +93,19 @@ std::string parse(int argc, char** argv, CubbyOptions& o) {
         if (!comma) break;
         p = comma + 1;
       }
+    } else if (a == "--random") {
+      const char* v = value("--random");
+      if (!v || std::atoi(v) <= 0) return "--random needs a number of problems > 0";
+      o.random_n = std::atoi(v);
+    } else if (a == "--seed") {
+      const char* v = value("--seed");
+      char* end = nullptr;
+      if (v) o.seed = std::strtoull(v, &end, 10);
+      if (!v || end == v || *end != '\0') return "--seed needs a non-negative integer";
+    } else if (a == "--first") {
+      const char* v = value("--first");
+      if (!v || std::atoi(v) < 0) return "--first needs an index >= 0";
+      o.first = std::atoi(v);
     } else if (a == "--no-ablation") {
       o.ablation = false;
     } else if (a == "--time-limit") {
@@ -167,6 +186,60 @@ int one_pair(const CubbyOptions& o, const std::vector<CubbyBase>& bases, const C
   return failures == 0 ? 0 : 1;
 }
 
+std::string vec3_json(const Vec<3>& v) {
+  return Json::array({Json::number(double(v.x())), Json::number(double(v.y())), Json::number(double(v.z()))});
+}
+
+/// --random N --seed S: problems first .. first + N - 1 of the random family.
+int random_family(const CubbyOptions& o, const CubbyRunOptions& run) {
+  std::fprintf(stderr, "cubbies: random family, seed %llu, problems %d..%d, plant %s\n", o.seed, o.first,
+               o.first + o.random_n - 1, to_string(run.plant));
+  const RandomSweepResult r = run_random(o.seed, o.first, o.random_n, run, RandomCubbyFamily{}, to_stderr);
+  std::printf(
+      "random cubby problems (seed %llu, %d from #%d, plant %s): success %.1f%% (%d of %d)  contacts %d  "
+      "limit violations %d  mean time %.2f s  min clearance %.3f m\n",
+      o.seed, r.n, o.first, to_string(run.plant), 100 * r.success_rate(), r.successes, r.n, r.contacts,
+      r.limit_violations, r.mean_time_s, r.min_clearance_m);
+  std::vector<std::string> failures;
+  const panda::CubbyScene names = panda::make_cubby_scene();
+  for (std::size_t i = 0; i < r.results.size(); ++i) {
+    const PairResult& p = r.results[i];
+    if (p.success) continue;
+    const CubbyProblem& q = r.problems[i];
+    std::printf("  #%d base (%+.3f, %+.3f, %+.3f rad) %s -> %s: %s, error %.4f m\n", q.index,
+                double(q.base.x), double(q.base.y), double(q.base.yaw), names.cubbies[q.start.cubby].name,
+                names.cubbies[q.goal.cubby].name, p.note.c_str(), p.final_error_m);
+    failures.push_back(Json::object({{"index", Json::number(q.index)},
+                                     {"base", Json::object({{"x_m", Json::number(double(q.base.x))},
+                                                            {"y_m", Json::number(double(q.base.y))},
+                                                            {"yaw_rad", Json::number(double(q.base.yaw))}})},
+                                     {"from", Json::string(names.cubbies[q.start.cubby].name)},
+                                     {"to", Json::string(names.cubbies[q.goal.cubby].name)},
+                                     {"start_m", vec3_json(q.start.target)},
+                                     {"target_m", vec3_json(q.goal.target)},
+                                     {"final_error_m", Json::number(p.final_error_m)},
+                                     {"time_to_target_s", Json::number(p.time_to_target_s)},
+                                     {"contacts", Json::number(p.contacts)},
+                                     {"limit_violation", Json::boolean(p.limit_violation)},
+                                     {"note", Json::string(p.note)}}));
+  }
+  if (o.common.json)
+    std::printf("%s\n", Json::object({{"experiment", Json::string("cubbies-random")},
+                                      {"plant", Json::string(to_string(run.plant))},
+                                      {"seed", Json::number(double(o.seed))},
+                                      {"first", Json::number(o.first)},
+                                      {"n", Json::number(r.n)},
+                                      {"success", Json::number(r.success_rate())},
+                                      {"successes", Json::number(r.successes)},
+                                      {"contacts", Json::number(r.contacts)},
+                                      {"limit_violations", Json::number(r.limit_violations)},
+                                      {"mean_time_s", Json::number(r.mean_time_s)},
+                                      {"min_clearance_m", Json::number(r.min_clearance_m)},
+                                      {"failures", Json::array(failures)}})
+                            .c_str());
+  return 0;
+}
+
 }  // namespace
 
 int cubbies_command(int argc, char** argv) {
@@ -180,7 +253,8 @@ int cubbies_command(int argc, char** argv) {
         "usage: loom-paper cubbies [--plant sim|ideal] [--bases all|NAME] [--pairs N] [--no-ablation]\n"
         "                          [--time-limit S] [--dwell S] [--out DIR] [--json]\n"
         "       loom-paper cubbies --pair FROM,TO [--plant sim|ideal] [--bases NAME] [--out DIR]\n"
-        "       (both: [--set NAME=VALUE]... changes a fabric parameter for the run, as in loom-paper "
+        "       loom-paper cubbies --random N [--seed S] [--first K] [--plant sim|ideal] [--json]\n"
+        "       (all: [--set NAME=VALUE]... changes a fabric parameter for the run, as in loom-paper "
         "speeds)\n\n"
         "The paper's Franka cubby experiment: every ordered pair of the 10 reachable cubbies (90), the end\n"
         "effector reaching the first and then sent to the second. Success: within 1 cm of the target,\n"
@@ -201,6 +275,12 @@ int cubbies_command(int argc, char** argv) {
         "1-2, 1-3) on the nominal base. --pairs N runs only the first N pairs of each sweep (fixed order).\n"
         "--pair FROM,TO runs one pair (e.g. front-low-left,right-high) on each chosen base and, with --out,\n"
         "writes its trajectory (pair_<base>.csv: t, q1..q7, end effector x y z, speed).\n"
+        "--random N: N problems of the random family instead (problems K .. K+N-1 of seed S, default\n"
+        "seed 1, K 0; the same problems on every run): the base at x, y uniform in +-0.1 m and yaw in\n"
+        "+-35 deg, start and target uniform inside two different reachable cubbies, at least 3 cm from\n"
+        "every wall and behind the opening; the arm settles at the start point, then goes to the target.\n"
+        "Success as for the pairs. The tuning record (docs/tuning.md) names the training and validation\n"
+        "seeds.\n"
         "Fabric parameters: robots/panda/include/loom/robots/panda/cubby_fabric.hpp "
         "(CubbyFabricParams).\n\n%s",
         common_options_help());
@@ -221,6 +301,7 @@ int cubbies_command(int argc, char** argv) {
   run.dwell_s = o.dwell_s;
   run.fabric_params = o.fabric_params;
   if (!o.pair_from.empty()) return one_pair(o, bases, run);
+  if (o.random_n > 0) return random_family(o, run);
   std::vector<std::string> base_items, ablation_items;
   std::vector<SweepSummary> sweeps;
   std::printf("cubby pairs (layers 1-3, %.0f s per target, plant %s):\n", run.time_limit_s,
@@ -285,6 +366,36 @@ int cubbies_command(int argc, char** argv) {
   return 0;
 }
 
+int params_command(int argc, char** argv) {
+  CommonOptions common;
+  if (auto e = parse_common_options(argc, argv, 1, common); !e.empty()) {
+    std::fprintf(stderr, "loom-paper params: %s (try --help)\n", e.c_str());
+    return 2;
+  }
+  if (common.help) {
+    std::printf(
+        "usage: loom-paper params [--json]\n\n"
+        "The cubby fabric's parameters that --set NAME=VALUE changes (loom-paper cubbies and speeds,\n"
+        "loom-panda), one 'NAME VALUE' line each with its default (CubbyFabricParams,\n"
+        "robots/panda/include/loom/robots/panda/cubby_fabric.hpp). docs/tuning.md lists the same and\n"
+        "records the runs behind the defaults.\n\n%s",
+        common_options_help());
+    return 0;
+  }
+  panda::CubbyFabricParams defaults;
+  std::vector<std::pair<std::string, std::string>> fields;
+  for (const panda::CubbyFabricParamField& f : panda::cubby_fabric_param_fields) {
+    const double v = double(f.field(defaults));
+    std::printf("%s %.15g\n", f.name, v);
+    fields.emplace_back(f.name, Json::number(v));
+  }
+  if (common.json)
+    std::printf(
+        "%s\n",
+        Json::object({{"experiment", Json::string("params")}, {"defaults", Json::object(fields)}}).c_str());
+  return 0;
+}
+
 int speeds_command(int argc, char** argv) {
   CubbyOptions o;
   if (auto e = parse(argc, argv, o); !e.empty()) {
@@ -293,7 +404,7 @@ int speeds_command(int argc, char** argv) {
   }
   if (o.common.help) {
     std::printf(
-        "usage: loom-paper speeds [--plant ideal|sim] [--time-limit S] [--tour A,B,...]\n"
+        "usage: loom-paper speeds [--plant ideal|sim|both] [--time-limit S] [--tour A,B,...]\n"
         "                         [--set NAME=VALUE]... [--out DIR] [--json]\n"
         "\n"
         "Path consistency (paper, \"Experiment Results\", Table config_path_diff): one task, a tour\n"
@@ -311,6 +422,10 @@ int speeds_command(int argc, char** argv) {
         "  --plant sim: loom-panda's controller against the simulated arm in lockstep, with the\n"
         "    limits and the supervisor (see loom-paper cubbies --help); a run the supervisor stops is\n"
         "    compared as far as it went.\n"
+        "  --plant both: the ideal plant's table, then the sim plant's beside it (JSON: \"sim\").\n"
+        "Per speed also: peak |qd_i| / limit_i of every joint (the Panda's velocity limits; JSON\n"
+        "peak_joint_speed_ratio, the largest of the seven, and _per_joint), and the table as a multiple\n"
+        "of the paper's cells (JSON paper_table: the paper's).\n"
         "  --tour A,B,...: another task (cubby names; default the paper's 7: front-mid-left,\n"
         "    right-low, front-low-center, left-high, front-mid-right, left-low, front-low-left), from\n"
         "    rest in the default configuration nearest the first.\n"
@@ -321,6 +436,11 @@ int speeds_command(int argc, char** argv) {
         "%s",
         fabric_param_names(), common_options_help());
     return 0;
+  }
+  if (o.both_plants && !o.common.out_dir.empty()) {
+    std::fprintf(stderr,
+                 "loom-paper speeds: --out writes one plant's paths; use --plant ideal or sim with it\n");
+    return 2;
   }
   SpeedsOptions so;
   so.plant = o.plant_given ? o.plant : CubbyPlant::ideal;
@@ -333,9 +453,8 @@ int speeds_command(int argc, char** argv) {
       std::fprintf(stderr, "loom-paper speeds: no cubby called '%s'\n", n.c_str());
       return 2;
     }
-  std::fprintf(stderr, "speeds: tour through %zu cubbies, plant %s\n", so.tour.size(), to_string(so.plant));
-  const SpeedsResult res = run_speeds(model, so, to_stderr);
   const std::vector<double>& speeds = so.speeds_m_s;
+  const bool paper_speeds = speeds.size() == 5;  // the paper's 0.5 .. 2.0 m/s
   auto print_table = [&](const char* title, const std::vector<std::vector<double>>& t) {
     std::printf("%s\n  speed", title);
     for (double v : speeds) std::printf("  %6.2f", v);
@@ -346,21 +465,69 @@ int speeds_command(int argc, char** argv) {
       std::printf("\n");
     }
   };
-  for (const SpeedRun& r : res.runs)
-    std::printf(
-        "%.2f m/s: %d of %d targets reached, %.2f s, joint path %.2f rad, end-effector path %.2f m, peak "
-        "end-effector speed %.2f m/s, peak joint speed %.2f rad/s\n",
-        r.speed_m_s, r.reached, r.targets, r.duration_s, r.joint_path_rad, r.ee_path_m, r.peak_ee_speed_m_s,
-        r.peak_joint_speed_rad_s);
-  print_table("average arc-length integral in configuration space (rad), mean of both directions:",
-              res.table);
-  std::printf("paper (its Table config_path_diff): 0.0268 .. 0.1193\n");
-  print_table("the same for the end-effector paths (m):", res.ee_table);
-  std::vector<std::string> rows;
-  for (const std::vector<double>& t : res.table) {
-    std::vector<std::string> row;
-    for (double l : t) row.push_back(Json::number(l));
-    rows.push_back(Json::array(row));
+  auto table_json = [](const std::vector<std::vector<double>>& t) {
+    std::vector<std::string> rows;
+    for (const std::vector<double>& r : t) {
+      std::vector<std::string> row;
+      for (double l : r) row.push_back(Json::number(l));
+      rows.push_back(Json::array(row));
+    }
+    return Json::array(rows);
+  };
+  // One plant: run, print, and its JSON fields.
+  auto run_plant = [&](CubbyPlant plant, SpeedsResult& res) {
+    SpeedsOptions po = so;
+    po.plant = plant;
+    std::fprintf(stderr, "speeds: tour through %zu cubbies, plant %s\n", po.tour.size(), to_string(plant));
+    res = run_speeds(model, po, to_stderr);
+    std::printf("plant %s:\n", to_string(plant));
+    for (const SpeedRun& r : res.runs) {
+      std::printf(
+          "%.2f m/s: %d of %d targets reached, %.2f s, joint path %.2f rad, end-effector path %.2f m, peak "
+          "end-effector speed %.2f m/s, peak joint speed %.2f rad/s, peak |qd_i| / limit_i",
+          r.speed_m_s, r.reached, r.targets, r.duration_s, r.joint_path_rad, r.ee_path_m, r.peak_ee_speed_m_s,
+          r.peak_joint_speed_rad_s);
+      for (double x : r.peak_joint_speed_ratio) std::printf(" %.2f", x);
+      std::printf("\n");
+    }
+    print_table("average arc-length integral in configuration space (rad), mean of both directions:",
+                res.table);
+    if (paper_speeds) {
+      std::vector<std::vector<double>> ratio(5, std::vector<double>(5, 0.0));
+      for (std::size_t i = 0; i < 5; ++i)
+        for (std::size_t j = 0; j < 5; ++j)
+          if (i != j) ratio[i][j] = res.table[i][j] / paper_path_table[i][j];
+      print_table("the same as a multiple of the paper's cell (its Table config_path_diff):", ratio);
+    }
+    print_table("the same for the end-effector paths (m):", res.ee_table);
+    std::vector<std::string> peak, peak_joints, reached, targets, peak_ee, joint_path;
+    for (const SpeedRun& r : res.runs) {
+      peak.push_back(Json::number(r.max_peak_joint_speed_ratio()));
+      std::vector<std::string> per_joint;
+      for (double x : r.peak_joint_speed_ratio) per_joint.push_back(Json::number(x));
+      peak_joints.push_back(Json::array(per_joint));
+      reached.push_back(Json::number(r.reached));
+      targets.push_back(Json::number(r.targets));
+      peak_ee.push_back(Json::number(r.peak_ee_speed_m_s));
+      joint_path.push_back(Json::number(r.joint_path_rad));
+    }
+    return std::vector<std::pair<std::string, std::string>>{
+        {"plant", Json::string(to_string(plant))},
+        {"table", table_json(res.table)},
+        {"ee_table", table_json(res.ee_table)},
+        {"reached", Json::array(reached)},
+        {"targets", Json::array(targets)},
+        {"peak_joint_speed_ratio", Json::array(peak)},
+        {"peak_joint_speed_ratio_per_joint", Json::array(peak_joints)},
+        {"peak_ee_speed_mps", Json::array(peak_ee)},
+        {"joint_path_rad", Json::array(joint_path)}};
+  };
+  SpeedsResult res;
+  std::vector<std::pair<std::string, std::string>> fields = run_plant(so.plant, res);
+  if (paper_speeds) std::printf("paper (its Table config_path_diff): 0.0268 .. 0.1193\n");
+  if (o.both_plants) {
+    SpeedsResult sim_res;
+    fields.push_back({"sim", Json::object(run_plant(CubbyPlant::sim, sim_res))});
   }
   if (!o.common.out_dir.empty()) {
     if (auto e = make_directories(o.common.out_dir); !e.empty()) {
@@ -399,10 +566,15 @@ int speeds_command(int argc, char** argv) {
   if (o.common.json) {
     std::vector<std::string> sp;
     for (double v : speeds) sp.push_back(Json::number(v));
-    std::printf("%s\n", Json::object({{"experiment", Json::string("speeds")},
-                                      {"speeds_mps", Json::array(sp)},
-                                      {"table", Json::array(rows)}})
-                            .c_str());
+    std::vector<std::string> paper_rows;
+    for (const auto& row : paper_path_table) {
+      std::vector<std::string> r;
+      for (double x : row) r.push_back(Json::number(x));
+      paper_rows.push_back(Json::array(r));
+    }
+    fields.insert(fields.begin(), {{"experiment", Json::string("speeds")}, {"speeds_mps", Json::array(sp)}});
+    fields.push_back({"paper_table", Json::array(paper_rows)});
+    std::printf("%s\n", Json::object(fields).c_str());
   }
   return 0;
 }

@@ -3,6 +3,10 @@
 // x = q - q_0 (OffsetMap in maps.hpp), metric G_dc = lambda_dc I, and the
 // attractor potential psi_1 of eq. attractor_potential:
 //   pi_l = -d psi_1/dx = -k tanh(alpha_psi |x|) x/|x|,   pi_g = |xd|^2 pi_l.
+// Optional path damping (ours, geometric form only): pi_g = |xd|^2 pi_l - b |xd| xd, still HD2.
+// Alone, -b |xd| xd traces straight lines (it acts along xd); averaged with other terms by their
+// metrics it turns the velocity away from the directions only this metric weighs, at the rate b
+// per unit of path length (rad), whatever the speed. b = 0: the paper's term.
 // Energy L_e = 1/2 lambda_dc |xd|^2: M_e = lambda_dc I, f_e = 0.
 // Forcing potential: -dpsi/dx = lambda_dc pi_l, psi = lambda_dc (psi_1(x) - psi_1(0)).
 // Guard: |x| = 0 handled by tanh_over_r as in AttractorTerm.
@@ -21,6 +25,7 @@ struct DefaultConfigTerm {
     Scalar k = Scalar(1);            ///< gradient strength of psi_1 [rad/s^2]
     Scalar alpha_psi = Scalar(5);    ///< transition rate of d psi_1/dx [1/rad]
     PolicyForm form = PolicyForm::geometric;
+    Scalar path_damping = Scalar(0);  ///< b of -b |xd| xd [1/rad], geometric form only
   };
   Params params{};
 
@@ -52,6 +57,8 @@ struct DefaultConfigTerm {
     e.f.setZero();
     const Vec<N> pi_l = -params.k * tanh_over_r(params.alpha_psi, x.norm()) * x;
     e.pi = params.form == PolicyForm::geometric ? Vec<N>(speed2 * pi_l) : pi_l;
+    if (params.form == PolicyForm::geometric && params.path_damping != Scalar(0))
+      e.pi -= params.path_damping * std::sqrt(speed2) * xd;
     e.Mpi = params.lambda_dc * e.pi;
     if (!all_finite(e.Mpi)) {
       e = TermEval<N>{};

@@ -3,6 +3,9 @@
 // "Experiment Results"): every ordered pair of the ten cubbies on several robot
 // bases, the layer ablation, and path consistency across execution speeds.
 // Host-only (results in std::vector).
+#include <algorithm>
+#include <array>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <utility>
@@ -120,6 +123,52 @@ PairResult judged_with_start(PairResult move, const PairResult& start);
 PairResult run_pair(const panda::CubbyFabricModel& model, int from, int to, const CubbyRunOptions& options,
                     CubbyTrace* trace = nullptr);
 
+/// The same for any two goals (points in cubbies, robot frame): settle at `start`, then go to `goal`.
+/// Success as run_pair's: within the reach tolerance of goal.target, inside cubby goal.cubby.
+PairResult run_between(const panda::CubbyFabricModel& model, const panda::CubbyGoal& start,
+                       const panda::CubbyGoal& goal, const CubbyRunOptions& options,
+                       CubbyTrace* trace = nullptr);
+
+/// The random cubby family (`loom-paper cubbies --random N --seed S`): problems the sweep does not
+/// name, drawn as the paper perturbs its setting -- the base anywhere in a box around the nominal
+/// pose, the start and the target anywhere inside two different reachable cubbies.
+struct RandomCubbyFamily {
+  double base_xy_m = 0.1;          ///< base x and y uniform in [-base_xy_m, base_xy_m]
+  double base_yaw_rad = 0.61;      ///< base yaw uniform in [-base_yaw_rad, base_yaw_rad] (35 degrees)
+  double wall_clearance_m = 0.03;  ///< every drawn point at least this far from every wall and
+                                   ///< behind the cubby's opening plane by as much
+};
+
+/// One problem: where the robot stands, where the arm starts (at rest in the default
+/// configuration nearest `start`, then brought to it) and where it is sent.
+struct CubbyProblem {
+  int index = 0;             ///< position in its family's sequence
+  panda::BasePose base{};    ///< world frame
+  panda::CubbyGoal start{};  ///< robot frame, as the fabric sees it
+  panda::CubbyGoal goal{};   ///< robot frame
+};
+
+/// Problem `index` of the family drawn with `seed`: the same on every run of one build (its own
+/// 64-bit Mersenne twister, std::mt19937_64, and the mapping to [0, 1) spelled out, not
+/// std::uniform_real_distribution). Cubbies uniform among the reachable ones (start != target), the
+/// points uniform inside each cubby's 0.3 m box, kept where they are clear of every wall.
+CubbyProblem random_cubby_problem(std::uint64_t seed, int index, const RandomCubbyFamily& family = {});
+
+struct RandomSweepResult {
+  std::uint64_t seed = 0;
+  int n = 0, successes = 0, contacts = 0, limit_violations = 0;
+  double mean_time_s = 0;  ///< over the problems that reached their target
+  double min_clearance_m = 0;
+  std::vector<CubbyProblem> problems;
+  std::vector<PairResult> results;
+  double success_rate() const { return n > 0 ? double(successes) / n : 0; }
+};
+
+/// Problems first .. first + n - 1 of the family drawn with `seed`, each run with run_between.
+RandomSweepResult run_random(std::uint64_t seed, int first, int n, const CubbyRunOptions& options,
+                             const RandomCubbyFamily& family = {},
+                             const std::function<void(const std::string&)>& progress = nullptr);
+
 /// A tour through several cubbies from the default configuration nearest the first
 /// (sim plant: the controller's tour, each target done on reaching it plus its dwell).
 std::vector<PairResult> run_tour(const panda::CubbyFabricModel& model, const std::vector<int>& cubbies,
@@ -177,10 +226,15 @@ struct SpeedRun {
   double ee_path_m = 0;               ///< end-effector arc length of the whole tour
   double peak_ee_speed_m_s = 0;       ///< the fastest the end effector went
   double peak_joint_speed_rad_s = 0;  ///< largest |qd| (all joints, 2-norm) over 10 ms
-  std::string note;                   ///< why the first failing target failed (empty: none failed)
-  std::vector<Vec<panda::dof>> q;     ///< subsampled joint path
-  std::vector<Vec<3>> ee;             ///< subsampled end-effector path
-  CubbyTrace trace;                   ///< every 1 ms sample
+  /// Per joint, the largest |qd_i| (over 1 ms) divided by the Panda's velocity limit of joint i.
+  std::array<double, panda::dof> peak_joint_speed_ratio{};
+  double max_peak_joint_speed_ratio() const {
+    return *std::max_element(peak_joint_speed_ratio.begin(), peak_joint_speed_ratio.end());
+  }
+  std::string note;                ///< why the first failing target failed (empty: none failed)
+  std::vector<Vec<panda::dof>> q;  ///< subsampled joint path
+  std::vector<Vec<3>> ee;          ///< subsampled end-effector path
+  CubbyTrace trace;                ///< every 1 ms sample
 };
 
 struct SpeedsResult {
@@ -192,10 +246,18 @@ struct SpeedsResult {
   std::vector<std::vector<double>> ee_table;  ///< the same as `table` for the end-effector paths, m
 };
 
+/// The paper's Table config_path_diff (rad), rows and columns at 0.5, 0.75, 1.0, 1.5, 2.0 m/s.
+inline constexpr double paper_path_table[5][5] = {{0.0, 0.0473, 0.0550, 0.0992, 0.1193},
+                                                  {0.0473, 0.0, 0.0444, 0.0619, 0.0868},
+                                                  {0.0550, 0.0444, 0.0, 0.0895, 0.1110},
+                                                  {0.0992, 0.0619, 0.0895, 0.0, 0.0268},
+                                                  {0.1193, 0.0868, 0.1110, 0.0268, 0.0}};
+
 SpeedsResult run_speeds(const panda::CubbyFabricModel& model, const SpeedsOptions& options,
                         const std::function<void(const std::string&)>& progress = nullptr);
 
 int cubbies_command(int argc, char** argv);
 int speeds_command(int argc, char** argv);
+int params_command(int argc, char** argv);
 
 }  // namespace loom::paper
