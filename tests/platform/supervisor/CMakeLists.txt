@@ -1,6 +1,7 @@
 # Portable: also runs on the Cortex-M7 (QEMU) in the bare-metal build, where
 # the Panda limits come from literals (no files there) instead of the CSV.
 loom_add_doctest(test_platform_supervisor SOURCES supervisor_test.cpp stop_trajectory_test.cpp executive_supervisor_test.cpp
+                 trajectory_meter_test.cpp
                  LIBS loom::supervisor loom::exec LABELS portable)
 if(LOOM_BARE_METAL)
   target_compile_definitions(test_platform_supervisor PRIVATE LOOM_TEST_LIMITS_FROM_LITERALS=1)

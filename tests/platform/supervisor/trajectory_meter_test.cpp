@@ -1,0 +1,84 @@
+// The trajectory meter against hand-computed backward differences: a ramp from
+// rest, a cubic, a NaN joint, the position margin. Small made-up limits (two
+// joints) so every expected ratio is a number one can check by hand.
+#include "loom/platform/supervisor/trajectory_meter.hpp"
+
+#include <doctest/doctest.h>
+
+#include <array>
+#include <cmath>
+#include <limits>
+
+namespace {
+
+using namespace loom::supervisor;
+using loom::Scalar;
+
+JointLimits<2> two_joint_limits() {
+  JointLimits<2> l;
+  l.position_min = {-1, -2};
+  l.position_max = {1, 2};
+  l.velocity_max = {2, 4};
+  l.acceleration_max = {100, 100};
+  l.jerk_max = {1e5, 1e5};
+  l.torque_max = {10, 10};
+  return l;
+}
+
+}  // namespace
+
+TEST_CASE("a ramp from rest: velocity v, then the start's acceleration v/dt and jerk v/dt^2 are the maxima") {
+  const Scalar dt = Scalar(0.001), v = Scalar(0.5);  // joint 0 at 0.5 rad/s: a quarter of its limit
+  TrajectoryMeter<2> meter(two_joint_limits(), dt);
+  meter.rest_at({0, 0});
+  for (int k = 1; k <= 100; ++k) (void)meter.sample({v * dt * Scalar(k), 0}, static_cast<std::uint64_t>(k));
+  const TrajectoryExtremes& x = meter.extremes();
+  CHECK(x.velocity_ratio == doctest::Approx(0.25).epsilon(1e-9));
+  // First sample: a = (v - 0) / dt = 500 rad/s^2 (5 x the limit), j = a / dt = 5e5 (5 x).
+  CHECK(x.acceleration_ratio == doctest::Approx(5.0).epsilon(1e-9));
+  CHECK(x.jerk_ratio == doctest::Approx(5.0).epsilon(1e-9));
+  CHECK(x.jerk_joint == 0);
+  CHECK(x.jerk_ns == 1);       // the first sample made the step
+  CHECK(x.samples == 100);
+  CHECK(x.position_margin_rad == doctest::Approx(1 - v * dt * 100).epsilon(1e-12));
+  CHECK(x.non_finite == 0);
+}
+
+TEST_CASE("a cubic q = c t^3 from rest has jerk 6c once the differences settle, and the start jump is recorded") {
+  const Scalar dt = Scalar(0.001), c = Scalar(10);
+  TrajectoryMeter<2> meter(two_joint_limits(), dt);
+  meter.rest_at({0, 0});
+  // Third backward difference of c (k dt)^3 is exactly 6 c dt^3 for k >= 3.
+  Scalar jerk_late = 0;
+  for (int k = 1; k <= 50; ++k) {
+    const Scalar t = dt * Scalar(k);
+    (void)meter.sample({0, c * t * t * t}, static_cast<std::uint64_t>(k));
+    if (k == 50) jerk_late = meter.extremes().jerk_ratio;
+  }
+  // The start (first sample: q1 = c dt^3, j1 = c) is far smaller than 6c: the maximum is 6c.
+  CHECK(jerk_late == doctest::Approx(6 * c / 1e5).epsilon(1e-6));
+  CHECK(meter.extremes().jerk_joint == 1);
+}
+
+TEST_CASE("a NaN joint is skipped and counted; the other joint is still measured") {
+  TrajectoryMeter<2> meter(two_joint_limits(), Scalar(0.01));
+  meter.rest_at({0, 0});
+  const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
+  (void)meter.sample({nan, Scalar(0.02)}, 1);
+  CHECK(meter.extremes().non_finite == 1);
+  CHECK(meter.extremes().velocity_ratio == doctest::Approx(0.5));  // joint 1: 2 rad/s of 4
+  CHECK(meter.extremes().velocity_joint == 1);
+  // Joint 0 kept its history: the next finite value is differenced against its rest.
+  (void)meter.sample({Scalar(0.01), Scalar(0.02)}, 2);
+  CHECK(meter.extremes().velocity_ratio == doctest::Approx(0.5));  // joint 0: 1 rad/s of 2
+  CHECK(meter.extremes().non_finite == 1);
+}
+
+TEST_CASE("a position beyond a limit gives a negative margin; rest_at restarts the differences") {
+  TrajectoryMeter<2> meter(two_joint_limits(), Scalar(0.001));
+  meter.rest_at({Scalar(1.2), 0});
+  const unsigned raised = meter.sample({Scalar(1.2), 0}, 7);
+  CHECK(meter.extremes().position_margin_rad == doctest::Approx(-0.2));
+  CHECK(raised == record_none);  // at rest and staying there: no ratio above zero
+  CHECK(meter.extremes().velocity_ratio == 0);
+}
