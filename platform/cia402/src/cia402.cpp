@@ -1,6 +1,7 @@
 // Compiles every cia402 header under the firmware flags.
 #include "loom/platform/cia402/cyclic.hpp"
 #include "loom/platform/cia402/drive_config.hpp"
+#include "loom/platform/cia402/drive_group.hpp"
 #include "loom/platform/cia402/drive_state_machine.hpp"
 #include "loom/platform/cia402/objects.hpp"
 #include "loom/platform/cia402/startup.hpp"
@@ -12,6 +13,8 @@ static_assert(decode_state(0x0060) == DriveState::switch_on_disabled);
 static_assert(interpolation_period_for(1000).value == 1 && interpolation_period_for(1000).exponent == -3);
 static_assert(interpolation_period_for(250).value == 25 && interpolation_period_for(250).exponent == -5);
 static_assert(command_mapping(DriveConfig{}).byte_length() == 6);
+// Every member of the drive group compiled under the firmware flags (and inspected by the nm audit).
+template class DriveGroup<8, 4>;
 }  // namespace loom::cia402
 
 namespace loom::cia402::audit {

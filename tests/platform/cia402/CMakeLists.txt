@@ -4,6 +4,13 @@ target_compile_definitions(test_platform_cia402 PRIVATE DOCTEST_CONFIG_NO_EXCEPT
 if(TARGET loom::can)
   loom_add_doctest(test_platform_cia402_virtual_bus SOURCES over_virtual_bus_test.cpp LIBS loom::cia402 loom::can)
   target_compile_definitions(test_platform_cia402_virtual_bus PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
+  # The drive group against the controller tests' ideal drives (busplan for the Panda's plan).
+  if(TARGET loom::busplan)
+    loom_add_doctest(test_platform_cia402_drive_group SOURCES drive_group_test.cpp
+      LIBS loom::cia402 loom::can loom::busplan)
+    target_include_directories(test_platform_cia402_drive_group PRIVATE ${PROJECT_SOURCE_DIR}/tests/platform/controller)
+    target_compile_definitions(test_platform_cia402_drive_group PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
+  endif()
 endif()
 # The vcan suite: the same protocols over a real kernel CAN stack (scripts/vcan);
 # skipped (exit 77) where no vcan can be had.

@@ -1,0 +1,169 @@
+// The CiA 402 drive group alone, without the Panda controller: seven drives on
+// two virtual buses brought from power-on to operation enabled and then moved,
+// and the receive filter telling its own frames from the rest. The drives are
+// the controller tests' ideal drives (slave-side codecs only, exact CSP).
+#include "loom/platform/cia402/drive_group.hpp"
+
+#include <doctest/doctest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+#include "ideal_drives.hpp"
+#include "loom/platform/busplan/joint_config.hpp"
+#include "loom/platform/can/virtual_bus.hpp"
+
+using namespace loom;
+using namespace loom::cia402;
+
+namespace {
+
+constexpr std::uint64_t period_ns = 1'000'000;
+using Group = DriveGroup<7, 4>;
+/// Positions travel as whole encoder counts: a measured value is within half a count of the truth.
+const Scalar half_count_rad = Scalar(0.5) / busplan::panda_counts_per_rad * Scalar(1.000001);
+
+struct Rig {
+  busplan::PandaBusConfig plan = busplan::panda_default_config();
+  can::VirtualBus<2> bus0, bus1;
+  can::BusSet<4> buses;
+  Group group;
+  test::IdealDrives drives;
+  std::array<Scalar, 7> q{}, qd{}, target{}, sent{};
+  std::uint64_t now = 0;
+
+  static test::IdealDrivesConfig drive_config() {
+    test::IdealDrivesConfig c;
+    c.q0 = {0.1, -0.5, 0.2, -2.0, 0.3, 1.6, 0.7};
+    return c;
+  }
+  Rig() : drives(drive_config(), std::array<can::Bus*, 2>{&bus0.node(1), &bus1.node(1)}) {
+    const std::array<can::Bus*, 2> ports{&bus0.node(0), &bus1.node(0)};
+    REQUIRE(buses.assign(ports));
+    group.attach(buses);
+    for (int j = 0; j < 7; ++j) {
+      const auto& jc = plan.joints[static_cast<std::size_t>(j)];
+      REQUIRE(group.add(GroupMember{jc.drive, jc.bus, j}));
+    }
+    drives.power_on();
+    advance(period_ns / 2);
+  }
+  void advance(std::uint64_t t) {
+    bus0.advance_to(t);
+    bus1.advance_to(t);
+  }
+  /// One period of a master built from the group alone.
+  BringUpStatus cycle() {
+    group.begin_period();
+    buses.receive([this](std::size_t b, const can::Frame& f) { return group.on_frame(b, f, now); });
+    group.estimate(now, q, qd, group.phase() == GroupPhase::in_service);
+    const BringUpStatus s = group.step_bring_up(now);
+    (void)group.transmit(now, target, sent);
+    group.sync();
+    bus0.run_until_idle(now + period_ns);
+    bus1.run_until_idle(now + period_ns);
+    drives.step_cycle();
+    now += period_ns;
+    advance(now);
+    return s;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("a drive group alone brings seven drives on two buses from power-on to operation enabled") {
+  static Rig rig;  // (static: the buses hold ~55 KiB of frames each)
+  rig.group.start();
+  CHECK(rig.group.phase() == GroupPhase::booting);
+  BringUpStatus s = BringUpStatus::in_progress;
+  int cycles = 0;
+  bool saw_configuring = false, saw_enabling = false;
+  for (; cycles < 2000 && s != BringUpStatus::enabled; ++cycles) {
+    rig.target = rig.q;  // hold where the drives are
+    s = rig.cycle();
+    saw_configuring = saw_configuring || rig.group.phase() == GroupPhase::configuring;
+    saw_enabling = saw_enabling || rig.group.phase() == GroupPhase::enabling;
+    REQUIRE(s != BringUpStatus::failed);
+  }
+  REQUIRE(s == BringUpStatus::enabled);
+  CHECK(saw_configuring);
+  CHECK(saw_enabling);
+  CHECK(rig.group.started());
+  for (std::size_t i = 0; i < 7; ++i) {
+    CHECK(rig.group.machine(i).drive_state() == DriveState::operation_enabled);
+    // Every start-up write of the drive was answered: the list for its PDO layout, in full.
+    CHECK(rig.group.startup_writes(i).completed() == make_startup_writes(rig.group.member(i).drive).count);
+    CHECK(std::fabs(rig.q[i] - Rig::drive_config().q0[i]) <= half_count_rad);
+  }
+  CHECK(rig.group.nmt_retries() == 0);
+  CHECK(rig.group.sdo_retries() == 0);
+  for (std::size_t b = 0; b < 2; ++b) {
+    CHECK(rig.buses.traffic(b).unexpected == 0);
+    CHECK(rig.buses.traffic(b).send_failures == 0);
+  }
+
+  // In service: the measured position one period after a target is that target (exact CSP,
+  // latched at the SYNC that follows the RPDO), on every joint.
+  // (A cycle reads the feedback before it sends: what it reads answers the previous period's SYNC.)
+  rig.group.hand_over();
+  std::array<Scalar, 7> previous = rig.target;
+  for (int k = 1; k <= 20; ++k) {
+    for (int j = 0; j < 7; ++j) rig.target[j] = Rig::drive_config().q0[j] + Scalar(1e-4) * Scalar(k);
+    (void)rig.cycle();
+    for (int j = 0; j < 7; ++j) CHECK(std::fabs(rig.q[j] - previous[j]) <= half_count_rad);
+    CHECK(rig.sent == rig.target);
+    previous = rig.target;
+  }
+  CHECK(rig.buses.traffic(0).feedback_missing == 0);
+
+  // The stop: every drive reaches quick stop active.
+  rig.group.request_quick_stop(rig.now);
+  for (int k = 0; k < 50 && !rig.group.settled(); ++k) (void)rig.cycle();
+  CHECK(rig.group.settled());
+  for (std::size_t i = 0; i < 7; ++i) CHECK(rig.group.machine(i).drive_state() == DriveState::quick_stop_active);
+}
+
+TEST_CASE("the receive filter: another node, the wrong bus, an RTR, a malformed TPDO and a repeat are told apart") {
+  static can::VirtualBus<2> bus;
+  can::BusSet<4> buses;
+  const std::array<can::Bus*, 1> ports{&bus.node(0)};
+  REQUIRE(buses.assign(ports));
+  Group group;
+  group.attach(buses);
+  DriveConfig d;
+  d.node_id = 5;
+  d.fd = true;
+  d.counts_per_rad = 1000;
+  REQUIRE(group.add(GroupMember{d, 0, 3}));
+  CHECK_FALSE(group.add(GroupMember{d, 0, 4}));  // node 5 is taken
+  DriveConfig other = d;
+  other.node_id = 6;
+  CHECK_FALSE(group.add(GroupMember{other, 1, 4}));  // no bus 1 in the set
+
+  std::array<can::Frame, 2> tpdo{};
+  REQUIRE(encode_feedback(d, 0x0237, 1500, 0, 0, tpdo) == 1);
+  group.begin_period();
+  CHECK(group.on_frame(0, tpdo[0], 10) == can::FrameUse::taken);
+  CHECK(group.on_frame(0, tpdo[0], 11) == can::FrameUse::duplicate);  // the same frame again
+  CHECK(group.on_frame(1, tpdo[0], 11) == can::FrameUse::not_ours);   // our node on another bus
+  can::Frame rtr = tpdo[0];
+  rtr.rtr = true;
+  CHECK(group.on_frame(0, rtr, 11) == can::FrameUse::not_ours);
+  can::Frame short_tpdo = tpdo[0];
+  short_tpdo.len = 4;
+  CHECK(group.on_frame(0, short_tpdo, 11) == can::FrameUse::rejected);  // ours, but not its layout
+  std::array<can::Frame, 2> stranger{};
+  REQUIRE(encode_feedback(other, 0x0237, 1500, 0, 0, stranger) == 1);
+  CHECK(group.on_frame(0, stranger[0], 11) == can::FrameUse::not_ours);
+  can::Frame rpdo;
+  REQUIRE(encode_command(d, 0x000F, Scalar(1), rpdo) == ScaleStatus::ok);  // master -> drive: not a drive's
+  CHECK(group.on_frame(0, rpdo, 11) == can::FrameUse::rejected);
+  // A new period forgets what was seen: the same sample is taken again.
+  group.begin_period();
+  CHECK(group.on_frame(0, tpdo[0], 1'000'010) == can::FrameUse::taken);
+  std::array<Scalar, 7> q{}, qd{};
+  group.estimate(1'000'010, q, qd, true);
+  CHECK(q[3] == doctest::Approx(1.5));  // 1500 counts at 1000 counts/rad, written at its joint
+  CHECK(buses.traffic(0).feedback_missing == 0);
+}
