@@ -1,8 +1,11 @@
-# tests/platform/controller: the Panda controller (issue 8) in lockstep
-# against ideal drives, its allocation count, and the loom-panda CLI.
+# tests/platform/controller: the Panda controller in lockstep
+# against ideal drives, its allocation count, and the loom-panda CLI; its
+# robot-neutral tour sequencer alone.
 if(NOT TARGET loom::controller)
   return()
 endif()
+loom_add_doctest(test_platform_controller_sequencer SOURCES target_sequencer_test.cpp LIBS loom::controller)
+target_compile_definitions(test_platform_controller_sequencer PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
 loom_add_doctest(test_platform_controller SOURCES controller_test.cpp LIBS loom::controller TIMEOUT 600)
 target_compile_definitions(test_platform_controller PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
 if(LOOM_HAVE_ALLOC_COUNTER)
