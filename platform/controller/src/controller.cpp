@@ -1,4 +1,5 @@
-// PandaController: bring-up, cubby tour and safe stop (see controller.hpp).
+// PandaController: the composition of the drive group, the supervisor, the
+// motion generator, the tour and the meter (see controller.hpp).
 // Nothing here allocates; the only stdio use is snprintf into fixed names at
 // set-up (make_point_target).
 #include "loom/platform/controller/controller.hpp"
@@ -14,10 +15,6 @@ namespace {
 constexpr Scalar ns_to_s(std::uint64_t ns) {
   return static_cast<Scalar>(ns) * Scalar(1e-9);
 }
-std::uint64_t age(std::uint64_t now, std::uint64_t then) {
-  return now > then ? now - then : 0;
-}
-
 void copy_name(std::array<char, target_name_capacity>& out, const char* name) {
   std::size_t i = 0;
   for (; name[i] != '\0' && i + 1 < out.size(); ++i) out[i] = name[i];
@@ -150,7 +147,6 @@ PandaController::PandaController(std::span<can::Bus* const> buses, const panda::
     : config_(config),
       options_(options),
       model_(&model),
-      sync_producer_(config.sync_counter ? std::uint8_t{16} : std::uint8_t{0}),
       supervisor_(panda_joint_limits(),
                   [&] {
                     supervisor::SupervisorConfig s = options.supervisor;
@@ -164,41 +160,36 @@ PandaController::PandaController(std::span<can::Bus* const> buses, const panda::
                       s.heartbeat_timeout_ns = 100 * options.period_ns;
                     return s;
                   }()),
-      generator_(model, options.motion_limit_fraction) {
-  joint_of_node_.fill(-1);
+      generator_(model, options.motion_limit_fraction),
+      meter_(panda_joint_limits(), ns_to_s(options.period_ns)),
+      tour_(report_, TourOptions{options.reached_distance_m, options.reached_speed_m_s, options.dwell_ns,
+                                 options.target_time_limit_ns}) {
   bus_count_ = config_.bus_count;
-  buses_valid_ = buses.size() == bus_count_ && bus_count_ >= 1 && bus_count_ <= max_buses &&
+  buses_valid_ = buses_.assign(buses) && buses.size() == bus_count_ &&
                  config_.joint_count == static_cast<std::size_t>(joint_count);
-  for (std::size_t b = 0; b < bus_count_ && b < buses.size() && b < max_buses; ++b) {
-    buses_[b] = buses[b];
-    buses_valid_ = buses_valid_ && buses[b] != nullptr;
-  }
-  for (int j = 0; j < joint_count; ++j) {
-    Joint& jt = joints_[j];
+  cia402::DriveGroupOptions group;
+  group.boot_timeout_ns = options_.boot_timeout_ns;
+  group.nmt_max_retries = options_.nmt_max_retries;
+  group.sdo_timeout_ns = options_.sdo_timeout_ns;
+  group.sdo_max_retries = options_.sdo_max_retries;
+  group.sdo_max_reconfigurations = options_.sdo_max_reconfigurations;
+  group.sync_counter_overflow = config_.sync_counter ? std::uint8_t{16} : std::uint8_t{0};
+  drives_.attach(buses_, group);
+  for (int j = 0; j < joint_count && buses_valid_; ++j) {
     const busplan::JointBusConfig& jc = config_.joints[static_cast<std::size_t>(j)];
-    jt.cfg = jc.drive;
-    jt.cfg.cycle_us = static_cast<std::uint32_t>(options_.period_ns / 1000);
-    jt.bus = jc.bus;
-    buses_valid_ = buses_valid_ && jc.protocol == busplan::Protocol::cia402 && jc.bus < bus_count_ &&
-                   jt.cfg.node_id >= 1 && jt.cfg.node_id <= 127;
-    if (jt.cfg.node_id <= 127) joint_of_node_[jt.cfg.node_id] = static_cast<std::int8_t>(j);
-    jt.machine = cia402::DriveStateMachine(jt.cfg.timeouts);
-    sdo_.add_node(jt.cfg.node_id);
-    emcy_.add_node(jt.cfg.node_id);
+    cia402::GroupMember m;
+    m.drive = jc.drive;
+    m.drive.cycle_us = static_cast<std::uint32_t>(options_.period_ns / 1000);
+    m.bus = jc.bus;
+    m.joint = j;
+    buses_valid_ = jc.protocol == busplan::Protocol::cia402 && jc.bus < bus_count_ && drives_.add(m);
   }
   report_.bus_count = bus_count_;
 }
 
 bool PandaController::set_targets(std::span<const Target> targets) {
-  if (targets.size() > max_targets || phase_ != Phase::idle) return false;
-  target_count_ = targets.size();
-  for (std::size_t i = 0; i < target_count_; ++i) {
-    targets_[i] = targets[i];
-    report_.targets[i] = TargetResult{};
-    report_.targets[i].target = targets[i];
-  }
-  report_.target_count = target_count_;
-  return true;
+  if (phase_ != Phase::idle) return false;
+  return tour_.set_targets(targets);
 }
 
 void PandaController::start(std::uint64_t now_ns) {
@@ -219,15 +210,8 @@ void PandaController::start(std::uint64_t now_ns) {
     fail_startup(f);
     return;
   }
-  // CiA 301: reset communication makes a node re-initialise its communication
-  // objects and announce itself with a boot-up message, so the start-up writes
-  // begin from a known state whatever ran before. The reset goes out with the
-  // first cycle (compute, Phase::booting) to all nodes, one frame per bus, and is
-  // sent again, addressed, to a drive whose boot-up does not come
-  // (canopen::BootUpSequence).
-  boot_ = canopen::BootUpSequence<joint_count>(canopen::NmtCommand::reset_communication,
-                                               options_.boot_timeout_ns, options_.nmt_max_retries);
-  for (const Joint& jt : joints_) boot_.add_node(jt.cfg.node_id);
+  // The NMT reset communication goes out with the first cycle (compute, Phase::booting).
+  drives_.start();
   set_phase(Phase::booting);
 }
 
@@ -256,164 +240,21 @@ void PandaController::emit(EventKind kind, int target) {
   report_.events_dropped = events_.dropped();
 }
 
-void PandaController::queue(std::size_t bus, const can::Frame& f) {
-  TxQueue& q = tx_[bus];
-  if (q.count == q.frames.size()) {
-    ++report_.buses[bus].send_failures;  // more than a cycle's worth of set-up frames: refuse, count
-    return;
-  }
-  q.frames[q.count++] = f;
-}
-
-void PandaController::queue_all(const can::Frame& f) {
-  for (std::size_t b = 0; b < bus_count_; ++b) queue(b, f);
-}
-
-void PandaController::send(std::size_t bus, const can::Frame& frame) {
-  can::Frame f = frame;
-  // CANopen FD PDOs with the data phase at the data bit rate, as the bus plan
-  // assumes (busplan FrameSpec::brs); the PDO codec leaves brs to the sender.
-  if (f.fd) f.brs = true;
-  if (buses_[bus]->send(f) == can::SendResult::sent)
-    ++report_.buses[bus].sent;
-  else
-    ++report_.buses[bus].send_failures;
-}
-
 // ------------------------------------------------------------------ receive
 
 void PandaController::receive(std::uint64_t now_ns) {
   now_ns_ = now_ns;
   ++report_.cycles;
-  for (Joint& j : joints_) {
-    j.feedback.new_cycle();
-    for (SeenFrame& s : j.seen) s.valid = false;
-  }
+  drives_.begin_period();
   if (phase_ == Phase::idle || !buses_valid_) return;
-  for (std::size_t b = 0; b < bus_count_; ++b) {
-    // Drain, in bounded batches: a babbling node cannot keep the cycle here.
-    for (int batch = 0; batch < 16; ++batch) {
-      const std::size_t n = buses_[b]->receive(rx_);
-      report_.buses[b].received += n;
-      for (std::size_t i = 0; i < n; ++i) dispatch(b, rx_[i]);
-      if (n < rx_.size()) break;
-    }
-  }
-}
-
-void PandaController::dispatch(std::size_t bus, const can::Frame& f) {
-  BusReport& br = report_.buses[bus];
-  if (f.extended || f.rtr) {
-    ++br.unexpected;
-    return;
-  }
-  const canopen::CobIdParts parts = canopen::classify_cob_id(f.id);
-  const int j = parts.node <= 127 ? joint_of_node_[parts.node] : -1;
-  if (j < 0 || joints_[j].bus != bus) {
-    ++br.unexpected;  // NMT/SYNC from another master, a node that is not ours, or ours on the wrong bus
-    return;
-  }
-  Joint& jt = joints_[j];
-  int kind = -1;
-  switch (parts.function) {
-    case canopen::CobFunction::tpdo1:
-      kind = seen_tpdo1;
-      break;
-    case canopen::CobFunction::tpdo2:
-      kind = seen_tpdo2;
-      break;
-    case canopen::CobFunction::heartbeat:
-      kind = seen_heartbeat;
-      break;
-    case canopen::CobFunction::emcy:
-      kind = seen_emcy;
-      break;
-    case canopen::CobFunction::sdo_response:
-      kind = seen_sdo;
-      break;
-    default:
-      break;
-  }
-  if (kind < 0) {
-    ++br.unexpected;
-    return;
-  }
-  // A repeat of a frame this node already sent in this period (see BusReport::duplicates):
-  // counted and dropped, so that it cannot, for instance, answer an SDO request a second time.
-  SeenFrame& seen = jt.seen[static_cast<std::size_t>(kind)];
-  if (seen.valid && seen.fd == f.fd && seen.len == f.len &&
-      std::memcmp(seen.data.data(), f.data.data(), f.len <= can::fd_max_len ? f.len : can::fd_max_len) == 0) {
-    ++br.duplicates;
-    return;
-  }
-  bool taken = false;
-  switch (parts.function) {
-    case canopen::CobFunction::tpdo1:
-    case canopen::CobFunction::tpdo2:
-      if (cia402::decode_feedback(jt.cfg, f, now_ns_, jt.feedback) == canopen::FrameStatus::ok) {
-        jt.has_feedback = true;
-        taken = true;
-      }
-      break;
-    case canopen::CobFunction::heartbeat: {
-      canopen::Heartbeat hb;
-      if (canopen::decode_heartbeat(f, hb) == canopen::FrameStatus::ok) {
-        jt.heartbeat_ns = now_ns_;
-        jt.nmt = hb.state;
-        if (phase_ == Phase::booting) {
-          boot_.on_heartbeat(hb);
-        } else if (hb.state == canopen::NmtState::boot_up &&
-                   (phase_ == Phase::configuring ||
-                    (phase_ == Phase::enabling && !supervisor_enable_requested_))) {
-          // The drive went through Initialisation after its boot-up of the start-up: it rebooted
-          // (or took a reset retry late) and its communication objects are back at their defaults,
-          // whatever was written. Its configuration begins again from the first write, in or after
-          // its list. While the drives enable (NMT start sent, the supervisor not yet asked) the
-          // drive is pre-operational again and in switch on disabled: its state machine starts
-          // afresh (no statusword from before the reboot counts), and compute() sends it its writes,
-          // then its NMT start. (Once the supervisor is asked, its checks stop the start-up.)
-          if (jt.startup.on_boot_up(sdo_) && phase_ == Phase::enabling) {  // (failed: compute() says so)
-            jt.reconfiguring = true;
-            jt.machine = cia402::DriveStateMachine(jt.cfg.timeouts);
-            jt.has_feedback = false;
-          }
-        }
-        taken = true;
-      }
-      break;
-    }
-    case canopen::CobFunction::emcy:
-      taken = emcy_.on_frame(f, now_ns_) == canopen::FrameStatus::ok;
-      break;
-    case canopen::CobFunction::sdo_response:
-      taken = sdo_.on_frame(f, now_ns_) == canopen::FrameStatus::ok;
-      break;
-    default:
-      break;
-  }
-  if (!taken) {
-    ++br.unexpected;  // malformed, or an answer nobody asked for: never remembered as "seen"
-    return;
-  }
-  seen.valid = true;
-  seen.fd = f.fd;
-  seen.len = f.len <= can::fd_max_len ? f.len : can::fd_max_len;
-  std::memcpy(seen.data.data(), f.data.data(), seen.len);
+  buses_.receive([this](std::size_t bus, const can::Frame& f) { return drives_.on_frame(bus, f, now_ns_); });
 }
 
 // ----------------------------------------------------------------- estimate
 
 void PandaController::estimate() {
-  for (int j = 0; j < joint_count; ++j) {
-    Joint& jt = joints_[j];
-    if (jt.feedback.has_status_position) {
-      q_(j) = jt.feedback.position_rad;
-      jt.machine.on_statusword(jt.feedback.statusword, now_ns_);
-    }
-    if (jt.feedback.has_velocity_torque) qd_(j) = jt.feedback.velocity_rad_s;
-    if (phase_ == Phase::running && !jt.feedback.has_status_position)
-      ++report_.buses[jt.bus].feedback_missing;
-  }
+  drives_.estimate(now_ns_, std::span<Scalar>(q_.data(), joint_count), std::span<Scalar>(qd_.data(), joint_count),
+                   phase_ == Phase::running);
 }
 
 // --------------------------------------------------------------- supervise
@@ -421,23 +262,12 @@ void PandaController::estimate() {
 void PandaController::supervise_pre() {
   if (phase_ == Phase::idle) return;
   inputs_.now_ns = now_ns_;
-  inputs_.bus_off = false;
-  for (std::size_t b = 0; b < bus_count_; ++b)
-    inputs_.bus_off = inputs_.bus_off || buses_[b]->state() == can::BusState::bus_off;
+  inputs_.bus_off = buses_.any_bus_off();
   for (int j = 0; j < joint_count; ++j) {
-    const Joint& jt = joints_[j];
     inputs_.position[j] = q_(j);
     inputs_.velocity[j] = qd_(j);
-    inputs_.torque[j] = jt.feedback.torque_Nm;
-    inputs_.feedback_stamp_ns[j] = jt.has_feedback ? jt.feedback.received_ns : 0;
-    inputs_.heartbeat_stamp_ns[j] = jt.heartbeat_ns;
-    const cia402::DriveState s = jt.machine.drive_state();
-    inputs_.drive_enabled[j] = jt.has_feedback && s == cia402::DriveState::operation_enabled;
-    inputs_.drive_fault[j] =
-        jt.has_feedback && (s == cia402::DriveState::fault || s == cia402::DriveState::fault_reaction_active);
-    const canopen::EmcyRecord* e = emcy_.record(jt.cfg.node_id);
-    inputs_.emergency[j] = e != nullptr && e->active;
   }
+  drives_.report_to(inputs_);
   supervisor_.check_feedback(inputs_);
   note_supervisor_stop();
 }
@@ -449,11 +279,11 @@ void PandaController::note_supervisor_stop() {
     if (!first.ok() && report_.supervisor_reason == supervisor::Reason::none) {
       report_.supervisor_reason = first.reason;
       report_.supervisor_joint = first.joint;
-      if (first.reason == supervisor::Reason::emergency_message && first.joint >= 0 &&
-          first.joint < joint_count)
-        if (const canopen::EmcyRecord* e =
-                emcy_.record(joints_[static_cast<std::size_t>(first.joint)].cfg.node_id))
+      if (first.reason == supervisor::Reason::emergency_message && first.joint >= 0 && first.joint < joint_count) {
+        const int m = drives_.member_of_joint(first.joint);
+        if (const canopen::EmcyRecord* e = m >= 0 ? drives_.emcy(static_cast<std::size_t>(m)) : nullptr)
           report_.supervisor_emcy_code = e->latest.error_code;
+      }
       if (report_.outcome == Outcome::none) report_.outcome = Outcome::supervisor_fault;
       emit(EventKind::supervisor_stop);
     }
@@ -468,124 +298,82 @@ void PandaController::fail_startup(const StartupFailure& failure) {
   report_.startup = failure;
   report_.outcome = Outcome::startup_failed;
   emit(EventKind::startup_failed, -1);
-  // Before NMT start nothing can be enabled: keep it so (disable voltage).
-  // During enabling some drives may already hold the arm: quick stop them
-  // (a drive that is not enabled takes the quick stop as switch-on disabled),
-  // never drop their power stage while they carry the arm.
-  for (Joint& jt : joints_) {
-    jt.machine.clear();
-    if (nmt_started_)
-      jt.machine.request_quick_stop(now_ns_);
-    else
-      jt.machine.request_disable(now_ns_);
-  }
+  // Before NMT start nothing can be enabled: keep it so (disable voltage). During enabling some
+  // drives may already hold the arm: quick stop them, never drop their power stage while they
+  // carry the arm (cia402::DriveGroup::abandon_start).
+  drives_.abandon_start(now_ns_);
   supervisor_.request_stop();
   report_.end_ns = now_ns_;
   set_phase(Phase::finished);
   emit(EventKind::finished);
 }
 
+void PandaController::fail_bring_up(const cia402::BringUpFailure& g) {
+  StartupFailure f;
+  switch (g.error) {
+    case cia402::BringUpError::no_boot_up:
+      f.error = StartupError::no_boot_up;
+      break;
+    case cia402::BringUpError::sdo_write_failed:
+      f.error = StartupError::sdo_write_failed;
+      break;
+    case cia402::BringUpError::sdo_write_unanswered:
+      f.error = StartupError::sdo_write_unanswered;
+      break;
+    case cia402::BringUpError::rebooted_while_configuring:
+      f.error = StartupError::rebooted_while_configuring;
+      break;
+    case cia402::BringUpError::enable_failed:
+    case cia402::BringUpError::none:
+      f.error = StartupError::enable_failed;
+      break;
+  }
+  f.joint = g.joint;
+  f.node = g.node;
+  f.bus = g.bus;
+  f.object = g.object;
+  f.abort_code = g.abort_code;
+  f.attempts = g.attempts;
+  f.drive_status = g.drive_status;
+  fail_startup(f);
+}
+
 void PandaController::begin_quick_stop() {
-  for (Joint& jt : joints_) jt.machine.request_quick_stop(now_ns_);
+  drives_.request_quick_stop(now_ns_);
   set_phase(Phase::quick_stopping);
 }
 
-void PandaController::begin_target(int index) {
-  // A target no motion can reach is given up at once, the arm left where it is, and the next
-  // one taken (a loop, not recursion: every target of the tour may be refused).
-  for (; static_cast<std::size_t>(index) < target_count_; ++index) {
-    target_index_ = index;
-    target_start_ns_ = now_ns_;
-    target_reached_ = false;
-    TargetResult& r = report_.targets[static_cast<std::size_t>(index)];
-    const panda::CubbyGoal& goal = targets_[static_cast<std::size_t>(index)].goal;
-    r.refusal = refusal_of(model_->scene, goal, options_.reached_distance_m);
-    if (r.refusal == TargetRefusal::none) {
-      r.outcome = TargetOutcome::active;
-      r.min_clearance_m = Scalar(1e9);
-      generator_.set_goal(goal);
-      emit(EventKind::target_started, index);
-      return;
-    }
-    r.outcome = TargetOutcome::missed;
-    r.final_error_m = std::numeric_limits<Scalar>::quiet_NaN();  // no distance to a refused goal
-    ++report_.targets_missed;
-    ++report_.targets_refused;
-    emit(EventKind::target_missed, index);
+/// The tour's view of the controller (TargetSequencer's client).
+struct PandaController::TourClient {
+  PandaController& c;
+  TargetRefusal refusal_of(const Target& t) const {
+    return controller::refusal_of(c.model_->scene, t.goal, c.options_.reached_distance_m);
   }
-  end_tour();
-}
+  void start_goal(const Target& t) { c.generator_.set_goal(t.goal); }
+  void on_tour_event(TourEvent e, int index) {
+    switch (e) {
+      case TourEvent::target_started:
+        c.emit(EventKind::target_started, index);
+        break;
+      case TourEvent::target_reached:
+        c.emit(EventKind::target_reached, index);
+        break;
+      case TourEvent::target_missed:
+        c.emit(EventKind::target_missed, index);
+        break;
+      case TourEvent::tour_done:
+        c.end_tour();
+        break;
+    }
+  }
+};
 
 void PandaController::end_tour() {
-  target_index_ = -1;
   if (options_.stop_after_last_target) {
     if (report_.outcome == Outcome::none) report_.outcome = Outcome::completed;
     supervisor_.request_stop();
     set_phase(Phase::stopping);
   }
-}
-
-void PandaController::finish_target(TargetOutcome outcome) {
-  TargetResult& r = report_.targets[static_cast<std::size_t>(target_index_)];
-  r.outcome = outcome;
-  if (outcome == TargetOutcome::missed) {
-    r.time_s = ns_to_s(age(now_ns_, target_start_ns_));
-    r.final_error_m = generator_.goal_error();
-    ++report_.targets_missed;
-    emit(EventKind::target_missed, target_index_);
-  }
-  begin_target(target_index_ + 1);
-}
-
-void PandaController::track_target() {
-  const panda::CubbyFabricData& d = generator_.fabric();
-  const Vec<3> x = d.end_effector.x;
-  const Scalar clearance = d.min_clearance_m;
-  if (report_.motion_cycles == 1 || clearance < report_.min_clearance_m) report_.min_clearance_m = clearance;
-  if (target_index_ < 0) return;
-  TargetResult& r = report_.targets[static_cast<std::size_t>(target_index_)];
-  r.min_clearance_m = std::fmin(r.min_clearance_m, clearance);
-  if (have_last_end_effector_) r.path_length_m += (x - last_end_effector_).norm();
-  last_end_effector_ = x;
-  have_last_end_effector_ = true;
-  const Scalar error = generator_.goal_error();
-  const Scalar speed = d.end_effector.xd.norm();
-  if (!target_reached_) {
-    if (error < options_.reached_distance_m && speed < options_.reached_speed_m_s) {
-      target_reached_ = true;
-      target_reached_ns_ = now_ns_;
-      r.time_s = ns_to_s(age(now_ns_, target_start_ns_));
-      r.final_error_m = error;
-      r.outcome = TargetOutcome::reached;
-      ++report_.targets_reached;
-      emit(EventKind::target_reached, target_index_);
-    } else if (age(now_ns_, target_start_ns_) > options_.target_time_limit_ns) {
-      finish_target(TargetOutcome::missed);
-    }
-  } else if (age(now_ns_, target_reached_ns_) >= options_.dwell_ns) {
-    finish_target(TargetOutcome::reached);
-  }
-}
-
-bool PandaController::step_startup_writes(int j) {
-  Joint& jt = joints_[j];
-  can::Frame out;
-  if (jt.startup.step(sdo_, now_ns_, out) == canopen::SdoSequenceStatus::send) queue(jt.bus, out);
-  if (jt.startup.status() != canopen::SdoSequenceStatus::failed) return true;
-  StartupFailure f;
-  f.error = jt.startup.rebooted()    ? StartupError::rebooted_while_configuring
-            : jt.startup.timed_out() ? StartupError::sdo_write_unanswered
-                                     : StartupError::sdo_write_failed;
-  f.attempts = jt.startup.rebooted() ? static_cast<std::uint8_t>(1 + jt.startup.reconfigurations())
-                                     : jt.startup.failed_attempts();
-  f.joint = j;
-  f.node = jt.cfg.node_id;
-  f.bus = jt.bus;
-  const cia402::StartupWrites w = cia402::make_startup_writes(jt.cfg);
-  if (jt.startup.failed_write() < w.count) f.object = w.writes[jt.startup.failed_write()].address;
-  f.abort_code = jt.startup.abort_code();
-  fail_startup(f);
-  return false;
 }
 
 void PandaController::compute() {
@@ -599,7 +387,7 @@ void PandaController::compute() {
       case Phase::booting:
       case Phase::configuring:
         // Nothing enabled yet: keep it so, and finish.
-        for (Joint& jt : joints_) jt.machine.request_disable(now_ns_);
+        drives_.request_disable(now_ns_);
         report_.end_ns = now_ns_;
         set_phase(Phase::finished);
         emit(EventKind::finished);
@@ -617,79 +405,21 @@ void PandaController::compute() {
     }
   }
 
-  switch (phase_) {
-    case Phase::booting: {
-      const canopen::BootUpStatus s = boot_.step(now_ns_, [this](std::uint8_t node, const can::Frame& f) {
-        if (node == canopen::nmt_all_nodes)
-          queue_all(f);
-        else
-          queue(joints_[static_cast<std::size_t>(joint_of_node_[node])].bus, f);
-      });
-      if (s == canopen::BootUpStatus::failed) {
-        StartupFailure f;
-        f.error = StartupError::no_boot_up;
-        f.node = boot_.failed_node();
-        f.joint = joint_of_node_[f.node];
-        f.bus = joints_[static_cast<std::size_t>(f.joint)].bus;
-        f.attempts = boot_.failed_attempts();
-        fail_startup(f);
-        return;
-      }
-      if (s != canopen::BootUpStatus::done) break;
-      for (Joint& jt : joints_)
-        jt.startup = canopen::SdoSequence<cia402::startup_write_capacity>(
-            jt.cfg.node_id, cia402::make_startup_writes(jt.cfg), options_.sdo_timeout_ns,
-            options_.sdo_max_retries, options_.sdo_max_reconfigurations);
-      set_phase(Phase::configuring);
-      // The first start-up writes go out in this same cycle: no cycle is lost between the phases.
+  if (phase_ == Phase::booting || phase_ == Phase::configuring || phase_ == Phase::enabling) {
+    const cia402::BringUpStatus s = drives_.step_bring_up(now_ns_);
+    if (s == cia402::BringUpStatus::failed) {
+      fail_bring_up(drives_.failure());
+      return;
     }
-      [[fallthrough]];
-    case Phase::configuring: {
-      bool all_done = true;
-      for (int j = 0; j < joint_count; ++j) {
-        Joint& jt = joints_[j];
-        if (!step_startup_writes(j)) return;
-        all_done = all_done && jt.startup.status() == canopen::SdoSequenceStatus::done;
-      }
-      if (all_done) {
-        queue_all(canopen::encode_nmt(canopen::NmtCommand::start_remote_node, canopen::nmt_all_nodes));
-        nmt_started_ = true;
-        for (Joint& jt : joints_) jt.machine.request_enable(now_ns_);
-        set_phase(Phase::enabling);
-      }
-      break;
-    }
-    case Phase::enabling: {
-      bool all_reached = true;
-      for (int j = 0; j < joint_count; ++j) {
-        Joint& jt = joints_[j];
-        if (jt.reconfiguring) {
-          // Rebooted after the NMT start (see dispatch): its writes again, then its own NMT start
-          // and enable; the others hold meanwhile and the supervisor is not asked before it is back.
-          if (!step_startup_writes(j)) return;
-          all_reached = false;
-          if (jt.startup.status() != canopen::SdoSequenceStatus::done) continue;
-          queue(jt.bus, canopen::encode_nmt(canopen::NmtCommand::start_remote_node, jt.cfg.node_id));
-          jt.machine.request_enable(now_ns_);
-          jt.reconfiguring = false;
-          continue;
-        }
-        if (cia402::is_failure(jt.machine.status())) {
-          StartupFailure f;
-          f.error = StartupError::enable_failed;
-          f.joint = j;
-          f.node = jt.cfg.node_id;
-          f.bus = jt.bus;
-          f.drive_status = jt.machine.status();
-          fail_startup(f);
-          return;
-        }
-        all_reached = all_reached && jt.machine.status() == cia402::DriveMachineStatus::reached;
-      }
-      if (all_reached && !supervisor_enable_requested_) {
-        // The supervisor is asked only now: until every drive is enabled its
-        // checks (stale feedback, drive fault during a start-up fault reset)
-        // would rightly fault the enabling.
+    // The controller's phase follows the group's (booting -> configuring happens within one
+    // period: the first start-up writes go out in the same cycle).
+    if (phase_ == Phase::booting && drives_.phase() != cia402::GroupPhase::booting) set_phase(Phase::configuring);
+    if (phase_ == Phase::configuring && drives_.phase() != cia402::GroupPhase::configuring)
+      set_phase(Phase::enabling);
+    else if (phase_ == Phase::enabling) {
+      if (s == cia402::BringUpStatus::enabled && !supervisor_enable_requested_) {
+        // The supervisor is asked only now: until every drive is enabled its checks (stale
+        // feedback, drive fault during a start-up fault reset) would rightly fault the enabling.
         const supervisor::Verdict v = supervisor_.request_enable();
         if (!v.ok()) {
           StartupFailure f;
@@ -700,15 +430,17 @@ void PandaController::compute() {
           return;
         }
         supervisor_enable_requested_ = true;
+        drives_.hand_over();
       }
       if (supervisor_.state() == supervisor::State::running) {
         report_.running_ns = now_ns_;
-        generator_.reset(q_);                                      // from the measured configuration, at rest
-        for (int j = 0; j < joint_count; ++j) prev_q_[j] = q_(j);  // the limit ratios start there too
-        prev_v_ = {};
-        prev_a_ = {};
+        generator_.reset(q_);  // from the measured configuration, at rest
+        std::array<Scalar, joint_count> q{};
+        for (int j = 0; j < joint_count; ++j) q[j] = q_(j);
+        meter_.rest_at(q);  // the limit ratios start there too
         set_phase(Phase::running);
-        if (target_count_ > 0) begin_target(0);
+        TourClient client{*this};
+        tour_.begin(now_ns_, client);
       } else if (supervisor_enable_requested_ && supervisor_.state() != supervisor::State::enabling) {
         StartupFailure f;
         f.error = StartupError::supervisor_refused;
@@ -717,10 +449,7 @@ void PandaController::compute() {
         fail_startup(f);
         return;
       }
-      break;
     }
-    default:
-      break;
   }
 
   if (phase_ == Phase::running) {
@@ -741,7 +470,14 @@ void PandaController::compute() {
       ++report_.motion_cycles;
       if (!usable) ++report_.fabric_errors;
       if (limited) ++report_.limited_cycles;
-      track_target();
+      const panda::CubbyFabricData& d = generator_.fabric();
+      TourProgress p;
+      p.position = d.end_effector.x;
+      p.error_m = generator_.goal_error();
+      p.speed_m_s = d.end_effector.xd.norm();
+      p.clearance_m = d.min_clearance_m;
+      TourClient client{*this};
+      tour_.track(p, now_ns_, client);
     }
   }
   if (phase_ == Phase::stopping) {
@@ -749,17 +485,10 @@ void PandaController::compute() {
     if (s == supervisor::State::stopped || s == supervisor::State::fault || supervisor_.quick_stopped())
       begin_quick_stop();
   }
-  if (phase_ == Phase::quick_stopping) {
-    bool all = true;
-    for (const Joint& jt : joints_) {
-      const cia402::DriveMachineStatus st = jt.machine.status();
-      all = all && (st == cia402::DriveMachineStatus::reached || cia402::is_failure(st));
-    }
-    if (all) {
-      report_.end_ns = now_ns_;
-      set_phase(Phase::finished);
-      emit(EventKind::finished);
-    }
+  if (phase_ == Phase::quick_stopping && drives_.settled()) {
+    report_.end_ns = now_ns_;
+    set_phase(Phase::finished);
+    emit(EventKind::finished);
   }
 }
 
@@ -779,63 +508,36 @@ void PandaController::supervise_post() {
 
 void PandaController::transmit() {
   if (phase_ == Phase::idle || !buses_valid_) return;
-  // Set-up frames first (NMT, SDO), in the order they were queued.
-  for (std::size_t b = 0; b < bus_count_; ++b) {
-    for (std::size_t i = 0; i < tx_[b].count; ++i) send(b, tx_[b].frames[i]);
-    tx_[b].count = 0;
-  }
-  // RPDOs once the drives are (being) started; before that they would be ignored (pre-operational).
-  const bool cyclic = phase_ == Phase::enabling || phase_ == Phase::running || phase_ == Phase::stopping ||
-                      phase_ == Phase::quick_stopping || (phase_ == Phase::finished && nmt_started_);
-  if (!cyclic) return;
   const bool positioned = output_.mode == supervisor::DriveMode::hold ||
                           output_.mode == supervisor::DriveMode::follow ||
                           output_.mode == supervisor::DriveMode::decelerate;
-  for (int j = 0; j < joint_count; ++j) {
-    Joint& jt = joints_[j];
-    // A drive not (yet) under the supervisor's command holds where it is.
-    const Scalar target = positioned ? output_.position[j] : q_(j);
-    const std::uint16_t cw = jt.machine.controlword(now_ns_);
-    can::Frame f;
-    if (cia402::encode_command(jt.cfg, cw, target, f) != cia402::ScaleStatus::ok) {
-      ++report_.encode_errors;
-      if (cia402::encode_command(jt.cfg, cia402::controlword::quick_stop, sent_position_[j], f) !=
-          cia402::ScaleStatus::ok)
-        continue;
-    } else {
-      sent_position_[j] = target;
-    }
-    send(jt.bus, f);
-  }
-  // Limit ratios of what went out, while the supervisor commands motion or
-  // its stop, by backward differences from rest (as the supervisor judges them).
-  // (In the drives' quick stop the position target is ignored: not judged.)
+  // A drive not (yet) under the supervisor's command holds where it is.
+  for (int j = 0; j < joint_count; ++j) target_position_[j] = positioned ? output_.position[j] : q_(j);
+  report_.encode_errors += drives_.transmit(now_ns_, target_position_, sent_position_);
+  if (!drives_.started()) return;
+  // Limit ratios of what went out, while the supervisor commands motion or its stop (in the
+  // drives' quick stop the position target is ignored: not judged).
   const supervisor::State ss = supervisor_.state();
-  if ((ss == supervisor::State::running || ss == supervisor::State::stopping) && positioned) {
-    const supervisor::JointLimits<joint_count>& l = supervisor_.limits();
-    const Scalar dt = ns_to_s(options_.period_ns);
-    for (int j = 0; j < joint_count; ++j) {
-      const Scalar v = (sent_position_[j] - prev_q_[j]) / dt;
-      const Scalar a = (v - prev_v_[j]) / dt;
-      const Scalar jerk = (a - prev_a_[j]) / dt;
-      report_.max_velocity_ratio = std::fmax(report_.max_velocity_ratio, std::fabs(v) / l.velocity_max[j]);
-      report_.max_acceleration_ratio =
-          std::fmax(report_.max_acceleration_ratio, std::fabs(a) / l.acceleration_max[j]);
-      if (std::fabs(jerk) / l.jerk_max[j] > report_.max_jerk_ratio) {
-        report_.max_jerk_ratio = std::fabs(jerk) / l.jerk_max[j];
-        report_.max_jerk_joint = j;
-        report_.max_jerk_ns = now_ns_;
-        report_.max_jerk_phase = phase_;
-      }
-      prev_q_[j] = sent_position_[j];
-      prev_v_[j] = v;
-      prev_a_[j] = a;
-    }
-  } else {
+  measure_transmitted((ss == supervisor::State::running || ss == supervisor::State::stopping) && positioned);
+}
+
+void PandaController::measure_transmitted(bool judged) {
+  if (!judged) {
     // Running begins at the measured position, at rest (as the supervisor's differences do).
-    for (int j = 0; j < joint_count; ++j) prev_q_[j] = q_(j);
-    prev_v_ = {};
-    prev_a_ = {};
+    std::array<Scalar, joint_count> q{};
+    for (int j = 0; j < joint_count; ++j) q[j] = q_(j);
+    meter_.rest_at(q);
+    return;
+  }
+  const unsigned raised = meter_.sample(sent_position_, now_ns_);
+  const supervisor::TrajectoryExtremes& x = meter_.extremes();
+  report_.max_velocity_ratio = x.velocity_ratio;
+  report_.max_acceleration_ratio = x.acceleration_ratio;
+  report_.max_jerk_ratio = x.jerk_ratio;
+  if ((raised & supervisor::record_jerk) != 0) {
+    report_.max_jerk_joint = x.jerk_joint;
+    report_.max_jerk_ns = x.jerk_ns;
+    report_.max_jerk_phase = phase_;
   }
 }
 
@@ -843,30 +545,32 @@ void PandaController::sync() {
   if (phase_ == Phase::idle || !buses_valid_) return;
   // SYNC last (CiA 301 synchronous PDOs): the drives apply this cycle's RPDOs
   // and sample the feedback the next cycle reads.
-  const can::Frame s = sync_producer_.next();
-  for (std::size_t b = 0; b < bus_count_; ++b) send(b, s);
+  drives_.sync();
 }
 
 const ControllerReport& PandaController::report() {
-  for (std::size_t b = 0; b < bus_count_; ++b) {
-    if (buses_[b] == nullptr) continue;
-    report_.buses[b].counters = buses_[b]->counters();
-    report_.buses[b].state = buses_[b]->state();
+  for (std::size_t b = 0; b < bus_count_ && b < max_buses; ++b) {
+    if (b < buses_.count()) static_cast<can::BusTraffic&>(report_.buses[b]) = buses_.traffic(b);
+    const can::Bus* bus = buses_.pointer(b);
+    if (bus == nullptr) continue;
+    report_.buses[b].counters = bus->counters();
+    report_.buses[b].state = bus->state();
   }
   bool all_quick = true;
   for (int j = 0; j < joint_count; ++j) {
-    const cia402::DriveState s = joints_[j].machine.drive_state();
+    const int m = drives_.member_of_joint(j);
+    const cia402::DriveState s =
+        m >= 0 ? drives_.machine(static_cast<std::size_t>(m)).drive_state() : cia402::DriveState::not_ready_to_switch_on;
     report_.drive_states[j] = s;
     // Quick stop active, or never enabled (a stop during bring-up leaves it so).
     all_quick = all_quick && (s == cia402::DriveState::quick_stop_active ||
                               (report_.running_ns == 0 && s != cia402::DriveState::operation_enabled));
   }
   report_.drives_quick_stopped = all_quick;
-  report_.nmt_retries = boot_.retries();
-  report_.sdo_retries = sdo_.retries();
-  report_.sdo_stale_responses = sdo_.stale_responses();
-  report_.sdo_reconfigurations = 0;
-  for (const Joint& jt : joints_) report_.sdo_reconfigurations += jt.startup.reconfigurations();
+  report_.nmt_retries = drives_.nmt_retries();
+  report_.sdo_retries = drives_.sdo_retries();
+  report_.sdo_stale_responses = drives_.sdo_stale_responses();
+  report_.sdo_reconfigurations = drives_.sdo_reconfigurations();
   report_.supervisor_state = supervisor_.state();
   report_.phase = phase_;
   return report_;

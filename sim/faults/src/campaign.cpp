@@ -12,6 +12,7 @@
 #include "loom/platform/canopen/nmt.hpp"
 #include "loom/platform/canopen/sdo.hpp"
 #include "loom/platform/cia402/cyclic.hpp"
+#include "loom/platform/supervisor/trajectory_meter.hpp"
 
 namespace loom::faults {
 namespace {
@@ -1050,8 +1051,10 @@ CaseResult command_goal_every_cycle(const panda::CubbyFabricModel& m) {
   }
   sup.request_enable();
   Invariants inv;
-  std::array<Scalar, 7> pq{}, pv{}, pa{};
-  for (int j = 0; j < 7; ++j) pq[j] = q0(j);
+  supervisor::TrajectoryMeter<controller::joint_count> meter(lim, Scalar(1e-3));
+  std::array<Scalar, controller::joint_count> at_rest{};
+  for (int j = 0; j < controller::joint_count; ++j) at_rest[j] = q0(j);
+  meter.rest_at(at_rest);
   std::uint64_t rejected = 0;
   const int steps = 5000;
   for (int k = 0; k < steps; ++k) {
@@ -1071,28 +1074,19 @@ CaseResult command_goal_every_cycle(const panda::CubbyFabricModel& m) {
     }
     const auto& out = sup.check_command(cmd);
     if (sup.state() != supervisor::State::running) ++rejected;
-    for (int j = 0; j < 7; ++j) {
-      const Scalar q = out.position[j];
-      if (!std::isfinite(q)) {
-        ++inv.non_finite;
-        continue;
-      }
-      inv.command_position_margin_rad = std::fmin(
-          inv.command_position_margin_rad, std::fmin(q - lim.position_min[j], lim.position_max[j] - q));
-      const Scalar v = (q - pq[j]) / Scalar(1e-3), a = (v - pv[j]) / Scalar(1e-3),
-                   jk = (a - pa[j]) / Scalar(1e-3);
-      inv.command_velocity_ratio = std::fmax(inv.command_velocity_ratio, std::fabs(v) / lim.velocity_max[j]);
-      inv.command_acceleration_ratio =
-          std::fmax(inv.command_acceleration_ratio, std::fabs(a) / lim.acceleration_max[j]);
-      inv.command_jerk_ratio = std::fmax(inv.command_jerk_ratio, std::fabs(jk) / lim.jerk_max[j]);
-      pq[j] = q;
-      pv[j] = v;
-      pa[j] = a;
-      in.position[j] = q;  // ideal tracking
-    }
-    inv.contact_depth_m = std::fmax(inv.contact_depth_m, -std::fmin(gen.fabric().min_clearance_m, Scalar(0)));
+    (void)meter.sample(out.position, t);
+    for (int j = 0; j < 7; ++j)
+      if (std::isfinite(out.position[j])) in.position[j] = out.position[j];  // ideal tracking
+    // (Only a negative clearance is a depth: fmax(0, -0) may keep either zero.)
+    if (const Scalar c = gen.fabric().min_clearance_m; c < 0) inv.contact_depth_m = std::fmax(inv.contact_depth_m, -c);
     ++inv.judged_cycles;
   }
+  const supervisor::TrajectoryExtremes& x = meter.extremes();
+  inv.command_position_margin_rad = x.position_margin_rad;
+  inv.command_velocity_ratio = x.velocity_ratio;
+  inv.command_acceleration_ratio = x.acceleration_ratio;
+  inv.command_jerk_ratio = x.jerk_ratio;
+  inv.non_finite = x.non_finite;
   inv.sim_position_margin_rad = inv.command_position_margin_rad;  // ideal tracking: the arm is the command
   inv.sim_velocity_ratio = inv.command_velocity_ratio;
   r.invariants = inv;

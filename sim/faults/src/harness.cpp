@@ -31,7 +31,11 @@ HarnessConfig default_harness_config(const panda::CubbyFabricModel& model) {
 
 FaultHarness::FaultHarness(const panda::CubbyFabricModel& model, const HarnessConfig& config,
                            std::span<const controller::Target> targets)
-    : model_(&model), config_(config), scene_(scene_from_cubbies(model.scene)) {
+    : model_(&model),
+      config_(config),
+      scene_(scene_from_cubbies(model.scene)),
+      limits_(controller::panda_joint_limits()),
+      meter_(limits_, Scalar(config.controller.period_ns) * Scalar(1e-9)) {
   target_count_ = targets.size() < targets_.size() ? targets.size() : targets_.size();
   for (std::size_t i = 0; i < target_count_; ++i) targets_[i] = targets[i];
   bus_count_ =
@@ -50,7 +54,6 @@ FaultHarness::FaultHarness(const panda::CubbyFabricModel& model, const HarnessCo
   arm_ = std::make_unique<sim::SimulatedArm>(config_.arm,
                                              std::span<can::Bus* const>(drive_ports_.data(), bus_count_));
   arm_->set_scene(scene_);
-  limits_ = controller::panda_joint_limits();
   controller_.emplace(std::span<can::Bus* const>(controller_ports_.data(), bus_count_), *model_,
                       config_.controller, config_.buses);
   controller_->set_targets(std::span<const controller::Target>(targets_.data(), target_count_));
@@ -165,7 +168,6 @@ void FaultHarness::check_invariants() {
                             mode == supervisor::DriveMode::decelerate;
     const bool judged = (ss == supervisor::State::running || ss == supervisor::State::stopping) &&
                         positioned && c.phase() != controller::Phase::idle;
-    const Scalar dt = Scalar(config_.controller.period_ns) * Scalar(1e-9);
     const auto& sent = c.sent_position();
     if (judged) {
       ++inv.judged_cycles;
@@ -181,47 +183,22 @@ void FaultHarness::check_invariants() {
         std::memcpy(&bits, &sent[j], sizeof(Scalar) < sizeof(bits) ? sizeof(Scalar) : sizeof(bits));
         mix(bits);
       }
-      for (int j = 0; j < controller::joint_count; ++j) {
-        const Scalar q = sent[j];
-        if (!std::isfinite(q)) {
-          bad = true;
-          continue;
-        }
-        inv.command_position_margin_rad =
-            std::fmin(inv.command_position_margin_rad,
-                      std::fmin(q - limits_.position_min[j], limits_.position_max[j] - q));
-        if (!judging_) continue;  // the first judged cycle starts the differences
-        const Scalar v = (q - prev_q_[j]) / dt;
-        const Scalar a = (v - prev_v_[j]) / dt;
-        const Scalar jk = (a - prev_a_[j]) / dt;
-        inv.command_velocity_ratio =
-            std::fmax(inv.command_velocity_ratio, std::fabs(v) / limits_.velocity_max[j]);
-        inv.command_acceleration_ratio =
-            std::fmax(inv.command_acceleration_ratio, std::fabs(a) / limits_.acceleration_max[j]);
-        inv.command_jerk_ratio = std::fmax(inv.command_jerk_ratio, std::fabs(jk) / limits_.jerk_max[j]);
-        prev_v_[j] = v;
-        prev_a_[j] = a;
-        prev_q_[j] = q;
-      }
       if (!judging_) {
         // Running starts at the measured position, at rest (the supervisor's rule): the
         // first judged command is differenced against it.
-        for (int j = 0; j < controller::joint_count; ++j) {
-          const Scalar q0 = c.measured_position()(j);
-          const Scalar v = (sent[j] - q0) / dt;
-          const Scalar a = v / dt;
-          const Scalar jk = a / dt;
-          inv.command_velocity_ratio =
-              std::fmax(inv.command_velocity_ratio, std::fabs(v) / limits_.velocity_max[j]);
-          inv.command_acceleration_ratio =
-              std::fmax(inv.command_acceleration_ratio, std::fabs(a) / limits_.acceleration_max[j]);
-          inv.command_jerk_ratio = std::fmax(inv.command_jerk_ratio, std::fabs(jk) / limits_.jerk_max[j]);
-          prev_q_[j] = sent[j];
-          prev_v_[j] = v;
-          prev_a_[j] = a;
-        }
+        std::array<Scalar, controller::joint_count> q0{};
+        for (int j = 0; j < controller::joint_count; ++j) q0[j] = c.measured_position()(j);
+        meter_.rest_at(q0);
         judging_ = true;
       }
+      const std::uint64_t non_finite_before = meter_.extremes().non_finite;
+      (void)meter_.sample(sent, now_ns_);
+      const supervisor::TrajectoryExtremes& x = meter_.extremes();
+      if (x.non_finite != non_finite_before) bad = true;
+      inv.command_position_margin_rad = x.position_margin_rad;
+      inv.command_velocity_ratio = x.velocity_ratio;
+      inv.command_acceleration_ratio = x.acceleration_ratio;
+      inv.command_jerk_ratio = x.jerk_ratio;
     } else {
       judging_ = false;
     }

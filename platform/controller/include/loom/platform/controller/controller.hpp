@@ -1,10 +1,17 @@
 #pragma once
-// The Panda cubby controller (issue 8, "The controller"): brings seven CiA 402
-// drives up over the bus plan (NMT, SDO start-up writes, CiA 402 enable), then
-// runs the cubby fabric as a trajectory generator (robots/panda
-// motion_generator.hpp) through a sequence of targets, every command checked by
-// the supervisor, and stops the drives safely at the end, on request or on a
-// fault.
+// The Panda cubby controller: brings seven CiA 402 drives up over the bus plan
+// (NMT, SDO start-up writes, CiA 402 enable), then runs the cubby fabric as a
+// trajectory generator (robots/panda motion_generator.hpp) through a sequence of
+// targets, every command checked by the supervisor, and stops the drives safely
+// at the end, on request or on a fault.
+//
+// It composes reusable parts, each usable alone in another firmware:
+//   can::BusSet               the buses, their traffic counters, the receive drain
+//   cia402::DriveGroup        bring-up, cyclic exchange, duplicate filtering
+//   supervisor::Supervisor    the safety checks and the safe stop
+//   panda::CubbyMotionGenerator  the fabric as trajectory generator
+//   TargetSequencer           the tour of targets (target_sequencer.hpp)
+//   supervisor::TrajectoryMeter  limit ratios of what was transmitted
 //
 // It owns nothing OS-specific: buses come in as can::Bus*, time as now_ns, so
 // the same object runs on SocketCAN at 1 kHz (loom-panda) and in lockstep on
@@ -21,15 +28,16 @@
 
 #include "loom/platform/busplan/joint_config.hpp"
 #include "loom/platform/can/bus.hpp"
-#include "loom/platform/canopen/emcy.hpp"
+#include "loom/platform/can/bus_set.hpp"
 #include "loom/platform/canopen/nmt.hpp"
 #include "loom/platform/canopen/sdo.hpp"
 #include "loom/platform/canopen/sdo_sequence.hpp"
-#include "loom/platform/canopen/sync.hpp"
-#include "loom/platform/cia402/cyclic.hpp"
+#include "loom/platform/cia402/drive_group.hpp"
 #include "loom/platform/cia402/drive_state_machine.hpp"
 #include "loom/platform/cia402/startup.hpp"
+#include "loom/platform/controller/target_sequencer.hpp"
 #include "loom/platform/supervisor/supervisor.hpp"
+#include "loom/platform/supervisor/trajectory_meter.hpp"
 #include "loom/robots/panda/motion_generator.hpp"
 
 namespace loom::controller {
@@ -161,8 +169,6 @@ struct StartupFailure {
   supervisor::Reason supervisor_reason = supervisor::Reason::none;             ///< supervisor_refused
 };
 
-enum class TargetOutcome : std::uint8_t { pending, active, reached, missed };
-
 /// Why a target was given up at once, before any motion toward it (its outcome is then
 /// `missed`, time 0): a goal no motion can reach is not driven at for its time limit.
 enum class TargetRefusal : std::uint8_t {
@@ -184,42 +190,26 @@ Scalar distance_from_shoulder_m(const Vec<3>& robot_frame_point);
 TargetRefusal refusal_of(const panda::CubbyScene& scene, const panda::CubbyGoal& goal,
                          Scalar reach_tolerance_m);
 
-struct TargetResult {
-  Target target{};
-  TargetOutcome outcome = TargetOutcome::pending;
-  Scalar time_s = 0;           ///< from the goal change to reached (or to giving up)
-  Scalar min_clearance_m = 0;  ///< smallest collision-sphere clearance on the way (fabric)
-  Scalar final_error_m = 0;    ///< end-effector distance to the target when reached / given up
-  Scalar path_length_m = 0;    ///< end-effector path length on the way
-  TargetRefusal refusal = TargetRefusal::none;  ///< set when the target was given up at once
-};
+/// One target's result (outcome, time, clearance, final error, path length, refusal).
+using TargetResult = TargetRecord<Target, TargetRefusal>;
+/// The tour's results (counts, per-target results, minimum clearance over the motion).
+using TourReport = TourRecord<Target, TargetRefusal, max_targets>;
 
-struct BusReport {
-  std::uint64_t sent = 0;              ///< frames handed to the bus
-  std::uint64_t send_failures = 0;     ///< frames the bus refused (tx_full, bus-off, ...)
-  std::uint64_t received = 0;          ///< frames read from the bus
-  std::uint64_t unexpected = 0;        ///< received frames nobody expected (counted, ignored)
-  std::uint64_t feedback_missing = 0;  ///< running cycles in which a joint's TPDO did not arrive
-  /// Frames dropped as repeats: equal (COB-ID, FD flag, length, payload) to a frame already taken
-  /// from the same node in the same receive phase. Every frame a drive sends is at most once per
-  /// SYNC period (TPDOs on SYNC, heartbeats, EMCYs and SDO responses far rarer), so such a frame
-  /// is a duplicate on the bus (the double receive of ISO 11898-1 10.7, a gateway repeating) or,
-  /// after a late cycle, an identical sample of the next period: no new data either way.
-  std::uint64_t duplicates = 0;
+/// Per bus: the controller's traffic (can::BusTraffic: frames sent, refused, received, unexpected;
+/// running cycles with a joint's feedback missing; duplicates dropped -- equal (COB-ID, FD flag,
+/// length, payload) to a frame already taken from the same node in the same receive phase, see
+/// cia402::DriveGroup::on_frame) and the bus's own counters and state.
+struct BusReport : can::BusTraffic {
   can::BusCounters counters{};  ///< the bus's own counters (dropped = lost on receive)
   can::BusState state = can::BusState::error_active;
 };
 
-struct ControllerReport {
+/// The tour's results (TourReport: target_count, targets_reached, targets_missed, targets_refused,
+/// targets, min_clearance_m over the whole motion) and the rest of the run.
+struct ControllerReport : TourReport {
   Outcome outcome = Outcome::none;
   Phase phase = Phase::idle;
   StartupFailure startup{};
-  std::size_t target_count = 0;
-  std::size_t targets_reached = 0;
-  std::size_t targets_missed = 0;   ///< not reached in time, or refused (counted in both)
-  std::size_t targets_refused = 0;  ///< given up at once, before any motion (TargetResult::refusal)
-  std::array<TargetResult, max_targets> targets{};
-  Scalar min_clearance_m = 0;  ///< over the whole motion
   std::uint64_t cycles = 0;
   std::uint64_t motion_cycles = 0;    ///< cycles in which the fabric was stepped
   std::uint64_t fabric_errors = 0;    ///< steps whose fabric status was not usable (generator braked)
@@ -239,7 +229,8 @@ struct ControllerReport {
   /// SDO configuration or their enable (the drive rebooted and lost what was written), over every
   /// drive.
   std::uint32_t sdo_reconfigurations = 0;
-  /// Largest |commanded| / limit over the transmitted trajectory (backward differences at the period).
+  /// Largest |commanded| / limit over the transmitted trajectory (supervisor::TrajectoryMeter:
+  /// backward differences at the period, from the measured position at rest).
   Scalar max_velocity_ratio = 0, max_acceleration_ratio = 0, max_jerk_ratio = 0;
   int max_jerk_joint = -1;  ///< where the largest jerk ratio occurred
   std::uint64_t max_jerk_ns = 0;
@@ -308,6 +299,8 @@ supervisor::JointLimits<joint_count> panda_joint_limits();
 
 class PandaController {
  public:
+  using Cia402Group = cia402::DriveGroup<static_cast<std::size_t>(joint_count), max_buses>;
+
   /// `buses[i]` carries the bus called config.buses[i]; the buses and `model`
   /// must outlive the controller.
   PandaController(std::span<can::Bus* const> buses, const panda::CubbyFabricModel& model,
@@ -360,103 +353,62 @@ class PandaController {
   const Vec<joint_count>& measured_velocity() const { return qd_; }
   const panda::CubbyMotionGenerator& generator() const { return generator_; }
   const supervisor::Supervisor<joint_count>& supervisor() const { return supervisor_; }
-  const cia402::DriveStateMachine& drive(int joint) const { return joints_[joint].machine; }
+  /// The CiA 402 state machine of a joint's drive.
+  const cia402::DriveStateMachine& drive(int joint) const {
+    return drives_.machine(static_cast<std::size_t>(drives_.member_of_joint(joint)));
+  }
   /// The joint's SDO start-up writes (progress: completed(), reconfigurations()).
   const canopen::SdoSequence<cia402::startup_write_capacity>& startup_writes(int joint) const {
-    return joints_[joint].startup;
+    return drives_.startup_writes(static_cast<std::size_t>(drives_.member_of_joint(joint)));
   }
+  /// The CiA 402 drive group (bring-up progress, per-drive state, EMCY records).
+  const Cia402Group& drive_group() const { return drives_; }
   const BusConfig& bus_config() const { return config_; }
-  int current_target() const { return target_index_; }
+  int current_target() const { return tour_.current(); }
   /// The position targets sent this cycle (rad).
   const std::array<Scalar, joint_count>& sent_position() const { return sent_position_; }
 
  private:
-  static constexpr std::size_t tx_queue_capacity = 32;
-  static constexpr std::size_t rx_batch = 32;
-
-  /// The kinds of frame a drive sends, each remembered once per receive phase to recognise a repeat.
-  enum SeenKind : std::uint8_t { seen_tpdo1, seen_tpdo2, seen_heartbeat, seen_emcy, seen_sdo, seen_kinds };
-  struct SeenFrame {
-    bool valid = false;
-    bool fd = false;
-    std::uint8_t len = 0;
-    std::array<std::uint8_t, can::fd_max_len> data{};
-  };
-
-  struct Joint {
-    cia402::DriveConfig cfg{};
-    std::uint8_t bus = 0;
-    cia402::JointFeedback feedback{};
-    bool has_feedback = false;
-    std::uint64_t heartbeat_ns = 0;
-    canopen::NmtState nmt = canopen::NmtState::boot_up;
-    cia402::DriveStateMachine machine{};
-    canopen::SdoSequence<cia402::startup_write_capacity> startup{};
-    bool reconfiguring = false;  ///< rebooted after the NMT start: its writes again, then its NMT start
-    std::array<SeenFrame, seen_kinds> seen{};  ///< taken in this receive phase
-  };
-  struct TxQueue {
-    std::array<can::Frame, tx_queue_capacity> frames{};
-    std::size_t count = 0;
-  };
+  using Buses = can::BusSet<max_buses>;
+  using Sequencer = TargetSequencer<Target, TargetRefusal, max_targets>;
+  struct TourClient;  // the sequencer's view of the controller
+  friend struct TourClient;
 
   void set_phase(Phase p);
-  void queue(std::size_t bus, const can::Frame& f);
-  void queue_all(const can::Frame& f);
-  void send(std::size_t bus, const can::Frame& f);
-  void dispatch(std::size_t bus, const can::Frame& f);
   void fail_startup(const StartupFailure& failure);
-  /// One step of joint j's start-up writes (the request to send queued); false if they failed
-  /// (the start-up is then failed, naming the joint).
-  bool step_startup_writes(int j);
+  /// The drive group's bring-up failure as the controller's start-up failure.
+  void fail_bring_up(const cia402::BringUpFailure& failure);
   void begin_quick_stop();
-  void begin_target(int index);
-  void track_target();
-  void finish_target(TargetOutcome outcome);
   /// After the last target: the stop (stop_after_last_target) or idle motion.
   void end_tour();
   void emit(EventKind kind, int target = -1);
   void note_supervisor_stop();
+  void measure_transmitted(bool judged);
 
   BusConfig config_;
   ControllerOptions options_;
   const panda::CubbyFabricModel* model_;
-  std::array<can::Bus*, max_buses> buses_{};
+  Buses buses_{};
   std::size_t bus_count_ = 0;
   bool buses_valid_ = false;
-  std::array<Joint, joint_count> joints_{};
-  std::array<std::int8_t, 128> joint_of_node_{};  ///< -1: not ours
-  std::array<TxQueue, max_buses> tx_{};
-  std::array<can::Frame, rx_batch> rx_{};
-  canopen::BootUpSequence<joint_count> boot_{};
-  canopen::SdoClient<joint_count> sdo_{};
-  canopen::EmcyConsumer<joint_count> emcy_{};
-  canopen::SyncProducer sync_producer_{};
+  Cia402Group drives_{};
   supervisor::Supervisor<joint_count> supervisor_;
   supervisor::SupervisorInputs<joint_count> inputs_{};
   supervisor::DriveOutput<joint_count> output_{};
   panda::CubbyMotionGenerator generator_;
-  std::array<Target, max_targets> targets_{};
-  std::size_t target_count_ = 0;
-  int target_index_ = -1;
-  std::uint64_t target_start_ns_ = 0, target_reached_ns_ = 0;
-  bool target_reached_ = false;
-  Vec<3> last_end_effector_ = Vec<3>::Zero();
-  bool have_last_end_effector_ = false;
+  supervisor::TrajectoryMeter<joint_count> meter_;
+  ControllerReport report_{};
+  Sequencer tour_;  // (after report_: it records into it)
 
   Phase phase_ = Phase::idle;
   std::uint64_t now_ns_ = 0, phase_start_ns_ = 0;
   bool stop_requested_ = false, stop_handled_ = false;
   bool supervisor_enable_requested_ = false;
-  bool nmt_started_ = false;  ///< NMT start sent: the drives take RPDOs from now on
-  bool motion_started_ = false;
   supervisor::State last_supervisor_state_ = supervisor::State::init;
   Vec<joint_count> q_ = Vec<joint_count>::Zero(), qd_ = Vec<joint_count>::Zero();
+  std::array<Scalar, joint_count> target_position_{};
   std::array<Scalar, joint_count> sent_position_{};
-  // Backward differences of the transmitted positions, for the limit ratios.
-  std::array<Scalar, joint_count> prev_q_{}, prev_v_{}, prev_a_{};
   EventQueue events_{};
-  ControllerReport report_{};
 };
 
 }  // namespace loom::controller

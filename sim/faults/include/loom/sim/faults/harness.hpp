@@ -28,6 +28,7 @@
 
 #include "loom/platform/can/virtual_bus.hpp"
 #include "loom/platform/controller/controller.hpp"
+#include "loom/platform/supervisor/trajectory_meter.hpp"
 #include "loom/sim/scene/cubby_world.hpp"
 #include "loom/sim/scene/scene.hpp"
 #include "loom/sim/simulated_arm.hpp"
@@ -168,12 +169,12 @@ class FaultHarness {
   std::uint32_t starts_ = 0;
   std::uint64_t now_ns_ = 0, cycles_ = 0;
   supervisor::FaultSet latched_ever_{};
-  // Backward differences of the judged commanded trajectory.
-  std::array<Scalar, controller::joint_count> prev_q_{}, prev_v_{}, prev_a_{};
+  supervisor::JointLimits<controller::joint_count> limits_{};
+  /// The judged commanded trajectory (over every controller run: restarts begin at rest).
+  supervisor::TrajectoryMeter<controller::joint_count> meter_;
   bool judging_ = false;
   Invariants invariants_{};
   std::uint64_t command_hash_ = 1469598103934665603ull;
-  supervisor::JointLimits<controller::joint_count> limits_{};
 };
 
 }  // namespace loom::faults
