@@ -1,4 +1,5 @@
-# tests/ mirrors the source tree: tests/core, tests/robots/<robot>, tests/platform/<part>, tests/sim.
+# tests/ mirrors the source tree: tests/core, tests/robots/<robot>, tests/platform/<part>, tests/sim;
+# tests/layering checks the tree as a whole (every include points down the layers).
 # Host tests link doctest from Debian; the bare-metal build has its own runner
 # (toolchains/cortex-m7) and uses only tests that are marked portable there.
 if(LOOM_BARE_METAL OR CMAKE_CROSSCOMPILING)
