@@ -57,14 +57,22 @@ TEST_CASE("the arc-length integral compares paths, not how fast they are travers
   CHECK(paper::arc_length_integral(stalled, line) == doctest::Approx(0.02).epsilon(1e-9));
 }
 
+namespace {
+/// The paper's task on the ideal plant, run once for the test cases below (about 45 s of CPU).
+const paper::SpeedsResult& paper_task() {
+  static const paper::SpeedsResult result =
+      paper::run_speeds(panda::make_cubby_fabric_model(), paper::SpeedsOptions{});
+  return result;
+}
+}  // namespace
+
 TEST_CASE(
     "the paper's path-consistency task at 0.5-2 m/s: every speed reached, the table symmetric with a zero "
     "diagonal and within the bounds we measured") {
-  const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
   const paper::SpeedsOptions options;  // the paper's five speeds, a tour through 7 cubbies, ideal plant
   REQUIRE(options.speeds_m_s.size() == 5);
   REQUIRE(options.tour.size() == 7);
-  const paper::SpeedsResult r = paper::run_speeds(model, options);
+  const paper::SpeedsResult& r = paper_task();
   REQUIRE(r.runs.size() == 5);
   REQUIRE(r.table.size() == 5);
   int reached = 0;
@@ -99,6 +107,35 @@ TEST_CASE(
       if (i != j) CHECK(r.directed[i][j] > 0.0);
     }
   }
+}
+
+// The paper's claims about this table ("Experiment Results"), as properties. The fabric does not
+// meet them yet (docs/tuning.md, "Path consistency and joint speed"), so the case is expected to
+// fail: doctest reports it as a failure the day it passes, and the decorator must then go.
+TEST_CASE("the paper's claims on its path-consistency task hold" * doctest::should_fail()) {
+  const paper::SpeedsOptions options;
+  const paper::SpeedsResult& r = paper_task();
+  REQUIRE(r.table.size() == 5);
+  for (std::size_t i = 0; i < 5; ++i) {
+    const paper::SpeedRun& run = r.runs[i];
+    INFO("speed " << run.speed_m_s << " m/s: " << run.note);
+    CHECK(run.reached == run.targets);  // every target at every speed
+    // A path the Panda can follow: up to 1 m/s the fabric's own joint speeds within the limits.
+    if (run.speed_m_s <= 1.0) CHECK(run.max_peak_joint_speed_ratio() <= 1.0);
+    std::size_t farthest = 0;
+    for (std::size_t j = 0; j < 5; ++j) {
+      INFO(options.speeds_m_s[i] << " vs " << options.speeds_m_s[j] << " m/s: " << r.table[i][j] << " rad");
+      // Every cell within twice the paper's.
+      if (i != j) CHECK(r.table[i][j] <= 2 * paper::paper_path_table[i][j]);
+      if (std::fabs(options.speeds_m_s[j] - options.speeds_m_s[i]) >
+          std::fabs(options.speeds_m_s[farthest] - options.speeds_m_s[i]))
+        farthest = j;
+    }
+    // The difference grows with the speed difference: in each row the farthest speed differs most.
+    for (std::size_t j = 0; j < 5; ++j) CHECK(r.table[i][farthest] >= r.table[i][j]);
+  }
+  // The fastest speeds nearly coincide.
+  CHECK(r.table[3][4] <= 0.05);
 }
 
 TEST_CASE("--set changes the named fabric parameter and refuses unknown names") {

@@ -35,6 +35,7 @@ struct CubbyOptions {
   int random_n = 0;                                           ///< cubbies --random N (0: the named pairs)
   unsigned long long seed = 1;                                ///< cubbies --seed S
   int first = 0;                                              ///< cubbies --first K
+  double wall_clearance_m = RandomCubbyFamily{}.wall_clearance_m;  ///< cubbies --wall-clearance M
 };
 
 std::string parse(int argc, char** argv, CubbyOptions& o) {
@@ -106,6 +107,11 @@ std::string parse(int argc, char** argv, CubbyOptions& o) {
       const char* v = value("--first");
       if (!v || std::atoi(v) < 0) return "--first needs an index >= 0";
       o.first = std::atoi(v);
+    } else if (a == "--wall-clearance") {
+      const char* v = value("--wall-clearance");
+      if (!v || !(std::atof(v) >= 0) || std::atof(v) > 0.13)
+        return "--wall-clearance needs metres in [0, 0.13]";
+      o.wall_clearance_m = std::atof(v);
     } else if (a == "--no-ablation") {
       o.ablation = false;
     } else if (a == "--time-limit") {
@@ -194,7 +200,9 @@ std::string vec3_json(const Vec<3>& v) {
 int random_family(const CubbyOptions& o, const CubbyRunOptions& run) {
   std::fprintf(stderr, "cubbies: random family, seed %llu, problems %d..%d, plant %s\n", o.seed, o.first,
                o.first + o.random_n - 1, to_string(run.plant));
-  const RandomSweepResult r = run_random(o.seed, o.first, o.random_n, run, RandomCubbyFamily{}, to_stderr);
+  RandomCubbyFamily family;
+  family.wall_clearance_m = o.wall_clearance_m;
+  const RandomSweepResult r = run_random(o.seed, o.first, o.random_n, run, family, to_stderr);
   std::printf(
       "random cubby problems (seed %llu, %d from #%d, plant %s): success %.1f%% (%d of %d)  contacts %d  "
       "limit violations %d  mean time %.2f s  min clearance %.3f m\n",
@@ -228,6 +236,7 @@ int random_family(const CubbyOptions& o, const CubbyRunOptions& run) {
                                       {"plant", Json::string(to_string(run.plant))},
                                       {"seed", Json::number(double(o.seed))},
                                       {"first", Json::number(o.first)},
+                                      {"wall_clearance_m", Json::number(o.wall_clearance_m)},
                                       {"n", Json::number(r.n)},
                                       {"success", Json::number(r.success_rate())},
                                       {"successes", Json::number(r.successes)},
@@ -253,7 +262,9 @@ int cubbies_command(int argc, char** argv) {
         "usage: loom-paper cubbies [--plant sim|ideal] [--bases all|NAME] [--pairs N] [--no-ablation]\n"
         "                          [--time-limit S] [--dwell S] [--out DIR] [--json]\n"
         "       loom-paper cubbies --pair FROM,TO [--plant sim|ideal] [--bases NAME] [--out DIR]\n"
-        "       loom-paper cubbies --random N [--seed S] [--first K] [--plant sim|ideal] [--json]\n"
+        "       loom-paper cubbies --random N [--seed S] [--first K] [--wall-clearance M] [--plant "
+        "sim|ideal]\n"
+        "                          [--json]\n"
         "       (all: [--set NAME=VALUE]... changes a fabric parameter for the run, as in loom-paper "
         "speeds)\n\n"
         "The paper's Franka cubby experiment: every ordered pair of the 10 reachable cubbies (90), the end\n"
@@ -278,7 +289,8 @@ int cubbies_command(int argc, char** argv) {
         "--random N: N problems of the random family instead (problems K .. K+N-1 of seed S, default\n"
         "seed 1, K 0; the same problems on every run): the base at x, y uniform in +-0.1 m and yaw in\n"
         "+-35 deg, start and target uniform inside two different reachable cubbies, at least 3 cm from\n"
-        "every wall and behind the opening; the arm settles at the start point, then goes to the target.\n"
+        "every wall and behind the opening (--wall-clearance M: M instead of 0.03 m); the arm settles at\n"
+        "the start point, then goes to the target.\n"
         "Success as for the pairs. The tuning record (docs/tuning.md) names the training and validation\n"
         "seeds.\n"
         "Fabric parameters: robots/panda/include/loom/robots/panda/cubby_fabric.hpp "
