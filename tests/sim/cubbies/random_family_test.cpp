@@ -1,7 +1,8 @@
 // The random cubby family of loom-paper cubbies --random (sim/programs/paper cubbies.hpp): the
 // problems are what the family promises -- reproducible per seed, bases in the paper's box of
-// perturbations, start and target inside two different reachable cubbies and clear of every wall.
-// Cheap (no motion is run): part of the normal suite.
+// perturbations, start and target inside two different reachable cubbies and clear of every wall;
+// a seeded subset runs and is judged as the named pairs.
+// Cheap (the sampler alone, and three problems on the ideal plant): part of the normal suite.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -55,4 +56,31 @@ TEST_CASE(
     else
       CHECK(in_each[c] == 0);
   }
+}
+
+TEST_CASE(
+    "a seeded subset of the random family runs on the ideal plant, judged as the pairs and the same on a "
+    "second run") {
+  // Problems 0-2 of the training seed (docs/tuning.md): about 3 s of CPU in release.
+  paper::CubbyRunOptions options;
+  options.plant = paper::CubbyPlant::ideal;
+  const paper::RandomSweepResult a = paper::run_random(1, 0, 3, options);
+  const paper::RandomSweepResult b = paper::run_random(1, 0, 3, options);
+  REQUIRE(a.n == 3);
+  REQUIRE(a.results.size() == 3);
+  int successes = 0;
+  for (std::size_t i = 0; i < a.results.size(); ++i) {
+    const paper::PairResult& r = a.results[i];
+    INFO("problem " << a.problems[i].index << ": " << r.note);
+    CHECK(r.to == a.problems[i].goal.cubby);
+    CHECK(r.success == (r.reached && r.start_reached && r.contacts == 0 && !r.limit_violation));
+    CHECK(r.success == r.note.empty());
+    if (r.reached) CHECK(r.final_error_m < 0.01);
+    successes += r.success ? 1 : 0;
+    CHECK(r.final_error_m == b.results[i].final_error_m);
+    CHECK(r.time_to_target_s == b.results[i].time_to_target_s);
+    CHECK(r.path_length_m == b.results[i].path_length_m);
+  }
+  CHECK(a.successes == successes);
+  CHECK(a.success_rate() == doctest::Approx(successes / 3.0));
 }

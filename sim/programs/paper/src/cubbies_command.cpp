@@ -125,16 +125,26 @@ std::string parse(int argc, char** argv, CubbyOptions& o) {
   return parse_common_options(static_cast<int>(rest.size()), rest.data(), 1, o.common);
 }
 
+using JsonFields = std::vector<std::pair<std::string, std::string>>;
+
+/// The outcome fields every cubby sweep reports, named alike in its JSON.
+JsonFields outcome_fields(int n, double success, int contacts, int limit_violations, double mean_time_s,
+                          double min_clearance_m) {
+  return {{"n", Json::number(n)},
+          {"success", Json::number(success)},
+          {"contacts", Json::number(contacts)},
+          {"limit_violations", Json::number(limit_violations)},
+          {"mean_time_s", Json::number(mean_time_s)},
+          {"min_clearance_m", Json::number(min_clearance_m)}};
+}
+
 std::string base_json(const SweepSummary& s) {
-  return Json::object({{"base", Json::string(s.base)},
-                       {"plant", Json::string(s.plant)},
-                       {"n", Json::number(s.n)},
-                       {"success", Json::number(s.success_rate())},
-                       {"contacts", Json::number(s.contacts)},
-                       {"limit_violations", Json::number(s.limit_violations)},
-                       {"mean_time_s", Json::number(s.mean_time_s)},
-                       {"mean_path_length_m", Json::number(s.mean_path_length_m)},
-                       {"min_clearance_m", Json::number(s.min_clearance_m)}});
+  JsonFields fields{{"base", Json::string(s.base)}, {"plant", Json::string(s.plant)}};
+  for (auto& f : outcome_fields(s.n, s.success_rate(), s.contacts, s.limit_violations, s.mean_time_s,
+                                s.min_clearance_m))
+    fields.push_back(std::move(f));
+  fields.push_back({"mean_path_length_m", Json::number(s.mean_path_length_m)});
+  return Json::object(fields);
 }
 
 void print_summary(const SweepSummary& s) {
@@ -231,21 +241,19 @@ int random_family(const CubbyOptions& o, const CubbyRunOptions& run) {
                                      {"limit_violation", Json::boolean(p.limit_violation)},
                                      {"note", Json::string(p.note)}}));
   }
-  if (o.common.json)
-    std::printf("%s\n", Json::object({{"experiment", Json::string("cubbies-random")},
-                                      {"plant", Json::string(to_string(run.plant))},
-                                      {"seed", Json::number(double(o.seed))},
-                                      {"first", Json::number(o.first)},
-                                      {"wall_clearance_m", Json::number(o.wall_clearance_m)},
-                                      {"n", Json::number(r.n)},
-                                      {"success", Json::number(r.success_rate())},
-                                      {"successes", Json::number(r.successes)},
-                                      {"contacts", Json::number(r.contacts)},
-                                      {"limit_violations", Json::number(r.limit_violations)},
-                                      {"mean_time_s", Json::number(r.mean_time_s)},
-                                      {"min_clearance_m", Json::number(r.min_clearance_m)},
-                                      {"failures", Json::array(failures)}})
-                            .c_str());
+  if (o.common.json) {
+    JsonFields fields{{"experiment", Json::string("cubbies-random")},
+                      {"plant", Json::string(to_string(run.plant))},
+                      {"seed", Json::number(double(o.seed))},
+                      {"first", Json::number(o.first)},
+                      {"wall_clearance_m", Json::number(o.wall_clearance_m)}};
+    for (auto& f : outcome_fields(r.n, r.success_rate(), r.contacts, r.limit_violations, r.mean_time_s,
+                                  r.min_clearance_m))
+      fields.push_back(std::move(f));
+    fields.push_back({"successes", Json::number(r.successes)});
+    fields.push_back({"failures", Json::array(failures)});
+    std::printf("%s\n", Json::object(fields).c_str());
+  }
   return 0;
 }
 
