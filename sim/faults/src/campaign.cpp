@@ -76,6 +76,11 @@ std::string outcome_text(const ControllerReport& r) {
       s += " (joint " + num(static_cast<std::uint64_t>(r.supervisor_joint + 1)) + ")";
   } else if (r.outcome == Outcome::startup_failed) {
     s += std::string(": ") + controller::to_string(r.startup.error);
+    if (r.startup.error == controller::StartupError::supervisor_refused) {
+      s += std::string(" (") + supervisor::to_string(r.startup.supervisor_reason);
+      if (r.startup.joint >= 0) s += ", joint " + num(static_cast<std::uint64_t>(r.startup.joint + 1));
+      s += ")";
+    }
   }
   s += ", " + num(r.targets_reached) + "/" + num(r.target_count) + " reached";
   return s;

@@ -400,20 +400,39 @@ TEST_CASE("feedback PDOs decode to SI units, classic (two TPDOs) and FD (one TPD
   CHECK(decode_feedback(c, make_frame(0x181, {0, 0, 0, 0}), 0, fb) == canopen::FrameStatus::wrong_length);
 }
 
-TEST_CASE("start-up writes configure the PDOs, mode 8, the 1 ms interpolation period and the heartbeat") {
+TEST_CASE(
+    "start-up writes configure the heartbeat first, then the PDOs, the RPDO deadline, mode 8, the 1 ms "
+    "interpolation period, the quick stop option and the cycle period") {
   DriveConfig c;
   c.node_id = 5;
   const StartupWrites w = make_startup_writes(c);
   CHECK_FALSE(w.overflowed);
-  REQUIRE(w.count == 25);
-  CHECK(w.writes[0].address == canopen::ObjectAddress{0x1400, 1});
-  CHECK(w.writes[0].value == 0x80000205);
-  const auto& mode = w.writes[21];
+  REQUIRE(w.count == 28);
+  CHECK(w.writes[0].address == object::producer_heartbeat_time);
+  CHECK(w.writes[0].value == 20);
+  CHECK(w.writes[1].address == canopen::ObjectAddress{0x1400, 1});
+  CHECK(w.writes[1].value == 0x80000205);
+  CHECK(w.writes[8].address == object::rpdo1_event_timer);
+  CHECK(w.writes[8].value == 3);  // three 1 ms periods
+  CHECK(w.writes[8].size == 2);
+  const auto& mode = w.writes[23];
   CHECK(mode.address == object::modes_of_operation);
   CHECK(mode.value == 8);
   CHECK(mode.size == 1);
-  CHECK(w.writes[22].value == 1);     // 1 * 10^-3 s
-  CHECK(w.writes[23].value == 0xFD);  // -3 as i8
-  CHECK(w.writes[24].address == object::producer_heartbeat_time);
-  CHECK(w.writes[24].value == 20);
+  CHECK(w.writes[24].value == 1);     // 1 * 10^-3 s
+  CHECK(w.writes[25].value == 0xFD);  // -3 as i8
+  CHECK(w.writes[26].address == object::quick_stop_option_code);
+  CHECK(w.writes[26].value == 6);
+  CHECK(w.writes[27].address == object::communication_cycle_period);
+  CHECK(w.writes[27].value == 1000);
+  CHECK(w.writes[27].size == 4);
+  // With a SYNC counter, 0x1019 goes before 0x1006 (it may change only while 0x1006 is 0).
+  c.sync_counter_overflow = 16;
+  const StartupWrites v = make_startup_writes(c);
+  REQUIRE(v.count == 29);
+  CHECK(v.writes[27].address == object::sync_counter_overflow);
+  CHECK(v.writes[27].value == 16);
+  CHECK(v.writes[28].address == object::communication_cycle_period);
+  CHECK(rpdo_deadline_ms(10'000) == 30);
+  CHECK(rpdo_deadline_ms(250) == 1);
 }

@@ -214,7 +214,7 @@ TEST_CASE("a drive that aborts its start-up writes gives a start-up failure with
   CHECK(r.startup.error == StartupError::sdo_write_failed);
   CHECK(r.startup.node == 3);
   CHECK(r.startup.abort_code == canopen::sdo_abort::object_does_not_exist);
-  CHECK(r.startup.object.index == 0x1400);  // the first write: RPDO1 communication parameter
+  CHECK(r.startup.object.index == 0x1017);  // the first write: the producer heartbeat time
 }
 
 namespace {
@@ -340,8 +340,8 @@ TEST_CASE("a drive whose SDO answers are all lost fails the start-up after 1 + s
   CHECK(std::string(to_string(r.startup.error)) == "SDO start-up write unanswered after every retry");
   CHECK(r.startup.node == 3);
   CHECK(r.startup.joint == 2);
-  CHECK(r.startup.object.index == 0x1400);  // the first write: RPDO1 communication parameter
-  CHECK(r.startup.object.sub == 1);
+  CHECK(r.startup.object.index == 0x1017);  // the first write: the producer heartbeat time
+  CHECK(r.startup.object.sub == 0);
   CHECK(r.startup.attempts == 1 + canopen::sdo_max_retries);
   CHECK(r.startup.abort_code == canopen::sdo_abort::protocol_timed_out);
   CHECK(r.sdo_retries == canopen::sdo_max_retries);

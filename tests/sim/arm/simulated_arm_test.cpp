@@ -78,7 +78,7 @@ TEST_CASE("CST: zero torque with gravity makes the arm fall; the drive reports t
   CHECK(h.arm().drive(0).mode() == 10);
 }
 
-TEST_CASE("watchdog: when SYNC stops the drives quick-stop, then fault with EMCY 0x8700") {
+TEST_CASE("watchdog: when SYNC stops the drives hold (fault reaction) and fault with EMCY 0x8700") {
   SimulatedArmConfig c;
   c.timing = TimingMode::free_running;
   simtest::LockstepHarness h{c};
@@ -133,7 +133,10 @@ TEST_CASE(
     for (const auto& m : h.emcys) faulted |= m.node == 4 && m.error_code == emcy_code::following_error;
   }
   CHECK(faulted);
-  h.cycle(0x0F, q, panda::JointVector::Zero());  // the statusword of the next SYNC shows the fault
+  // The statusword of the next SYNC shows the fault reaction, the one after it the fault.
+  h.cycle(0x0F, q, panda::JointVector::Zero());
+  CHECK((h.feedback[3].statusword & 0x4F) == cia402::statusword::pattern_fault_reaction_active);
+  h.cycle(0x0F, q, panda::JointVector::Zero());
   CHECK(std::abs(h.arm().state().q[3] - q[3]) > 0.1);
   CHECK((h.feedback[3].statusword & cia402::statusword::state_mask) == cia402::statusword::pattern_fault);
 }

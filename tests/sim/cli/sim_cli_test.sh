@@ -32,7 +32,7 @@ grep -q '^(0.001000) can0 001#FFFFFFFFFFFFFFFC$' "$dir/trace.log" || fail "trace
 grep -q '^(0.001000) can0 000#01' "$dir/trace.log" || fail "trace lacks the reply of motor 1 on ID 0"
 grep -q ' 080#' "$dir/trace.log" && fail "SYNC on an MIT bus"
 
-# CiA 402, master silent: quick stop and EMCY 0x8700 (SYNC lost) from every drive.
+# CiA 402, master silent: EMCY 0x8700 (SYNC lost) and the fault reaction from every drive.
 "$bin" --virtual --silent-at 0.5 --duration 0.6 --print-every 0 >"$dir/out" 2>&1 ||
   { cat "$dir/out"; fail "CiA 402 silent: exit status $?"; }
 [ "$(grep -c 'code 0x8700 (SYNC lost)' "$dir/out")" -eq 7 ] || { cat "$dir/out"; fail "not 7 EMCY 0x8700"; }

@@ -24,6 +24,8 @@ struct DriveConfig {
   std::uint32_t cycle_us = 1000;
   /// Producer heartbeat time 0x1017, ms.
   std::uint16_t heartbeat_ms = 20;
+  /// SYNC counter overflow 0x1019: 0 when the SYNC carries no counter, else 2..240.
+  std::uint8_t sync_counter_overflow = 0;
   DriveTimeouts timeouts{};
 };
 

@@ -6,7 +6,12 @@
 
 namespace loom::cia402::object {
 using canopen::ObjectAddress;
+inline constexpr ObjectAddress device_type{0x1000, 0};                    ///< u32
+inline constexpr ObjectAddress communication_cycle_period{0x1006, 0};     ///< u32, us
 inline constexpr ObjectAddress producer_heartbeat_time{0x1017, 0};        ///< u16, ms
+inline constexpr ObjectAddress sync_counter_overflow{0x1019, 0};          ///< u8, 0 or 2..240
+inline constexpr ObjectAddress rpdo1_event_timer{0x1400, 5};              ///< u16, ms (deadline)
+inline constexpr ObjectAddress abort_connection_option_code{0x6007, 0};   ///< i16
 inline constexpr ObjectAddress controlword{0x6040, 0};                    ///< u16
 inline constexpr ObjectAddress statusword{0x6041, 0};                     ///< u16
 inline constexpr ObjectAddress quick_stop_option_code{0x605A, 0};         ///< i16
@@ -20,6 +25,7 @@ inline constexpr ObjectAddress torque_actual{0x6077, 0};                  ///< i
 inline constexpr ObjectAddress target_position{0x607A, 0};                ///< i32, counts
 inline constexpr ObjectAddress interpolation_period_value{0x60C2, 1};     ///< u8
 inline constexpr ObjectAddress interpolation_period_exponent{0x60C2, 2};  ///< i8, s = value * 10^exp
+inline constexpr ObjectAddress supported_drive_modes{0x6502, 0};          ///< u32, bit 7 CSP, 9 CST
 }  // namespace loom::cia402::object
 
 namespace loom::cia402 {
