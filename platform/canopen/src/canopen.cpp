@@ -1,8 +1,10 @@
 // Compiles every canopen header under the firmware flags and pins a few
 // wire facts at compile time (the full golden tests are in tests/platform/canopen).
 #include "loom/platform/canopen/cob_id.hpp"
+#include "loom/platform/canopen/dcf.hpp"
 #include "loom/platform/canopen/emcy.hpp"
 #include "loom/platform/canopen/frame_status.hpp"
+#include "loom/platform/canopen/identity.hpp"
 #include "loom/platform/canopen/nmt.hpp"
 #include "loom/platform/canopen/pdo.hpp"
 #include "loom/platform/canopen/sdo.hpp"

@@ -6,6 +6,8 @@
 #include <string_view>
 
 #include "loom/platform/canopen/cob_id.hpp"
+#include "loom/platform/canopen/dcf.hpp"
+#include "loom/platform/canopen/identity.hpp"
 #include "loom/platform/canopen/emcy.hpp"
 #include "loom/platform/canopen/nmt.hpp"
 #include "loom/platform/canopen/pdo.hpp"
@@ -933,4 +935,210 @@ TEST_CASE("SDO sequence: a node rebooting again and again fails after max_reconf
   CHECK(strict.rebooted());
   CHECK(strict.reconfigurations() == 0);
   CHECK(strict.failed_write() == 1);
+}
+
+// ------------------------------------------------ identity checks, mapped objects, DCF
+
+TEST_CASE("identity checks: 0x1000 read first, then the 0x1018 fields asked for; golden upload frames") {
+  SdoWriteList<8> list;
+  ExpectedIdentity id;
+  id.device_type = 0x00020192;
+  id.vendor_id = 0x4C4F4F4D;
+  id.serial_number = 7;
+  REQUIRE(append_identity_checks(list, id));
+  REQUIRE(list.count == 3);
+  CHECK(list.writes[0].address == identity_object::device_type);
+  CHECK(list.writes[0].access == SdoAccess::verify);
+  CHECK(list.writes[1].address == identity_object::vendor_id);
+  CHECK(list.writes[2].address == identity_object::serial_number);
+  // Nothing expected: 0x1000 is still read (it must answer), any value passes.
+  SdoWriteList<8> any;
+  append_identity_checks(any, ExpectedIdentity{});
+  REQUIRE(any.count == 1);
+  CHECK(any.writes[0].mask == 0);
+
+  SdoClient<2> client;
+  client.add_node(1);
+  SdoSequence<8> seq(1, list, 100 * ms);
+  can::Frame out;
+  REQUIRE(seq.step(client, 0, out) == SdoSequenceStatus::send);
+  // CiA 301 initiate upload: ccs 2 (0x40), index LE, sub, 4 reserved bytes.
+  CHECK(same_on_wire(out, make_frame(0x601, {0x40, 0x00, 0x10, 0x00, 0, 0, 0, 0})));
+  CHECK(client.on_frame(make_frame(0x581, {0x43, 0x00, 0x10, 0x00, 0x92, 0x01, 0x02, 0x00}), ms) ==
+        FrameStatus::ok);
+  REQUIRE(seq.step(client, ms, out) == SdoSequenceStatus::send);
+  CHECK(same_on_wire(out, make_frame(0x601, {0x40, 0x18, 0x10, 0x01, 0, 0, 0, 0})));
+  // Another vendor: the sequence fails on that read, a mismatch, with the value read.
+  CHECK(client.on_frame(make_frame(0x581, {0x43, 0x18, 0x10, 0x01, 0x9A, 0x00, 0x00, 0x00}), 2 * ms) ==
+        FrameStatus::ok);
+  CHECK(seq.step(client, 2 * ms, out) == SdoSequenceStatus::failed);
+  CHECK(seq.mismatch());
+  CHECK(seq.failed_write() == 1);
+  CHECK(seq.read_value() == 0x9A);
+  CHECK(seq.abort_code() == 0);
+  CHECK_FALSE(seq.timed_out());
+  CHECK(std::string_view(identity_field_name(list.writes[seq.failed_write()].address)) == "vendor-ID");
+}
+
+TEST_CASE("identity checks: a device that lacks 0x1000 fails on the first read with its abort code") {
+  SdoWriteList<8> list;
+  append_identity_checks(list, ExpectedIdentity{0x00000192, 0x0000FFFF});
+  SdoClient<2> client;
+  client.add_node(4);
+  SdoSequence<8> seq(4, list, 100 * ms);
+  can::Frame out;
+  REQUIRE(seq.step(client, 0, out) == SdoSequenceStatus::send);
+  CHECK(client.on_frame(make_frame(0x584, {0x80, 0x00, 0x10, 0x00, 0x00, 0x00, 0x02, 0x06}), ms) ==
+        FrameStatus::ok);
+  CHECK(seq.step(client, ms, out) == SdoSequenceStatus::failed);
+  CHECK_FALSE(seq.mismatch());
+  CHECK(seq.failed_write() == 0);
+  CHECK(seq.abort_code() == sdo_abort::object_does_not_exist);
+  // The device type is compared under its mask: 0x00040192 (another drive type) is still CiA 402.
+  SdoSequence<8> again(4, list, 100 * ms);
+  client.clear(4);
+  REQUIRE(again.step(client, 2 * ms, out) == SdoSequenceStatus::send);
+  client.on_frame(make_frame(0x584, {0x43, 0x00, 0x10, 0x00, 0x92, 0x01, 0x04, 0x00}), 3 * ms);
+  CHECK(again.step(client, 3 * ms, out) == SdoSequenceStatus::done);
+  CHECK(again.read_value() == 0x00040192);
+}
+
+TEST_CASE("a PDO mapping entry names the object it maps") {
+  ObjectAddress mapped;
+  REQUIRE(mapped_object_of({0x1600, 1}, 0x60400010, mapped));
+  CHECK(mapped == ObjectAddress{0x6040, 0});
+  REQUIRE(mapped_object_of({0x1A01, 2}, 0x60770010, mapped));
+  CHECK(mapped == ObjectAddress{0x6077, 0});
+  CHECK_FALSE(mapped_object_of({0x1600, 0}, 2, mapped));  // the count
+  CHECK_FALSE(mapped_object_of({0x1400, 1}, 0x60400010, mapped));
+  CHECK_FALSE(mapped_object_of({0x6040, 0}, 0x60400010, mapped));
+  bool receive = false;
+  CHECK(pdo_number_of(0x1601, receive) == 2);
+  CHECK(receive);
+  CHECK(pdo_number_of(0x1A00, receive) == 1);
+  CHECK_FALSE(receive);
+}
+
+namespace {
+// A DCF in index order, as tools write them: a TPDO, the SYNC counter and the cycle period.
+constexpr std::string_view small_dcf = R"(
+[DeviceComissioning]
+NodeID=5
+[1000]
+ParameterName=Device type
+ObjectType=0x7
+DataType=0x0007
+AccessType=const
+DefaultValue=0x00020192
+[1006]
+ObjectType=0x7
+DataType=0x0007
+AccessType=rw
+ParameterValue=2000
+[1017]
+ObjectType=0x7
+DataType=0x0006
+AccessType=rw
+DefaultValue=0
+ParameterValue=0x14
+[1018]
+ObjectType=0x9
+SubNumber=3
+[1018sub1]
+DataType=0x0007
+AccessType=ro
+DefaultValue=0x4C4F4F4D
+[1018sub2]
+DataType=0x0007
+AccessType=ro
+ParameterValue=1026
+[1019]
+DataType=0x0005
+AccessType=rw
+ParameterValue=16
+[1800]
+ObjectType=0x9
+SubNumber=3
+[1800sub1]
+DataType=0x0007
+AccessType=rw
+ParameterValue=$NODEID+0x180
+[1800sub2]
+DataType=0x0005
+AccessType=rw
+ParameterValue=254
+[1800sub5]
+DataType=0x0006
+AccessType=rw
+ParameterValue=10
+[1A00]
+ObjectType=0x9
+SubNumber=2
+[1A00sub0]
+DataType=0x0005
+AccessType=rw
+ParameterValue=1
+[1A00sub1]
+DataType=0x0007
+AccessType=rw
+ParameterValue=0x60410010
+[6060]
+DataType=0x0002
+AccessType=rww
+ParameterValue=-3
+[6064]
+DataType=0x0004
+AccessType=ro
+ParameterValue=5
+)";
+}  // namespace
+
+TEST_CASE("DCF: identity from ParameterValue / DefaultValue, writes with the PDO procedure, 0x1019 before 0x1006") {
+  constexpr ParsedDcf<16> p = parse_dcf<16>(small_dcf);
+  static_assert(p.status.ok(), "parsed at compile time");
+  CHECK(p.config.node_id == 5);
+  CHECK(p.config.identity.device_type == 0x00020192);
+  CHECK(p.config.identity.vendor_id == 0x4C4F4F4D);
+  CHECK(p.config.identity.product_code == 1026);
+  CHECK(p.config.identity.revision_number == 0);  // not in the file: not checked
+  const SdoWriteList<16>& w = p.config.writes;
+  const SdoWrite expected[] = {
+      {{0x1019, 0}, 16, 1},          // before 0x1006
+      {{0x1006, 0}, 2000, 4},        //
+      {{0x1017, 0}, 0x14, 2},        // ParameterValue, not DefaultValue
+      {{0x1800, 1}, 0x80000185, 4},  // the TPDO, by the CiA 301 procedure
+      {{0x1A00, 0}, 0, 1},           //
+      {{0x1A00, 1}, 0x60410010, 4},  //
+      {{0x1A00, 0}, 1, 1},           //
+      {{0x1800, 2}, 254, 1},         //
+      {{0x1800, 5}, 10, 2},          //
+      {{0x1800, 1}, 0x185, 4},       //
+      {{0x6060, 0}, 0xFD, 1},        // -3 as INTEGER8; 0x6064 is ro: not written
+  };
+  REQUIRE(w.count == std::size(expected));
+  for (std::size_t i = 0; i < w.count; ++i) {
+    CAPTURE(i);
+    CHECK(w.writes[i] == expected[i]);
+  }
+  // Given a node ID, it wins over [DeviceComissioning].
+  constexpr ParsedDcf<16> q = parse_dcf<16>(small_dcf, 9);
+  CHECK(q.config.writes.writes[3].value == 0x80000189);
+}
+
+TEST_CASE("DCF: errors name their line") {
+  constexpr ParsedDcf<4> syntax = parse_dcf<4>("[1000]\nDataType=0x0007\nno equals sign here\n");
+  CHECK(syntax.status.error == DcfError::syntax);
+  CHECK(syntax.status.line == 3);
+  constexpr ParsedDcf<4> number = parse_dcf<4>("[6060]\nDataType=0x0002\nAccessType=rw\nParameterValue=0x1G\n");
+  CHECK(number.status.error == DcfError::bad_number);
+  CHECK(number.status.line == 1);  // the section's
+  constexpr ParsedDcf<4> string = parse_dcf<4>("[1008]\nDataType=0x0009\nAccessType=rw\nParameterValue=drive\n");
+  CHECK(string.status.error == DcfError::unsupported_type);
+  constexpr ParsedDcf<4> node = parse_dcf<4>("[1400sub1]\nDataType=0x0007\nAccessType=rw\nParameterValue=$NODEID+0x200\n");
+  CHECK(node.status.error == DcfError::no_node_id);
+  constexpr ParsedDcf<1> full =
+      parse_dcf<1>("[6060]\nDataType=0x0002\nAccessType=rw\nParameterValue=8\n[6061]\nDataType=0x0002\n"
+                   "AccessType=rw\nParameterValue=8\n");
+  CHECK(full.status.error == DcfError::too_many_objects);
+  CHECK(std::string_view(to_string(DcfError::no_node_id)) == "$NODEID without a node ID");
 }

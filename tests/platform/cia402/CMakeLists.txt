@@ -20,3 +20,10 @@ if(LOOM_HAVE_ALLOC_COUNTER AND TARGET loom::can)
     LIBS loom::cia402 loom::mit loom::can loom_alloc_counter)
   target_compile_definitions(test_platform_protocols_alloc PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
 endif()
+# A DCF turned into a table at build time (loom_add_dcf_header, platform/canopen) and compared
+# with the built-in start-up writes it describes.
+loom_add_dcf_header(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/loom/dcf/panda_joint1.hpp NAME panda_joint1
+  DCF ${PROJECT_SOURCE_DIR}/tests/data/canopen/loom_panda_joint1.dcf)
+loom_add_doctest(test_platform_cia402_dcf SOURCES dcf_test.cpp LIBS loom::cia402 loom::busplan LABELS portable)
+target_include_directories(test_platform_cia402_dcf PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_compile_definitions(test_platform_cia402_dcf PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)

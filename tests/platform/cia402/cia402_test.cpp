@@ -412,9 +412,11 @@ TEST_CASE(
   CHECK(w.writes[0].value == 20);
   CHECK(w.writes[1].address == canopen::ObjectAddress{0x1400, 1});
   CHECK(w.writes[1].value == 0x80000205);
-  CHECK(w.writes[8].address == object::rpdo1_event_timer);
-  CHECK(w.writes[8].value == 3);  // three 1 ms periods
-  CHECK(w.writes[8].size == 2);
+  CHECK(w.writes[7].address == object::rpdo1_event_timer);  // before the COB-ID is valid again
+  CHECK(w.writes[7].value == 3);                            // three 1 ms periods
+  CHECK(w.writes[7].size == 2);
+  CHECK(w.writes[8].address == canopen::ObjectAddress{0x1400, 1});
+  CHECK(w.writes[8].value == 0x205);
   const auto& mode = w.writes[23];
   CHECK(mode.address == object::modes_of_operation);
   CHECK(mode.value == 8);

@@ -1,7 +1,9 @@
 #pragma once
-// A fixed list of SDO writes run one after another against one node: the
-// start-up configuration of a drive (PDO mappings, heartbeat time 0x1017,
-// mode of operation 0x6060, interpolation period 0x60C2).
+// A fixed list of SDO accesses run one after another against one node: the
+// start-up of a drive -- the checks of what it is (device type 0x1000, identity
+// 0x1018: reads compared with the expected values) and its configuration (PDO
+// mappings, heartbeat time 0x1017, mode of operation 0x6060, interpolation period
+// 0x60C2 ...: writes).
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -12,10 +14,18 @@
 
 namespace loom::canopen {
 
+enum class SdoAccess : std::uint8_t {
+  download,  ///< write `value`
+  verify,    ///< read, and require (read & mask) == (value & mask)
+};
+
 struct SdoWrite {
   ObjectAddress address{};
-  std::uint32_t value = 0;
-  std::uint8_t size = 4;  ///< 1..4 bytes
+  std::uint32_t value = 0;  ///< written, or expected (verify)
+  std::uint8_t size = 4;    ///< 1..4 bytes
+  SdoAccess access = SdoAccess::download;
+  std::uint32_t mask = 0xFFFFFFFFu;  ///< verify: the bits compared (0: any value, the object must exist)
+  constexpr bool operator==(const SdoWrite&) const = default;
 };
 
 template <std::size_t Capacity>
@@ -32,6 +42,24 @@ struct SdoWriteList {
     writes[count++] = SdoWrite{a, value, size};
     return true;
   }
+  /// A read of `a` whose value must equal `expected` in the bits of `mask`.
+  constexpr bool add_verify(ObjectAddress a, std::uint32_t expected, std::uint32_t mask = 0xFFFFFFFFu) {
+    if (count == Capacity) {
+      overflowed = true;
+      return false;
+    }
+    writes[count++] = SdoWrite{a, expected, 4, SdoAccess::verify, mask};
+    return true;
+  }
+  /// Append `w` (either kind).
+  constexpr bool append(const SdoWrite& w) {
+    if (count == Capacity) {
+      overflowed = true;
+      return false;
+    }
+    writes[count++] = w;
+    return true;
+  }
 };
 
 enum class PdoKind : std::uint8_t { rpdo, tpdo };
@@ -42,12 +70,15 @@ inline constexpr std::uint8_t pdo_transmission_synchronous = 1;       ///< act /
 /// Append the CiA 301 mapping procedure for RPDO/TPDO `number` (1..4):
 /// invalidate the COB-ID, clear the mapping, write the entries, set the entry
 /// count, set the transmission type, validate the COB-ID. False if it does not fit.
+/// `event_timer_ms` >= 0 also writes sub-index 5 (RPDO: the deadline, TPDO: the event time)
+/// before the COB-ID is made valid.
 template <std::size_t C, std::size_t N>
 constexpr bool append_pdo_mapping_writes(SdoWriteList<C>& list, PdoKind kind, unsigned number,
                                          std::uint32_t cob_id, const PdoMapping<N>& mapping,
-                                         std::uint8_t transmission_type = pdo_transmission_synchronous) {
+                                         std::uint8_t transmission_type = pdo_transmission_synchronous,
+                                         std::int32_t event_timer_ms = -1) {
   if (number < 1 || number > 4) return false;
-  if (C - list.count < mapping.count + 5) {
+  if (C - list.count < mapping.count + 5 + (event_timer_ms >= 0 ? 1 : 0)) {
     list.overflowed = true;
     return false;
   }
@@ -59,6 +90,7 @@ constexpr bool append_pdo_mapping_writes(SdoWriteList<C>& list, PdoKind kind, un
     list.add({map, static_cast<std::uint8_t>(i + 1)}, mapping.entries[i], 4);
   list.add({map, 0}, static_cast<std::uint32_t>(mapping.count), 1);
   list.add({comm, 2}, transmission_type, 1);
+  if (event_timer_ms >= 0) list.add({comm, 5}, static_cast<std::uint32_t>(event_timer_ms), 2);
   list.add({comm, 1}, cob_id, 4);
   return true;
 }
@@ -98,11 +130,13 @@ enum class SdoSequenceStatus : std::uint8_t {
   send,     ///< `out` holds a request: send it this cycle
   waiting,  ///< a request is in flight
   done,     ///< every write confirmed
-  failed,   ///< a write was aborted, or timed out 1 + max_retries times: see failed_write / abort_code;
+  failed,   ///< an access was aborted, or timed out 1 + max_retries times: see failed_write / abort_code;
+            ///< or a verified read gave another value: mismatch(), read_value();
             ///< or the node rebooted more than max_reconfigurations times: rebooted()
 };
 
-/// Runs a write list through an SdoClient (any capacity), one write at a time.
+/// Runs a write list through an SdoClient (any capacity), one access at a time (a verify is an
+/// upload whose value is compared; a mismatch fails the sequence like an abort).
 /// A write that times out is sent again (SdoClient::retry) up to `max_retries`
 /// times; an abort by the server fails at once (the server said no: asking again
 /// gets the same answer). A boot-up message of the node, fed with on_boot_up, begins the
@@ -175,14 +209,24 @@ class SdoSequence {
         client.clear(node_);
         return fail(next_, code);
       }
+      const SdoWrite& done = list_.writes[next_];
+      if (done.access == SdoAccess::verify && (t->value & done.mask) != (done.value & done.mask)) {
+        read_value_ = t->value;
+        mismatch_ = true;
+        client.clear(node_);
+        return fail(next_, 0);
+      }
+      if (done.access == SdoAccess::verify) read_value_ = t->value;
       client.clear(node_);
       ++next_;
     }
     if (next_ >= list_.count) return status_ = SdoSequenceStatus::done;
     const SdoWrite& w = list_.writes[next_];
-    if (client.start_download(node_, w.address, w.value, w.size, now_ns, timeout_ns_, out) !=
-        SdoStartStatus::started)
-      return fail(next_, sdo_abort::general_error);
+    const SdoStartStatus started =
+        w.access == SdoAccess::verify
+            ? client.start_upload(node_, w.address, now_ns, timeout_ns_, out)
+            : client.start_download(node_, w.address, w.value, w.size, now_ns, timeout_ns_, out);
+    if (started != SdoStartStatus::started) return fail(next_, sdo_abort::general_error);
     status_ = SdoSequenceStatus::waiting;
     return SdoSequenceStatus::send;
   }
@@ -204,6 +248,12 @@ class SdoSequence {
   std::uint8_t max_reconfigurations() const { return max_reconfigurations_; }
   /// True after the failure on a boot-up beyond max_reconfigurations (not a timeout, not an abort).
   bool rebooted() const { return rebooted_; }
+  /// True after a verified read gave a value other than expected (read_value() has it).
+  bool mismatch() const { return mismatch_; }
+  /// The value of the last verified read (the failed one after a mismatch).
+  std::uint32_t read_value() const { return read_value_; }
+  /// The list this sequence runs.
+  const SdoWriteList<Capacity>& list() const { return list_; }
 
  private:
   SdoSequenceStatus fail(std::size_t which, std::uint32_t code) {
@@ -219,6 +269,8 @@ class SdoSequence {
   std::uint8_t attempts_ = 0;
   std::uint8_t reconfigurations_ = 0;
   bool rebooted_ = false;
+  bool mismatch_ = false;
+  std::uint32_t read_value_ = 0;
   std::uint32_t retries_ = 0;
   std::size_t next_ = 0;
   std::size_t failed_write_ = 0;

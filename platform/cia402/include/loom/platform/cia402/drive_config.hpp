@@ -2,9 +2,11 @@
 // Per-joint drive configuration and the cyclic PDO layout it implies.
 // Shared by the controller (master) and the simulator (virtual drives).
 #include <cstdint>
+#include <span>
 
 #include "loom/core/scalar.hpp"
 #include "loom/platform/canopen/cob_id.hpp"
+#include "loom/platform/canopen/identity.hpp"
 #include "loom/platform/canopen/pdo.hpp"
 #include "loom/platform/cia402/drive_state_machine.hpp"
 #include "loom/platform/cia402/objects.hpp"
@@ -26,6 +28,12 @@ struct DriveConfig {
   std::uint16_t heartbeat_ms = 20;
   /// SYNC counter overflow 0x1019: 0 when the SYNC carries no counter, else 2..240.
   std::uint8_t sync_counter_overflow = 0;
+  /// The device the node must be, checked before it is configured (0x1000 read first). By
+  /// default any CiA 402 device (the profile number 402 in the low 16 bits of 0x1000).
+  canopen::ExpectedIdentity identity{0x00000192, 0x0000FFFF};
+  /// The start-up writes, when the user gives them (e.g. from a DCF: canopen::parse_dcf,
+  /// loom_add_dcf_header); empty: the built-in ones, make_startup_writes (startup.hpp).
+  std::span<const canopen::SdoWrite> configuration{};
   DriveTimeouts timeouts{};
 };
 

@@ -6,6 +6,7 @@
 // communication cycle period 0x1006; the producer heartbeat time 0x1017 first.
 #include <cstdint>
 
+#include "loom/platform/canopen/identity.hpp"
 #include "loom/platform/canopen/sdo_sequence.hpp"
 #include "loom/platform/cia402/drive_config.hpp"
 #include "loom/platform/cia402/objects.hpp"
@@ -16,6 +17,8 @@ namespace loom::cia402 {
 /// identity checks (canopen::identity_check_count) in front of them.
 inline constexpr std::size_t startup_write_capacity = 48;
 using StartupWrites = canopen::SdoWriteList<startup_write_capacity>;
+/// Room for a user's configuration (DriveConfig::configuration) behind the identity checks.
+inline constexpr std::size_t configuration_write_capacity = startup_write_capacity - canopen::identity_check_count;
 
 /// 0x60C2: period = value * 10^exponent s. Picks the largest exponent with value <= 255.
 struct InterpolationPeriod {
@@ -57,8 +60,8 @@ constexpr StartupWrites make_startup_writes(const DriveConfig& c) {
   // message is the only one before it).
   w.add(object::producer_heartbeat_time, c.heartbeat_ms, 2);
   canopen::append_pdo_mapping_writes(w, PdoKind::rpdo, 1, canopen::rpdo_cob_id(1, c.node_id),
-                                     command_mapping(c));
-  w.add(object::rpdo1_event_timer, rpdo_deadline_ms(c.cycle_us), 2);
+                                     command_mapping(c), canopen::pdo_transmission_synchronous,
+                                     rpdo_deadline_ms(c.cycle_us));
   canopen::append_pdo_mapping_writes(w, PdoKind::tpdo, 1, canopen::tpdo_cob_id(1, c.node_id),
                                      feedback_mapping(c));
   if (!c.fd)
@@ -72,6 +75,23 @@ constexpr StartupWrites make_startup_writes(const DriveConfig& c) {
   // 0x1019 may only change while 0x1006 is 0 (CiA 301), so before the cycle period.
   if (c.sync_counter_overflow != 0) w.add(object::sync_counter_overflow, c.sync_counter_overflow, 1);
   w.add(object::communication_cycle_period, c.cycle_us, 4);
+  return w;
+}
+
+/// What the master does with a drive at start-up, in order: the identity checks
+/// (canopen::append_identity_checks: 0x1000 first, then 0x1018 as `c.identity` asks), then the
+/// configuration writes -- the user's (`c.configuration`) or the built-in ones. `overflowed`
+/// if they do not fit.
+constexpr StartupWrites make_startup_sequence(const DriveConfig& c) {
+  StartupWrites w;
+  canopen::append_identity_checks(w, c.identity);
+  if (!c.configuration.empty()) {
+    for (const canopen::SdoWrite& x : c.configuration) w.append(x);
+    return w;
+  }
+  const StartupWrites built_in = make_startup_writes(c);
+  for (std::size_t i = 0; i < built_in.count; ++i) w.append(built_in.writes[i]);
+  w.overflowed = w.overflowed || built_in.overflowed;
   return w;
 }
 
