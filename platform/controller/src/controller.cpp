@@ -8,6 +8,8 @@
 #include <cstring>
 #include <limits>
 
+#include "loom/platform/canopen/identity.hpp"
+
 namespace loom::controller {
 
 namespace {
@@ -82,6 +84,14 @@ const char* to_string(StartupError e) {
     case StartupError::invalid_execution_speed:
       static_assert(max_execution_speed_m_s == 2.5, "the text below names the limit");
       return "execution speed outside (0, 2.5] m/s";
+    case StartupError::wrong_device_type:
+      return "device type 0x1000 is not the expected one";
+    case StartupError::wrong_identity:
+      return "identity 0x1018 is not the expected one";
+    case StartupError::identity_unreadable:
+      return "device type 0x1000 / identity 0x1018 not readable";
+    case StartupError::invalid_configuration:
+      return "start-up configuration does not fit";
   }
   return "unknown";
 }
@@ -219,6 +229,16 @@ void PandaController::start(std::uint64_t now_ns) {
     fail_startup(f);
     return;
   }
+  for (int j = 0; j < joint_count; ++j)
+    if (cia402::make_startup_sequence(joints_[j].cfg).overflowed) {
+      StartupFailure f;
+      f.error = StartupError::invalid_configuration;
+      f.joint = j;
+      f.node = joints_[j].cfg.node_id;
+      f.bus = joints_[j].bus;
+      fail_startup(f);
+      return;
+    }
   // CiA 301: reset communication makes a node re-initialise its communication
   // objects and announce itself with a boot-up message, so the start-up writes
   // begin from a known state whatever ran before. The reset goes out with the
@@ -384,6 +404,23 @@ void PandaController::dispatch(std::size_t bus, const can::Frame& f) {
     }
     case canopen::CobFunction::emcy:
       taken = emcy_.on_frame(f, now_ns_) == canopen::FrameStatus::ok;
+      if (taken && report_.running_ns == 0 &&
+          (phase_ == Phase::booting || phase_ == Phase::configuring || phase_ == Phase::enabling)) {
+        // Before running, nothing else would show it: kept in the report and announced.
+        const canopen::EmcyRecord* e = emcy_.record(jt.cfg.node_id);
+        if (report_.startup_emcy_count < startup_emcy_capacity && e != nullptr)
+          report_.startup_emcys[report_.startup_emcy_count] =
+              StartupEmcy{j, jt.cfg.node_id, e->latest.error_code, e->latest.error_register, phase_, now_ns_};
+        ++report_.startup_emcy_count;
+        ControllerEvent ev;
+        ev.kind = EventKind::startup_emcy;
+        ev.time_ns = now_ns_;
+        ev.phase = phase_;
+        ev.joint = j;
+        ev.emcy_code = e != nullptr ? e->latest.error_code : 0;
+        events_.push(ev);
+        report_.events_dropped = events_.dropped();
+      }
       break;
     case canopen::CobFunction::sdo_response:
       taken = sdo_.on_frame(f, now_ns_) == canopen::FrameStatus::ok;
@@ -409,6 +446,7 @@ void PandaController::estimate() {
     if (jt.feedback.has_status_position) {
       q_(j) = jt.feedback.position_rad;
       jt.machine.on_statusword(jt.feedback.statusword, now_ns_);
+      if (jt.machine.drive_state() == cia402::DriveState::operation_enabled) report_.drives_enabled = true;
     }
     if (jt.feedback.has_velocity_torque) qd_(j) = jt.feedback.velocity_rad_s;
     if (phase_ == Phase::running && !jt.feedback.has_status_position)
@@ -466,7 +504,11 @@ void PandaController::note_supervisor_stop() {
 
 void PandaController::fail_startup(const StartupFailure& failure) {
   report_.startup = failure;
+  if (report_.startup_failure_count == 0) report_.startup_failures[report_.startup_failure_count++] = failure;
   report_.outcome = Outcome::startup_failed;
+  // Once the bring-up began, no drive is left as it is (some may be operational): each is sent
+  // to NMT pre-operational (no PDOs), after this cycle's quick-stop RPDOs and SYNC (sync()).
+  pre_operational_pending_ = phase_ != Phase::idle;
   emit(EventKind::startup_failed, -1);
   // Before NMT start nothing can be enabled: keep it so (disable voltage).
   // During enabling some drives may already hold the arm: quick stop them
@@ -567,24 +609,45 @@ void PandaController::track_target() {
   }
 }
 
-bool PandaController::step_startup_writes(int j) {
-  Joint& jt = joints_[j];
-  can::Frame out;
-  if (jt.startup.step(sdo_, now_ns_, out) == canopen::SdoSequenceStatus::send) queue(jt.bus, out);
-  if (jt.startup.status() != canopen::SdoSequenceStatus::failed) return true;
+StartupFailure PandaController::failure_of(int j) const {
+  const Joint& jt = joints_[j];
   StartupFailure f;
+  const canopen::SdoWriteList<cia402::startup_write_capacity>& list = jt.startup.list();
+  const bool known = jt.startup.failed_write() < list.count;
+  const canopen::SdoWrite w = known ? list.writes[jt.startup.failed_write()] : canopen::SdoWrite{};
+  const bool read = known && w.access == canopen::SdoAccess::verify;
   f.error = jt.startup.rebooted()    ? StartupError::rebooted_while_configuring
             : jt.startup.timed_out() ? StartupError::sdo_write_unanswered
+            : jt.startup.mismatch()  ? (w.address == canopen::identity_object::device_type ? StartupError::wrong_device_type
+                                                                                          : StartupError::wrong_identity)
+            : read                   ? StartupError::identity_unreadable
                                      : StartupError::sdo_write_failed;
   f.attempts = jt.startup.rebooted() ? static_cast<std::uint8_t>(1 + jt.startup.reconfigurations())
                                      : jt.startup.failed_attempts();
   f.joint = j;
   f.node = jt.cfg.node_id;
   f.bus = jt.bus;
-  const cia402::StartupWrites w = cia402::make_startup_writes(jt.cfg);
-  if (jt.startup.failed_write() < w.count) f.object = w.writes[jt.startup.failed_write()].address;
+  if (known) {
+    f.object = w.address;
+    f.value = w.value;
+    f.maps_object = !read && canopen::mapped_object_of(w.address, w.value, f.mapped_object);
+  }
+  if (jt.startup.mismatch()) f.read_value = jt.startup.read_value();
   f.abort_code = jt.startup.abort_code();
-  fail_startup(f);
+  return f;
+}
+
+bool PandaController::step_startup_writes(int j) {
+  Joint& jt = joints_[j];
+  can::Frame out;
+  if (jt.startup.status() != canopen::SdoSequenceStatus::failed &&
+      jt.startup.step(sdo_, now_ns_, out) == canopen::SdoSequenceStatus::send)
+    queue(jt.bus, out);
+  if (jt.startup.status() != canopen::SdoSequenceStatus::failed) return true;
+  if (!jt.failure_recorded && report_.startup_failure_count < report_.startup_failures.size()) {
+    jt.failure_recorded = true;
+    report_.startup_failures[report_.startup_failure_count++] = failure_of(j);
+  }
   return false;
 }
 
@@ -636,20 +699,29 @@ void PandaController::compute() {
         return;
       }
       if (s != canopen::BootUpStatus::done) break;
+      // Per drive: 0x1000 and 0x1018 read and checked first, then its configuration.
       for (Joint& jt : joints_)
         jt.startup = canopen::SdoSequence<cia402::startup_write_capacity>(
-            jt.cfg.node_id, cia402::make_startup_writes(jt.cfg), options_.sdo_timeout_ns,
+            jt.cfg.node_id, cia402::make_startup_sequence(jt.cfg), options_.sdo_timeout_ns,
             options_.sdo_max_retries, options_.sdo_max_reconfigurations);
       set_phase(Phase::configuring);
       // The first start-up writes go out in this same cycle: no cycle is lost between the phases.
     }
       [[fallthrough]];
     case Phase::configuring: {
-      bool all_done = true;
+      // A drive that fails waits for the others to finish or fail, so that the report names
+      // every drive that does not come up, not only the first.
+      bool all_done = true, any_running = false;
       for (int j = 0; j < joint_count; ++j) {
         Joint& jt = joints_[j];
-        if (!step_startup_writes(j)) return;
-        all_done = all_done && jt.startup.status() == canopen::SdoSequenceStatus::done;
+        step_startup_writes(j);
+        const canopen::SdoSequenceStatus st = jt.startup.status();
+        all_done = all_done && st == canopen::SdoSequenceStatus::done;
+        any_running = any_running || (st != canopen::SdoSequenceStatus::done && st != canopen::SdoSequenceStatus::failed);
+      }
+      if (report_.startup_failure_count > 0) {
+        if (!any_running) fail_startup(report_.startup_failures[0]);
+        return;
       }
       if (all_done) {
         queue_all(canopen::encode_nmt(canopen::NmtCommand::start_remote_node, canopen::nmt_all_nodes));
@@ -666,7 +738,10 @@ void PandaController::compute() {
         if (jt.reconfiguring) {
           // Rebooted after the NMT start (see dispatch): its writes again, then its own NMT start
           // and enable; the others hold meanwhile and the supervisor is not asked before it is back.
-          if (!step_startup_writes(j)) return;
+          if (!step_startup_writes(j)) {
+            fail_startup(report_.startup_failures[0]);
+            return;
+          }
           all_reached = false;
           if (jt.startup.status() != canopen::SdoSequenceStatus::done) continue;
           queue(jt.bus, canopen::encode_nmt(canopen::NmtCommand::start_remote_node, jt.cfg.node_id));
@@ -845,6 +920,12 @@ void PandaController::sync() {
   // and sample the feedback the next cycle reads.
   const can::Frame s = sync_producer_.next();
   for (std::size_t b = 0; b < bus_count_; ++b) send(b, s);
+  if (pre_operational_pending_) {
+    pre_operational_pending_ = false;
+    for (const Joint& jt : joints_)
+      send(jt.bus, canopen::encode_nmt(canopen::NmtCommand::enter_pre_operational, jt.cfg.node_id));
+    report_.nodes_sent_to_pre_operational = true;
+  }
 }
 
 const ControllerReport& PandaController::report() {
@@ -857,9 +938,7 @@ const ControllerReport& PandaController::report() {
   for (int j = 0; j < joint_count; ++j) {
     const cia402::DriveState s = joints_[j].machine.drive_state();
     report_.drive_states[j] = s;
-    // Quick stop active, or never enabled (a stop during bring-up leaves it so).
-    all_quick = all_quick && (s == cia402::DriveState::quick_stop_active ||
-                              (report_.running_ns == 0 && s != cia402::DriveState::operation_enabled));
+    all_quick = all_quick && s == cia402::DriveState::quick_stop_active;
   }
   report_.drives_quick_stopped = all_quick;
   report_.nmt_retries = boot_.retries();

@@ -3,6 +3,7 @@
 // limits, start-up failures, stop requests, determinism.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -318,9 +319,12 @@ TEST_CASE("a lost SDO start-up response is retried after the timeout: start-up s
   const ControllerReport& r = h.controller().report();
   CHECK(r.sdo_retries == 1);
   CHECK(r.sdo_stale_responses == 0);
-  // The drive got the write twice (the retry of the one whose answer was lost), every other once.
+  // The drive got its first request -- the read of 0x1000 -- twice (the retry of the one whose
+  // answer was lost), every other once: three identity reads (0x1000, 0x1018:01, :02), the writes.
   const auto writes = static_cast<std::uint32_t>(cia402::make_startup_writes(h.drives().drive(0).cfg).count);
-  CHECK(h.drives().drive(2).sdo_writes == writes + 1);
+  CHECK(h.drives().drive(2).sdo_reads == 3 + 1);
+  CHECK(h.drives().drive(2).sdo_writes == writes);
+  CHECK(h.drives().drive(3).sdo_reads == 3);
   CHECK(h.drives().drive(3).sdo_writes == writes);
   // The retry waited for the timeout: the bring-up took at least sdo_timeout_ns longer.
   CHECK(h.now_ns() > opt.sdo_timeout_ns);
@@ -340,14 +344,15 @@ TEST_CASE("a drive whose SDO answers are all lost fails the start-up after 1 + s
   CHECK(std::string(to_string(r.startup.error)) == "SDO start-up write unanswered after every retry");
   CHECK(r.startup.node == 3);
   CHECK(r.startup.joint == 2);
-  CHECK(r.startup.object.index == 0x1017);  // the first write: the producer heartbeat time
+  CHECK(r.startup.object.index == 0x1000);  // the first access: the device type, read
   CHECK(r.startup.object.sub == 0);
   CHECK(r.startup.attempts == 1 + canopen::sdo_max_retries);
   CHECK(r.startup.abort_code == canopen::sdo_abort::protocol_timed_out);
   CHECK(r.sdo_retries == canopen::sdo_max_retries);
   // Not before every attempt had its full timeout (1 ms cycles).
   CHECK(cycles * opt.period_ns > (1u + canopen::sdo_max_retries) * opt.sdo_timeout_ns);
-  CHECK(h.drives().drive(2).sdo_writes == 1 + canopen::sdo_max_retries);
+  CHECK(h.drives().drive(2).sdo_reads == 1 + canopen::sdo_max_retries);
+  CHECK(h.drives().drive(2).sdo_writes == 0);
   for (int j = 0; j < 7; ++j) CHECK(h.drives().drive(j).state != cia402::DriveState::operation_enabled);
 }
 
@@ -671,4 +676,148 @@ TEST_CASE(
   const int cubby = moved.scene.find("front-mid-left");
   const Target on_cubby = make_point_target(moved.scene, shared_model().scene.cubbies[cubby].target);
   CHECK((on_cubby.goal.target - moved.scene.cubbies[cubby].target).norm() < 1e-9);
+}
+
+// ---------------------------------------- start-up against drives that are not what is expected
+
+namespace {
+/// A start-up against `dc`, run until the controller finished (at most 5 s).
+const ControllerReport& failed_startup(Harness& h) {
+  h.start();
+  h.run(5'000);
+  REQUIRE(h.controller().finished());
+  return h.controller().report();
+}
+}  // namespace
+
+TEST_CASE("0x1000 is read first; another device type is a named start-up error before any write") {
+  const auto& model = shared_model();
+  test::IdealDrivesConfig dc = drives_at_front(model);
+  dc.other_device_joint = 3;  // reports 0x00000191: a CiA 401 I/O device
+  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), dc);
+  const ControllerReport& r = failed_startup(h);
+  CHECK(r.outcome == Outcome::startup_failed);
+  CHECK(r.startup.error == StartupError::wrong_device_type);
+  CHECK(std::string(to_string(r.startup.error)) == "device type 0x1000 is not the expected one");
+  CHECK(r.startup.node == 4);
+  CHECK(r.startup.object == canopen::ObjectAddress{0x1000, 0});
+  CHECK(r.startup.value == 0x00020192);
+  CHECK(r.startup.read_value == 0x00000191);
+  CHECK(r.startup_failure_count == 1);
+  for (int j = 0; j < 7; ++j) CHECK(h.drives().drive(j).identity_read_first);
+  CHECK(h.drives().drive(3).sdo_writes == 0);  // nothing written to a device that is not the one expected
+}
+
+TEST_CASE("another vendor-ID in 0x1018 is a named start-up error naming the field, for every such drive") {
+  const auto& model = shared_model();
+  test::IdealDrivesConfig dc = drives_at_front(model);
+  dc.other_vendor_joint = -2;  // all seven
+  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), dc);
+  const ControllerReport& r = failed_startup(h);
+  CHECK(r.startup.error == StartupError::wrong_identity);
+  CHECK(r.startup.object == canopen::ObjectAddress{0x1018, 1});
+  CHECK(std::string(canopen::identity_field_name(r.startup.object)) == "vendor-ID");
+  CHECK(r.startup.value == busplan::panda_drive_identity.vendor_id);
+  CHECK(r.startup.read_value == 0x9A);
+  REQUIRE(r.startup_failure_count == 7);
+  std::vector<int> nodes;  // in the order they failed
+  for (std::size_t i = 0; i < 7; ++i) nodes.push_back(r.startup_failures[i].node);
+  std::sort(nodes.begin(), nodes.end());
+  CHECK(nodes == std::vector<int>{1, 2, 3, 4, 5, 6, 7});
+}
+
+TEST_CASE("drives lacking 0x6040: every one is named, by the object its mapping entry maps") {
+  const auto& model = shared_model();
+  test::IdealDrivesConfig dc = drives_at_front(model);
+  dc.lacking_joint = -2;
+  dc.lacking_object = 0x6040;
+  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), dc);
+  const ControllerReport& r = failed_startup(h);
+  REQUIRE(r.startup_failure_count == 7);
+  std::vector<int> nodes;
+  for (std::size_t i = 0; i < 7; ++i) {
+    const StartupFailure& f = r.startup_failures[i];
+    CAPTURE(i);
+    CHECK(f.error == StartupError::sdo_write_failed);
+    nodes.push_back(f.node);
+    CHECK(f.object == canopen::ObjectAddress{0x1600, 1});  // the write refused ...
+    CHECK(f.value == 0x60400010);
+    CHECK(f.maps_object);
+    CHECK(f.mapped_object == canopen::ObjectAddress{0x6040, 0});  // ... and what it maps
+    CHECK(f.abort_code == canopen::sdo_abort::object_does_not_exist);
+  }
+  std::sort(nodes.begin(), nodes.end());
+  CHECK(nodes == std::vector<int>{1, 2, 3, 4, 5, 6, 7});
+  // A drive lacking the identity object is no CiA 301 device: named as such.
+  test::IdealDrivesConfig dl = drives_at_front(model);
+  dl.lacking_joint = 6;
+  dl.lacking_object = 0x1018;
+  Harness g(model, ControllerOptions{}, busplan::panda_default_config(), dl);
+  const ControllerReport& q = failed_startup(g);
+  CHECK(q.startup.error == StartupError::identity_unreadable);
+  CHECK(q.startup.node == 7);
+  CHECK(q.startup.abort_code == canopen::sdo_abort::object_does_not_exist);
+}
+
+TEST_CASE("after a failed start-up every node is sent to pre-operational, and the report says no drive ran") {
+  const auto& model = shared_model();
+  test::IdealDrivesConfig dc = drives_at_front(model);
+  dc.lacking_joint = 5;
+  dc.lacking_object = 0x607A;
+  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), dc);
+  const ControllerReport& r = failed_startup(h);
+  REQUIRE(r.outcome == Outcome::startup_failed);
+  CHECK(r.startup.mapped_object == canopen::ObjectAddress{0x607A, 0});
+  h.run(2);  // the NMT frames reach the drives
+  CHECK(r.nodes_sent_to_pre_operational);
+  for (int j = 0; j < 7; ++j) CHECK(h.drives().drive(j).nmt == canopen::NmtState::pre_operational);
+  const ControllerReport& now = h.controller().report();
+  CHECK_FALSE(now.drives_enabled);
+  CHECK_FALSE(now.drives_quick_stopped);  // none was ever enabled, so none was quick-stopped
+}
+
+TEST_CASE("a failure while the drives enable: they are quick-stopped first, then sent to pre-operational") {
+  const auto& model = shared_model();
+  test::IdealDrivesConfig dc = drives_at_front(model);
+  dc.stuck_joint = 2;  // ignores its controlwords: the enable times out
+  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), dc);
+  h.start();
+  h.run(20'000);
+  REQUIRE(h.controller().finished());
+  const ControllerReport& r = h.controller().report();
+  CHECK(r.startup.error == StartupError::enable_failed);
+  h.run(2);
+  CHECK(r.nodes_sent_to_pre_operational);
+  for (int j = 0; j < 7; ++j) {
+    CAPTURE(j);
+    CHECK(h.drives().drive(j).nmt == canopen::NmtState::pre_operational);
+    // The enabled ones took the quick stop at the SYNC before the NMT command.
+    if (j != 2) CHECK(h.drives().drive(j).state == cia402::DriveState::quick_stop_active);
+  }
+}
+
+TEST_CASE("an EMCY during the start-up is in the report and announced, and the enable is refused") {
+  const auto& model = shared_model();
+  test::IdealDrivesConfig dc = drives_at_front(model);
+  dc.emcy_joint = 1;
+  dc.emcy_code = 0x5000;  // device hardware
+  dc.emcy_after_writes = 3;
+  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), dc);
+  h.start();
+  h.run(5'000);
+  REQUIRE(h.controller().finished());
+  const ControllerReport& r = h.controller().report();
+  REQUIRE(r.startup_emcy_count == 1);
+  CHECK(r.startup_emcys[0].joint == 1);
+  CHECK(r.startup_emcys[0].node == 2);
+  CHECK(r.startup_emcys[0].error_code == 0x5000);
+  CHECK(r.startup_emcys[0].error_register == 0x01);
+  CHECK(r.startup_emcys[0].phase == Phase::configuring);
+  CHECK(r.outcome == Outcome::startup_failed);
+  CHECK(r.startup.error == StartupError::supervisor_refused);
+  CHECK(r.startup.supervisor_reason == supervisor::Reason::emergency_message);
+  bool announced = false;
+  for (ControllerEvent e; h.controller().poll_event(e);)
+    announced = announced || (e.kind == EventKind::startup_emcy && e.joint == 1 && e.emcy_code == 0x5000);
+  CHECK(announced);
 }

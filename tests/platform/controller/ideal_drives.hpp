@@ -4,7 +4,7 @@
 // last target, latched at SYNC), written only with the slave-side codecs:
 // NMT (reset communication -> boot-up, start -> operational), heartbeat
 // production once 0x1017 is written, an expedited SDO server that accepts the
-// start-up objects, the statusword state machine (cia402::next_state) and the
+// start-up objects and answers the identity reads (0x1000, 0x1018), the statusword state machine (cia402::next_state) and the
 // feedback TPDOs on every SYNC while operational. Same shape as
 // sim::SimulatedArm for the lockstep harness: (config, buses), power_on(),
 // step_cycle(). Test-only; allocates nothing.
@@ -14,6 +14,7 @@
 
 #include "loom/platform/busplan/joint_config.hpp"
 #include "loom/platform/can/bus.hpp"
+#include "loom/platform/canopen/emcy.hpp"
 #include "loom/platform/canopen/nmt.hpp"
 #include "loom/platform/canopen/sdo.hpp"
 #include "loom/platform/canopen/sync.hpp"
@@ -36,6 +37,25 @@ struct IdealDrivesConfig {
   std::uint32_t reboot_after_writes = 0;
   bool reboot_at_nmt_start = false;  ///< instead: reboots as soon as it is started (NMT start)
   int reboots = 1;
+  /// What the drives answer for 0x1000 and 0x1018:01..04 (serial 0: the node ID); by default
+  /// the device the Panda plan expects.
+  std::uint32_t device_type = busplan::panda_drive_identity.device_type;
+  std::array<std::uint32_t, 4> identity{busplan::panda_drive_identity.vendor_id,
+                                        busplan::panda_drive_identity.product_code, 0x00010000, 0};
+  /// This joint's drive (-2: every drive) reports another device type / vendor-ID.
+  int other_device_joint = -1;
+  std::uint32_t other_device_type = 0x00000191;  ///< CiA 401, I/O modules
+  int other_vendor_joint = -1;
+  std::uint32_t other_vendor_id = 0x0000009A;
+  /// This joint's drive (-2: every drive) lacks this object: reads and writes of it, and
+  /// mapping entries that map it, are aborted 0x06020000 (as a generic CANopen device lacking
+  /// the CiA 402 objects answers).
+  int lacking_joint = -1;
+  std::uint16_t lacking_object = 0;
+  /// This joint's drive sends EMCY `emcy_code` right after its `emcy_after_writes`-th SDO write.
+  int emcy_joint = -1;
+  std::uint16_t emcy_code = 0x5000;
+  std::uint32_t emcy_after_writes = 1;
 };
 
 class IdealDrives {
@@ -50,7 +70,9 @@ class IdealDrives {
     bool has_target = false;
     std::uint16_t heartbeat_ms = 0;
     std::uint64_t last_heartbeat_ns = 0;
-    std::uint32_t sdo_writes = 0, syncs = 0, quick_stops = 0;
+    std::uint32_t sdo_writes = 0, sdo_reads = 0, syncs = 0, quick_stops = 0;
+    bool identity_read_first = false;  ///< the first SDO request after the last boot read 0x1000
+    bool any_sdo_since_boot = false;
     std::uint32_t writes_since_boot = 0;  ///< SDO writes taken since the last boot-up
     int own_reboots = 0;                  ///< reboots of its own (reboot_joint)
     int index = 0;
@@ -109,6 +131,7 @@ class IdealDrives {
     d.previous_cw = 0;
     d.has_target = false;
     d.writes_since_boot = 0;
+    d.any_sdo_since_boot = false;
     bus(d).send(canopen::encode_heartbeat(d.cfg.node_id, canopen::NmtState::boot_up));
   }
 
@@ -157,7 +180,42 @@ class IdealDrives {
       canopen::SdoRequest req;
       cia402::DriveCommand cmd;
       if (canopen::decode_sdo_request(f, d.cfg.node_id, req) == canopen::FrameStatus::ok) {
-        if (req.kind != canopen::SdoRequestKind::download) {
+        if (!d.any_sdo_since_boot) d.identity_read_first = req.kind == canopen::SdoRequestKind::upload &&
+                                                           req.address == canopen::ObjectAddress{0x1000, 0};
+        d.any_sdo_since_boot = true;
+        const auto picked = [&](int which) { return which == -2 || which == static_cast<int>(j); };
+        const bool lacks = picked(config_.lacking_joint) &&
+                           (req.address.index == config_.lacking_object ||
+                            (req.kind == canopen::SdoRequestKind::download &&
+                             ((req.address.index >= 0x1600 && req.address.index <= 0x17FF) ||
+                              (req.address.index >= 0x1A00 && req.address.index <= 0x1BFF)) &&
+                             req.address.sub != 0 && (req.value >> 16) == config_.lacking_object));
+        if (lacks) {
+          bus(d).send(canopen::encode_sdo_abort(d.cfg.node_id, req.address,
+                                                canopen::sdo_abort::object_does_not_exist,
+                                                canopen::SdoDirection::server_to_client));
+        } else if (req.kind == canopen::SdoRequestKind::upload) {
+          ++d.sdo_reads;
+          const canopen::ObjectAddress a = req.address;
+          std::uint32_t v = 0;
+          std::uint8_t size = 4;
+          bool known = true;
+          if (a == canopen::ObjectAddress{0x1000, 0}) {
+            v = picked(config_.other_device_joint) ? config_.other_device_type : config_.device_type;
+          } else if (a.index == 0x1018 && a.sub == 0) {
+            v = 4;
+            size = 1;
+          } else if (a.index == 0x1018 && a.sub >= 1 && a.sub <= 4) {
+            v = config_.identity[a.sub - 1u];
+            if (a.sub == 1 && picked(config_.other_vendor_joint)) v = config_.other_vendor_id;
+            if (a.sub == 4 && v == 0) v = d.cfg.node_id;
+          } else {
+            known = false;
+          }
+          bus(d).send(known ? canopen::encode_sdo_upload_response(d.cfg.node_id, a, v, size)
+                            : canopen::encode_sdo_abort(d.cfg.node_id, a, canopen::sdo_abort::object_does_not_exist,
+                                                        canopen::SdoDirection::server_to_client));
+        } else if (req.kind != canopen::SdoRequestKind::download) {
           bus(d).send(canopen::encode_sdo_abort(d.cfg.node_id, req.address,
                                                 canopen::sdo_abort::unsupported_access,
                                                 canopen::SdoDirection::server_to_client));
@@ -171,6 +229,13 @@ class IdealDrives {
             d.heartbeat_ms = static_cast<std::uint16_t>(req.value);
           bus(d).send(canopen::encode_sdo_download_response(d.cfg.node_id, req.address));
           ++d.writes_since_boot;
+          if (static_cast<int>(j) == config_.emcy_joint && d.writes_since_boot == config_.emcy_after_writes) {
+            canopen::EmcyMessage m;
+            m.node = d.cfg.node_id;
+            m.error_code = config_.emcy_code;
+            m.error_register = 0x01;
+            bus(d).send(canopen::encode_emcy(m));
+          }
           if (static_cast<int>(j) == config_.reboot_joint && d.own_reboots < config_.reboots &&
               d.writes_since_boot == config_.reboot_after_writes) {
             ++d.own_reboots;

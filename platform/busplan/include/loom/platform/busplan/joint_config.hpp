@@ -54,6 +54,12 @@ inline constexpr std::array<Scalar, panda_joint_count> panda_rated_torque_Nm{87,
 /// 2^20 counts per joint revolution (a 20-bit absolute encoder at the joint output).
 inline constexpr Scalar panda_counts_per_rad = Scalar(1048576.0 / 6.283185307179586);
 
+/// The joint drive the Panda plan expects at every node, checked at start-up (0x1000, 0x1018:01,
+/// :02): a CiA 402 servo drive (0x00020192) of vendor 0x4C4F4F4D, product 0x402 -- the device
+/// sim/drives simulates (sim/drives/loom_virtual_drive.eds); a vendor-ID not assigned by CiA (the
+/// ASCII of "LOOM"). Real drives: give their identity (e.g. from their DCF, canopen::parse_dcf).
+inline constexpr canopen::ExpectedIdentity panda_drive_identity{0x00020192, 0xFFFFFFFFu, 0x4C4F4F4D, 0x00000402, 0, 0};
+
 /// The Panda's seven joints spread over `bus_count` buses (1..4) in order
 /// (joints 1-4 on bus 0 and 5-7 on bus 1 for two buses), all CiA 402 CSP,
 /// node IDs 1..7; or MIT-mode actuators with motor IDs 1..7: AK10-9 on joints 1-4 and
@@ -87,6 +93,7 @@ constexpr PandaBusConfig make_panda_config(std::size_t bus_count, bool fd,
     jc.drive.fd = fd && protocol == Protocol::cia402;
     jc.drive.cycle_us = 1000;
     jc.drive.heartbeat_ms = 20;
+    jc.drive.identity = panda_drive_identity;
     jc.mit_model = j < 4 ? mit::Model::ak10_9 : mit::Model::ak80_9;
     jc.mit_motor_id = static_cast<std::uint8_t>(j + 1);
     jc.mit_reply_can_id = 0;

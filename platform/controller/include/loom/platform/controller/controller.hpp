@@ -144,6 +144,14 @@ enum class StartupError : std::uint8_t {
   /// the model's execution speed is not in (0, max_execution_speed_m_s] (or not a number): nothing
   /// is sent
   invalid_execution_speed,
+  /// the device type 0x1000 read is not the expected one (DriveConfig::identity): `expected`, `read`
+  wrong_device_type,
+  /// an identity field 0x1018:01..04 read is not the expected one: `object`, `expected`, `read`
+  wrong_identity,
+  /// the drive aborted the read of 0x1000 or 0x1018 (a device without them is no CiA 301 device)
+  identity_unreadable,
+  /// the drive's start-up accesses do not fit (cia402::startup_write_capacity): nothing is sent
+  invalid_configuration,
 };
 const char* to_string(StartupError e);
 
@@ -152,8 +160,14 @@ struct StartupFailure {
   int joint = -1;  ///< 0-based
   std::uint8_t node = 0;
   std::uint8_t bus = 0;
-  canopen::ObjectAddress object{};  ///< sdo_write_failed / _unanswered: the object written
-  std::uint32_t abort_code = 0;     ///< sdo_write_failed: the drive's abort code; _unanswered: 0x05040000
+  canopen::ObjectAddress object{};  ///< sdo_write_failed / _unanswered, wrong_*: the object written or read
+  /// sdo_write_failed / _unanswered of a PDO mapping entry (0x1600:01 = 0x60400010): the object it
+  /// maps (0x6040:00), what a user looks for
+  bool maps_object = false;
+  canopen::ObjectAddress mapped_object{};
+  std::uint32_t value = 0;       ///< the value written; wrong_*: the value expected
+  std::uint32_t read_value = 0;  ///< wrong_*: the value read
+  std::uint32_t abort_code = 0;  ///< sdo_write_failed: the drive's abort code; _unanswered: 0x05040000
   /// sdo_write_unanswered: requests sent for that write; no_boot_up: resets sent;
   /// rebooted_while_configuring: boot-up messages during the configuration (1 + sdo_max_reconfigurations)
   std::uint8_t attempts = 0;
@@ -210,10 +224,31 @@ struct BusReport {
   can::BusState state = can::BusState::error_active;
 };
 
+/// An EMCY received before the drives ran (booting, configuring, enabling).
+struct StartupEmcy {
+  int joint = -1;
+  std::uint8_t node = 0;
+  std::uint16_t error_code = 0;
+  std::uint8_t error_register = 0;
+  Phase phase = Phase::idle;
+  std::uint64_t time_ns = 0;
+};
+inline constexpr std::size_t startup_emcy_capacity = 16;
+
 struct ControllerReport {
   Outcome outcome = Outcome::none;
   Phase phase = Phase::idle;
-  StartupFailure startup{};
+  StartupFailure startup{};  ///< the first failure (also startup_failures[0])
+  /// Every drive whose start-up failed (its SDO configuration runs to its end or failure on each
+  /// drive before the start-up fails, so that all are named), in joint order of failure.
+  std::array<StartupFailure, joint_count> startup_failures{};
+  std::size_t startup_failure_count = 0;
+  /// After a failed start-up NMT enter pre-operational went to every drive (after that cycle's
+  /// quick stop RPDOs and SYNC when they had been started): none is left operational.
+  bool nodes_sent_to_pre_operational = false;
+  /// EMCYs received during the start-up (before running), the first startup_emcy_capacity.
+  std::array<StartupEmcy, startup_emcy_capacity> startup_emcys{};
+  std::size_t startup_emcy_count = 0;  ///< all of them (may exceed the capacity)
   std::size_t target_count = 0;
   std::size_t targets_reached = 0;
   std::size_t targets_missed = 0;   ///< not reached in time, or refused (counted in both)
@@ -251,7 +286,8 @@ struct ControllerReport {
   std::size_t bus_count = 0;
   std::array<BusReport, max_buses> buses{};
   std::array<cia402::DriveState, joint_count> drive_states{};
-  bool drives_quick_stopped = false;  ///< every drive reported quick stop active (or was never enabled)
+  bool drives_quick_stopped = false;  ///< every drive reports quick stop active
+  bool drives_enabled = false;        ///< some drive reached operation enabled (false: none ever did)
   std::uint64_t start_ns = 0, running_ns = 0, end_ns = 0;
 };
 
@@ -263,6 +299,7 @@ enum class EventKind : std::uint8_t {
   stop_requested,
   supervisor_stop,  ///< the supervisor began a safe stop on its own (reason)
   startup_failed,
+  startup_emcy,  ///< an EMCY before running: `joint`, `emcy_code`
   finished,
 };
 
@@ -273,6 +310,8 @@ struct ControllerEvent {
   int target = -1;
   Scalar time_s = 0, clearance_m = 0, error_m = 0;
   supervisor::Reason reason = supervisor::Reason::none;
+  int joint = -1;               ///< startup_emcy
+  std::uint16_t emcy_code = 0;  ///< startup_emcy
 };
 
 /// A fixed ring of progress events, polled by the caller outside the cycle;
@@ -361,7 +400,8 @@ class PandaController {
   const panda::CubbyMotionGenerator& generator() const { return generator_; }
   const supervisor::Supervisor<joint_count>& supervisor() const { return supervisor_; }
   const cia402::DriveStateMachine& drive(int joint) const { return joints_[joint].machine; }
-  /// The joint's SDO start-up writes (progress: completed(), reconfigurations()).
+  /// The joint's SDO start-up accesses: identity checks, then writes (progress: completed(),
+  /// reconfigurations(); list()).
   const canopen::SdoSequence<cia402::startup_write_capacity>& startup_writes(int joint) const {
     return joints_[joint].startup;
   }
@@ -393,6 +433,7 @@ class PandaController {
     cia402::DriveStateMachine machine{};
     canopen::SdoSequence<cia402::startup_write_capacity> startup{};
     bool reconfiguring = false;  ///< rebooted after the NMT start: its writes again, then its NMT start
+    bool failure_recorded = false;
     std::array<SeenFrame, seen_kinds> seen{};  ///< taken in this receive phase
   };
   struct TxQueue {
@@ -406,9 +447,10 @@ class PandaController {
   void send(std::size_t bus, const can::Frame& f);
   void dispatch(std::size_t bus, const can::Frame& f);
   void fail_startup(const StartupFailure& failure);
-  /// One step of joint j's start-up writes (the request to send queued); false if they failed
-  /// (the start-up is then failed, naming the joint).
+  /// One step of joint j's start-up accesses (the request to send queued); false if they failed
+  /// (the failure is then recorded in the report's startup_failures).
   bool step_startup_writes(int j);
+  StartupFailure failure_of(int j) const;
   void begin_quick_stop();
   void begin_target(int index);
   void track_target();
@@ -449,6 +491,7 @@ class PandaController {
   bool stop_requested_ = false, stop_handled_ = false;
   bool supervisor_enable_requested_ = false;
   bool nmt_started_ = false;  ///< NMT start sent: the drives take RPDOs from now on
+  bool pre_operational_pending_ = false;  ///< a failed start-up: NMT pre-operational after the SYNC
   bool motion_started_ = false;
   supervisor::State last_supervisor_state_ = supervisor::State::init;
   Vec<joint_count> q_ = Vec<joint_count>::Zero(), qd_ = Vec<joint_count>::Zero();
