@@ -20,6 +20,7 @@
 #include "loom/platform/rt/monotonic_clock.hpp"
 #include "loom/platform/rt/rt_setup.hpp"
 #include "loom/platform/socketcan/socketcan_bus.hpp"
+#include "loom/platform/canopen/identity.hpp"
 #include "loom/platform/controller/controller.hpp"
 #include "loom/robots/panda/cubby_fabric_params_by_name.hpp"
 #if LOOM_PANDA_HAVE_SIM
@@ -289,10 +290,44 @@ std::string describe_startup(const StartupFailure& f, const BusConfig& cfg,
           joint, f.node, bus.c_str(), static_cast<unsigned>(f.attempts), bus.c_str());
       break;
     case StartupError::sdo_write_failed:
+      if (f.maps_object) {
+        bool receive = false;
+        const unsigned pdo = canopen::pdo_number_of(f.object.index, receive);
+        std::snprintf(buf, sizeof buf,
+                      "drive %s (node %u on %s) refused to map 0x%04X:%02X into %s%u (start-up write "
+                      "0x%04X:%02X = 0x%08X): %s (0x%08X)",
+                      joint, f.node, bus.c_str(), f.mapped_object.index, f.mapped_object.sub,
+                      receive ? "RPDO" : "TPDO", pdo, f.object.index, f.object.sub, static_cast<unsigned>(f.value),
+                      canopen::sdo_abort_description(f.abort_code), static_cast<unsigned>(f.abort_code));
+      } else {
+        std::snprintf(buf, sizeof buf,
+                      "drive %s (node %u on %s) refused start-up write 0x%04X:%02X = 0x%X: %s (0x%08X)", joint,
+                      f.node, bus.c_str(), f.object.index, f.object.sub, static_cast<unsigned>(f.value),
+                      canopen::sdo_abort_description(f.abort_code), static_cast<unsigned>(f.abort_code));
+      }
+      break;
+    case StartupError::wrong_device_type:
       std::snprintf(buf, sizeof buf,
-                    "drive %s (node %u on %s) refused start-up write 0x%04X:%02X: %s (0x%08X)", joint, f.node,
-                    bus.c_str(), f.object.index, f.object.sub, canopen::sdo_abort_description(f.abort_code),
-                    static_cast<unsigned>(f.abort_code));
+                    "drive %s (node %u on %s) is not the device expected: device type 0x1000 is 0x%08X, "
+                    "expected 0x%08X (a CiA 402 drive has 402 = 0x0192 in the low 16 bits)",
+                    joint, f.node, bus.c_str(), static_cast<unsigned>(f.read_value), static_cast<unsigned>(f.value));
+      break;
+    case StartupError::wrong_identity: {
+      const char* field = canopen::identity_field_name(f.object);
+      std::snprintf(buf, sizeof buf,
+                    "drive %s (node %u on %s) is not the device expected: %s 0x%04X:%02X is 0x%08X, expected "
+                    "0x%08X",
+                    joint, f.node, bus.c_str(), field != nullptr ? field : "identity", f.object.index,
+                    f.object.sub, static_cast<unsigned>(f.read_value), static_cast<unsigned>(f.value));
+      break;
+    }
+    case StartupError::identity_unreadable:
+      std::snprintf(buf, sizeof buf, "drive %s (node %u on %s) refused the read of 0x%04X:%02X: %s (0x%08X)",
+                    joint, f.node, bus.c_str(), f.object.index, f.object.sub,
+                    canopen::sdo_abort_description(f.abort_code), static_cast<unsigned>(f.abort_code));
+      break;
+    case StartupError::invalid_configuration:
+      std::snprintf(buf, sizeof buf, "drive %s (node %u): %s", joint, f.node, to_string(f.error));
       break;
     case StartupError::sdo_write_unanswered:
       std::snprintf(buf, sizeof buf,
@@ -385,8 +420,13 @@ void print_event(const ControllerEvent& e, const ControllerReport& r, const std:
       std::printf(")\n");
       break;
     case EventKind::startup_failed:
-      std::fprintf(stderr, "loom-panda: start-up failed: %s\n",
-                   describe_startup(r.startup, cfg, ifs).c_str());
+      for (std::size_t i = 0; i < r.startup_failure_count; ++i)
+        std::fprintf(stderr, "loom-panda: start-up failed: %s\n",
+                     describe_startup(r.startup_failures[i], cfg, ifs).c_str());
+      break;
+    case EventKind::startup_emcy:
+      std::printf("[%8.3f s] EMCY during the start-up (%s): joint %d, code 0x%04X: %s\n", t, to_string(e.phase),
+                  e.joint + 1, e.emcy_code, canopen::emcy_class_name(e.emcy_code));
       break;
     case EventKind::finished:
       std::printf("[%8.3f s] finished: %s\n", t, to_string(r.outcome));
@@ -426,9 +466,22 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
       "  supervisor %s%s%s, drives %s\n", supervisor::to_string(r.supervisor_state),
       r.supervisor_reason != supervisor::Reason::none ? ", first fault: " : "",
       r.supervisor_reason != supervisor::Reason::none ? supervisor::to_string(r.supervisor_reason) : "",
-      r.drives_quick_stopped ? "quick-stopped" : "NOT all quick-stopped");
-  if (r.outcome == Outcome::startup_failed)
-    std::printf("  start-up failure: %s\n", describe_startup(r.startup, bus_config, o.interfaces).c_str());
+      r.drives_quick_stopped ? "quick-stopped"
+      : !r.drives_enabled    ? "never enabled"
+                             : "NOT all quick-stopped");
+  if (r.outcome == Outcome::startup_failed) {
+    for (std::size_t i = 0; i < r.startup_failure_count; ++i)
+      std::printf("  start-up failure: %s\n",
+                  describe_startup(r.startup_failures[i], bus_config, o.interfaces).c_str());
+    if (r.nodes_sent_to_pre_operational)
+      std::printf("  every drive was sent NMT enter pre-operational (no PDOs) after the failure\n");
+  }
+  for (std::size_t i = 0; i < r.startup_emcy_count && i < r.startup_emcys.size(); ++i) {
+    const controller::StartupEmcy& e = r.startup_emcys[i];
+    std::printf("  EMCY during the start-up (%s): joint %d (node %u), code 0x%04X (%s), error register 0x%02X\n",
+                to_string(e.phase), e.joint + 1, e.node, e.error_code, canopen::emcy_class_name(e.error_code),
+                e.error_register);
+  }
   std::printf("  NMT start-up: %u resets sent again after no boot-up message\n",
               static_cast<unsigned>(r.nmt_retries));
   std::printf(
@@ -469,7 +522,7 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
   if (o.json) {
     std::string j = "{\"program\":\"loom-panda\",\"outcome\":\"";
     j += to_string(r.outcome);
-    char buf[768];
+    char buf[1024];
     std::snprintf(
         buf, sizeof buf,
         "\",\"targets\":%zu,\"reached\":%zu,\"missed\":%zu,\"refused\":%zu,\"min_clearance_m\":%.4f,"
@@ -477,14 +530,16 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
         "\"cycles\":%llu,\"nmt_retries\":%u,\"sdo_retries\":%u,\"sdo_stale_responses\":%u,"
         "\"sdo_reconfigurations\":%u,"
         "\"wake_p50_us\":%.1f,\"wake_p99_us\":%.1f,\"wake_p999_us\":%.1f,\"wake_max_us\":%.1f,"
-        "\"supervisor\":\"%s\",\"supervisor_reason\":\"%s\",\"quick_stopped\":%s,\"time_per_target_s\":[",
+        "\"supervisor\":\"%s\",\"supervisor_reason\":\"%s\",\"drives_enabled\":%s,\"quick_stopped\":%s,"
+        "\"startup_failures\":%zu,\"startup_emcys\":%zu,\"nodes_pre_operational\":%s,\"time_per_target_s\":[",
         r.target_count, r.targets_reached, r.targets_missed, r.targets_refused,
         static_cast<double>(r.min_clearance_m), static_cast<unsigned long long>(r.deadline_misses),
         static_cast<unsigned long long>(r.cycles), static_cast<unsigned>(r.nmt_retries),
         static_cast<unsigned>(r.sdo_retries), static_cast<unsigned>(r.sdo_stale_responses),
         static_cast<unsigned>(r.sdo_reconfigurations), p50, p99, p999, pmax,
         supervisor::to_string(r.supervisor_state), supervisor::to_string(r.supervisor_reason),
-        r.drives_quick_stopped ? "true" : "false");
+        r.drives_enabled ? "true" : "false", r.drives_quick_stopped ? "true" : "false", r.startup_failure_count,
+        r.startup_emcy_count, r.nodes_sent_to_pre_operational ? "true" : "false");
     j += buf;
     for (std::size_t i = 0; i < r.target_count; ++i) {
       std::snprintf(buf, sizeof buf, "%s%.3f", i ? "," : "", static_cast<double>(r.targets[i].time_s));
