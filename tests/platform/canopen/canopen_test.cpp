@@ -295,6 +295,12 @@ TEST_CASE("EMCY golden frame, decode and the consumer's active-error flag") {
   CHECK(ec.on_frame(encode_emcy(EmcyMessage{3, 0x0000, 0x00, {}}), 6 * ms) == FrameStatus::ok);
   CHECK_FALSE(ec.any_active());  // error reset clears it
   CHECK(ec.record(3)->count == 2);
+  // An error reset whose register still shows an error: one error gone, another remains.
+  CHECK(ec.on_frame(encode_emcy(EmcyMessage{3, 0x8210, 0x11, {}}), 7 * ms) == FrameStatus::ok);
+  CHECK(ec.on_frame(encode_emcy(EmcyMessage{3, 0x0000, 0x21, {}}), 8 * ms) == FrameStatus::ok);
+  CHECK(ec.any_active());
+  CHECK(ec.on_frame(encode_emcy(EmcyMessage{3, 0x0000, 0x00, {}}), 9 * ms) == FrameStatus::ok);
+  CHECK_FALSE(ec.any_active());
   CHECK(ec.on_frame(encode_emcy(EmcyMessage{4, 0x1000, 0x01, {}}), 7 * ms) == FrameStatus::node_mismatch);
 }
 

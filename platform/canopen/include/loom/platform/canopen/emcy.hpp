@@ -109,7 +109,9 @@ constexpr const char* emcy_class_name(std::uint16_t code) {
 }
 
 /// Per-node EMCY record for the supervisor: the latest message, whether an
-/// error is active (latest code != 0) and how many EMCYs arrived.
+/// error is active and how many EMCYs arrived. An error is active while the latest
+/// EMCY names one (code != 0) or is an error reset (0x0000) whose error register still
+/// shows errors (CiA 301 7.2.7.1: a reset of one error carries the errors that remain).
 struct EmcyRecord {
   std::uint8_t node = 0;
   EmcyMessage latest{};
@@ -135,7 +137,7 @@ class EmcyConsumer {
     EmcyRecord* r = find(m.node);
     if (r == nullptr) return counters_.record(FrameStatus::node_mismatch);
     r->latest = m;
-    r->active = !m.is_error_reset();
+    r->active = !m.is_error_reset() || m.error_register != 0;
     ++r->count;
     r->received_ns = now_ns;
     ++total_;
