@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "loom/platform/busplan/joint_config.hpp"
+#include "recording_bus.hpp"
 #include "loom/platform/canopen/emcy.hpp"
 #include "loom/platform/canopen/nmt.hpp"
 #include "loom/platform/canopen/sdo.hpp"
@@ -28,24 +29,7 @@ namespace {
 
 constexpr std::uint64_t ms = 1'000'000;
 
-/// Collects what the drive sends; it never receives (frames are handed to on_frame directly).
-class RecordingBus final : public can::Bus {
- public:
-  can::SendResult send(const can::Frame& f) override {
-    sent.push_back(f);
-    return can::SendResult::sent;
-  }
-  std::size_t receive(std::span<can::Frame>) override { return 0; }
-  can::BusState state() const override { return can::BusState::error_active; }
-  can::BusCounters counters() const override { return {}; }
-  bool fd_enabled() const override { return true; }
-  std::vector<can::Frame> take() {
-    std::vector<can::Frame> out;
-    out.swap(sent);
-    return out;
-  }
-  std::vector<can::Frame> sent;
-};
+using simtest::RecordingBus;  // what the drive sends; frames reach it through on_frame
 
 can::Frame bytes(std::uint32_t id, std::vector<std::uint8_t> b) {
   can::Frame f;
@@ -61,7 +45,7 @@ std::vector<std::uint8_t> payload(const can::Frame& f) {
 /// One drive of the Panda plan (joint 1, node 1, classic CAN, CSP) with a bus and a clock.
 struct Rig {
   VirtualDrive drive;
-  RecordingBus bus;
+  RecordingBus bus{true};
   std::uint64_t now = 0;
   Scalar q = Scalar(0.25), qd = 0;
   explicit Rig(bool fd = false) {
@@ -313,36 +297,38 @@ TEST_CASE("the drive answers every EDS entry: its length, its default value, and
 
 TEST_CASE("golden SDO frames: identity 0x1018, device type, and the CiA 301 abort codes") {
   Rig r;  // node 1: requests on 0x601, answers on 0x581
-  // Upload 0x1018:01 -> 43 18 10 01 <vendor-ID LE> (expedited, 4 bytes indicated).
-  can::Frame a = r.sdo(bytes(0x601, {0x40, 0x18, 0x10, 0x01, 0, 0, 0, 0}));
-  CHECK(a.id == 0x581);
-  CHECK(payload(a) == std::vector<std::uint8_t>{0x43, 0x18, 0x10, 0x01, 0x4D, 0x4F, 0x4F, 0x4C});
-  a = r.sdo(bytes(0x601, {0x40, 0x18, 0x10, 0x00, 0, 0, 0, 0}));  // highest sub-index: 1 byte, 4
-  CHECK(payload(a) == std::vector<std::uint8_t>{0x4F, 0x18, 0x10, 0x00, 0x04, 0, 0, 0});
-  a = r.sdo(bytes(0x601, {0x40, 0x00, 0x10, 0x00, 0, 0, 0, 0}));  // 0x1000 = 0x00020192
-  CHECK(payload(a) == std::vector<std::uint8_t>{0x43, 0x00, 0x10, 0x00, 0x92, 0x01, 0x02, 0x00});
-  // 0x6060 (INTEGER8) written with 2 bytes: length too high.
-  a = r.sdo(bytes(0x601, {0x2B, 0x60, 0x60, 0x00, 0x08, 0x00, 0, 0}));
-  CHECK(payload(a) == std::vector<std::uint8_t>{0x80, 0x60, 0x60, 0x00, 0x12, 0x00, 0x07, 0x06});
-  // 0x607A (INTEGER32) written with 2 bytes: length too low.
-  a = r.sdo(bytes(0x601, {0x2B, 0x7A, 0x60, 0x00, 0x10, 0x00, 0, 0}));
-  CHECK(payload(a) == std::vector<std::uint8_t>{0x80, 0x7A, 0x60, 0x00, 0x13, 0x00, 0x07, 0x06});
-  // 0x6060 written without a size (0x22) and a value that does not fit one byte: length mismatch.
-  a = r.sdo(bytes(0x601, {0x22, 0x60, 0x60, 0x00, 0x08, 0x01, 0, 0}));
-  CHECK(payload(a) == std::vector<std::uint8_t>{0x80, 0x60, 0x60, 0x00, 0x10, 0x00, 0x07, 0x06});
-  // ... and one that fits is taken.
-  a = r.sdo(bytes(0x601, {0x22, 0x60, 0x60, 0x00, 0x08, 0x00, 0, 0}));
-  CHECK(payload(a) == std::vector<std::uint8_t>{0x60, 0x60, 0x60, 0x00, 0, 0, 0, 0});
-  // A missing object, whatever the sub-index: 0x06020000; a missing sub-index of an object: 0x06090011.
-  a = r.sdo(bytes(0x601, {0x40, 0x00, 0x20, 0x03, 0, 0, 0, 0}));
-  CHECK(payload(a) == std::vector<std::uint8_t>{0x80, 0x00, 0x20, 0x03, 0x00, 0x00, 0x02, 0x06});
-  a = r.sdo(bytes(0x601, {0x40, 0x18, 0x10, 0x05, 0, 0, 0, 0}));
-  CHECK(payload(a) == std::vector<std::uint8_t>{0x80, 0x18, 0x10, 0x05, 0x11, 0x00, 0x09, 0x06});
-  // Sub-index 0 of the PDO communication records: 5, the highest sub-index (event timer).
-  a = r.sdo(bytes(0x601, {0x40, 0x00, 0x14, 0x00, 0, 0, 0, 0}));
-  CHECK(payload(a) == std::vector<std::uint8_t>{0x4F, 0x00, 0x14, 0x00, 0x05, 0, 0, 0});
-  a = r.sdo(bytes(0x601, {0x40, 0x00, 0x18, 0x00, 0, 0, 0, 0}));
-  CHECK(payload(a) == std::vector<std::uint8_t>{0x4F, 0x00, 0x18, 0x00, 0x05, 0, 0, 0});
+  using Bytes = std::vector<std::uint8_t>;
+  struct Exchange {
+    const char* what;
+    Bytes request, answer;
+  };
+  const Exchange golden[] = {
+      {"upload 0x1018:01: expedited, 4 bytes indicated, the vendor-ID",
+       {0x40, 0x18, 0x10, 0x01, 0, 0, 0, 0}, {0x43, 0x18, 0x10, 0x01, 0x4D, 0x4F, 0x4F, 0x4C}},
+      {"0x1018:00, the highest sub-index: 1 byte, 4", {0x40, 0x18, 0x10, 0x00, 0, 0, 0, 0},
+       {0x4F, 0x18, 0x10, 0x00, 0x04, 0, 0, 0}},
+      {"0x1000 = 0x00020192", {0x40, 0x00, 0x10, 0x00, 0, 0, 0, 0}, {0x43, 0x00, 0x10, 0x00, 0x92, 0x01, 0x02, 0x00}},
+      {"0x6060 (INTEGER8) written with 2 bytes: length too high", {0x2B, 0x60, 0x60, 0x00, 0x08, 0x00, 0, 0},
+       {0x80, 0x60, 0x60, 0x00, 0x12, 0x00, 0x07, 0x06}},
+      {"0x607A (INTEGER32) written with 2 bytes: length too low", {0x2B, 0x7A, 0x60, 0x00, 0x10, 0x00, 0, 0},
+       {0x80, 0x7A, 0x60, 0x00, 0x13, 0x00, 0x07, 0x06}},
+      {"0x6060 without a size (0x22), a value that does not fit one byte: length mismatch",
+       {0x22, 0x60, 0x60, 0x00, 0x08, 0x01, 0, 0}, {0x80, 0x60, 0x60, 0x00, 0x10, 0x00, 0x07, 0x06}},
+      {"... and one that fits is taken", {0x22, 0x60, 0x60, 0x00, 0x08, 0x00, 0, 0}, {0x60, 0x60, 0x60, 0x00, 0, 0, 0, 0}},
+      {"a missing object, whatever the sub-index: 0x06020000", {0x40, 0x00, 0x20, 0x03, 0, 0, 0, 0},
+       {0x80, 0x00, 0x20, 0x03, 0x00, 0x00, 0x02, 0x06}},
+      {"a missing sub-index of an object: 0x06090011", {0x40, 0x18, 0x10, 0x05, 0, 0, 0, 0},
+       {0x80, 0x18, 0x10, 0x05, 0x11, 0x00, 0x09, 0x06}},
+      {"0x1400:00, the highest sub-index of an RPDO record: 5 (event timer)", {0x40, 0x00, 0x14, 0x00, 0, 0, 0, 0},
+       {0x4F, 0x00, 0x14, 0x00, 0x05, 0, 0, 0}},
+      {"0x1800:00, the same for a TPDO", {0x40, 0x00, 0x18, 0x00, 0, 0, 0, 0}, {0x4F, 0x00, 0x18, 0x00, 0x05, 0, 0, 0}},
+  };
+  for (const Exchange& x : golden) {
+    CAPTURE(x.what);
+    const can::Frame a = r.sdo(bytes(0x601, x.request));
+    CHECK(a.id == 0x581);
+    CHECK(payload(a) == x.answer);
+  }
 }
 
 TEST_CASE("EMCY: the error register byte is 0x1001, and a fault reset sends EMCY 0x0000") {

@@ -12,6 +12,18 @@
 
 namespace loom::canopen {
 
+/// Error register 0x1001 bits (CiA 301 7.5.2.2), byte 2 of every EMCY. Bit 0 is set
+/// whenever any other is.
+namespace error_register {
+inline constexpr std::uint8_t generic = 0x01;
+inline constexpr std::uint8_t current = 0x02;
+inline constexpr std::uint8_t voltage = 0x04;
+inline constexpr std::uint8_t temperature = 0x08;
+inline constexpr std::uint8_t communication = 0x10;
+inline constexpr std::uint8_t device_profile = 0x20;
+inline constexpr std::uint8_t manufacturer = 0x80;
+}  // namespace error_register
+
 struct EmcyMessage {
   std::uint8_t node = 0;
   std::uint16_t error_code = 0;

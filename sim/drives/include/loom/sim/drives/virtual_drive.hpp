@@ -50,6 +50,7 @@
 
 #include "loom/core/scalar.hpp"
 #include "loom/platform/can/bus.hpp"
+#include "loom/platform/canopen/emcy.hpp"
 #include "loom/platform/canopen/nmt.hpp"
 #include "loom/platform/canopen/pdo.hpp"
 #include "loom/platform/canopen/sdo.hpp"
@@ -70,14 +71,7 @@ inline constexpr std::uint16_t sync_length = 0x8240;
 inline constexpr std::uint16_t injected = 0xFF00;
 }  // namespace emcy_code
 
-/// Error register 0x1001 bits (CiA 301 7.5.2.2).
-namespace error_register {
-inline constexpr std::uint8_t generic = 0x01;
-inline constexpr std::uint8_t current = 0x02;
-inline constexpr std::uint8_t communication = 0x10;
-inline constexpr std::uint8_t device_profile = 0x20;
-inline constexpr std::uint8_t manufacturer = 0x80;
-}  // namespace error_register
+namespace error_register = canopen::error_register;  ///< 0x1001 bits (platform/canopen emcy.hpp)
 
 /// The identity 0x1018 of the simulated drive (and 0x1000 device type). The vendor ID is not
 /// one assigned by CiA: it is the ASCII of "LOOM", chosen so that it names no real vendor.
