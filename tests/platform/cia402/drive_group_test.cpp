@@ -38,7 +38,8 @@ struct Rig {
     c.q0 = {0.1, -0.5, 0.2, -2.0, 0.3, 1.6, 0.7};
     return c;
   }
-  Rig() : drives(drive_config(), std::array<can::Bus*, 2>{&bus0.node(1), &bus1.node(1)}) {
+  explicit Rig(const test::IdealDrivesConfig& dc = drive_config())
+      : drives(dc, std::array<can::Bus*, 2>{&bus0.node(1), &bus1.node(1)}) {
     const std::array<can::Bus*, 2> ports{&bus0.node(0), &bus1.node(0)};
     REQUIRE(buses.assign(ports));
     group.attach(buses);
@@ -124,6 +125,52 @@ TEST_CASE("a drive group alone brings seven drives on two buses from power-on to
   for (int k = 0; k < 50 && !rig.group.settled(); ++k) (void)rig.cycle();
   CHECK(rig.group.settled());
   for (std::size_t i = 0; i < 7; ++i) CHECK(rig.group.machine(i).drive_state() == DriveState::quick_stop_active);
+}
+
+TEST_CASE(
+    "a group names every drive that fails its identity check or configuration, keeps the bring-up's EMCYs, "
+    "and sends every drive to pre-operational when the start is abandoned") {
+  test::IdealDrivesConfig dc = Rig::drive_config();
+  dc.other_device_joint = 2;  // node 3 answers 0x1000 = 0x00000191 (CiA 401)
+  dc.lacking_joint = 5;       // node 6 has no statusword: its TPDO1 mapping is refused
+  dc.lacking_object = 0x6041;
+  dc.emcy_joint = 0;  // node 1 sends EMCY 0x4210 (temperature) after its second write
+  dc.emcy_code = 0x4210;
+  dc.emcy_after_writes = 2;
+  dc.self_starting = true;  // they go operational on their own after the boot-up
+  static Rig rig(dc);
+  rig.group.start();
+  BringUpStatus s = BringUpStatus::in_progress;
+  for (int k = 0; k < 3000 && s != BringUpStatus::failed; ++k) s = rig.cycle();
+  REQUIRE(s == BringUpStatus::failed);
+  REQUIRE(rig.group.failures().size() == 2);
+  bool device_type = false, mapping = false;
+  for (const BringUpFailure& f : rig.group.failures()) {
+    if (f.node == 3) {
+      device_type = f.error == BringUpError::wrong_device_type && f.value == 0x00020192 && f.read_value == 0x00000191 &&
+                    f.object == canopen::ObjectAddress{0x1000, 0};
+      CHECK(rig.drives.drive(2).sdo_writes == 0);  // checked before anything is written
+    }
+    if (f.node == 6)
+      mapping = f.error == BringUpError::sdo_write_failed && f.object == canopen::ObjectAddress{0x1A00, 1} &&
+                f.maps_object && f.mapped_object == canopen::ObjectAddress{0x6041, 0} &&
+                f.abort_code == canopen::sdo_abort::object_does_not_exist;
+  }
+  CHECK(device_type);
+  CHECK(mapping);
+  CHECK(rig.group.failure().node == rig.group.failures()[0].node);
+  REQUIRE(rig.group.startup_emcys().size() == 1);
+  CHECK(rig.group.startup_emcys()[0].node == 1);
+  CHECK(rig.group.startup_emcys()[0].error_code == 0x4210);
+  CHECK(rig.group.startup_emcys()[0].phase == GroupPhase::configuring);
+  // None is left operational: abandoned, the group sends each to pre-operational.
+  for (int j = 0; j < 7; ++j) CHECK(rig.drives.drive(j).nmt == canopen::NmtState::operational);
+  rig.group.abandon_start(rig.now);
+  CHECK_FALSE(rig.group.sent_to_pre_operational());
+  (void)rig.cycle();  // the NMT commands go out behind the SYNC ...
+  (void)rig.cycle();  // ... and reach the drives
+  CHECK(rig.group.sent_to_pre_operational());
+  for (int j = 0; j < 7; ++j) CHECK(rig.drives.drive(j).nmt == canopen::NmtState::pre_operational);
 }
 
 TEST_CASE("the receive filter: another node, the wrong bus, an RTR, a malformed TPDO and a repeat are told apart") {

@@ -53,6 +53,9 @@ struct IdealDrivesConfig {
   int lacking_joint = -1;
   std::uint16_t lacking_object = 0;
   /// This joint's drive sends EMCY `emcy_code` right after its `emcy_after_writes`-th SDO write.
+  /// The drives go to operational on their own after booting (CiA 302's self-starting devices,
+  /// as some generic CANopen devices do), instead of waiting in pre-operational for NMT start.
+  bool self_starting = false;
   int emcy_joint = -1;
   std::uint16_t emcy_code = 0x5000;
   std::uint32_t emcy_after_writes = 1;
@@ -125,7 +128,8 @@ class IdealDrives {
   void boot(int j) {
     if (j == config_.silent_joint) return;
     Drive& d = drives_[static_cast<std::size_t>(j)];
-    d.nmt = canopen::NmtState::pre_operational;  // after the boot-up message
+    d.nmt = config_.self_starting ? canopen::NmtState::operational  // after the boot-up message
+                                  : canopen::NmtState::pre_operational;
     d.heartbeat_ms = 0;
     d.state = cia402::DriveState::switch_on_disabled;
     d.previous_cw = 0;
