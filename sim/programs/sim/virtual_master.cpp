@@ -36,6 +36,12 @@ const char* emcy_name(std::uint16_t code) {
       return "RPDO timeout";
     case emcy_code::injected:
       return "injected fault";
+    case emcy_code::pdo_length_short:
+      return "RPDO shorter than its mapping";
+    case emcy_code::pdo_length_exceeded:
+      return "RPDO longer than its mapping";
+    case emcy_code::sync_length:
+      return "SYNC length does not match 0x1019";
     case 0:
       return "error reset";
     default:
