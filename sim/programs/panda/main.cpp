@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <utility>
@@ -20,6 +21,7 @@
 #include "loom/platform/rt/monotonic_clock.hpp"
 #include "loom/platform/rt/rt_setup.hpp"
 #include "loom/platform/socketcan/socketcan_bus.hpp"
+#include "loom/platform/canopen/dcf.hpp"
 #include "loom/platform/canopen/identity.hpp"
 #include "loom/platform/controller/controller.hpp"
 #include "loom/robots/panda/cubby_fabric_params_by_name.hpp"
@@ -47,7 +49,7 @@ void usage(std::FILE* out) {
                "                  [--base x,y,yaw] [--speed m/s] [--duration s] [--period-us 1000]\n"
                "                  [--dwell s] [--target-timeout s] [--priority P] [--cpu N] [--no-rt] "
                "[--json] [--help]\n"
-               "                  [--set NAME=VALUE]...\n"
+               "                  [--set NAME=VALUE]... [--dcf [JOINT=]FILE]...\n"
                "\n"
                "Runs the Panda cubby fabric (paper: geometric fabrics, Franka arm experiments) as the\n"
                "controller of seven CiA 402 drives: brings them up (NMT, SDO start-up writes, CiA 402\n"
@@ -79,6 +81,12 @@ void usage(std::FILE* out) {
                "  --no-rt            skip the real-time set-up (mlockall, SCHED_FIFO, ...)\n"
                "  --max-late N       late cycles in a row that trip the safe stop (default 3; 0 = never,\n"
                "                     for machines that cannot keep the period, e.g. user-mode Linux)\n"
+               "  --dcf [JOINT=]FILE a DCF (CiA 306) for the drive of joint JOINT (1..7; without it,\n"
+               "                     every joint's, $NODEID taken as each one's node ID): its 0x1000 /\n"
+               "                     0x1018 values are the device checked before the configuration, its\n"
+               "                     writable objects with a ParameterValue replace the built-in start-up\n"
+               "                     writes (keep the PDO layout: RPDO1 0x6040 + 0x607A, TPDO1 0x6041 +\n"
+               "                     0x6064 ...; sim/drives/loom_virtual_drive.eds describes the simulated drive)\n"
                "  --json             print one JSON object with the summary as the last line\n"
                "\n"
                "cubbies: front-{low,mid}-{left,center,right}, left-{low,high}, right-{low,high}\n"
@@ -106,6 +114,7 @@ struct Options {
   int max_late = 3;
   bool rt = true;
   bool json = false;
+  std::vector<std::pair<int, std::string>> dcf_files;  ///< --dcf [JOINT=]FILE (joint 0: all)
 };
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -266,6 +275,18 @@ int parse_args(int argc, char** argv, Options& o) {
       o.max_late = static_cast<int>(d);
     } else if (a == "--no-rt") {
       o.rt = false;
+    } else if (a == "--dcf") {
+      const std::string v = value("--dcf");
+      const std::size_t eq = v.find('=');
+      int joint = 0;
+      if (eq != std::string::npos && eq > 0 && v.find_first_not_of("0123456789") == eq) {
+        joint = std::atoi(v.substr(0, eq).c_str());
+        if (joint < 1 || joint > joint_count) {
+          std::fprintf(stderr, "loom-panda: --dcf JOINT=FILE needs a joint 1..%d\n", joint_count);
+          return 2;
+        }
+      }
+      o.dcf_files.emplace_back(joint, joint > 0 ? v.substr(eq + 1) : v);
     } else if (a == "--json") {
       o.json = true;
     } else {
@@ -650,6 +671,33 @@ int main(int argc, char** argv) {
   bus_config.cycle_ns = static_cast<std::uint64_t>(o.period_us) * 1000u;
   for (std::size_t j = 0; j < bus_config.joint_count; ++j)
     bus_config.joints[j].drive.cycle_us = static_cast<std::uint32_t>(o.period_us);
+  // --dcf: the drives' start-up configurations, read and parsed now, kept for the whole run (the
+  // controller's DriveConfig::configuration points into them).
+  static std::array<canopen::DeviceConfiguration<cia402::configuration_write_capacity>, joint_count> dcf_config{};
+  for (const auto& [joint, path] : o.dcf_files) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+      std::fprintf(stderr, "loom-panda: cannot read --dcf %s: %s\n", path.c_str(), std::strerror(errno));
+      return 2;
+    }
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (int j = 0; j < joint_count; ++j) {
+      if (joint != 0 && joint != j + 1) continue;
+      cia402::DriveConfig& d = bus_config.joints[static_cast<std::size_t>(j)].drive;
+      const auto parsed = canopen::parse_dcf<cia402::configuration_write_capacity>(text, d.node_id);
+      if (!parsed.status.ok()) {
+        std::fprintf(stderr, "loom-panda: %s:%zu: %s\n", path.c_str(), parsed.status.line,
+                     canopen::to_string(parsed.status.error));
+        return 2;
+      }
+      dcf_config[static_cast<std::size_t>(j)] = parsed.config;
+      d.identity = dcf_config[static_cast<std::size_t>(j)].identity;
+      d.configuration = std::span<const canopen::SdoWrite>(dcf_config[static_cast<std::size_t>(j)].writes.writes.data(),
+                                                           dcf_config[static_cast<std::size_t>(j)].writes.count);
+      std::printf("loom-panda: joint %d (node %u): %zu start-up writes from %s\n", j + 1, d.node_id,
+                  dcf_config[static_cast<std::size_t>(j)].writes.count, path.c_str());
+    }
+  }
   const auto plan = busplan::compute_plan(bus_config);
   busplan::print_plan_table(stdout, bus_config, plan);
   if (!plan.fits()) {
