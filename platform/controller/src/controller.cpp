@@ -387,7 +387,7 @@ void PandaController::note_startup_emcys() {
     ev.phase = phase_;
     if (i < seen.size()) {
       const cia402::StartupEmcy& e = seen[i];
-      report_.startup_emcys[i] = StartupEmcy{e.joint, e.node, e.error_code, e.error_register, phase_, e.time_ns};
+      report_.startup_emcys[i] = e;
       ev.joint = e.joint;
       ev.emcy_code = e.error_code;
     }

@@ -500,7 +500,7 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
   for (std::size_t i = 0; i < r.startup_emcy_count && i < r.startup_emcys.size(); ++i) {
     const controller::StartupEmcy& e = r.startup_emcys[i];
     std::printf("  EMCY during the start-up (%s): joint %d (node %u), code 0x%04X (%s), error register 0x%02X\n",
-                to_string(e.phase), e.joint + 1, e.node, e.error_code, canopen::emcy_class_name(e.error_code),
+                cia402::to_string(e.phase), e.joint + 1, e.node, e.error_code, canopen::emcy_class_name(e.error_code),
                 e.error_register);
   }
   std::printf("  NMT start-up: %u resets sent again after no boot-up message\n",

@@ -812,7 +812,7 @@ TEST_CASE("an EMCY during the start-up is in the report and announced, and the e
   CHECK(r.startup_emcys[0].node == 2);
   CHECK(r.startup_emcys[0].error_code == 0x5000);
   CHECK(r.startup_emcys[0].error_register == 0x01);
-  CHECK(r.startup_emcys[0].phase == Phase::configuring);
+  CHECK(r.startup_emcys[0].phase == cia402::GroupPhase::configuring);
   CHECK(r.outcome == Outcome::startup_failed);
   CHECK(r.startup.error == StartupError::supervisor_refused);
   CHECK(r.startup.supervisor_reason == supervisor::Reason::emergency_message);

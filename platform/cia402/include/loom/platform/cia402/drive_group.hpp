@@ -79,6 +79,24 @@ enum class GroupPhase : std::uint8_t {
   stopped,      ///< quick stop or disable requested, or the start-up abandoned: no more bring-up
 };
 
+constexpr const char* to_string(GroupPhase p) {
+  switch (p) {
+    case GroupPhase::idle:
+      return "idle";
+    case GroupPhase::booting:
+      return "booting";
+    case GroupPhase::configuring:
+      return "configuring";
+    case GroupPhase::enabling:
+      return "enabling";
+    case GroupPhase::in_service:
+      return "in service";
+    case GroupPhase::stopped:
+      return "stopped";
+  }
+  return "unknown";
+}
+
 enum class BringUpError : std::uint8_t {
   none,
   no_boot_up,                  ///< no boot-up after every NMT reset (attempts: resets sent)

@@ -220,15 +220,8 @@ struct BusReport : can::BusTraffic {
 
 /// The tour's results (TourReport: target_count, targets_reached, targets_missed, targets_refused,
 /// targets, min_clearance_m over the whole motion) and the rest of the run.
-/// An EMCY received before the drives ran (booting, configuring, enabling).
-struct StartupEmcy {
-  int joint = -1;
-  std::uint8_t node = 0;
-  std::uint16_t error_code = 0;
-  std::uint8_t error_register = 0;
-  Phase phase = Phase::idle;
-  std::uint64_t time_ns = 0;
-};
+/// An EMCY received before the drives ran (its phase: the drive group's booting, configuring, enabling).
+using StartupEmcy = cia402::StartupEmcy;
 inline constexpr std::size_t startup_emcy_capacity = cia402::startup_emcy_capacity;
 
 struct ControllerReport : TourReport {
