@@ -8,6 +8,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <string>
 
 using loom::Scalar;
 using loom::Vec;
@@ -146,8 +147,15 @@ TEST_CASE(
     before.collision.k_b = Scalar(0.02);   // the barrier metric of the earlier tuning
     const paper::PairResult old = paper::run_pair(panda::make_cubby_fabric_model(base.pose, before), from, to,
                                                   paper::CubbyRunOptions{});
-    CHECK_FALSE(old.success);
-    CHECK(old.note == "not reached in time");
+    INFO("before: " << old.note << ", " << old.time_to_target_s << " s");
+    // Since the simulated drives answer as CiA 301/402 devices (their start-up timing changed), the
+    // earlier parameters reach the second pair, in 7.99 s: there they are only slower.
+    if (c.base == std::string("rotated-30ccw")) {
+      CHECK_FALSE(old.success);
+      CHECK(old.note == "not reached in time");
+    } else {
+      CHECK((!old.success || old.time_to_target_s > r.time_to_target_s + 1.0));
+    }
   }
 }
 
