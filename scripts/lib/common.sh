@@ -42,3 +42,31 @@ loom_install_deps() {
 }
 
 loom_jobs() { nproc 2>/dev/null || echo 2; }
+
+# The npm packages of the replay tools (scripts/lib/replay/package.json and its lock: three.js
+# for the replay pages, playwright-core for their browser test), installed with `npm ci` into
+# LOOM_REPLAY_NODE_DIR (default build/replay-node) unless they are there at the locked versions.
+# Prints that folder; says why and returns 1 where they cannot be had (no npm, no registry).
+loom_replay_node_modules() {
+  local dir="${LOOM_REPLAY_NODE_DIR:-$LOOM_ROOT/build/replay-node}"
+  local src="$LOOM_ROOT/scripts/lib/replay"
+  if [ -f "$dir/package-lock.json" ] && cmp -s "$src/package-lock.json" "$dir/package-lock.json" \
+     && [ -f "$dir/node_modules/three/package.json" ] && [ -f "$dir/node_modules/playwright-core/package.json" ]; then
+    echo "$dir"
+    return 0
+  fi
+  if ! command -v npm >/dev/null 2>&1; then
+    say "npm not found: the replay tools need Node.js with npm (scripts/deps/replay.list)" >&2
+    return 1
+  fi
+  mkdir -p "$dir"
+  cp "$src/package.json" "$src/package-lock.json" "$dir/" || return 1
+  say "installing the replay tools' npm packages (three.js, playwright-core) into $dir" >&2
+  if ! (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error) >"$dir/npm.log" 2>&1; then
+    tail -n 5 "$dir/npm.log" >&2
+    say "npm ci failed (log: $dir/npm.log)" >&2
+    rm -f "$dir/package-lock.json"
+    return 1
+  fi
+  echo "$dir"
+}

@@ -11,5 +11,5 @@ endif()
 if("sim" IN_LIST LOOM_TEST_LABELS_NOT_BUILT)
   set_property(DIRECTORY PROPERTY EXCLUDE_FROM_ALL ON)
 endif()
-loom_sim_library(loom_sim_faults sim_faults SOURCES src/harness.cpp src/campaign.cpp
-  DEPS loom::sim loom::controller loom::canopen loom::cia402 loom::can loom::core)
+loom_sim_library(loom_sim_faults sim_faults SOURCES src/harness.cpp src/campaign.cpp src/case_recorder.cpp
+  DEPS loom::sim loom::sim_replay loom::controller loom::canopen loom::cia402 loom::can loom::core)

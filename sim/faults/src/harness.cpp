@@ -29,9 +29,23 @@ HarnessConfig default_harness_config(const panda::CubbyFabricModel& model) {
   return c;
 }
 
+namespace {
+HarnessObserver* installed_observer = nullptr;
+}
+
+HarnessObserver* observe_harnesses(HarnessObserver* observer) {
+  HarnessObserver* before = installed_observer;
+  installed_observer = observer;
+  return before;
+}
+
 FaultHarness::FaultHarness(const panda::CubbyFabricModel& model, const HarnessConfig& config,
                            std::span<const controller::Target> targets)
-    : model_(&model), config_(config), scene_(scene_from_cubbies(model.scene)) {
+    : model_(&model),
+      config_(config),
+      scene_(scene_from_cubbies(model.scene)),
+      command_meter_(controller::panda_joint_limits(), Scalar(config.controller.period_ns) * Scalar(1e-9)),
+      observer_(installed_observer) {
   target_count_ = targets.size() < targets_.size() ? targets.size() : targets_.size();
   for (std::size_t i = 0; i < target_count_; ++i) targets_[i] = targets[i];
   bus_count_ =
@@ -54,6 +68,7 @@ FaultHarness::FaultHarness(const panda::CubbyFabricModel& model, const HarnessCo
   controller_.emplace(std::span<can::Bus* const>(controller_ports_.data(), bus_count_), *model_,
                       config_.controller, config_.buses);
   controller_->set_targets(std::span<const controller::Target>(targets_.data(), target_count_));
+  if (observer_ != nullptr) observer_->on_created(*this);
 }
 
 void FaultHarness::start() {
@@ -76,7 +91,7 @@ void FaultHarness::restart_controller() {
                       config_.controller, config_.buses);
   controller_->set_targets(std::span<const controller::Target>(targets_.data(), target_count_));
   controller_->start(now_ns_);
-  judging_ = false;
+  command_meter_.skip();
   ++starts_;
 }
 
@@ -91,6 +106,7 @@ void FaultHarness::step() {
   now_ns_ = end;
   ++cycles_;
   check_invariants();
+  if (observer_ != nullptr) observer_->on_step(*this);
 }
 
 std::uint64_t FaultHarness::run(std::uint64_t max_cycles) {
@@ -153,21 +169,15 @@ void FaultHarness::check_invariants() {
     inv.contact_depth_m = m->max_depth();
   }
   // What the controller transmitted, judged as the supervisor judges it.
+  command_ratios_ = {};
   if (controller_) {
     const controller::PandaController& c = *controller_;
     for (auto r = static_cast<unsigned>(supervisor::first_fault_reason);
          r <= static_cast<unsigned>(supervisor::last_fault_reason); ++r)
       if (c.supervisor().latched().has(static_cast<supervisor::Reason>(r)))
         latched_ever_.add(static_cast<supervisor::Reason>(r));
-    const supervisor::State ss = c.supervisor().state();
-    const supervisor::DriveMode mode = c.supervisor().output().mode;
-    const bool positioned = mode == supervisor::DriveMode::hold || mode == supervisor::DriveMode::follow ||
-                            mode == supervisor::DriveMode::decelerate;
-    const bool judged = (ss == supervisor::State::running || ss == supervisor::State::stopping) &&
-                        positioned && c.phase() != controller::Phase::idle;
-    const Scalar dt = Scalar(config_.controller.period_ns) * Scalar(1e-9);
     const auto& sent = c.sent_position();
-    if (judged) {
+    if (replay::command_judged(c)) {
       ++inv.judged_cycles;
       const auto mix = [this](std::uint64_t v) {
         for (int k = 0; k < 8; ++k) {
@@ -190,43 +200,18 @@ void FaultHarness::check_invariants() {
         inv.command_position_margin_rad =
             std::fmin(inv.command_position_margin_rad,
                       std::fmin(q - limits_.position_min[j], limits_.position_max[j] - q));
-        if (!judging_) continue;  // the first judged cycle starts the differences
-        const Scalar v = (q - prev_q_[j]) / dt;
-        const Scalar a = (v - prev_v_[j]) / dt;
-        const Scalar jk = (a - prev_a_[j]) / dt;
-        inv.command_velocity_ratio =
-            std::fmax(inv.command_velocity_ratio, std::fabs(v) / limits_.velocity_max[j]);
-        inv.command_acceleration_ratio =
-            std::fmax(inv.command_acceleration_ratio, std::fabs(a) / limits_.acceleration_max[j]);
-        inv.command_jerk_ratio = std::fmax(inv.command_jerk_ratio, std::fabs(jk) / limits_.jerk_max[j]);
-        prev_v_[j] = v;
-        prev_a_[j] = a;
-        prev_q_[j] = q;
       }
-      if (!judging_) {
-        // Running starts at the measured position, at rest (the supervisor's rule): the
-        // first judged command is differenced against it.
-        for (int j = 0; j < controller::joint_count; ++j) {
-          const Scalar q0 = c.measured_position()(j);
-          const Scalar v = (sent[j] - q0) / dt;
-          const Scalar a = v / dt;
-          const Scalar jk = a / dt;
-          inv.command_velocity_ratio =
-              std::fmax(inv.command_velocity_ratio, std::fabs(v) / limits_.velocity_max[j]);
-          inv.command_acceleration_ratio =
-              std::fmax(inv.command_acceleration_ratio, std::fabs(a) / limits_.acceleration_max[j]);
-          inv.command_jerk_ratio = std::fmax(inv.command_jerk_ratio, std::fabs(jk) / limits_.jerk_max[j]);
-          prev_q_[j] = sent[j];
-          prev_v_[j] = v;
-          prev_a_[j] = a;
-        }
-        judging_ = true;
-      }
+      // Running starts at the measured position, at rest (the supervisor's rule).
+      command_ratios_ = command_meter_.judge(sent, c.measured_position());
+      inv.command_velocity_ratio = std::fmax(inv.command_velocity_ratio, command_ratios_.velocity);
+      inv.command_acceleration_ratio =
+          std::fmax(inv.command_acceleration_ratio, command_ratios_.acceleration);
+      inv.command_jerk_ratio = std::fmax(inv.command_jerk_ratio, command_ratios_.jerk);
     } else {
-      judging_ = false;
+      command_meter_.skip();
     }
   } else {
-    judging_ = false;
+    command_meter_.skip();
   }
   if (bad) ++inv.non_finite;
 }

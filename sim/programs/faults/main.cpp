@@ -4,16 +4,19 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "loom/sim/faults/campaign.hpp"
+#include "loom/sim/faults/case_recorder.hpp"
 
 namespace {
 
 void usage(std::FILE* out) {
   std::fprintf(out,
-               "usage: loom-faults [--case ID]... [--list] [--soak CYCLES] [--seed N] [--quiet]\n"
+               "usage: loom-faults [--case ID]... [--list] [--soak CYCLES] [--seed N] [--out DIR] [--quiet]\n"
                "\n"
                "Runs the fault campaign of issue 10: the Panda controller and the simulated arm\n"
                "(virtual CiA 402 drives) in lockstep on the in-process virtual bus, through bus,\n"
@@ -27,6 +30,9 @@ void usage(std::FILE* out) {
                "  --soak CYCLES   also run the soak: a cubby tour of CYCLES control cycles with\n"
                "                  random bus faults at a low rate (1000000 = about 17 min of robot time)\n"
                "  --seed N        the soak's fault seed (default 1)\n"
+               "  --out DIR       write each case's run: case_<ID>.csv (t_s, q1..q7: the simulated arm's\n"
+               "                  true state per cycle) and case_<ID>.replay.json, its replay page's data\n"
+               "                  (scripts/replay DIR/case_<ID>.replay.json writes the page; not the soak)\n"
                "  --quiet         only the table\n"
                "  --help          this text\n"
                "\n"
@@ -44,6 +50,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> only;
   unsigned long long soak = 0, seed = 1;
   bool quiet = false;
+  std::string out_dir;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](const char* name) -> const char* {
@@ -76,6 +83,8 @@ int main(int argc, char** argv) {
         return 2;
       }
       (a == "--soak" ? soak : seed) = n;
+    } else if (a == "--out") {
+      out_dir = value("--out");
     } else if (a == "--quiet") {
       quiet = true;
     } else {
@@ -84,6 +93,14 @@ int main(int argc, char** argv) {
     }
   }
 
+  if (!out_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (ec) {
+      std::fprintf(stderr, "loom-faults: cannot create %s: %s\n", out_dir.c_str(), ec.message().c_str());
+      return 2;
+    }
+  }
   const loom::panda::CubbyFabricModel model = loom::panda::make_cubby_fabric_model();
   std::vector<loom::faults::CaseResult> results;
   bool ok = true;
@@ -91,8 +108,19 @@ int main(int argc, char** argv) {
     bool wanted = only.empty();
     for (const std::string& id : only) wanted = wanted || id == c.id;
     if (!wanted) continue;
+    auto recorder = out_dir.empty() ? nullptr : std::make_unique<loom::faults::CaseRecorder>();
     loom::faults::CaseResult r = c.run(model);
     r.id = c.id;
+    if (recorder) {
+      std::string error;
+      for (const std::string& path : recorder->write(out_dir, r, error))
+        std::fprintf(stderr, "replay data: %s\n", path.c_str());
+      if (!error.empty()) {
+        std::fprintf(stderr, "loom-faults: %s\n", error.c_str());
+        return 2;
+      }
+      recorder.reset();
+    }
     ok = ok && r.pass();
     if (!quiet) std::fprintf(stderr, "%s\n", loom::faults::describe(r).c_str());
     results.push_back(r);

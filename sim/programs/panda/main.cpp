@@ -24,6 +24,7 @@
 #include "loom/robots/panda/cubby_fabric_params_by_name.hpp"
 #if LOOM_PANDA_HAVE_SIM
 #include "loom/platform/controller/lockstep.hpp"
+#include "loom/sim/replay/controller_replay.hpp"
 #include "loom/sim/scene/cubby_world.hpp"
 #include "loom/sim/simulated_arm.hpp"
 #endif
@@ -59,7 +60,9 @@ void usage(std::FILE* out) {
                "  --virtual          the in-process virtual bus with the simulated arm (lockstep); the\n"
                "                     simulator checks its arm capsules against the cubby walls and\n"
                "                     prints a CONTACT line per contact (its depth when it began)\n"
-               "  --log FILE.csv     with --virtual: the simulated arm's true state per cycle\n"
+               "  --log FILE.csv     with --virtual: the simulated arm's true state per cycle, and\n"
+               "                     FILE.replay.json beside it: the data of its replay page\n"
+               "                     (scripts/replay FILE.replay.json writes the page)\n"
                "  --targets LIST     cubby names separated by ',' (e.g. front-mid-left,left-high) or\n"
                "                     points x,y,z separated by ';' (world frame, m); default:\n"
                "                     %s\n"
@@ -514,6 +517,29 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
 }
 
 #if LOOM_PANDA_HAVE_SIM
+/// --log FILE.csv: the replay page's data as FILE.replay.json (docs/replay.md); false if it cannot be
+/// written.
+bool write_replay(replay::ControllerReplay& replay, const Options& o, const ControllerReport& r,
+                  std::size_t contacts) {
+  replay::ReplayRunInfo& info = replay.recorder().info();
+  char speed[32];
+  std::snprintf(speed, sizeof speed, "%.2f", o.speed);
+  info.label = std::string("loom-panda ") + speed + " m/s";
+  info.program = std::string("loom-panda --virtual --speed ") + speed + " --targets " + o.targets;
+  info.csv = o.log_path.substr(o.log_path.find_last_of('/') + 1);
+  info.facts = {
+      {"outcome", to_string(r.outcome)},
+      {"targets reached", std::to_string(r.targets_reached) + " of " + std::to_string(r.target_count)},
+      {"simulator contacts", std::to_string(contacts)}};
+  const std::string path = replay::replay_path_for(o.log_path);
+  if (const std::string error = replay.recorder().write(path); !error.empty()) {
+    std::fprintf(stderr, "loom-panda: %s\n", error.c_str());
+    return false;
+  }
+  std::printf("replay data: %s (the page: scripts/replay %s)\n", path.c_str(), path.c_str());
+  return true;
+}
+
 /// --virtual: the controller and sim's simulated arm in lockstep on the
 /// in-process virtual bus (virtual time: as fast as the host runs).
 int run_virtual(const Options& o, const BusConfig& bus_config, const panda::CubbyFabricModel& model,
@@ -551,6 +577,10 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  // --log: the replay page's data (sim/replay), written beside the CSV at the end.
+  std::unique_ptr<replay::ControllerReplay> replay;
+  if (!o.log_path.empty())
+    replay = std::make_unique<replay::ControllerReplay>(model, targets, copt.period_ns);
   h->start();
   const double limit_s = o.duration_s > 0
                              ? o.duration_s
@@ -560,17 +590,23 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
   bool stop_sent = false;
   for (std::uint64_t k = 0; !h->controller().finished() && k < max_cycles + 10'000; ++k) {
     h->step();
+    if (replay) replay->on_cycle(double(h->now_ns()) * 1e-9, h->drives().state().q, h->controller());
     if (!stop_sent && (g_stop_signal != 0 || k >= max_cycles)) {
       h->controller().request_stop();
       stop_sent = true;
     }
-    while (h->controller().poll_event(e))
+    while (h->controller().poll_event(e)) {
       print_event(e, h->controller().last_report(), o.interfaces, bus_config);
+      if (replay) replay->on_event(e);
+    }
     print_contacts();
   }
-  while (h->controller().poll_event(e))
+  while (h->controller().poll_event(e)) {
     print_event(e, h->controller().last_report(), o.interfaces, bus_config);
+    if (replay) replay->on_event(e);
+  }
   print_contacts();
+  if (replay && !write_replay(*replay, o, h->controller().report(), contacts_reported)) return 2;
   const int rc = print_summary(h->controller().report(), nullptr, o, bus_config, plan);
   if (contacts_reported > 0) {
     // A CONTACT line gives the depth when the contact began; the deepest point comes later.

@@ -20,7 +20,7 @@ target_compile_options(loom_paper_experiments PRIVATE -Wall -Wextra -Wshadow)
 # controller against the simulated arm in lockstep (--plant sim).
 add_library(loom_paper_cubbies STATIC src/cubbies.cpp src/cubbies_command.cpp)
 target_link_libraries(loom_paper_cubbies PUBLIC loom_paper_experiments loom::panda loom::controller
-                      loom::sim)
+                      loom::sim loom::sim_replay)
 target_compile_options(loom_paper_cubbies PRIVATE -Wall -Wextra -Wshadow)
 
 add_executable(loom-paper main.cpp)

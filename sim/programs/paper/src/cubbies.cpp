@@ -157,6 +157,7 @@ PairResult drive(const panda::CubbyFabricModel& model, panda::CubbyMotionGenerat
       trace->q.push_back(gen.position());
       trace->ee.push_back(f.end_effector.x);
       trace->speed.push_back(double(f.end_effector.xd.norm()));
+      trace->goal.push_back(to);
     }
     if (options.advance_when_reached && r.time_to_target_s >= 0) break;
   }
@@ -165,6 +166,18 @@ PairResult drive(const panda::CubbyFabricModel& model, panda::CubbyMotionGenerat
               panda::nearest_cubby(model.scene, gen.fabric().end_effector.x) == to;
   r.success = r.reached && r.contacts == 0 && !r.limit_violation;
   return r;
+}
+
+/// Ideal plant: the trace's positions are the command; its limit ratios from rest at the first.
+void add_ideal_command_ratios(CubbyTrace* trace) {
+  if (trace == nullptr || trace->q.empty()) return;
+  replay::CommandRatioMeter meter(controller::panda_joint_limits(), Scalar(1e-3));
+  trace->command.clear();
+  for (const Vec<dof>& q : trace->q) {
+    std::array<Scalar, dof> sent{};
+    for (int j = 0; j < dof; ++j) sent[std::size_t(j)] = q(j);
+    trace->command.push_back(meter.judge(sent, trace->q.front()));
+  }
 }
 
 panda::MotionLimits limits_of(const CubbyRunOptions& o) {
@@ -275,6 +288,7 @@ std::vector<PairResult> run_sim(const panda::CubbyFabricModel& model, const Vec<
   Vec<3> previous_ee = Vec<3>::Zero();
   const sim::ContactMonitor& monitor = *h->drives().contacts();
   const double period_s = double(co.period_ns) * 1e-9;
+  replay::CommandRatioMeter command_meter(controller::panda_joint_limits(), Scalar(period_s));
   // The simulator's contact events since the current target began go to it.
   auto collect_events = [&]() {
     if (current < 0) return;
@@ -288,6 +302,7 @@ std::vector<PairResult> run_sim(const panda::CubbyFabricModel& model, const Vec<
   int fault_target = -1;
   for (std::uint64_t k = 0; k < max_cycles && !h->controller().finished(); ++k) {
     h->step();
+    const replay::CommandRatios command = replay::judge_controller(command_meter, h->controller());
     const Vec<dof>& q = h->drives().state().q;
     const int target = h->controller().current_target();
     for (controller::ControllerEvent e; h->controller().poll_event(e);)
@@ -333,6 +348,8 @@ std::vector<PairResult> run_sim(const panda::CubbyFabricModel& model, const Vec<
       trace->q.push_back(q);
       trace->ee.push_back(ee);
       trace->speed.push_back(step_m / period_s);
+      trace->goal.push_back(targets[std::size_t(current)]);
+      trace->command.push_back(command);
     }
   }
   collect_events();
@@ -411,7 +428,9 @@ PairResult run_pair(const panda::CubbyFabricModel& base_model, int from, int to,
   CubbyRunOptions settle = options;
   settle.time_limit_s = options.settle_s;
   const PairResult start = drive(model, gen, -1, from, settle, 0, nullptr);
-  return judged_with_start(drive(model, gen, from, to, options, 0, trace), start);
+  const PairResult move = drive(model, gen, from, to, options, 0, trace);
+  add_ideal_command_ratios(trace);
+  return judged_with_start(move, start);
 }
 
 std::vector<PairResult> run_tour(const panda::CubbyFabricModel& base_model, const std::vector<int>& cubbies,
@@ -431,11 +450,13 @@ std::vector<PairResult> run_tour(const panda::CubbyFabricModel& base_model, cons
     t0 = trace && !trace->t.empty() ? trace->t.back() : t0 + options.time_limit_s;
     from = c;
   }
+  add_ideal_command_ratios(trace);
   return out;
 }
 
 SweepSummary run_sweep(const CubbyBase& base, const CubbyRunOptions& options, int max_pairs,
-                       const std::function<void(const std::string&)>& progress) {
+                       const std::function<void(const std::string&)>& progress,
+                       const std::function<void(const PairResult&, const CubbyTrace&)>& on_trace) {
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model(base.pose);
   SweepSummary s;
   s.base = base.name;
@@ -448,7 +469,9 @@ SweepSummary run_sweep(const CubbyBase& base, const CubbyRunOptions& options, in
       if (a == b) continue;
       if (max_pairs >= 0 && s.n >= max_pairs) break;
       const int from = model.scene.reachable(a), to = model.scene.reachable(b);
-      const PairResult r = run_pair(model, from, to, options);
+      CubbyTrace trace;
+      const PairResult r = run_pair(model, from, to, options, on_trace ? &trace : nullptr);
+      if (on_trace) on_trace(r, trace);
       ++s.n;
       s.successes += r.success ? 1 : 0;
       s.contacts += r.contacts > 0 ? 1 : 0;

@@ -3,11 +3,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
+#include <map>
 #include <string>
 
 #include "loom/sim/paper/command.hpp"
 #include "loom/sim/paper/cubbies.hpp"
 #include "loom/sim/paper/output.hpp"
+#include "loom/sim/replay/replay_recorder.hpp"
 
 namespace loom::paper {
 
@@ -28,6 +31,7 @@ struct CubbyOptions {
   bool plant_given = false;
   double dwell_s = 0.2;
   std::string pair_from, pair_to;                             ///< --pair FROM,TO: that one pair only
+  std::vector<int> pair_layers{3};                            ///< --layers L,...: --pair with these layers
   std::vector<std::pair<std::string, double>> fabric_params;  ///< --set NAME=VALUE
   std::vector<std::string> tour;                              ///< speeds --tour A,B,...
 };
@@ -87,6 +91,16 @@ std::string parse(int argc, char** argv, CubbyOptions& o) {
         if (!comma) break;
         p = comma + 1;
       }
+    } else if (a == "--layers") {
+      const char* v = value("--layers");
+      if (!v || !*v) return "--layers needs 1, 2 or 3, comma-separated";
+      o.pair_layers.clear();
+      for (const char* p = v; *p;) {
+        if ((*p != '1' && *p != '2' && *p != '3') || (p[1] != ',' && p[1] != '\0'))
+          return std::string("--layers needs 1, 2 or 3, comma-separated, got '") + v + "'";
+        o.pair_layers.push_back(*p - '0');
+        p += p[1] == ',' ? 2 : 1;
+      }
     } else if (a == "--no-ablation") {
       o.ablation = false;
     } else if (a == "--time-limit") {
@@ -120,7 +134,103 @@ void print_summary(const SweepSummary& s) {
       s.mean_path_length_m, s.min_clearance_m);
 }
 
-/// --pair FROM,TO: one run per base, its trajectory with --out.
+/// A file name made of `name` (a base's name has parentheses, commas and slashes).
+std::string file_safe(std::string name) {
+  for (char& c : name)
+    if (c == '(' || c == ')' || c == ',' || c == '/') c = '_';
+  return name;
+}
+
+std::string layers_label(int layers) {
+  return layers == 1 ? "layer 1" : format("layers 1-%d", layers);
+}
+
+/// The replay page's data of a run beside its CSV (sim/replay; docs/replay.md): the tour's
+/// cubbies as its targets, a time-line entry at each goal change.
+std::string write_replay(const std::string& csv_path, const panda::CubbyFabricModel& model,
+                         const CubbyTrace& trace, const std::vector<int>& tour, replay::ReplayRunInfo info) {
+  replay::ReplayRecorder rec(model);
+  for (int c : tour) rec.add_cubby_target(c);
+  std::size_t goal = 0;
+  int last_goal = -1;
+  for (std::size_t k = 0; k < trace.t.size(); ++k) {
+    const int cubby = k < trace.goal.size() ? trace.goal[k] : -1;
+    for (std::size_t g = goal; g < tour.size(); ++g)
+      if (tour[g] == cubby) {
+        goal = g;
+        break;
+      }
+    if (cubby >= 0 && cubby != last_goal)
+      rec.add_event(trace.t[k], std::string("goal ") + model.scene.cubbies[std::size_t(cubby)].name);
+    last_goal = cubby;
+    rec.record(trace.t[k], trace.q[k], tour.empty() ? -1 : int(goal),
+               k < trace.command.size() ? trace.command[k] : replay::CommandRatios{});
+  }
+  info.csv = csv_path.substr(csv_path.find_last_of('/') + 1);
+  rec.set_info(std::move(info));
+  return rec.write(replay::replay_path_for(csv_path));
+}
+
+/// With --out, a sweep's end-effector paths: ee_paths_<sweep>.csv, one row per 20 ms of every
+/// pair (from, to: scene cubby indices; success 0/1; t_s; x_m, y_m, z_m in the robot's frame).
+class PathLog {
+ public:
+  explicit PathLog(std::string dir) : dir_(std::move(dir)) {}
+  /// The sweep's on_trace (none without --out).
+  std::function<void(const PairResult&, const CubbyTrace&)> collect() {
+    table_.columns = {"from", "to", "success", "t_s", "x_m", "y_m", "z_m"};
+    table_.rows.clear();
+    if (dir_.empty()) return nullptr;
+    return [this](const PairResult& r, const CubbyTrace& tr) {
+      constexpr std::size_t every = 20;  // 1 ms samples
+      for (std::size_t k = 0; k < tr.t.size(); ++k)
+        if (k % every == 0 || k + 1 == tr.t.size())
+          table_.rows.push_back({double(r.from), double(r.to), r.success ? 1.0 : 0.0, tr.t[k],
+                                 double(tr.ee[k](0)), double(tr.ee[k](1)), double(tr.ee[k](2))});
+    };
+  }
+  std::string write(const std::string& sweep) {
+    if (dir_.empty()) return "";
+    written_[sweep] = table_;
+    return write_csv(path(sweep), table_);
+  }
+  /// The paths of a sweep already written, under another name (the ablation's layers 1-3 is the
+  /// nominal base's sweep).
+  std::string copy(const std::string& from, const std::string& to) {
+    if (dir_.empty() || written_.count(from) == 0) return "";
+    return write_csv(path(to), written_[from]);
+  }
+
+ private:
+  std::string path(const std::string& sweep) const { return dir_ + "/ee_paths_" + file_safe(sweep) + ".csv"; }
+  std::string dir_;
+  CsvTable table_;
+  std::map<std::string, CsvTable> written_;
+};
+
+/// One row of cubby_sweeps.csv.
+struct SweepRow {
+  std::string sweep;
+  int layers = 3;
+  SweepSummary summary;
+};
+
+std::string write_sweeps_csv(const std::string& path, const std::vector<SweepRow>& rows) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) return "cannot write " + path;
+  std::fprintf(f,
+               "sweep,base,layers,pairs,successes,pairs_with_contact,limit_violations,mean_time_s,"
+               "mean_path_m,min_clearance_m\n");
+  for (const SweepRow& r : rows) {
+    const SweepSummary& s = r.summary;
+    std::fprintf(f, "\"%s\",\"%s\",%d,%d,%d,%d,%d,%.4f,%.4f,%.4f\n", r.sweep.c_str(), s.base.c_str(),
+                 r.layers, s.n, s.successes, s.contacts, s.limit_violations, s.mean_time_s,
+                 s.mean_path_length_m, s.min_clearance_m);
+  }
+  return std::fclose(f) == 0 ? "" : "cannot write " + path;
+}
+
+/// --pair FROM,TO: one run per base (and per --layers), its trajectory with --out.
 int one_pair(const CubbyOptions& o, const std::vector<CubbyBase>& bases, const CubbyRunOptions& run) {
   int failures = 0;
   for (const CubbyBase& b : bases) {
@@ -131,36 +241,59 @@ int one_pair(const CubbyOptions& o, const std::vector<CubbyBase>& bases, const C
                    (from < 0 ? o.pair_from : o.pair_to).c_str());
       return 2;
     }
-    CubbyTrace trace;
-    const PairResult r = run_pair(model, from, to, run, o.common.out_dir.empty() ? nullptr : &trace);
-    std::printf(
-        "%s %s -> %s (plant %s): %s  final error %.4f m  time to target %.2f s  path %.3f m  min clearance "
-        "%.3f m  contacts %d (deepest %.4f m)  limit violation %s%s%s\n",
-        b.name.c_str(), o.pair_from.c_str(), o.pair_to.c_str(), to_string(run.plant),
-        r.success ? "success" : "FAIL", r.final_error_m, r.time_to_target_s, r.path_length_m,
-        r.min_clearance_m, r.contacts, r.max_depth_m, r.limit_violation ? "yes" : "no",
-        r.note.empty() ? "" : "  -- ", r.note.c_str());
-    failures += r.success ? 0 : 1;
-    if (!o.common.out_dir.empty()) {
-      if (auto e = make_directories(o.common.out_dir); !e.empty()) {
-        std::fprintf(stderr, "loom-paper cubbies: %s\n", e.c_str());
-        return 1;
-      }
-      CsvTable t;
-      t.columns = {"t_s", "q1", "q2", "q3", "q4", "q5", "q6", "q7", "x_m", "y_m", "z_m", "speed_m_s"};
-      for (std::size_t k = 0; k < trace.t.size(); ++k) {
-        std::vector<double> row{trace.t[k]};
-        for (int j = 0; j < panda::dof; ++j) row.push_back(double(trace.q[k](j)));
-        for (int i = 0; i < 3; ++i) row.push_back(double(trace.ee[k](i)));
-        row.push_back(trace.speed[k]);
-        t.rows.push_back(std::move(row));
-      }
-      std::string name = b.name;
-      for (char& c : name)
-        if (c == '(' || c == ')' || c == ',' || c == '/') c = '_';
-      if (auto e = write_csv(o.common.out_dir + "/pair_" + name + ".csv", t); !e.empty()) {
-        std::fprintf(stderr, "loom-paper cubbies: %s\n", e.c_str());
-        return 1;
+    for (const int layers : o.pair_layers) {
+      CubbyRunOptions layer_run = run;
+      layer_run.layers = layers;
+      CubbyTrace trace;
+      const PairResult r = run_pair(model, from, to, layer_run, o.common.out_dir.empty() ? nullptr : &trace);
+      std::printf(
+          "%s %s -> %s (plant %s%s%s): %s  final error %.4f m  time to target %.2f s  path %.3f m  min "
+          "clearance %.3f m  contacts %d (deepest %.4f m)  limit violation %s%s%s\n",
+          b.name.c_str(), o.pair_from.c_str(), o.pair_to.c_str(), to_string(run.plant),
+          layers == 3 ? "" : ", ", layers == 3 ? "" : layers_label(layers).c_str(),
+          r.success ? "success" : "FAIL", r.final_error_m, r.time_to_target_s, r.path_length_m,
+          r.min_clearance_m, r.contacts, r.max_depth_m, r.limit_violation ? "yes" : "no",
+          r.note.empty() ? "" : "  -- ", r.note.c_str());
+      failures += r.success ? 0 : 1;
+      if (!o.common.out_dir.empty()) {
+        if (auto e = make_directories(o.common.out_dir); !e.empty()) {
+          std::fprintf(stderr, "loom-paper cubbies: %s\n", e.c_str());
+          return 1;
+        }
+        CsvTable t;
+        t.columns = {"t_s", "q1", "q2", "q3", "q4", "q5", "q6", "q7", "x_m", "y_m", "z_m", "speed_m_s"};
+        for (std::size_t k = 0; k < trace.t.size(); ++k) {
+          std::vector<double> row{trace.t[k]};
+          for (int j = 0; j < panda::dof; ++j) row.push_back(double(trace.q[k](j)));
+          for (int i = 0; i < 3; ++i) row.push_back(double(trace.ee[k](i)));
+          row.push_back(trace.speed[k]);
+          t.rows.push_back(std::move(row));
+        }
+        // Layers 1-3 (the default) keep the plain name; fewer layers add _layers<L>.
+        const std::string csv = o.common.out_dir + "/pair_" + file_safe(b.name) +
+                                (layers == 3 ? "" : format("_layers%d", layers)) + ".csv";
+        if (auto e = write_csv(csv, t); !e.empty()) {
+          std::fprintf(stderr, "loom-paper cubbies: %s\n", e.c_str());
+          return 1;
+        }
+        replay::ReplayRunInfo info;
+        info.label = o.pair_layers.size() > 1 ? layers_label(layers) : b.name;
+        info.group = "pair";
+        info.order = static_cast<int>(&b - bases.data()) * 10 + layers;
+        info.program =
+            format("loom-paper cubbies --pair %s,%s --bases %s --plant %s --layers %d", o.pair_from.c_str(),
+                   o.pair_to.c_str(), b.name.c_str(), to_string(run.plant), layers);
+        info.facts = {{"base", b.name},
+                      {"layers", layers_label(layers)},
+                      {"result", r.success ? "success" : "FAIL" + (r.note.empty() ? "" : ": " + r.note)},
+                      {"final error", format("%.4f m", r.final_error_m)},
+                      {"time to target", format("%.2f s", r.time_to_target_s)},
+                      {"min clearance", format("%.3f m", r.min_clearance_m)},
+                      {"contacts", format("%d", r.contacts)}};
+        if (auto e = write_replay(csv, model, trace, {from, to}, info); !e.empty()) {
+          std::fprintf(stderr, "loom-paper cubbies: %s\n", e.c_str());
+          return 1;
+        }
       }
     }
   }
@@ -179,7 +312,8 @@ int cubbies_command(int argc, char** argv) {
     std::printf(
         "usage: loom-paper cubbies [--plant sim|ideal] [--bases all|NAME] [--pairs N] [--no-ablation]\n"
         "                          [--time-limit S] [--dwell S] [--out DIR] [--json]\n"
-        "       loom-paper cubbies --pair FROM,TO [--plant sim|ideal] [--bases NAME] [--out DIR]\n"
+        "       loom-paper cubbies --pair FROM,TO [--plant sim|ideal] [--bases NAME] [--layers 1,2,3]\n"
+        "                          [--out DIR]\n"
         "       (both: [--set NAME=VALUE]... changes a fabric parameter for the run, as in loom-paper "
         "speeds)\n\n"
         "The paper's Franka cubby experiment: every ordered pair of the 10 reachable cubbies (90), the end\n"
@@ -200,7 +334,13 @@ int cubbies_command(int argc, char** argv) {
         "perturbed (-0.1 m, +-0.1 m, +-pi/6) and (-0.1 m, +-0.1 m, 0). Then the layer ablation (layers 1,\n"
         "1-2, 1-3) on the nominal base. --pairs N runs only the first N pairs of each sweep (fixed order).\n"
         "--pair FROM,TO runs one pair (e.g. front-low-left,right-high) on each chosen base and, with --out,\n"
-        "writes its trajectory (pair_<base>.csv: t, q1..q7, end effector x y z, speed).\n"
+        "writes its trajectory (pair_<base>.csv: t, q1..q7, end effector x y z, speed) and its replay\n"
+        "data (pair_<base>.replay.json; scripts/replay DIR makes one page of the runs in DIR);\n"
+        "--layers 1,2,3 runs it with layer 1, layers 1-2 and layers 1-3 (default 3; "
+        "pair_<base>_layers<L>.csv\n"
+        "for fewer than 3). A sweep with --out writes cubby_pairs.csv (one row per pair), cubby_sweeps.csv\n"
+        "(one row per base and ablation sweep) and ee_paths_<sweep>.csv (every pair's end-effector path,\n"
+        "20 ms samples).\n"
         "Fabric parameters: robots/panda/include/loom/robots/panda/cubby_fabric.hpp "
         "(CubbyFabricParams).\n\n%s",
         common_options_help());
@@ -223,11 +363,23 @@ int cubbies_command(int argc, char** argv) {
   if (!o.pair_from.empty()) return one_pair(o, bases, run);
   std::vector<std::string> base_items, ablation_items;
   std::vector<SweepSummary> sweeps;
+  std::vector<SweepRow> sweep_rows;
+  PathLog path_log(o.common.out_dir);
+  if (!o.common.out_dir.empty())
+    if (auto e = make_directories(o.common.out_dir); !e.empty()) {
+      std::fprintf(stderr, "loom-paper cubbies: %s\n", e.c_str());
+      return 1;
+    }
   std::printf("cubby pairs (layers 1-3, %.0f s per target, plant %s):\n", run.time_limit_s,
               to_string(run.plant));
   for (const CubbyBase& b : bases) {
     std::fprintf(stderr, "cubbies: base %s\n", b.name.c_str());
-    sweeps.push_back(run_sweep(b, run, o.max_pairs, to_stderr));
+    sweeps.push_back(run_sweep(b, run, o.max_pairs, to_stderr, path_log.collect()));
+    if (auto e = path_log.write(b.name); !e.empty()) {
+      std::fprintf(stderr, "loom-paper cubbies: %s\n", e.c_str());
+      return 1;
+    }
+    sweep_rows.push_back({b.name, 3, sweeps.back()});
     print_summary(sweeps.back());
     base_items.push_back(base_json(sweeps.back()));
   }
@@ -235,14 +387,24 @@ int cubbies_command(int argc, char** argv) {
     std::printf("layer ablation (nominal base):\n");
     for (int layers = 1; layers <= 3; ++layers) {
       SweepSummary s;
+      const std::string sweep = format("layers1-%d", layers);
       if (layers == 3 && !sweeps.empty() && sweeps.front().base == "nominal") {
         s = sweeps.front();
+        if (auto e = path_log.copy("nominal", sweep); !e.empty()) {
+          std::fprintf(stderr, "loom-paper cubbies: %s\n", e.c_str());
+          return 1;
+        }
       } else {
         CubbyRunOptions r = run;
         r.layers = layers;
         std::fprintf(stderr, "cubbies: ablation, layers 1-%d\n", layers);
-        s = run_sweep(paper_bases().front(), r, o.max_pairs, to_stderr);
+        s = run_sweep(paper_bases().front(), r, o.max_pairs, to_stderr, path_log.collect());
+        if (auto e = path_log.write(sweep); !e.empty()) {
+          std::fprintf(stderr, "loom-paper cubbies: %s\n", e.c_str());
+          return 1;
+        }
       }
+      sweep_rows.push_back({sweep, layers, s});
       std::printf("  layers 1-%d: %3d pairs  success %5.1f%%  pairs with contact %2d  min clearance %.3f m\n",
                   layers, s.n, 100 * s.success_rate(), s.contacts, s.min_clearance_m);
       ablation_items.push_back(Json::object({{"layers", Json::number(layers)},
@@ -271,6 +433,10 @@ int cubbies_command(int argc, char** argv) {
         table.rows.push_back({double(b), double(r.from), double(r.to), r.success ? 1.0 : 0.0, r.final_error_m,
                               r.time_to_target_s, r.path_length_m, r.min_clearance_m, double(r.contacts)});
     if (auto e = write_csv(o.common.out_dir + "/cubby_pairs.csv", table); !e.empty()) {
+      std::fprintf(stderr, "loom-paper cubbies: %s\n", e.c_str());
+      return 1;
+    }
+    if (auto e = write_sweeps_csv(o.common.out_dir + "/cubby_sweeps.csv", sweep_rows); !e.empty()) {
       std::fprintf(stderr, "loom-paper cubbies: %s\n", e.c_str());
       return 1;
     }
@@ -317,6 +483,8 @@ int speeds_command(int argc, char** argv) {
         "  --set NAME=VALUE: change a fabric parameter (CubbyFabricParams,\n"
         "    robots/panda/cubby_fabric.hpp) for this run, e.g. --set boost_gain_scale=0; also in\n"
         "    loom-paper cubbies. Names: %s\n"
+        "  --out DIR: per speed speed_<v>.csv (t, q1..q7, end effector x y z, speed; 10 ms rows) and\n"
+        "    speed_<v>.replay.json, the replay data (scripts/replay DIR: one page, the speeds toggled).\n"
         "\n"
         "%s",
         fabric_param_names(), common_options_help());
@@ -378,7 +546,30 @@ int speeds_command(int argc, char** argv) {
         row.push_back(tr.speed[k]);
         t.rows.push_back(std::move(row));
       }
-      write_csv(o.common.out_dir + format("/speed_%.2f.csv", speeds[i]), t);
+      const std::string csv = o.common.out_dir + format("/speed_%.2f.csv", speeds[i]);
+      if (auto e = write_csv(csv, t); !e.empty()) {
+        std::fprintf(stderr, "loom-paper speeds: %s\n", e.c_str());
+        return 1;
+      }
+      const SpeedRun& r = res.runs[i];
+      replay::ReplayRunInfo info;
+      info.label = format("%.2f m/s", speeds[i]);
+      info.group = "speeds";
+      info.order = static_cast<int>(i);
+      info.program = format("loom-paper speeds --plant %s (v_d = %.2f m/s)", to_string(so.plant), speeds[i]);
+      info.facts = {{"execution speed", format("%.2f m/s", speeds[i])},
+                    {"targets reached", format("%d of %d", r.reached, r.targets)},
+                    {"duration", format("%.2f s", r.duration_s)},
+                    {"joint path", format("%.2f rad", r.joint_path_rad)},
+                    {"end-effector path", format("%.2f m", r.ee_path_m)},
+                    {"peak end-effector speed", format("%.2f m/s", r.peak_ee_speed_m_s)}};
+      if (!r.note.empty()) info.facts.emplace_back("first failure", r.note);
+      std::vector<int> tour;
+      for (const std::string& n : so.tour) tour.push_back(model.scene.find(n.c_str()));
+      if (auto e = write_replay(csv, model, tr, tour, info); !e.empty()) {
+        std::fprintf(stderr, "loom-paper speeds: %s\n", e.c_str());
+        return 1;
+      }
     }
     std::string g = format(
         "set terminal pngcairo size 1200,500 font ',10'\nset output '%s/speeds_paths.png'\n"

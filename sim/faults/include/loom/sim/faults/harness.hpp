@@ -28,6 +28,7 @@
 
 #include "loom/platform/can/virtual_bus.hpp"
 #include "loom/platform/controller/controller.hpp"
+#include "loom/sim/replay/command_ratios.hpp"
 #include "loom/sim/scene/cubby_world.hpp"
 #include "loom/sim/scene/scene.hpp"
 #include "loom/sim/simulated_arm.hpp"
@@ -89,6 +90,23 @@ HarnessConfig default_harness_config(const panda::CubbyFabricModel& model);
 /// The cubby walls of the fabric's scene as a simulator scene (for the contact check).
 using sim::scene_from_cubbies;
 
+class FaultHarness;
+
+/// Sees the harnesses built while it is installed (observe_harnesses), cycle by
+/// cycle: loom-faults --out records a case's run with one. It must not change
+/// what it sees.
+class HarnessObserver {
+ public:
+  virtual ~HarnessObserver() = default;
+  /// At the end of the harness's construction.
+  virtual void on_created(FaultHarness& h) = 0;
+  /// At the end of every step() (invariants checked; the time is h.now_ns()).
+  virtual void on_step(FaultHarness& h) = 0;
+};
+/// Installs `observer` for the harnesses constructed from now on (nullptr: none);
+/// returns the one installed before.
+HarnessObserver* observe_harnesses(HarnessObserver* observer);
+
 class FaultHarness {
  public:
   /// Where in a cycle a hook runs: before the controller's cycle, or after the
@@ -137,6 +155,10 @@ class FaultHarness {
   std::uint64_t period_ns() const { return config_.controller.period_ns; }
   const HarnessConfig& config() const { return config_; }
   const Invariants& invariants() const { return invariants_; }
+  /// The limit ratios of this cycle's command (zero when it was not judged).
+  const replay::CommandRatios& command_ratios() const { return command_ratios_; }
+  const panda::CubbyFabricModel& model() const { return *model_; }
+  std::span<const controller::Target> targets() const { return {targets_.data(), target_count_}; }
   /// FNV-1a hash of every judged commanded position (bit patterns) and its cycle: two runs
   /// with the same hash transmitted the same trajectory.
   std::uint64_t command_hash() const { return command_hash_; }
@@ -168,9 +190,10 @@ class FaultHarness {
   std::uint32_t starts_ = 0;
   std::uint64_t now_ns_ = 0, cycles_ = 0;
   supervisor::FaultSet latched_ever_{};
-  // Backward differences of the judged commanded trajectory.
-  std::array<Scalar, controller::joint_count> prev_q_{}, prev_v_{}, prev_a_{};
-  bool judging_ = false;
+  // The judged commanded trajectory's limit ratios (backward differences).
+  replay::CommandRatioMeter command_meter_;
+  replay::CommandRatios command_ratios_{};
+  HarnessObserver* observer_ = nullptr;
   Invariants invariants_{};
   std::uint64_t command_hash_ = 1469598103934665603ull;
   supervisor::JointLimits<controller::joint_count> limits_{};

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "loom/robots/panda/cubby_fabric.hpp"
+#include "loom/sim/replay/command_ratios.hpp"
 
 namespace loom::paper {
 
@@ -100,12 +101,18 @@ struct PairResult {
   std::string note;               ///< why it failed, in words (empty if it did not)
 };
 
-/// The trajectory of one run, for plots and path consistency.
+/// The trajectory of one run, for plots, path consistency and replay pages: one
+/// sample per control step (1 ms).
 struct CubbyTrace {
   std::vector<double> t;
   std::vector<Vec<panda::dof>> q;
   std::vector<Vec<3>> ee;
   std::vector<double> speed;
+  std::vector<int> goal;  ///< the cubby that is the goal (scene index)
+  /// The commanded trajectory's limit ratios (sim plant: what the controller
+  /// transmitted, judged as its supervisor judges it; ideal plant: the trace's
+  /// own positions, which are the command).
+  std::vector<replay::CommandRatios> command;
 };
 
 /// The verdict of a pair from its two legs: `move` (from the start cubby to the
@@ -137,8 +144,10 @@ struct SweepSummary {
 };
 
 /// All ordered pairs (or the first `max_pairs` of them, in a fixed order) on one base.
+/// With `on_trace`, each pair's trajectory is recorded and handed to it.
 SweepSummary run_sweep(const CubbyBase& base, const CubbyRunOptions& options, int max_pairs,
-                       const std::function<void(const std::string&)>& progress);
+                       const std::function<void(const std::string&)>& progress,
+                       const std::function<void(const PairResult&, const CubbyTrace&)>& on_trace = nullptr);
 
 /// The paper's average arc-length integral of path `a` against path `b`
 /// ("Experiment Results", the definition above Table config_path_diff):

@@ -1,0 +1,190 @@
+// sim/replay: the commanded trajectory's limit ratios are the supervisor's
+// backward differences from rest; the recorder keeps a sample per interval with
+// the largest ratios in it; what a replay page draws (frame poses, Franka's
+// capsules on them, each covering sphere's clearance, the end effector) equals
+// what the simulator's own kinematics and capsule-box distance give.
+#include "loom/sim/replay/replay_recorder.hpp"
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <random>
+
+#include "loom/sim/replay/command_ratios.hpp"
+#include "loom/sim/scene/scene.hpp"
+
+using namespace loom;
+
+namespace {
+
+Vec<7> random_configuration(std::mt19937& rng) {
+  Vec<7> q;
+  for (int j = 0; j < 7; ++j) {
+    const double lo = panda::PandaModel::q_min_rad[j], hi = panda::PandaModel::q_max_rad[j];
+    q(j) = Scalar(std::uniform_real_distribution<double>(lo + 0.1, hi - 0.1)(rng));
+  }
+  return q;
+}
+
+}  // namespace
+
+TEST_CASE("command ratios: backward differences at the period from rest, the largest over the joints") {
+  const supervisor::JointLimits<7> limits = controller::panda_joint_limits();
+  const double dt = 1e-3, c = 200;  // joint 2 follows q0 + c t^3 (rad, s): jerk 6 c
+  replay::CommandRatioMeter meter(limits, Scalar(dt));
+  Vec<7> q0 = Vec<7>::Zero();
+  q0(1) = Scalar(0.3);
+  auto sent_at = [&](int k) {
+    std::array<Scalar, 7> s{};
+    for (int j = 0; j < 7; ++j) s[std::size_t(j)] = q0(j);
+    s[1] = Scalar(q0(1) + c * std::pow(k * dt, 3));
+    return s;
+  };
+  // First judged cycle: from rest at q0, so v = dq / dt, a = v / dt, jerk = a / dt.
+  const replay::CommandRatios first = meter.judge(sent_at(1), q0);
+  const double v1 = c * dt * dt;
+  CHECK(double(first.velocity) == doctest::Approx(v1 / limits.velocity_max[1]).epsilon(1e-6));
+  CHECK(double(first.acceleration) == doctest::Approx(v1 / dt / limits.acceleration_max[1]).epsilon(1e-6));
+  CHECK(double(first.jerk) == doctest::Approx(v1 / dt / dt / limits.jerk_max[1]).epsilon(1e-6));
+  meter.judge(sent_at(2), q0);
+  // From the third cycle on, the third difference of k^3 is 6: jerk 6 c exactly.
+  for (int k = 3; k < 50; ++k) {
+    const replay::CommandRatios r = meter.judge(sent_at(k), q0);
+    CHECK(double(r.jerk) == doctest::Approx(6 * c / limits.jerk_max[1]).epsilon(1e-6));
+    const double v = c * (std::pow(k, 3) - std::pow(k - 1, 3)) * dt * dt;  // (q_k - q_k-1) / dt
+    CHECK(double(r.velocity) == doctest::Approx(v / limits.velocity_max[1]).epsilon(1e-6));
+  }
+  // Skipped cycles restart the differences at rest: a command equal to the measured position is 0.
+  meter.skip();
+  CHECK_FALSE(meter.judging());
+  Vec<7> measured = q0;
+  measured(1) = sent_at(60)[1];
+  const replay::CommandRatios restarted = meter.judge(sent_at(60), measured);
+  CHECK(double(restarted.velocity) == 0);
+  CHECK(double(restarted.jerk) == 0);
+}
+
+TEST_CASE(
+    "the recorder keeps the first cycle, one per sample period and the last, with the largest ratios since") {
+  const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
+  replay::ReplayRecorder rec(model, 0.02);
+  const Vec<7> q = model.default_configurations[2];
+  for (int k = 0; k <= 105; ++k) {  // 1 kHz, 0 .. 0.105 s
+    replay::CommandRatios r;
+    r.velocity = Scalar(k == 33 ? 0.9 : 0.1);
+    rec.record(k * 1e-3, q, 0, r);
+  }
+  const std::vector<replay::ReplaySample> s = rec.evaluate();
+  REQUIRE(s.size() == 7);  // 0, 0.02, ..., 0.1, then 0.105
+  for (int i = 0; i < 6; ++i) CHECK(s[std::size_t(i)].t_s == doctest::Approx(0.02 * i));
+  CHECK(s[6].t_s == doctest::Approx(0.105));
+  // The spike at 0.033 s shows in the sample at 0.04 s, which covers 0.021 .. 0.040 s, and only there.
+  for (std::size_t i = 0; i < s.size(); ++i)
+    CHECK(double(s[i].ratios.velocity) == doctest::Approx(i == 2 ? 0.9 : 0.1));
+  CHECK(rec.sample_count() == 7);
+}
+
+TEST_CASE("a replay sample draws Franka's capsules where the simulator's kinematics put them") {
+  const panda::CubbyFabricModel model =
+      panda::make_cubby_fabric_model({Scalar(-0.1), Scalar(0.1), Scalar(0.5)});
+  const sim::panda::Model sim_model = sim::panda::make_model();
+  sim::panda::Data sim_data;
+  std::mt19937 rng(20231);
+  replay::ReplayRecorder rec(model, 0.001);
+  std::vector<Vec<7>> qs;
+  for (int k = 0; k < 200; ++k) {
+    qs.push_back(random_configuration(rng));
+    rec.record(k * 1e-3, qs.back(), -1);
+  }
+  const std::vector<replay::ReplaySample> samples = rec.evaluate();
+  REQUIRE(samples.size() == qs.size());
+  double worst = 0;
+  for (std::size_t k = 0; k < qs.size(); ++k) {
+    sim::panda::JointVector q;
+    for (int j = 0; j < 7; ++j) q(j) = qs[k](j);
+    sim::update_kinematics(sim_model, sim_data, q);
+    const sim::RigidTransform h = sim::panda::link7_to_hand();
+    const sim::RigidTransform& l7 = sim_data.link_pose[6];
+    const sim::RigidTransform hand{l7.rotation * h.rotation, l7.translation + l7.rotation * h.translation};
+    for (const sim::ArmCapsule& c : sim::panda_capsules()) {
+      sim::RigidTransform pose;  // link0: the base itself
+      if (c.link >= 1 && c.link <= 7) pose = sim_data.link_pose[std::size_t(c.link - 1)];
+      if (c.link == 8) pose = hand;
+      // The page: the capsule's end points in its frame, posed by the sample (frame index = link).
+      const replay::FramePose& f = samples[k].poses[std::size_t(c.link)];
+      for (const sim::Vec3& end : {c.a, c.b}) {
+        const Vec<3> page = f.position_m + f.rotation * Vec<3>(end.x(), end.y(), end.z());
+        const sim::Vec3 ref = pose.translation + pose.rotation * end;
+        worst = std::max(worst, double((page - Vec<3>(ref.x(), ref.y(), ref.z())).norm()));
+      }
+    }
+  }
+  CHECK(worst < 1e-9);
+}
+
+TEST_CASE(
+    "each covering sphere's clearance is its distance to the nearest wall (the simulator's box distance)") {
+  const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
+  std::vector<sim::SceneBox> walls;  // every wall, the table included (the fabric's clearance includes it)
+  for (const panda::OrientedBox& w : model.scene.walls)
+    walls.push_back(sim::SceneBox{"wall", w.center, w.half_extents, std::atan2(w.sin_yaw, w.cos_yaw)});
+  std::mt19937 rng(7);
+  replay::ReplayRecorder rec(model, 0.001);
+  for (int k = 0; k < 100; ++k) rec.record(k * 1e-3, random_configuration(rng), -1);
+  const std::vector<replay::ReplaySample> samples = rec.evaluate();
+  const auto spheres = panda::capsule_cover_spheres<Scalar>();
+  double worst = 0;
+  int inside = 0;
+  for (const replay::ReplaySample& s : samples) {
+    double smallest = 1e9;
+    for (std::size_t k = 0; k < spheres.size(); ++k) {
+      const replay::FramePose& f = [&]() -> const replay::FramePose& {
+        for (std::size_t i = 0; i < replay::replay_frames.size(); ++i)
+          if (replay::replay_frames[i] == spheres[k].center.frame) return s.poses[i];
+        FAIL("a covering sphere on a frame the samples do not pose");
+        return s.poses[0];
+      }();
+      const Vec<3> c = f.position_m + f.rotation * spheres[k].center.offset_m;
+      const sim::Vec3 p(c.x(), c.y(), c.z());
+      double clearance = 1e9;
+      for (const sim::SceneBox& b : walls)
+        clearance = std::min(clearance, -double(sim::capsule_box_depth(p, p, spheres[k].radius_m, b)));
+      worst = std::max(worst, std::fabs(clearance - s.clearance[k]));
+      smallest = std::min(smallest, clearance);
+      inside += clearance < 0 ? 1 : 0;
+    }
+    CHECK(s.min_clearance_m == doctest::Approx(smallest).epsilon(1e-9));
+  }
+  CHECK(worst < 1e-9);
+  CHECK(inside > 0);  // random configurations reach into the shelves: the sign is exercised
+}
+
+TEST_CASE("the end effector is the fabric's TCP point and its speed the mean over each sample interval") {
+  const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
+  replay::ReplayRecorder rec(model, 0.02);
+  Vec<7> q = model.default_configurations[1];
+  for (int k = 0; k <= 100; ++k) {
+    q(0) = Scalar(0.5 * std::sin(k * 1e-2));
+    rec.record(k * 1e-3, q, -1);
+  }
+  const std::vector<replay::ReplaySample> s = rec.evaluate();
+  panda::PandaKinematicsData<Scalar> d;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    panda::forward_kinematics(model.kinematics, d, s[i].q);
+    CHECK(double((s[i].end_effector - panda::point_position(d, model.end_effector)).norm()) < 1e-12);
+    if (i > 0) {
+      const double mean =
+          double((s[i].end_effector - s[i - 1].end_effector).norm()) / (s[i].t_s - s[i - 1].t_s);
+      CHECK(s[i].speed_m_s == doctest::Approx(mean));
+      CHECK(s[i].speed_m_s > 0);
+    }
+  }
+  const std::string json = rec.to_json();
+  CHECK(json.rfind("{\"format\":\"loom-replay\",\"version\":1,", 0) == 0);
+  CHECK(json.find("\"count\":6,") != std::string::npos);
+}
+
+TEST_CASE("replay data goes beside its CSV") {
+  CHECK(replay::replay_path_for("out/demo/arm.csv") == "out/demo/arm.replay.json");
+  CHECK(replay::replay_path_for("trace") == "trace.replay.json");
+}
