@@ -376,12 +376,13 @@ function applyTime() {
   let closest = 0;
   clearance.forEach((c, k) => { if (c < clearance[closest]) closest = k; });
   const goalName = goal >= 0 && r.targets[goal] ? r.targets[goal].name : '-';
+  const fixed = (v, d) => (v === null || v === undefined ? '-' : v.toFixed(d));
   readout.textContent =
     `t ${s.t[nearest].toFixed(3)} s   goal ${goalName}\n` +
-    `speed ${s.speed[nearest].toFixed(3)} m/s   clearance ${s.min_clearance[nearest].toFixed(4)} m` +
-    ` (sphere ${closest}, ${model.frames[model.spheres[closest].frame]})\n` +
-    `commanded/limit: velocity ${s.velocity_ratio[nearest].toFixed(2)}  ` +
-    `acceleration ${s.acceleration_ratio[nearest].toFixed(2)}  jerk ${s.jerk_ratio[nearest].toFixed(2)}`;
+    `speed ${fixed(s.speed[nearest], 3)} m/s   clearance ${fixed(s.min_clearance[nearest], 4)} m\n` +
+    `nearest wall: sphere ${closest} on ${model.frames[model.spheres[closest].frame]}\n` +
+    `commanded/limit: velocity ${fixed(s.velocity_ratio[nearest], 2)}, ` +
+    `acceleration ${fixed(s.acceleration_ratio[nearest], 2)}, jerk ${fixed(s.jerk_ratio[nearest], 2)}`;
   requestRender();
 }
 function setTime(tt, pause) {

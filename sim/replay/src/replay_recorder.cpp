@@ -102,7 +102,7 @@ void ReplayRecorder::add_cubby_target(int cubby) {
 }
 
 void ReplayRecorder::record(double t_s, const Vec<panda::dof>& q, int goal, const CommandRatios& ratios) {
-  since_ = max_of(since_, ratios);
+  since_ = std::isnan(ratios.velocity) ? ratios : max_of(since_, ratios);  // NaN: not known
   last_ = Sample{t_s, q, goal, since_};
   pending_ = true;
   if (samples_.empty() || t_s >= next_sample_t_ - 1e-9) {

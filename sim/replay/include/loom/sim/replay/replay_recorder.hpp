@@ -85,8 +85,9 @@ class ReplayRecorder {
 
   /// One control cycle at time `t_s` (non-decreasing): the arm's joint positions,
   /// the goal (index into the targets, -1: none) and the commanded trajectory's
-  /// ratios this cycle. A sample is kept at the first cycle and then once
-  /// `sample_period_s` has passed; its ratios are the largest since the last one.
+  /// ratios this cycle (NaN: not known, written as null). A sample is kept at the
+  /// first cycle and then once `sample_period_s` has passed; its ratios are the
+  /// largest since the last one.
   void record(double t_s, const Vec<panda::dof>& q, int goal, const CommandRatios& ratios = {});
 
   std::size_t sample_count() const { return samples_.size() + (pending_ ? 1 : 0); }
