@@ -25,6 +25,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.patches import Polygon  # noqa: E402
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "replay"))
+from make_page import load_run  # noqa: E402
+
 SPEED_COLOURS = ["#1971c2", "#2f9e44", "#f08c00", "#e8590c", "#c2255c"]
 
 
@@ -42,11 +45,7 @@ def read_csv(path):
 
 
 def walls_of(replay_json):
-    try:
-        with open(replay_json) as f:
-            run = json.load(f)
-    except (OSError, ValueError) as e:
-        fail("cannot read %s (%s)" % (replay_json, e))
+    run = load_run(replay_json)  # scripts/lib/replay: reads and checks replay data
     return [w for w in run["walls"] if w["kind"] != "table"], run["cubbies"]
 
 

@@ -3,7 +3,9 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
+#include <iterator>
 
 #include "loom/robots/panda/kinematics.hpp"
 #include "loom/sim/scene/scene.hpp"
@@ -12,72 +14,98 @@ namespace loom::replay {
 
 namespace {
 
-/// Appends JSON text: numbers at a fixed number of decimals (non-finite ones as null).
-class JsonText {
+/// Writes JSON text: values in objects take a key, values in arrays none; the
+/// commas come by themselves. Numbers at a fixed number of decimals (-0 as 0,
+/// non-finite ones as null).
+class JsonWriter {
  public:
   std::string& str() { return s_; }
-  void raw(const char* t) { s_ += t; }
-  void number(double x, int decimals) {
+  JsonWriter& begin_object(const char* key = nullptr) { return open(key, '{'); }
+  JsonWriter& end_object() { return close('}'); }
+  JsonWriter& begin_array(const char* key = nullptr) { return open(key, '['); }
+  JsonWriter& end_array() { return close(']'); }
+  JsonWriter& number(const char* key, double x, int decimals) {
+    item(key);
     if (!std::isfinite(x)) {
       s_ += "null";
-      return;
+      return *this;
     }
     char buf[40];
     std::snprintf(buf, sizeof buf, "%.*f", decimals, x);
-    // "-0.0000" reads as 0.
     const char* p = buf;
-    if (buf[0] == '-') {
-      bool zero = true;
-      for (const char* c = buf + 1; *c; ++c) zero = zero && (*c == '0' || *c == '.');
-      if (zero) p = buf + 1;
-    }
+    if (buf[0] == '-' && std::strspn(buf + 1, "0.") == std::strlen(buf + 1)) ++p;  // "-0.000" is 0
     s_ += p;
+    return *this;
   }
-  void integer(long long n) { s_ += std::to_string(n); }
-  void string(const std::string& t) {
+  JsonWriter& number(double x, int decimals) { return number(nullptr, x, decimals); }
+  JsonWriter& integer(const char* key, long long n) {
+    item(key);
+    s_ += std::to_string(n);
+    return *this;
+  }
+  JsonWriter& boolean(const char* key, bool b) {
+    item(key);
+    s_ += b ? "true" : "false";
+    return *this;
+  }
+  JsonWriter& null(const char* key) {
+    item(key);
+    s_ += "null";
+    return *this;
+  }
+  JsonWriter& string(const char* key, const std::string& t) {
+    item(key);
+    quoted(t);
+    return *this;
+  }
+  JsonWriter& string(const std::string& t) { return string(nullptr, t); }
+  template <typename V>
+  JsonWriter& vec3(const char* key, const V& v, int decimals) {
+    begin_array(key);
+    for (int i = 0; i < 3; ++i) number(double(v[i]), decimals);
+    return end_array();
+  }
+
+ private:
+  JsonWriter& open(const char* key, char bracket) {
+    item(key);
+    s_ += bracket;
+    first_.push_back(true);
+    return *this;
+  }
+  JsonWriter& close(char bracket) {
+    s_ += bracket;
+    first_.pop_back();
+    return *this;
+  }
+  void item(const char* key) {
+    if (!first_.empty()) {
+      if (!first_.back()) s_ += ',';
+      first_.back() = false;
+    }
+    if (key != nullptr) {
+      quoted(key);
+      s_ += ':';
+    }
+  }
+  void quoted(const std::string& t) {
     s_ += '"';
     for (const char c : t) {
-      switch (c) {
-        case '"':
-          s_ += "\\\"";
-          break;
-        case '\\':
-          s_ += "\\\\";
-          break;
-        case '\n':
-          s_ += "\\n";
-          break;
-        case '\t':
-          s_ += "\\t";
-          break;
-        default:
-          if (static_cast<unsigned char>(c) < 0x20) {
-            char buf[8];
-            std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
-            s_ += buf;
-          } else {
-            s_ += c;
-          }
+      if (c == '"' || c == '\\') {
+        s_ += '\\';
+        s_ += c;
+      } else if (static_cast<unsigned char>(c) < 0x20) {
+        char buf[8];
+        std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+        s_ += buf;
+      } else {
+        s_ += c;
       }
     }
     s_ += '"';
   }
-  template <typename V>
-  void vec3(const V& v, int decimals) {
-    s_ += '[';
-    for (int i = 0; i < 3; ++i) {
-      if (i) s_ += ',';
-      number(double(v[i]), decimals);
-    }
-    s_ += ']';
-  }
-  void key(const char* k) {
-    string(k);
-    s_ += ':';
-  }
-
- private:
   std::string s_;
+  std::vector<bool> first_;  ///< per open object or array: nothing written in it yet
 };
 
 constexpr int position_decimals = 4;  // 0.1 mm
@@ -150,268 +178,131 @@ std::vector<ReplaySample> ReplayRecorder::evaluate() const {
 std::string ReplayRecorder::to_json() const {
   const std::vector<ReplaySample> samples = evaluate();
   const panda::CubbyFabricModel& m = *model_;
-  JsonText j;
-  j.raw("{");
-  j.key("format");
-  j.string("loom-replay");
-  j.raw(",");
-  j.key("version");
-  j.integer(1);
-  j.raw(",");
-  j.key("run");
-  j.raw("{");
-  j.key("label");
-  j.string(info_.label);
-  j.raw(",");
-  j.key("group");
-  j.string(info_.group);
-  j.raw(",");
-  j.key("order");
-  j.integer(info_.order);
-  j.raw(",");
-  j.key("program");
-  j.string(info_.program);
-  j.raw(",");
-  j.key("csv");
-  j.string(info_.csv);
-  j.raw(",");
-  j.key("facts");
-  j.raw("[");
-  for (std::size_t i = 0; i < info_.facts.size(); ++i) {
-    if (i) j.raw(",");
-    j.raw("[");
-    j.string(info_.facts[i].first);
-    j.raw(",");
-    j.string(info_.facts[i].second);
-    j.raw("]");
-  }
-  j.raw("]},");
-  j.key("sample_period_s");
-  j.number(sample_period_s_, 4);
-  j.raw(",");
-  j.key("base");
-  j.raw("{");
-  j.key("x");
-  j.number(double(m.scene.base.x), position_decimals);
-  j.raw(",");
-  j.key("y");
-  j.number(double(m.scene.base.y), position_decimals);
-  j.raw(",");
-  j.key("yaw");
-  j.number(double(m.scene.base.yaw), unit_decimals);
-  j.raw("},");
+  JsonWriter j;
+  j.begin_object().string("format", "loom-replay").integer("version", 1);
+  j.begin_object("run")
+      .string("label", info_.label)
+      .string("group", info_.group)
+      .integer("order", info_.order)
+      .string("program", info_.program)
+      .string("csv", info_.csv)
+      .begin_array("facts");
+  for (const auto& [name, value] : info_.facts) j.begin_array().string(name).string(value).end_array();
+  j.end_array().end_object();
+  j.number("sample_period_s", sample_period_s_, 4);
+  j.begin_object("base")
+      .number("x", double(m.scene.base.x), position_decimals)
+      .number("y", double(m.scene.base.y), position_decimals)
+      .number("yaw", double(m.scene.base.yaw), unit_decimals)
+      .end_object();
 
   // The collision model.
-  j.key("frames");
-  j.raw("[");
   static const char* frame_names[] = {"link0", "link1", "link2", "link3", "link4",
                                       "link5", "link6", "link7", "hand"};
-  for (std::size_t i = 0; i < replay_frames.size(); ++i) {
-    if (i) j.raw(",");
-    j.string(frame_names[i]);
-  }
-  j.raw("],");
-  j.key("capsules");
-  j.raw("[");
-  const auto& caps = sim::panda_capsules();
-  for (std::size_t i = 0; i < caps.size(); ++i) {
-    if (i) j.raw(",");
-    j.raw("{");
-    j.key("frame");
-    j.integer(caps[i].link);  // sim/scene's link index: 0..7 = link0..link7, 8 = hand (= replay_frames)
-    j.raw(",");
-    j.key("a");
-    j.vec3(caps[i].a, position_decimals);
-    j.raw(",");
-    j.key("b");
-    j.vec3(caps[i].b, position_decimals);
-    j.raw(",");
-    j.key("radius");
-    j.number(double(caps[i].radius), position_decimals);
-    j.raw("}");
-  }
-  j.raw("],");
-  j.key("spheres");
-  j.raw("[");
+  static_assert(std::size(frame_names) == replay_frames.size());
+  j.begin_array("frames");
+  for (const char* name : frame_names) j.string(name);
+  j.end_array();
+  j.begin_array("capsules");
+  for (const sim::ArmCapsule& c : sim::panda_capsules())
+    j.begin_object()
+        .integer("frame", c.link)  // sim/scene's link index: 0..7 = link0..link7, 8 = hand (= replay_frames)
+        .vec3("a", c.a, position_decimals)
+        .vec3("b", c.b, position_decimals)
+        .number("radius", double(c.radius), position_decimals)
+        .end_object();
+  j.end_array();
+  j.begin_array("spheres");
   for (int k = 0; k < panda::cover_point_count; ++k) {
     const panda::PointOnFrame<Scalar>& p = m.collision_points[panda::fitted_point_count + k];
-    if (k) j.raw(",");
-    j.raw("{");
-    j.key("frame");
-    j.integer(frame_slot(p.frame));
-    j.raw(",");
-    j.key("center");
-    j.vec3(p.offset_m, position_decimals);
-    j.raw(",");
-    j.key("radius");
-    j.number(double(m.collision_radii[panda::fitted_point_count + k]), position_decimals);
-    j.raw(",");
-    j.key("capsule");
-    j.integer(m.cover_capsule[k]);
-    j.raw("}");
+    j.begin_object()
+        .integer("frame", frame_slot(p.frame))
+        .vec3("center", p.offset_m, position_decimals)
+        .number("radius", double(m.collision_radii[panda::fitted_point_count + k]), position_decimals)
+        .integer("capsule", m.cover_capsule[k])
+        .end_object();
   }
-  j.raw("],");
+  j.end_array();
 
   // The scene.
-  j.key("walls");
-  j.raw("[");
+  j.begin_array("walls");
   for (std::size_t i = 0; i < m.scene.walls.size(); ++i) {
     const panda::OrientedBox& w = m.scene.walls[i];
-    if (i) j.raw(",");
-    j.raw("{");
-    j.key("center");
-    j.vec3(w.center, position_decimals);
-    j.raw(",");
-    j.key("half_extents");
-    j.vec3(w.half_extents, position_decimals);
-    j.raw(",");
-    j.key("yaw");
-    j.number(std::atan2(double(w.sin_yaw), double(w.cos_yaw)), unit_decimals);
-    j.raw(",");
-    j.key("kind");
-    j.string(i + 1 == m.scene.walls.size() ? "table" : "shelf");  // make_cubby_scene: the table is last
-    j.raw("}");
+    j.begin_object()
+        .vec3("center", w.center, position_decimals)
+        .vec3("half_extents", w.half_extents, position_decimals)
+        .number("yaw", std::atan2(double(w.sin_yaw), double(w.cos_yaw)), unit_decimals)
+        .string("kind", i + 1 == m.scene.walls.size() ? "table" : "shelf")  // make_cubby_scene: the table is last
+        .end_object();
   }
-  j.raw("],");
-  j.key("cubbies");
-  j.raw("[");
-  for (std::size_t i = 0; i < m.scene.cubbies.size(); ++i) {
-    const panda::Cubby& c = m.scene.cubbies[i];
-    if (i) j.raw(",");
-    j.raw("{");
-    j.key("name");
-    j.string(c.name);
-    j.raw(",");
-    j.key("target");
-    j.vec3(c.target, position_decimals);
-    j.raw(",");
-    j.key("waypoint");
-    j.vec3(c.waypoint, position_decimals);
-    j.raw(",");
-    j.key("opening");
-    j.vec3(c.opening_center, position_decimals);
-    j.raw(",");
-    j.key("reachable");
-    j.raw(c.reachable ? "true" : "false");
-    j.raw("}");
-  }
-  j.raw("],");
-  j.key("targets");
-  j.raw("[");
-  for (std::size_t i = 0; i < targets_.size(); ++i) {
-    if (i) j.raw(",");
-    j.raw("{");
-    j.key("name");
-    j.string(targets_[i].name);
-    j.raw(",");
-    j.key("point");
-    j.vec3(targets_[i].point, position_decimals);
-    j.raw(",");
-    j.key("waypoint");
-    if (targets_[i].has_waypoint)
-      j.vec3(targets_[i].waypoint, position_decimals);
+  j.end_array();
+  j.begin_array("cubbies");
+  for (const panda::Cubby& c : m.scene.cubbies)
+    j.begin_object()
+        .string("name", c.name)
+        .vec3("target", c.target, position_decimals)
+        .vec3("waypoint", c.waypoint, position_decimals)
+        .vec3("opening", c.opening_center, position_decimals)
+        .boolean("reachable", c.reachable)
+        .end_object();
+  j.end_array();
+  j.begin_array("targets");
+  for (const ReplayTarget& t : targets_) {
+    j.begin_object().string("name", t.name).vec3("point", t.point, position_decimals);
+    if (t.has_waypoint)
+      j.vec3("waypoint", t.waypoint, position_decimals);
     else
-      j.raw("null");
-    j.raw("}");
+      j.null("waypoint");
+    j.end_object();
   }
-  j.raw("],");
-  j.key("events");
-  j.raw("[");
-  for (std::size_t i = 0; i < events_.size(); ++i) {
-    if (i) j.raw(",");
-    j.raw("{");
-    j.key("t");
-    j.number(events_[i].first, 3);
-    j.raw(",");
-    j.key("text");
-    j.string(events_[i].second);
-    j.raw("}");
-  }
-  j.raw("],");
+  j.end_array();
+  j.begin_array("events");
+  for (const auto& [t, text] : events_) j.begin_object().number("t", t, 3).string("text", text).end_object();
+  j.end_array();
 
   // The samples, one array per quantity.
   auto series = [&](const char* name, auto value, int decimals) {
-    j.key(name);
-    j.raw("[");
-    for (std::size_t s = 0; s < samples.size(); ++s) {
-      if (s) j.raw(",");
-      j.number(double(value(samples[s])), decimals);
-    }
-    j.raw("]");
+    j.begin_array(name);
+    for (const ReplaySample& r : samples) j.number(double(value(r)), decimals);
+    j.end_array();
   };
   auto rows = [&](const char* name, auto row) {
-    j.key(name);
-    j.raw("[");
-    for (std::size_t s = 0; s < samples.size(); ++s) {
-      if (s) j.raw(",");
-      j.raw("[");
-      row(samples[s]);
-      j.raw("]");
+    j.begin_array(name);
+    for (const ReplaySample& r : samples) {
+      j.begin_array();
+      row(r);
+      j.end_array();
     }
-    j.raw("]");
+    j.end_array();
   };
-  j.key("samples");
-  j.raw("{");
-  j.key("count");
-  j.integer(static_cast<long long>(samples.size()));
-  j.raw(",");
-  series(
-      "t", [](const ReplaySample& r) { return r.t_s; }, 3);
-  j.raw(",");
-  series(
-      "goal", [](const ReplaySample& r) { return r.goal; }, 0);
-  j.raw(",");
+  j.begin_object("samples").integer("count", static_cast<long long>(samples.size()));
+  series("t", [](const ReplaySample& r) { return r.t_s; }, 3);
+  series("goal", [](const ReplaySample& r) { return r.goal; }, 0);
   rows("q", [&](const ReplaySample& r) {
-    for (int k = 0; k < panda::dof; ++k) {
-      if (k) j.raw(",");
-      j.number(double(r.q(k)), unit_decimals);
-    }
+    for (int k = 0; k < panda::dof; ++k) j.number(double(r.q(k)), unit_decimals);
   });
-  j.raw(",");
   // Per frame of replay_frames: position x, y, z (m), then the rotation as a
   // unit quaternion x, y, z, w.
   rows("pose", [&](const ReplaySample& r) {
-    for (std::size_t f = 0; f < replay_frames.size(); ++f) {
-      const FramePose& p = r.poses[f];
-      const double values[7] = {double(p.position_m(0)), double(p.position_m(1)), double(p.position_m(2)),
-                                double(p.rotation.x()),  double(p.rotation.y()),  double(p.rotation.z()),
-                                double(p.rotation.w())};
-      for (int i = 0; i < 7; ++i) {
-        if (f || i) j.raw(",");
-        j.number(values[i], i < 3 ? position_decimals : unit_decimals);
-      }
+    for (const FramePose& p : r.poses) {
+      for (int i = 0; i < 3; ++i) j.number(double(p.position_m(i)), position_decimals);
+      for (const Scalar c : {p.rotation.x(), p.rotation.y(), p.rotation.z(), p.rotation.w()})
+        j.number(double(c), unit_decimals);
     }
   });
-  j.raw(",");
   rows("clearance", [&](const ReplaySample& r) {
-    for (std::size_t k = 0; k < r.clearance.size(); ++k) {
-      if (k) j.raw(",");
-      j.number(r.clearance[k], position_decimals);
-    }
+    for (const double c : r.clearance) j.number(c, position_decimals);
   });
-  j.raw(",");
-  series(
-      "min_clearance", [](const ReplaySample& r) { return r.min_clearance_m; }, position_decimals);
-  j.raw(",");
+  series("min_clearance", [](const ReplaySample& r) { return r.min_clearance_m; }, position_decimals);
   rows("ee", [&](const ReplaySample& r) {
-    for (int i = 0; i < 3; ++i) {
-      if (i) j.raw(",");
-      j.number(double(r.end_effector(i)), position_decimals);
-    }
+    for (int i = 0; i < 3; ++i) j.number(double(r.end_effector(i)), position_decimals);
   });
-  j.raw(",");
-  series(
-      "speed", [](const ReplaySample& r) { return r.speed_m_s; }, ratio_decimals);
-  j.raw(",");
-  series(
-      "velocity_ratio", [](const ReplaySample& r) { return r.ratios.velocity; }, ratio_decimals);
-  j.raw(",");
-  series(
-      "acceleration_ratio", [](const ReplaySample& r) { return r.ratios.acceleration; }, ratio_decimals);
-  j.raw(",");
-  series(
-      "jerk_ratio", [](const ReplaySample& r) { return r.ratios.jerk; }, ratio_decimals);
-  j.raw("}}\n");
+  series("speed", [](const ReplaySample& r) { return r.speed_m_s; }, ratio_decimals);
+  series("velocity_ratio", [](const ReplaySample& r) { return r.ratios.velocity; }, ratio_decimals);
+  series("acceleration_ratio", [](const ReplaySample& r) { return r.ratios.acceleration; }, ratio_decimals);
+  series("jerk_ratio", [](const ReplaySample& r) { return r.ratios.jerk; }, ratio_decimals);
+  j.end_object().end_object();
+  j.str() += '\n';
   return std::move(j.str());
 }
 
