@@ -12,3 +12,9 @@ if(TARGET loom-panda AND NOT CMAKE_CROSSCOMPILING)
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(test_sim_replay_page PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS "experiment;browser")
 endif()
+# loom-replay against loom-panda's own replay data of the same run.
+if(TARGET loom-panda AND TARGET loom-replay AND NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME test_sim_replay_cli COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/replay_cli_test.py
+           $<TARGET_FILE:loom-panda> $<TARGET_FILE:loom-replay>)
+  set_tests_properties(test_sim_replay_cli PROPERTIES TIMEOUT 300)
+endif()
