@@ -232,7 +232,8 @@ std::string ReplayRecorder::to_json() const {
         .vec3("center", w.center, position_decimals)
         .vec3("half_extents", w.half_extents, position_decimals)
         .number("yaw", std::atan2(double(w.sin_yaw), double(w.cos_yaw)), unit_decimals)
-        .string("kind", i + 1 == m.scene.walls.size() ? "table" : "shelf")  // make_cubby_scene: the table is last
+        // make_cubby_scene: the table is the last wall.
+        .string("kind", i + 1 == m.scene.walls.size() ? "table" : "shelf")
         .end_object();
   }
   j.end_array();
@@ -261,7 +262,7 @@ std::string ReplayRecorder::to_json() const {
   j.end_array();
 
   // The samples, one array per quantity.
-  auto series = [&](const char* name, auto value, int decimals) {
+  auto series = [&](const char* name, int decimals, auto value) {
     j.begin_array(name);
     for (const ReplaySample& r : samples) j.number(double(value(r)), decimals);
     j.end_array();
@@ -276,8 +277,8 @@ std::string ReplayRecorder::to_json() const {
     j.end_array();
   };
   j.begin_object("samples").integer("count", static_cast<long long>(samples.size()));
-  series("t", [](const ReplaySample& r) { return r.t_s; }, 3);
-  series("goal", [](const ReplaySample& r) { return r.goal; }, 0);
+  series("t", 3, [](const ReplaySample& r) { return r.t_s; });
+  series("goal", 0, [](const ReplaySample& r) { return r.goal; });
   rows("q", [&](const ReplaySample& r) {
     for (int k = 0; k < panda::dof; ++k) j.number(double(r.q(k)), unit_decimals);
   });
@@ -293,14 +294,14 @@ std::string ReplayRecorder::to_json() const {
   rows("clearance", [&](const ReplaySample& r) {
     for (const double c : r.clearance) j.number(c, position_decimals);
   });
-  series("min_clearance", [](const ReplaySample& r) { return r.min_clearance_m; }, position_decimals);
+  series("min_clearance", position_decimals, [](const ReplaySample& r) { return r.min_clearance_m; });
   rows("ee", [&](const ReplaySample& r) {
     for (int i = 0; i < 3; ++i) j.number(double(r.end_effector(i)), position_decimals);
   });
-  series("speed", [](const ReplaySample& r) { return r.speed_m_s; }, ratio_decimals);
-  series("velocity_ratio", [](const ReplaySample& r) { return r.ratios.velocity; }, ratio_decimals);
-  series("acceleration_ratio", [](const ReplaySample& r) { return r.ratios.acceleration; }, ratio_decimals);
-  series("jerk_ratio", [](const ReplaySample& r) { return r.ratios.jerk; }, ratio_decimals);
+  series("speed", ratio_decimals, [](const ReplaySample& r) { return r.speed_m_s; });
+  series("velocity_ratio", ratio_decimals, [](const ReplaySample& r) { return r.ratios.velocity; });
+  series("acceleration_ratio", ratio_decimals, [](const ReplaySample& r) { return r.ratios.acceleration; });
+  series("jerk_ratio", ratio_decimals, [](const ReplaySample& r) { return r.ratios.jerk; });
   j.end_object().end_object();
   j.str() += '\n';
   return std::move(j.str());
