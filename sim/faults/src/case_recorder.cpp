@@ -43,7 +43,8 @@ void CaseRecorder::on_step(FaultHarness& h) {
   r.alive = alive;
   r.starts = h.controller_starts();
   r.goal = goal;
-  r.recorder->record(t, q, goal, h.command_ratios());
+  r.recorder->record(t, q, goal,
+                     alive ? h.controller().trajectory_meter().last() : supervisor::TrajectoryRatios{});
   r.t.push_back(t);
   r.q.push_back(q);
 }

@@ -44,7 +44,8 @@ FaultHarness::FaultHarness(const panda::CubbyFabricModel& model, const HarnessCo
     : model_(&model),
       config_(config),
       scene_(scene_from_cubbies(model.scene)),
-      command_meter_(controller::panda_joint_limits(), Scalar(config.controller.period_ns) * Scalar(1e-9)),
+      limits_(controller::panda_joint_limits()),
+      meter_(limits_, Scalar(config.controller.period_ns) * Scalar(1e-9)),
       observer_(installed_observer) {
   target_count_ = targets.size() < targets_.size() ? targets.size() : targets_.size();
   for (std::size_t i = 0; i < target_count_; ++i) targets_[i] = targets[i];
@@ -64,7 +65,6 @@ FaultHarness::FaultHarness(const panda::CubbyFabricModel& model, const HarnessCo
   arm_ = std::make_unique<sim::SimulatedArm>(config_.arm,
                                              std::span<can::Bus* const>(drive_ports_.data(), bus_count_));
   arm_->set_scene(scene_);
-  limits_ = controller::panda_joint_limits();
   controller_.emplace(std::span<can::Bus* const>(controller_ports_.data(), bus_count_), *model_,
                       config_.controller, config_.buses);
   controller_->set_targets(std::span<const controller::Target>(targets_.data(), target_count_));
@@ -91,7 +91,7 @@ void FaultHarness::restart_controller() {
                       config_.controller, config_.buses);
   controller_->set_targets(std::span<const controller::Target>(targets_.data(), target_count_));
   controller_->start(now_ns_);
-  command_meter_.skip();
+  judging_ = false;
   ++starts_;
 }
 
@@ -169,15 +169,20 @@ void FaultHarness::check_invariants() {
     inv.contact_depth_m = m->max_depth();
   }
   // What the controller transmitted, judged as the supervisor judges it.
-  command_ratios_ = {};
   if (controller_) {
     const controller::PandaController& c = *controller_;
     for (auto r = static_cast<unsigned>(supervisor::first_fault_reason);
          r <= static_cast<unsigned>(supervisor::last_fault_reason); ++r)
       if (c.supervisor().latched().has(static_cast<supervisor::Reason>(r)))
         latched_ever_.add(static_cast<supervisor::Reason>(r));
+    const supervisor::State ss = c.supervisor().state();
+    const supervisor::DriveMode mode = c.supervisor().output().mode;
+    const bool positioned = mode == supervisor::DriveMode::hold || mode == supervisor::DriveMode::follow ||
+                            mode == supervisor::DriveMode::decelerate;
+    const bool judged = (ss == supervisor::State::running || ss == supervisor::State::stopping) &&
+                        positioned && c.phase() != controller::Phase::idle;
     const auto& sent = c.sent_position();
-    if (replay::command_judged(c)) {
+    if (judged) {
       ++inv.judged_cycles;
       const auto mix = [this](std::uint64_t v) {
         for (int k = 0; k < 8; ++k) {
@@ -191,27 +196,27 @@ void FaultHarness::check_invariants() {
         std::memcpy(&bits, &sent[j], sizeof(Scalar) < sizeof(bits) ? sizeof(Scalar) : sizeof(bits));
         mix(bits);
       }
-      for (int j = 0; j < controller::joint_count; ++j) {
-        const Scalar q = sent[j];
-        if (!std::isfinite(q)) {
-          bad = true;
-          continue;
-        }
-        inv.command_position_margin_rad =
-            std::fmin(inv.command_position_margin_rad,
-                      std::fmin(q - limits_.position_min[j], limits_.position_max[j] - q));
+      if (!judging_) {
+        // Running starts at the measured position, at rest (the supervisor's rule): the
+        // first judged command is differenced against it.
+        std::array<Scalar, controller::joint_count> q0{};
+        for (int j = 0; j < controller::joint_count; ++j) q0[j] = c.measured_position()(j);
+        meter_.rest_at(q0);
+        judging_ = true;
       }
-      // Running starts at the measured position, at rest (the supervisor's rule).
-      command_ratios_ = command_meter_.judge(sent, c.measured_position());
-      inv.command_velocity_ratio = std::fmax(inv.command_velocity_ratio, command_ratios_.velocity);
-      inv.command_acceleration_ratio =
-          std::fmax(inv.command_acceleration_ratio, command_ratios_.acceleration);
-      inv.command_jerk_ratio = std::fmax(inv.command_jerk_ratio, command_ratios_.jerk);
+      const std::uint64_t non_finite_before = meter_.extremes().non_finite;
+      (void)meter_.sample(sent, now_ns_);
+      const supervisor::TrajectoryExtremes& x = meter_.extremes();
+      if (x.non_finite != non_finite_before) bad = true;
+      inv.command_position_margin_rad = x.position_margin_rad;
+      inv.command_velocity_ratio = x.velocity_ratio;
+      inv.command_acceleration_ratio = x.acceleration_ratio;
+      inv.command_jerk_ratio = x.jerk_ratio;
     } else {
-      command_meter_.skip();
+      judging_ = false;
     }
   } else {
-    command_meter_.skip();
+    judging_ = false;
   }
   if (bad) ++inv.non_finite;
 }

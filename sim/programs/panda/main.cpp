@@ -580,7 +580,7 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
   // --log: the replay page's data (sim/replay), written beside the CSV at the end.
   std::unique_ptr<replay::ControllerReplay> replay;
   if (!o.log_path.empty())
-    replay = std::make_unique<replay::ControllerReplay>(model, targets, copt.period_ns);
+    replay = std::make_unique<replay::ControllerReplay>(model, targets);
   h->start();
   const double limit_s = o.duration_s > 0
                              ? o.duration_s

@@ -130,8 +130,9 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "loom-replay: %s has no columns t_s and q1..q7 in its header\n", csv.c_str());
       return 1;
     }
-  replay::CommandRatios unknown;
-  unknown.velocity = unknown.acceleration = unknown.jerk = std::numeric_limits<Scalar>::quiet_NaN();
+  supervisor::TrajectoryRatios unknown;
+  unknown.velocity_ratio = unknown.acceleration_ratio = unknown.jerk_ratio =
+      std::numeric_limits<Scalar>::quiet_NaN();
   panda::PandaKinematicsData<Scalar> kin;
   std::size_t goal = 0, rows = 0;
   int line_no = 1;

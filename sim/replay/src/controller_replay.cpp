@@ -5,10 +5,8 @@
 namespace loom::replay {
 
 ControllerReplay::ControllerReplay(const panda::CubbyFabricModel& model,
-                                   std::span<const controller::Target> tour, std::uint64_t period_ns,
-                                   double sample_period_s)
-    : recorder_(model, sample_period_s),
-      meter_(controller::panda_joint_limits(), Scalar(double(period_ns) * 1e-9)) {
+                                   std::span<const controller::Target> tour, double sample_period_s)
+    : recorder_(model, sample_period_s) {
   for (const controller::Target& t : tour) {
     ReplayTarget r;
     r.name = t.name.data();
@@ -25,7 +23,7 @@ ControllerReplay::ControllerReplay(const panda::CubbyFabricModel& model,
 
 void ControllerReplay::on_cycle(double t_s, const Vec<panda::dof>& arm_q,
                                 const controller::PandaController& c) {
-  recorder_.record(t_s, arm_q, c.current_target(), judge_controller(meter_, c));
+  recorder_.record(t_s, arm_q, c.current_target(), c.trajectory_meter().last());
 }
 
 void ControllerReplay::on_event(const controller::ControllerEvent& e) {

@@ -129,8 +129,15 @@ void ReplayRecorder::add_cubby_target(int cubby) {
   targets_.push_back(ReplayTarget{c.name, c.target, true, c.waypoint});
 }
 
-void ReplayRecorder::record(double t_s, const Vec<panda::dof>& q, int goal, const CommandRatios& ratios) {
-  since_ = std::isnan(ratios.velocity) ? ratios : max_of(since_, ratios);  // NaN: not known
+void ReplayRecorder::record(double t_s, const Vec<panda::dof>& q, int goal,
+                            const supervisor::TrajectoryRatios& ratios) {
+  if (std::isnan(ratios.velocity_ratio)) {
+    since_ = ratios;  // not known
+  } else {
+    since_.velocity_ratio = std::fmax(since_.velocity_ratio, ratios.velocity_ratio);
+    since_.acceleration_ratio = std::fmax(since_.acceleration_ratio, ratios.acceleration_ratio);
+    since_.jerk_ratio = std::fmax(since_.jerk_ratio, ratios.jerk_ratio);
+  }
   last_ = Sample{t_s, q, goal, since_};
   pending_ = true;
   if (samples_.empty() || t_s >= next_sample_t_ - 1e-9) {
@@ -299,9 +306,10 @@ std::string ReplayRecorder::to_json() const {
     for (int i = 0; i < 3; ++i) j.number(double(r.end_effector(i)), position_decimals);
   });
   series("speed", ratio_decimals, [](const ReplaySample& r) { return r.speed_m_s; });
-  series("velocity_ratio", ratio_decimals, [](const ReplaySample& r) { return r.ratios.velocity; });
-  series("acceleration_ratio", ratio_decimals, [](const ReplaySample& r) { return r.ratios.acceleration; });
-  series("jerk_ratio", ratio_decimals, [](const ReplaySample& r) { return r.ratios.jerk; });
+  series("velocity_ratio", ratio_decimals, [](const ReplaySample& r) { return r.ratios.velocity_ratio; });
+  series("acceleration_ratio", ratio_decimals,
+         [](const ReplaySample& r) { return r.ratios.acceleration_ratio; });
+  series("jerk_ratio", ratio_decimals, [](const ReplaySample& r) { return r.ratios.jerk_ratio; });
   j.end_object().end_object();
   j.str() += '\n';
   return std::move(j.str());

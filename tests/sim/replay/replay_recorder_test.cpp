@@ -1,6 +1,5 @@
-// sim/replay: the commanded trajectory's limit ratios are the supervisor's
-// backward differences from rest; the recorder keeps a sample per interval with
-// the largest ratios in it; what a replay page draws (frame poses, Franka's
+// sim/replay: the recorder keeps a sample per interval with the largest limit
+// ratios in it; what a replay page draws (frame poses, Franka's
 // capsules on them, each covering sphere's clearance, the end effector) equals
 // what the simulator's own kinematics and capsule-box distance give.
 #include "loom/sim/replay/replay_recorder.hpp"
@@ -10,7 +9,6 @@
 #include <cmath>
 #include <random>
 
-#include "loom/sim/replay/command_ratios.hpp"
 #include "loom/sim/scene/scene.hpp"
 
 using namespace loom;
@@ -28,50 +26,14 @@ Vec<7> random_configuration(std::mt19937& rng) {
 
 }  // namespace
 
-TEST_CASE("command ratios: backward differences at the period from rest, the largest over the joints") {
-  const supervisor::JointLimits<7> limits = controller::panda_joint_limits();
-  const double dt = 1e-3, c = 200;  // joint 2 follows q0 + c t^3 (rad, s): jerk 6 c
-  replay::CommandRatioMeter meter(limits, Scalar(dt));
-  Vec<7> q0 = Vec<7>::Zero();
-  q0(1) = Scalar(0.3);
-  auto sent_at = [&](int k) {
-    std::array<Scalar, 7> s{};
-    for (int j = 0; j < 7; ++j) s[std::size_t(j)] = q0(j);
-    s[1] = Scalar(q0(1) + c * std::pow(k * dt, 3));
-    return s;
-  };
-  // First judged cycle: from rest at q0, so v = dq / dt, a = v / dt, jerk = a / dt.
-  const replay::CommandRatios first = meter.judge(sent_at(1), q0);
-  const double v1 = c * dt * dt;
-  CHECK(double(first.velocity) == doctest::Approx(v1 / limits.velocity_max[1]).epsilon(1e-6));
-  CHECK(double(first.acceleration) == doctest::Approx(v1 / dt / limits.acceleration_max[1]).epsilon(1e-6));
-  CHECK(double(first.jerk) == doctest::Approx(v1 / dt / dt / limits.jerk_max[1]).epsilon(1e-6));
-  meter.judge(sent_at(2), q0);
-  // From the third cycle on, the third difference of k^3 is 6: jerk 6 c exactly.
-  for (int k = 3; k < 50; ++k) {
-    const replay::CommandRatios r = meter.judge(sent_at(k), q0);
-    CHECK(double(r.jerk) == doctest::Approx(6 * c / limits.jerk_max[1]).epsilon(1e-6));
-    const double v = c * (std::pow(k, 3) - std::pow(k - 1, 3)) * dt * dt;  // (q_k - q_k-1) / dt
-    CHECK(double(r.velocity) == doctest::Approx(v / limits.velocity_max[1]).epsilon(1e-6));
-  }
-  // Skipped cycles restart the differences at rest: a command equal to the measured position is 0.
-  meter.skip();
-  CHECK_FALSE(meter.judging());
-  Vec<7> measured = q0;
-  measured(1) = sent_at(60)[1];
-  const replay::CommandRatios restarted = meter.judge(sent_at(60), measured);
-  CHECK(double(restarted.velocity) == 0);
-  CHECK(double(restarted.jerk) == 0);
-}
-
 TEST_CASE(
     "the recorder keeps the first cycle, one per sample period and the last, with the largest ratios since") {
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
   replay::ReplayRecorder rec(model, 0.02);
   const Vec<7> q = model.default_configurations[2];
   for (int k = 0; k <= 105; ++k) {  // 1 kHz, 0 .. 0.105 s
-    replay::CommandRatios r;
-    r.velocity = Scalar(k == 33 ? 0.9 : 0.1);
+    supervisor::TrajectoryRatios r;
+    r.velocity_ratio = Scalar(k == 33 ? 0.9 : 0.1);
     rec.record(k * 1e-3, q, 0, r);
   }
   const std::vector<replay::ReplaySample> s = rec.evaluate();
@@ -80,7 +42,7 @@ TEST_CASE(
   CHECK(s[6].t_s == doctest::Approx(0.105));
   // The spike at 0.033 s shows in the sample at 0.04 s, which covers 0.021 .. 0.040 s, and only there.
   for (std::size_t i = 0; i < s.size(); ++i)
-    CHECK(double(s[i].ratios.velocity) == doctest::Approx(i == 2 ? 0.9 : 0.1));
+    CHECK(double(s[i].ratios.velocity_ratio) == doctest::Approx(i == 2 ? 0.9 : 0.1));
   CHECK(rec.sample_count() == 7);
 }
 

@@ -171,12 +171,17 @@ PairResult drive(const panda::CubbyFabricModel& model, panda::CubbyMotionGenerat
 /// Ideal plant: the trace's positions are the command; its limit ratios from rest at the first.
 void add_ideal_command_ratios(CubbyTrace* trace) {
   if (trace == nullptr || trace->q.empty()) return;
-  replay::CommandRatioMeter meter(controller::panda_joint_limits(), Scalar(1e-3));
+  supervisor::TrajectoryMeter<dof> meter(controller::panda_joint_limits(), Scalar(1e-3));
+  auto as_array = [](const Vec<dof>& q) {
+    std::array<Scalar, dof> a{};
+    for (int j = 0; j < dof; ++j) a[std::size_t(j)] = q(j);
+    return a;
+  };
+  meter.rest_at(as_array(trace->q.front()));
   trace->command.clear();
   for (const Vec<dof>& q : trace->q) {
-    std::array<Scalar, dof> sent{};
-    for (int j = 0; j < dof; ++j) sent[std::size_t(j)] = q(j);
-    trace->command.push_back(meter.judge(sent, trace->q.front()));
+    (void)meter.sample(as_array(q), 0);
+    trace->command.push_back(meter.last());
   }
 }
 
@@ -288,7 +293,6 @@ std::vector<PairResult> run_sim(const panda::CubbyFabricModel& model, const Vec<
   Vec<3> previous_ee = Vec<3>::Zero();
   const sim::ContactMonitor& monitor = *h->drives().contacts();
   const double period_s = double(co.period_ns) * 1e-9;
-  replay::CommandRatioMeter command_meter(controller::panda_joint_limits(), Scalar(period_s));
   // The simulator's contact events since the current target began go to it.
   auto collect_events = [&]() {
     if (current < 0) return;
@@ -302,7 +306,6 @@ std::vector<PairResult> run_sim(const panda::CubbyFabricModel& model, const Vec<
   int fault_target = -1;
   for (std::uint64_t k = 0; k < max_cycles && !h->controller().finished(); ++k) {
     h->step();
-    const replay::CommandRatios command = replay::judge_controller(command_meter, h->controller());
     const Vec<dof>& q = h->drives().state().q;
     const int target = h->controller().current_target();
     for (controller::ControllerEvent e; h->controller().poll_event(e);)
@@ -349,7 +352,7 @@ std::vector<PairResult> run_sim(const panda::CubbyFabricModel& model, const Vec<
       trace->ee.push_back(ee);
       trace->speed.push_back(step_m / period_s);
       trace->goal.push_back(targets[std::size_t(current)]);
-      trace->command.push_back(command);
+      trace->command.push_back(h->controller().trajectory_meter().last());
     }
   }
   collect_events();

@@ -164,7 +164,7 @@ std::string write_replay(const std::string& csv_path, const panda::CubbyFabricMo
       rec.add_event(trace.t[k], std::string("goal ") + model.scene.cubbies[std::size_t(cubby)].name);
     last_goal = cubby;
     rec.record(trace.t[k], trace.q[k], tour.empty() ? -1 : int(goal),
-               k < trace.command.size() ? trace.command[k] : replay::CommandRatios{});
+               k < trace.command.size() ? trace.command[k] : supervisor::TrajectoryRatios{});
   }
   info.csv = csv_path.substr(csv_path.find_last_of('/') + 1);
   rec.set_info(std::move(info));

@@ -28,7 +28,7 @@
 
 #include "loom/platform/can/virtual_bus.hpp"
 #include "loom/platform/controller/controller.hpp"
-#include "loom/sim/replay/command_ratios.hpp"
+#include "loom/platform/supervisor/trajectory_meter.hpp"
 #include "loom/sim/scene/cubby_world.hpp"
 #include "loom/sim/scene/scene.hpp"
 #include "loom/sim/simulated_arm.hpp"
@@ -155,8 +155,6 @@ class FaultHarness {
   std::uint64_t period_ns() const { return config_.controller.period_ns; }
   const HarnessConfig& config() const { return config_; }
   const Invariants& invariants() const { return invariants_; }
-  /// The limit ratios of this cycle's command (zero when it was not judged).
-  const replay::CommandRatios& command_ratios() const { return command_ratios_; }
   const panda::CubbyFabricModel& model() const { return *model_; }
   std::span<const controller::Target> targets() const { return {targets_.data(), target_count_}; }
   /// FNV-1a hash of every judged commanded position (bit patterns) and its cycle: two runs
@@ -190,13 +188,13 @@ class FaultHarness {
   std::uint32_t starts_ = 0;
   std::uint64_t now_ns_ = 0, cycles_ = 0;
   supervisor::FaultSet latched_ever_{};
-  // The judged commanded trajectory's limit ratios (backward differences).
-  replay::CommandRatioMeter command_meter_;
-  replay::CommandRatios command_ratios_{};
+  supervisor::JointLimits<controller::joint_count> limits_{};
+  /// The judged commanded trajectory (over every controller run: restarts begin at rest).
+  supervisor::TrajectoryMeter<controller::joint_count> meter_;
+  bool judging_ = false;
   HarnessObserver* observer_ = nullptr;
   Invariants invariants_{};
   std::uint64_t command_hash_ = 1469598103934665603ull;
-  supervisor::JointLimits<controller::joint_count> limits_{};
 };
 
 }  // namespace loom::faults

@@ -2,7 +2,7 @@
 // A replay recorder fed by a PandaController run (loom-panda --virtual, the
 // paper's sim plant, a fault case): per cycle the arm's true joint positions,
 // the controller's current target and the limit ratios of what it transmitted
-// (command_ratios.hpp, judged as the supervisor judges it); per controller
+// (its supervisor::TrajectoryMeter, judged as the supervisor judges); per controller
 // event a line on the time line (target reached, missed, supervisor stop).
 // Host-only.
 #include <span>
@@ -17,7 +17,7 @@ class ControllerReplay {
  public:
   /// `tour`: the controller's targets, in order (the goal indices refer to it).
   ControllerReplay(const panda::CubbyFabricModel& model, std::span<const controller::Target> tour,
-                   std::uint64_t period_ns, double sample_period_s = 0.02);
+                   double sample_period_s = 0.02);
 
   /// After the controller's cycle: the time, the arm's true joint positions (rad).
   void on_cycle(double t_s, const Vec<panda::dof>& arm_q, const controller::PandaController& c);
@@ -28,7 +28,6 @@ class ControllerReplay {
 
  private:
   ReplayRecorder recorder_;
-  CommandRatioMeter meter_;
   std::vector<std::string> names_;
 };
 

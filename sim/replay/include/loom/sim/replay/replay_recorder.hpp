@@ -20,8 +20,8 @@
 #include <utility>
 #include <vector>
 
+#include "loom/platform/supervisor/trajectory_meter.hpp"
 #include "loom/robots/panda/cubby_fabric.hpp"
-#include "loom/sim/replay/command_ratios.hpp"
 
 namespace loom::replay {
 
@@ -60,7 +60,9 @@ struct ReplaySample {
   double t_s = 0;
   Vec<panda::dof> q = Vec<panda::dof>::Zero();
   int goal = -1;
-  CommandRatios ratios{};  ///< the largest of the cycles since the previous sample (this one included)
+  /// The commanded trajectory's limit ratios (supervisor::TrajectoryMeter::last), the largest of
+  /// the cycles since the previous sample (this one included); NaN: not known.
+  supervisor::TrajectoryRatios ratios{};
   std::array<FramePose, replay_frames.size()> poses{};  ///< of replay_frames
   /// Each covering sphere's clearance (m; < 0: inside a wall), as the fabric
   /// measures it: the centre's distance to the scene minus the radius.
@@ -88,7 +90,8 @@ class ReplayRecorder {
   /// ratios this cycle (NaN: not known, written as null). A sample is kept at the
   /// first cycle and then once `sample_period_s` has passed; its ratios are the
   /// largest since the last one.
-  void record(double t_s, const Vec<panda::dof>& q, int goal, const CommandRatios& ratios = {});
+  void record(double t_s, const Vec<panda::dof>& q, int goal,
+              const supervisor::TrajectoryRatios& ratios = {});
 
   std::size_t sample_count() const { return samples_.size() + (pending_ ? 1 : 0); }
   const std::vector<ReplayTarget>& targets() const { return targets_; }
@@ -105,7 +108,7 @@ class ReplayRecorder {
     double t_s = 0;
     Vec<panda::dof> q = Vec<panda::dof>::Zero();
     int goal = -1;
-    CommandRatios ratios{};
+    supervisor::TrajectoryRatios ratios{};
   };
 
   const panda::CubbyFabricModel* model_;
@@ -116,7 +119,7 @@ class ReplayRecorder {
   std::vector<Sample> samples_;
   Sample last_{};             ///< the latest cycle
   bool pending_ = false;      ///< last_ is not in samples_
-  CommandRatios since_{};     ///< the largest ratios since the last sample
+  supervisor::TrajectoryRatios since_{};  ///< the largest ratios since the last sample
   double next_sample_t_ = 0;  ///< the time from which the next sample is kept
 };
 

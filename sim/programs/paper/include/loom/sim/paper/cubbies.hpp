@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "loom/robots/panda/cubby_fabric.hpp"
-#include "loom/sim/replay/command_ratios.hpp"
+#include "loom/platform/supervisor/trajectory_meter.hpp"
 
 namespace loom::paper {
 
@@ -109,10 +109,10 @@ struct CubbyTrace {
   std::vector<Vec<3>> ee;
   std::vector<double> speed;
   std::vector<int> goal;  ///< the cubby that is the goal (scene index)
-  /// The commanded trajectory's limit ratios (sim plant: what the controller
-  /// transmitted, judged as its supervisor judges it; ideal plant: the trace's
-  /// own positions, which are the command).
-  std::vector<replay::CommandRatios> command;
+  /// The commanded trajectory's limit ratios (supervisor::TrajectoryMeter::last;
+  /// sim plant: the controller's, of what it transmitted; ideal plant: of the
+  /// trace's own positions, which are the command).
+  std::vector<supervisor::TrajectoryRatios> command;
 };
 
 /// The verdict of a pair from its two legs: `move` (from the start cubby to the
