@@ -79,6 +79,14 @@ const char* to_string(StartupError e) {
     case StartupError::invalid_execution_speed:
       static_assert(max_execution_speed_m_s == 2.5, "the text below names the limit");
       return "execution speed outside (0, 2.5] m/s";
+    case StartupError::wrong_device_type:
+      return "device type 0x1000 is not the expected one";
+    case StartupError::wrong_identity:
+      return "identity 0x1018 is not the expected one";
+    case StartupError::identity_unreadable:
+      return "device type 0x1000 / identity 0x1018 not readable";
+    case StartupError::invalid_configuration:
+      return "start-up configuration does not fit";
   }
   return "unknown";
 }
@@ -248,6 +256,7 @@ void PandaController::receive(std::uint64_t now_ns) {
   drives_.begin_period();
   if (phase_ == Phase::idle || !buses_valid_) return;
   buses_.receive([this](std::size_t bus, const can::Frame& f) { return drives_.on_frame(bus, f, now_ns_); });
+  if (drives_.startup_emcy_count() != report_.startup_emcy_count) note_startup_emcys();
 }
 
 // ----------------------------------------------------------------- estimate
@@ -255,6 +264,8 @@ void PandaController::receive(std::uint64_t now_ns) {
 void PandaController::estimate() {
   drives_.estimate(now_ns_, std::span<Scalar>(q_.data(), joint_count), std::span<Scalar>(qd_.data(), joint_count),
                    phase_ == Phase::running);
+  for (std::size_t i = 0; i < drives_.size() && !report_.drives_enabled; ++i)
+    report_.drives_enabled = drives_.machine(i).drive_state() == cia402::DriveState::operation_enabled;
 }
 
 // --------------------------------------------------------------- supervise
@@ -296,6 +307,7 @@ void PandaController::note_supervisor_stop() {
 
 void PandaController::fail_startup(const StartupFailure& failure) {
   report_.startup = failure;
+  if (report_.startup_failure_count == 0) report_.startup_failures[report_.startup_failure_count++] = failure;
   report_.outcome = Outcome::startup_failed;
   emit(EventKind::startup_failed, -1);
   // Before NMT start nothing can be enabled: keep it so (disable voltage). During enabling some
@@ -308,7 +320,8 @@ void PandaController::fail_startup(const StartupFailure& failure) {
   emit(EventKind::finished);
 }
 
-void PandaController::fail_bring_up(const cia402::BringUpFailure& g) {
+namespace {
+StartupFailure startup_failure_of(const cia402::BringUpFailure& g) {
   StartupFailure f;
   switch (g.error) {
     case cia402::BringUpError::no_boot_up:
@@ -323,6 +336,18 @@ void PandaController::fail_bring_up(const cia402::BringUpFailure& g) {
     case cia402::BringUpError::rebooted_while_configuring:
       f.error = StartupError::rebooted_while_configuring;
       break;
+    case cia402::BringUpError::wrong_device_type:
+      f.error = StartupError::wrong_device_type;
+      break;
+    case cia402::BringUpError::wrong_identity:
+      f.error = StartupError::wrong_identity;
+      break;
+    case cia402::BringUpError::identity_unreadable:
+      f.error = StartupError::identity_unreadable;
+      break;
+    case cia402::BringUpError::invalid_configuration:
+      f.error = StartupError::invalid_configuration;
+      break;
     case cia402::BringUpError::enable_failed:
     case cia402::BringUpError::none:
       f.error = StartupError::enable_failed;
@@ -332,10 +357,44 @@ void PandaController::fail_bring_up(const cia402::BringUpFailure& g) {
   f.node = g.node;
   f.bus = g.bus;
   f.object = g.object;
+  f.maps_object = g.maps_object;
+  f.mapped_object = g.mapped_object;
+  f.value = g.value;
+  f.read_value = g.read_value;
   f.abort_code = g.abort_code;
   f.attempts = g.attempts;
   f.drive_status = g.drive_status;
-  fail_startup(f);
+  return f;
+}
+}  // namespace
+
+void PandaController::fail_bring_up(const cia402::BringUpFailure& g) {
+  // Every drive that failed, the first one as `startup`.
+  report_.startup_failure_count = 0;
+  for (const cia402::BringUpFailure& x : drives_.failures())
+    if (report_.startup_failure_count < report_.startup_failures.size())
+      report_.startup_failures[report_.startup_failure_count++] = startup_failure_of(x);
+  fail_startup(startup_failure_of(g));
+}
+
+void PandaController::note_startup_emcys() {
+  // EMCYs of the bring-up, into the report and announced (nothing else would show them).
+  const std::span<const cia402::StartupEmcy> seen = drives_.startup_emcys();
+  for (std::size_t i = report_.startup_emcy_count; i < drives_.startup_emcy_count(); ++i) {
+    ControllerEvent ev;
+    ev.kind = EventKind::startup_emcy;
+    ev.time_ns = now_ns_;
+    ev.phase = phase_;
+    if (i < seen.size()) {
+      const cia402::StartupEmcy& e = seen[i];
+      report_.startup_emcys[i] = e;
+      ev.joint = e.joint;
+      ev.emcy_code = e.error_code;
+    }
+    events_.push(ev);
+  }
+  report_.startup_emcy_count = drives_.startup_emcy_count();
+  report_.events_dropped = events_.dropped();
 }
 
 void PandaController::begin_quick_stop() {
@@ -546,6 +605,7 @@ void PandaController::sync() {
   // SYNC last (CiA 301 synchronous PDOs): the drives apply this cycle's RPDOs
   // and sample the feedback the next cycle reads.
   drives_.sync();
+  report_.nodes_sent_to_pre_operational = drives_.sent_to_pre_operational();
 }
 
 const ControllerReport& PandaController::report() {
@@ -562,9 +622,7 @@ const ControllerReport& PandaController::report() {
     const cia402::DriveState s =
         m >= 0 ? drives_.machine(static_cast<std::size_t>(m)).drive_state() : cia402::DriveState::not_ready_to_switch_on;
     report_.drive_states[j] = s;
-    // Quick stop active, or never enabled (a stop during bring-up leaves it so).
-    all_quick = all_quick && (s == cia402::DriveState::quick_stop_active ||
-                              (report_.running_ns == 0 && s != cia402::DriveState::operation_enabled));
+    all_quick = all_quick && s == cia402::DriveState::quick_stop_active;
   }
   report_.drives_quick_stopped = all_quick;
   report_.nmt_retries = drives_.nmt_retries();

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <utility>
@@ -20,6 +21,8 @@
 #include "loom/platform/rt/monotonic_clock.hpp"
 #include "loom/platform/rt/rt_setup.hpp"
 #include "loom/platform/socketcan/socketcan_bus.hpp"
+#include "loom/platform/canopen/dcf.hpp"
+#include "loom/platform/canopen/identity.hpp"
 #include "loom/platform/controller/controller.hpp"
 #include "loom/robots/panda/cubby_fabric_params_by_name.hpp"
 #if LOOM_PANDA_HAVE_SIM
@@ -47,7 +50,7 @@ void usage(std::FILE* out) {
                "                  [--base x,y,yaw] [--speed m/s] [--duration s] [--period-us 1000]\n"
                "                  [--dwell s] [--target-timeout s] [--priority P] [--cpu N] [--no-rt] "
                "[--json] [--help]\n"
-               "                  [--set NAME=VALUE]...\n"
+               "                  [--set NAME=VALUE]... [--dcf [JOINT=]FILE]...\n"
                "\n"
                "Runs the Panda cubby fabric (paper: geometric fabrics, Franka arm experiments) as the\n"
                "controller of seven CiA 402 drives: brings them up (NMT, SDO start-up writes, CiA 402\n"
@@ -81,6 +84,12 @@ void usage(std::FILE* out) {
                "  --no-rt            skip the real-time set-up (mlockall, SCHED_FIFO, ...)\n"
                "  --max-late N       late cycles in a row that trip the safe stop (default 3; 0 = never,\n"
                "                     for machines that cannot keep the period, e.g. user-mode Linux)\n"
+               "  --dcf [JOINT=]FILE a DCF (CiA 306) for the drive of joint JOINT (1..7; without it,\n"
+               "                     every joint's, $NODEID taken as each one's node ID): its 0x1000 /\n"
+               "                     0x1018 values are the device checked before the configuration, its\n"
+               "                     writable objects with a ParameterValue replace the built-in start-up\n"
+               "                     writes (keep the PDO layout: RPDO1 0x6040 + 0x607A, TPDO1 0x6041 +\n"
+               "                     0x6064 ...; sim/drives/loom_virtual_drive.eds describes the simulated drive)\n"
                "  --json             print one JSON object with the summary as the last line\n"
                "\n"
                "cubbies: front-{low,mid}-{left,center,right}, left-{low,high}, right-{low,high}\n"
@@ -108,6 +117,7 @@ struct Options {
   int max_late = 3;
   bool rt = true;
   bool json = false;
+  std::vector<std::pair<int, std::string>> dcf_files;  ///< --dcf [JOINT=]FILE (joint 0: all)
 };
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -268,6 +278,18 @@ int parse_args(int argc, char** argv, Options& o) {
       o.max_late = static_cast<int>(d);
     } else if (a == "--no-rt") {
       o.rt = false;
+    } else if (a == "--dcf") {
+      const std::string v = value("--dcf");
+      const std::size_t eq = v.find('=');
+      int joint = 0;
+      if (eq != std::string::npos && eq > 0 && v.find_first_not_of("0123456789") == eq) {
+        joint = std::atoi(v.substr(0, eq).c_str());
+        if (joint < 1 || joint > joint_count) {
+          std::fprintf(stderr, "loom-panda: --dcf JOINT=FILE needs a joint 1..%d\n", joint_count);
+          return 2;
+        }
+      }
+      o.dcf_files.emplace_back(joint, joint > 0 ? v.substr(eq + 1) : v);
     } else if (a == "--json") {
       o.json = true;
     } else {
@@ -292,10 +314,44 @@ std::string describe_startup(const StartupFailure& f, const BusConfig& cfg,
           joint, f.node, bus.c_str(), static_cast<unsigned>(f.attempts), bus.c_str());
       break;
     case StartupError::sdo_write_failed:
+      if (f.maps_object) {
+        bool receive = false;
+        const unsigned pdo = canopen::pdo_number_of(f.object.index, receive);
+        std::snprintf(buf, sizeof buf,
+                      "drive %s (node %u on %s) refused to map 0x%04X:%02X into %s%u (start-up write "
+                      "0x%04X:%02X = 0x%08X): %s (0x%08X)",
+                      joint, f.node, bus.c_str(), f.mapped_object.index, f.mapped_object.sub,
+                      receive ? "RPDO" : "TPDO", pdo, f.object.index, f.object.sub, static_cast<unsigned>(f.value),
+                      canopen::sdo_abort_description(f.abort_code), static_cast<unsigned>(f.abort_code));
+      } else {
+        std::snprintf(buf, sizeof buf,
+                      "drive %s (node %u on %s) refused start-up write 0x%04X:%02X = 0x%X: %s (0x%08X)", joint,
+                      f.node, bus.c_str(), f.object.index, f.object.sub, static_cast<unsigned>(f.value),
+                      canopen::sdo_abort_description(f.abort_code), static_cast<unsigned>(f.abort_code));
+      }
+      break;
+    case StartupError::wrong_device_type:
       std::snprintf(buf, sizeof buf,
-                    "drive %s (node %u on %s) refused start-up write 0x%04X:%02X: %s (0x%08X)", joint, f.node,
-                    bus.c_str(), f.object.index, f.object.sub, canopen::sdo_abort_description(f.abort_code),
-                    static_cast<unsigned>(f.abort_code));
+                    "drive %s (node %u on %s) is not the device expected: device type 0x1000 is 0x%08X, "
+                    "expected 0x%08X (a CiA 402 drive has 402 = 0x0192 in the low 16 bits)",
+                    joint, f.node, bus.c_str(), static_cast<unsigned>(f.read_value), static_cast<unsigned>(f.value));
+      break;
+    case StartupError::wrong_identity: {
+      const char* field = canopen::identity_field_name(f.object);
+      std::snprintf(buf, sizeof buf,
+                    "drive %s (node %u on %s) is not the device expected: %s 0x%04X:%02X is 0x%08X, expected "
+                    "0x%08X",
+                    joint, f.node, bus.c_str(), field != nullptr ? field : "identity", f.object.index,
+                    f.object.sub, static_cast<unsigned>(f.read_value), static_cast<unsigned>(f.value));
+      break;
+    }
+    case StartupError::identity_unreadable:
+      std::snprintf(buf, sizeof buf, "drive %s (node %u on %s) refused the read of 0x%04X:%02X: %s (0x%08X)",
+                    joint, f.node, bus.c_str(), f.object.index, f.object.sub,
+                    canopen::sdo_abort_description(f.abort_code), static_cast<unsigned>(f.abort_code));
+      break;
+    case StartupError::invalid_configuration:
+      std::snprintf(buf, sizeof buf, "drive %s (node %u): %s", joint, f.node, to_string(f.error));
       break;
     case StartupError::sdo_write_unanswered:
       std::snprintf(buf, sizeof buf,
@@ -388,8 +444,13 @@ void print_event(const ControllerEvent& e, const ControllerReport& r, const std:
       std::printf(")\n");
       break;
     case EventKind::startup_failed:
-      std::fprintf(stderr, "loom-panda: start-up failed: %s\n",
-                   describe_startup(r.startup, cfg, ifs).c_str());
+      for (std::size_t i = 0; i < r.startup_failure_count; ++i)
+        std::fprintf(stderr, "loom-panda: start-up failed: %s\n",
+                     describe_startup(r.startup_failures[i], cfg, ifs).c_str());
+      break;
+    case EventKind::startup_emcy:
+      std::printf("[%8.3f s] EMCY during the start-up (%s): joint %d, code 0x%04X: %s\n", t, to_string(e.phase),
+                  e.joint + 1, e.emcy_code, canopen::emcy_class_name(e.emcy_code));
       break;
     case EventKind::finished:
       std::printf("[%8.3f s] finished: %s\n", t, to_string(r.outcome));
@@ -429,9 +490,22 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
       "  supervisor %s%s%s, drives %s\n", supervisor::to_string(r.supervisor_state),
       r.supervisor_reason != supervisor::Reason::none ? ", first fault: " : "",
       r.supervisor_reason != supervisor::Reason::none ? supervisor::to_string(r.supervisor_reason) : "",
-      r.drives_quick_stopped ? "quick-stopped" : "NOT all quick-stopped");
-  if (r.outcome == Outcome::startup_failed)
-    std::printf("  start-up failure: %s\n", describe_startup(r.startup, bus_config, o.interfaces).c_str());
+      r.drives_quick_stopped ? "quick-stopped"
+      : !r.drives_enabled    ? "never enabled"
+                             : "NOT all quick-stopped");
+  if (r.outcome == Outcome::startup_failed) {
+    for (std::size_t i = 0; i < r.startup_failure_count; ++i)
+      std::printf("  start-up failure: %s\n",
+                  describe_startup(r.startup_failures[i], bus_config, o.interfaces).c_str());
+    if (r.nodes_sent_to_pre_operational)
+      std::printf("  every drive was sent NMT enter pre-operational (no PDOs) after the failure\n");
+  }
+  for (std::size_t i = 0; i < r.startup_emcy_count && i < r.startup_emcys.size(); ++i) {
+    const controller::StartupEmcy& e = r.startup_emcys[i];
+    std::printf("  EMCY during the start-up (%s): joint %d (node %u), code 0x%04X (%s), error register 0x%02X\n",
+                cia402::to_string(e.phase), e.joint + 1, e.node, e.error_code, canopen::emcy_class_name(e.error_code),
+                e.error_register);
+  }
   std::printf("  NMT start-up: %u resets sent again after no boot-up message\n",
               static_cast<unsigned>(r.nmt_retries));
   std::printf(
@@ -472,7 +546,7 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
   if (o.json) {
     std::string j = "{\"program\":\"loom-panda\",\"outcome\":\"";
     j += to_string(r.outcome);
-    char buf[768];
+    char buf[1024];
     std::snprintf(
         buf, sizeof buf,
         "\",\"targets\":%zu,\"reached\":%zu,\"missed\":%zu,\"refused\":%zu,\"min_clearance_m\":%.4f,"
@@ -480,14 +554,16 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
         "\"cycles\":%llu,\"nmt_retries\":%u,\"sdo_retries\":%u,\"sdo_stale_responses\":%u,"
         "\"sdo_reconfigurations\":%u,"
         "\"wake_p50_us\":%.1f,\"wake_p99_us\":%.1f,\"wake_p999_us\":%.1f,\"wake_max_us\":%.1f,"
-        "\"supervisor\":\"%s\",\"supervisor_reason\":\"%s\",\"quick_stopped\":%s,\"time_per_target_s\":[",
+        "\"supervisor\":\"%s\",\"supervisor_reason\":\"%s\",\"drives_enabled\":%s,\"quick_stopped\":%s,"
+        "\"startup_failures\":%zu,\"startup_emcys\":%zu,\"nodes_pre_operational\":%s,\"time_per_target_s\":[",
         r.target_count, r.targets_reached, r.targets_missed, r.targets_refused,
         static_cast<double>(r.min_clearance_m), static_cast<unsigned long long>(r.deadline_misses),
         static_cast<unsigned long long>(r.cycles), static_cast<unsigned>(r.nmt_retries),
         static_cast<unsigned>(r.sdo_retries), static_cast<unsigned>(r.sdo_stale_responses),
         static_cast<unsigned>(r.sdo_reconfigurations), p50, p99, p999, pmax,
         supervisor::to_string(r.supervisor_state), supervisor::to_string(r.supervisor_reason),
-        r.drives_quick_stopped ? "true" : "false");
+        r.drives_enabled ? "true" : "false", r.drives_quick_stopped ? "true" : "false", r.startup_failure_count,
+        r.startup_emcy_count, r.nodes_sent_to_pre_operational ? "true" : "false");
     j += buf;
     for (std::size_t i = 0; i < r.target_count; ++i) {
       std::snprintf(buf, sizeof buf, "%s%.3f", i ? "," : "", static_cast<double>(r.targets[i].time_s));
@@ -631,6 +707,33 @@ int main(int argc, char** argv) {
   bus_config.cycle_ns = static_cast<std::uint64_t>(o.period_us) * 1000u;
   for (std::size_t j = 0; j < bus_config.joint_count; ++j)
     bus_config.joints[j].drive.cycle_us = static_cast<std::uint32_t>(o.period_us);
+  // --dcf: the drives' start-up configurations, read and parsed now, kept for the whole run (the
+  // controller's DriveConfig::configuration points into them).
+  static std::array<canopen::DeviceConfiguration<cia402::configuration_write_capacity>, joint_count> dcf_config{};
+  for (const auto& [joint, path] : o.dcf_files) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+      std::fprintf(stderr, "loom-panda: cannot read --dcf %s: %s\n", path.c_str(), std::strerror(errno));
+      return 2;
+    }
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (int j = 0; j < joint_count; ++j) {
+      if (joint != 0 && joint != j + 1) continue;
+      cia402::DriveConfig& d = bus_config.joints[static_cast<std::size_t>(j)].drive;
+      const auto parsed = canopen::parse_dcf<cia402::configuration_write_capacity>(text, d.node_id);
+      if (!parsed.status.ok()) {
+        std::fprintf(stderr, "loom-panda: %s:%zu: %s\n", path.c_str(), parsed.status.line,
+                     canopen::to_string(parsed.status.error));
+        return 2;
+      }
+      dcf_config[static_cast<std::size_t>(j)] = parsed.config;
+      d.identity = dcf_config[static_cast<std::size_t>(j)].identity;
+      d.configuration = std::span<const canopen::SdoWrite>(dcf_config[static_cast<std::size_t>(j)].writes.writes.data(),
+                                                           dcf_config[static_cast<std::size_t>(j)].writes.count);
+      std::printf("loom-panda: joint %d (node %u): %zu start-up writes from %s\n", j + 1, d.node_id,
+                  dcf_config[static_cast<std::size_t>(j)].writes.count, path.c_str());
+    }
+  }
   const auto plan = busplan::compute_plan(bus_config);
   busplan::print_plan_table(stdout, bus_config, plan);
   if (!plan.fits()) {

@@ -152,6 +152,14 @@ enum class StartupError : std::uint8_t {
   /// the model's execution speed is not in (0, max_execution_speed_m_s] (or not a number): nothing
   /// is sent
   invalid_execution_speed,
+  /// the device type 0x1000 read is not the expected one (DriveConfig::identity): `value`, `read_value`
+  wrong_device_type,
+  /// an identity field 0x1018:01..04 read is not the expected one: `object`, `value`, `read_value`
+  wrong_identity,
+  /// the drive aborted the read of 0x1000 or 0x1018 (a device without them is no CiA 301 device)
+  identity_unreadable,
+  /// the drive's identity checks and start-up writes do not fit cia402::startup_write_capacity
+  invalid_configuration,
 };
 const char* to_string(StartupError e);
 
@@ -160,8 +168,14 @@ struct StartupFailure {
   int joint = -1;  ///< 0-based
   std::uint8_t node = 0;
   std::uint8_t bus = 0;
-  canopen::ObjectAddress object{};  ///< sdo_write_failed / _unanswered: the object written
-  std::uint32_t abort_code = 0;     ///< sdo_write_failed: the drive's abort code; _unanswered: 0x05040000
+  canopen::ObjectAddress object{};  ///< sdo_write_failed / _unanswered, wrong_*: the object written or read
+  /// sdo_write_failed / _unanswered of a PDO mapping entry (0x1600:01 = 0x60400010): the object it
+  /// maps (0x6040:00), what a user looks for
+  bool maps_object = false;
+  canopen::ObjectAddress mapped_object{};
+  std::uint32_t value = 0;       ///< the value written; wrong_*: the value expected
+  std::uint32_t read_value = 0;  ///< wrong_*: the value read
+  std::uint32_t abort_code = 0;  ///< sdo_write_failed: the drive's abort code; _unanswered: 0x05040000
   /// sdo_write_unanswered: requests sent for that write; no_boot_up: resets sent;
   /// rebooted_while_configuring: boot-up messages during the configuration (1 + sdo_max_reconfigurations)
   std::uint8_t attempts = 0;
@@ -206,10 +220,24 @@ struct BusReport : can::BusTraffic {
 
 /// The tour's results (TourReport: target_count, targets_reached, targets_missed, targets_refused,
 /// targets, min_clearance_m over the whole motion) and the rest of the run.
+/// An EMCY received before the drives ran (its phase: the drive group's booting, configuring, enabling).
+using StartupEmcy = cia402::StartupEmcy;
+inline constexpr std::size_t startup_emcy_capacity = cia402::startup_emcy_capacity;
+
 struct ControllerReport : TourReport {
   Outcome outcome = Outcome::none;
   Phase phase = Phase::idle;
-  StartupFailure startup{};
+  StartupFailure startup{};  ///< the first failure (also startup_failures[0])
+  /// Every drive whose start-up failed (each drive's SDO configuration runs to its end or failure
+  /// before the start-up fails, so that all are named), in the order they failed.
+  std::array<StartupFailure, joint_count> startup_failures{};
+  std::size_t startup_failure_count = 0;
+  /// After a failed start-up NMT enter pre-operational went to every drive (after that cycle's
+  /// quick-stop RPDOs and SYNC when they had been started): none is left operational.
+  bool nodes_sent_to_pre_operational = false;
+  /// EMCYs received during the start-up (before running), the first startup_emcy_capacity.
+  std::array<StartupEmcy, startup_emcy_capacity> startup_emcys{};
+  std::size_t startup_emcy_count = 0;  ///< all of them (may exceed the capacity)
   std::uint64_t cycles = 0;
   std::uint64_t motion_cycles = 0;    ///< cycles in which the fabric was stepped
   std::uint64_t fabric_errors = 0;    ///< steps whose fabric status was not usable (generator braked)
@@ -242,7 +270,8 @@ struct ControllerReport : TourReport {
   std::size_t bus_count = 0;
   std::array<BusReport, max_buses> buses{};
   std::array<cia402::DriveState, joint_count> drive_states{};
-  bool drives_quick_stopped = false;  ///< every drive reported quick stop active (or was never enabled)
+  bool drives_quick_stopped = false;  ///< every drive reports quick stop active
+  bool drives_enabled = false;        ///< some drive reached operation enabled (false: none ever did)
   std::uint64_t start_ns = 0, running_ns = 0, end_ns = 0;
 };
 
@@ -254,6 +283,7 @@ enum class EventKind : std::uint8_t {
   stop_requested,
   supervisor_stop,  ///< the supervisor began a safe stop on its own (reason)
   startup_failed,
+  startup_emcy,  ///< an EMCY before running: `joint`, `emcy_code`
   finished,
 };
 
@@ -264,6 +294,8 @@ struct ControllerEvent {
   int target = -1;
   Scalar time_s = 0, clearance_m = 0, error_m = 0;
   supervisor::Reason reason = supervisor::Reason::none;
+  int joint = -1;               ///< startup_emcy
+  std::uint16_t emcy_code = 0;  ///< startup_emcy
 };
 
 /// A fixed ring of progress events, polled by the caller outside the cycle;
@@ -378,6 +410,7 @@ class PandaController {
 
   void set_phase(Phase p);
   void fail_startup(const StartupFailure& failure);
+  void note_startup_emcys();
   /// The drive group's bring-up failure as the controller's start-up failure.
   void fail_bring_up(const cia402::BringUpFailure& failure);
   void begin_quick_stop();
