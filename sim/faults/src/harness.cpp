@@ -29,13 +29,24 @@ HarnessConfig default_harness_config(const panda::CubbyFabricModel& model) {
   return c;
 }
 
+namespace {
+HarnessObserver* installed_observer = nullptr;
+}
+
+HarnessObserver* observe_harnesses(HarnessObserver* observer) {
+  HarnessObserver* before = installed_observer;
+  installed_observer = observer;
+  return before;
+}
+
 FaultHarness::FaultHarness(const panda::CubbyFabricModel& model, const HarnessConfig& config,
                            std::span<const controller::Target> targets)
     : model_(&model),
       config_(config),
       scene_(scene_from_cubbies(model.scene)),
       limits_(controller::panda_joint_limits()),
-      meter_(limits_, Scalar(config.controller.period_ns) * Scalar(1e-9)) {
+      meter_(limits_, Scalar(config.controller.period_ns) * Scalar(1e-9)),
+      observer_(installed_observer) {
   target_count_ = targets.size() < targets_.size() ? targets.size() : targets_.size();
   for (std::size_t i = 0; i < target_count_; ++i) targets_[i] = targets[i];
   bus_count_ =
@@ -57,6 +68,7 @@ FaultHarness::FaultHarness(const panda::CubbyFabricModel& model, const HarnessCo
   controller_.emplace(std::span<can::Bus* const>(controller_ports_.data(), bus_count_), *model_,
                       config_.controller, config_.buses);
   controller_->set_targets(std::span<const controller::Target>(targets_.data(), target_count_));
+  if (observer_ != nullptr) observer_->on_created(*this);
 }
 
 void FaultHarness::start() {
@@ -94,6 +106,7 @@ void FaultHarness::step() {
   now_ns_ = end;
   ++cycles_;
   check_invariants();
+  if (observer_ != nullptr) observer_->on_step(*this);
 }
 
 std::uint64_t FaultHarness::run(std::uint64_t max_cycles) {

@@ -38,13 +38,14 @@ TEST_CASE("a ramp from rest: velocity v, then the start's acceleration v/dt and 
   CHECK(x.acceleration_ratio == doctest::Approx(5.0).epsilon(1e-9));
   CHECK(x.jerk_ratio == doctest::Approx(5.0).epsilon(1e-9));
   CHECK(x.jerk_joint == 0);
-  CHECK(x.jerk_ns == 1);       // the first sample made the step
+  CHECK(x.jerk_ns == 1);  // the first sample made the step
   CHECK(x.samples == 100);
   CHECK(x.position_margin_rad == doctest::Approx(1 - v * dt * 100).epsilon(1e-12));
   CHECK(x.non_finite == 0);
 }
 
-TEST_CASE("a cubic q = c t^3 from rest has jerk 6c once the differences settle, and the start jump is recorded") {
+TEST_CASE(
+    "a cubic q = c t^3 from rest has jerk 6c once the differences settle, and the start jump is recorded") {
   const Scalar dt = Scalar(0.001), c = Scalar(10);
   TrajectoryMeter<2> meter(two_joint_limits(), dt);
   meter.rest_at({0, 0});
@@ -81,4 +82,26 @@ TEST_CASE("a position beyond a limit gives a negative margin; rest_at restarts t
   CHECK(meter.extremes().position_margin_rad == doctest::Approx(-0.2));
   CHECK(raised == record_none);  // at rest and staying there: no ratio above zero
   CHECK(meter.extremes().velocity_ratio == 0);
+}
+
+TEST_CASE("last() holds the latest sample's ratios, the largest over the joints, and zero after rest_at") {
+  const Scalar dt = Scalar(0.001);
+  TrajectoryMeter<2> meter(two_joint_limits(), dt);
+  meter.rest_at({0, 0});
+  // Joint 0 steps 1 mrad (v = 1 rad/s: 0.5 of its limit), joint 1 2 mrad (2 rad/s: 0.5 too), then 3 mrad.
+  (void)meter.sample({Scalar(0.001), Scalar(0.002)}, 1);
+  CHECK(meter.last().velocity_ratio == doctest::Approx(0.5).epsilon(1e-9));
+  // From rest: a = v / dt, 1000 and 2000 rad/s^2 against 100: the larger, 20.
+  CHECK(meter.last().acceleration_ratio == doctest::Approx(20).epsilon(1e-9));
+  (void)meter.sample({Scalar(0.001), Scalar(0.005)}, 2);  // joint 0 stops, joint 1 at 3 rad/s
+  CHECK(meter.last().velocity_ratio == doctest::Approx(0.75).epsilon(1e-9));
+  // Joint 0: a = (0 - 1) / dt = -1000 rad/s^2, joint 1: a = (3 - 2) / dt = 1000: both 10 x their limit.
+  CHECK(meter.last().acceleration_ratio == doctest::Approx(10).epsilon(1e-9));
+  CHECK(meter.extremes().velocity_ratio == doctest::Approx(0.75).epsilon(1e-9));
+  (void)meter.sample({Scalar(0.001), Scalar(0.005)}, 3);  // at rest: the velocity ratio of this sample is 0
+  CHECK(meter.last().velocity_ratio == 0);
+  CHECK(meter.extremes().velocity_ratio == doctest::Approx(0.75).epsilon(1e-9));  // the maximum stays
+  meter.rest_at({0, 0});
+  CHECK(meter.last().velocity_ratio == 0);
+  CHECK(meter.last().jerk_ratio == 0);
 }

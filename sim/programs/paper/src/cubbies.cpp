@@ -159,6 +159,7 @@ PairResult drive(const panda::CubbyFabricModel& model, panda::CubbyMotionGenerat
       trace->q.push_back(gen.position());
       trace->ee.push_back(f.end_effector.x);
       trace->speed.push_back(double(f.end_effector.xd.norm()));
+      trace->goal.push_back(to);
     }
     if (options.advance_when_reached && r.time_to_target_s >= 0) break;
   }
@@ -172,6 +173,23 @@ PairResult drive(const panda::CubbyFabricModel& model, panda::CubbyMotionGenerat
              : r.contacts > 0 ? "contact"
                               : "joint limit";
   return r;
+}
+
+/// Ideal plant: the trace's positions are the command; its limit ratios from rest at the first.
+void add_ideal_command_ratios(CubbyTrace* trace) {
+  if (trace == nullptr || trace->q.empty()) return;
+  supervisor::TrajectoryMeter<dof> meter(controller::panda_joint_limits(), Scalar(1e-3));
+  auto as_array = [](const Vec<dof>& q) {
+    std::array<Scalar, dof> a{};
+    for (int j = 0; j < dof; ++j) a[std::size_t(j)] = q(j);
+    return a;
+  };
+  meter.rest_at(as_array(trace->q.front()));
+  trace->command.clear();
+  for (const Vec<dof>& q : trace->q) {
+    (void)meter.sample(as_array(q), 0);
+    trace->command.push_back(meter.last());
+  }
 }
 
 panda::MotionLimits limits_of(const CubbyRunOptions& o) {
@@ -342,6 +360,8 @@ std::vector<PairResult> run_sim(const panda::CubbyFabricModel& model, const Vec<
       trace->q.push_back(q);
       trace->ee.push_back(ee);
       trace->speed.push_back(step_m / period_s);
+      trace->goal.push_back(targets[std::size_t(current)]);
+      trace->command.push_back(h->controller().trajectory_meter().last());
     }
   }
   collect_events();
@@ -424,7 +444,9 @@ PairResult run_between(const panda::CubbyFabricModel& base_model, const panda::C
   CubbyRunOptions settle = options;
   settle.time_limit_s = options.settle_s;
   const PairResult first = drive(model, gen, -1, start, settle, 0, nullptr);
-  return judged_with_start(drive(model, gen, start.cubby, goal, options, 0, trace), first);
+  const PairResult move = drive(model, gen, start.cubby, goal, options, 0, trace);
+  add_ideal_command_ratios(trace);
+  return judged_with_start(move, first);
 }
 
 std::vector<PairResult> run_tour(const panda::CubbyFabricModel& base_model, const std::vector<int>& cubbies,
@@ -446,6 +468,7 @@ std::vector<PairResult> run_tour(const panda::CubbyFabricModel& base_model, cons
     t0 = trace && !trace->t.empty() ? trace->t.back() : t0 + options.time_limit_s;
     from = c;
   }
+  add_ideal_command_ratios(trace);
   return out;
 }
 
@@ -546,7 +569,8 @@ RandomSweepResult run_random(std::uint64_t seed, int first, int n, const CubbyRu
 }
 
 SweepSummary run_sweep(const CubbyBase& base, const CubbyRunOptions& options, int max_pairs,
-                       const std::function<void(const std::string&)>& progress) {
+                       const std::function<void(const std::string&)>& progress,
+                       const std::function<void(const PairResult&, const CubbyTrace&)>& on_trace) {
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model(base.pose);
   SweepSummary s;
   s.base = base.name;
@@ -559,7 +583,9 @@ SweepSummary run_sweep(const CubbyBase& base, const CubbyRunOptions& options, in
       if (a == b) continue;
       if (max_pairs >= 0 && s.n >= max_pairs) break;
       const int from = model.scene.reachable(a), to = model.scene.reachable(b);
-      const PairResult r = run_pair(model, from, to, options);
+      CubbyTrace trace;
+      const PairResult r = run_pair(model, from, to, options, on_trace ? &trace : nullptr);
+      if (on_trace) on_trace(r, trace);
       ++s.n;
       s.successes += r.success ? 1 : 0;
       s.contacts += r.contacts > 0 ? 1 : 0;

@@ -399,6 +399,8 @@ class PandaController {
   int current_target() const { return tour_.current(); }
   /// The position targets sent this cycle (rad).
   const std::array<Scalar, joint_count>& sent_position() const { return sent_position_; }
+  /// The limit ratios of what was transmitted: last() is this cycle's (zero while not judged).
+  const supervisor::TrajectoryMeter<joint_count>& trajectory_meter() const { return meter_; }
 
  private:
   using Buses = can::BusSet<max_buses>;
