@@ -167,8 +167,12 @@ Status evaluate_cubby_fabric(const CubbyFabricModel& model, CubbyFabricData& dat
   ch.reset();
 
   // ---- Layer 1: global navigation ----
+  // Time scale of the execution speed (CubbyFabricParams::gain_reference_speed_m_s).
+  const Scalar c = p.gain_reference_speed_m_s > Scalar(0) ? p.desired_speed_m_s / p.gain_reference_speed_m_s
+                                                          : Scalar(1);
   IsotropicTerm<ObjectiveShape> objective;
   objective.shape = p.objective;
+  objective.shape.k *= c * c;
   objective.shape.target = goal.target;
   objective.role_ = TermRole::forcing;
   count(data, accumulate(ch, ee, objective));
@@ -256,7 +260,11 @@ Status evaluate_cubby_fabric(const CubbyFabricModel& model, CubbyFabricData& dat
   // ---- Objective, damping and speed control ----
   SpeedControlParams speed = p.speed;
   speed.desired_execution_energy = p.desired_speed_m_s;  // L_ex = |yd|^2 / v_d equals v_d at speed v_d
-  speed.boost_gain_k = p.boost_gain_scale * std::fabs(ee.xd.norm() - p.desired_speed_m_s);
+  speed.boost_gain_k = c * p.boost_gain_scale * std::fabs(ee.xd.norm() - p.desired_speed_m_s);
+  speed.damping_low *= c;
+  speed.damping_high *= c;
+  speed.epsilon *= c;
+  speed.alpha_eta /= c;
   data.solve = solve_with_speed_control(ch, qd, (ee.x - goal.target).norm(), speed);
   return data.solve.status;
 }

@@ -474,6 +474,80 @@ std::vector<PairResult> run_tour(const panda::CubbyFabricModel& base_model, cons
 
 namespace {
 
+/// Smallest clearance of Franka's capsules, by their covering spheres (capsule_cover.hpp: a
+/// lower bound within 5 mm), at configuration `q`.
+double cover_clearance(const panda::CubbyScene& scene, const panda::PandaKinematicsData<Scalar>& d) {
+  static const auto spheres = panda::capsule_cover_spheres<Scalar>();
+  double worst = 1e9;
+  for (const auto& s : spheres)
+    worst = std::min(worst, double(scene.distance(panda::point_position(d, s.center)).distance - s.radius_m));
+  return worst;
+}
+
+}  // namespace
+
+bool hand_can_hold(const panda::CubbyScene& scene, const Vec<3>& point, double clearance_m, Vec<dof>* q_out) {
+  // Levenberg-Marquardt on the stacked residual [TCP - point; w (margin - clearance_k)+ per
+  // covering sphere; joint-limit excess], from each default configuration with the hand
+  // rolled by 0 and +-pi/2 (joint 7): a point counts as holdable when one of these searches
+  // ends with the TCP within 1 mm of it, every joint inside its limits and every covering
+  // sphere at least clearance_m from every wall. Independent of the fabric: it asks whether
+  // the problem has a solution, not whether the fabric finds it.
+  static const panda::PandaModel model{};
+  static const auto spheres = panda::capsule_cover_spheres<Scalar>();
+  constexpr int n_spheres = int(std::tuple_size_v<std::decay_t<decltype(spheres)>>);
+  constexpr int rows = 3 + n_spheres + 2 * dof;
+  const panda::PointOnFrame<Scalar> tcp{panda::Frame::tcp, Vec<3>::Zero()};
+  const double margin = clearance_m + 0.01;  // push a centimetre beyond what is asked
+  const double w = 3.0;                      // weight of the clearance rows against the TCP's
+  const auto seeds = panda::cubby_default_configurations();
+  const Scalar rolls[] = {0, Scalar(std::numbers::pi / 2), Scalar(-std::numbers::pi / 2)};
+  panda::PandaKinematicsData<Scalar> d;
+  for (const Vec<dof>& seed : seeds) {
+    for (const Scalar roll : rolls) {
+      Vec<dof> q = seed;
+      q(6) += roll;
+      double mu = 1e-2;
+      for (int it = 0; it < 60; ++it) {
+        panda::forward_kinematics(model, d, q, Vec<dof>::Zero());
+        Eigen::Matrix<Scalar, rows, 1> r = Eigen::Matrix<Scalar, rows, 1>::Zero();
+        Eigen::Matrix<Scalar, rows, dof> J = Eigen::Matrix<Scalar, rows, dof>::Zero();
+        TaskState<3, dof> st;
+        panda::point_state(d, tcp, st);
+        r.template head<3>() = st.x - point;
+        J.template topRows<3>() = st.J;
+        for (int k = 0; k < n_spheres; ++k) {
+          panda::point_state(d, spheres[std::size_t(k)].center, st);
+          const panda::BoxDistance b = scene.distance(st.x);
+          const double excess = margin - double(b.distance - spheres[std::size_t(k)].radius_m);
+          if (excess > 0) {
+            r(3 + k) = Scalar(w * excess);
+            J.row(3 + k) = Scalar(-w) * b.gradient.transpose() * st.J;
+          }
+        }
+        for (int j = 0; j < dof; ++j) {
+          const double lo = panda::PandaModel::q_min_rad[j] + 0.05, hi = panda::PandaModel::q_max_rad[j] - 0.05;
+          if (q(j) < lo) r(3 + n_spheres + j) = Scalar(lo - q(j)), J(3 + n_spheres + j, j) = -1;
+          if (q(j) > hi) r(3 + n_spheres + dof + j) = Scalar(q(j) - hi), J(3 + n_spheres + dof + j, j) = 1;
+        }
+        const Mat<dof, dof> H = J.transpose() * J + Scalar(mu) * Mat<dof, dof>::Identity();
+        const Vec<dof> step = H.ldlt().solve(J.transpose() * r);
+        q -= step;
+        if (step.norm() < 1e-7) break;
+      }
+      panda::forward_kinematics(model, d, q, Vec<dof>::Zero());
+      const double error = double((panda::point_position(d, tcp) - point).norm());
+      if (error < 1e-3 && inside_limits(q) && cover_clearance(scene, d) >= clearance_m) {
+        if (q_out) *q_out = q;
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+namespace {
+
 /// SplitMix64 (Steele, Lea and Flood 2014): decorrelates the seeds of neighbouring problems.
 std::uint64_t splitmix64(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;
@@ -494,7 +568,7 @@ double uniform(std::mt19937_64& rng, double lo, double hi) {
 /// A point uniform in cubby `c`'s 0.3 m box (robot frame), at least `clearance` from every wall of
 /// the scene and behind the opening plane by as much (rejection sampling).
 Vec<3> point_in_cubby(const panda::CubbyScene& scene, const panda::Cubby& c, double clearance,
-                      std::mt19937_64& rng) {
+                      double hand_clearance, std::mt19937_64& rng, int& rejected) {
   constexpr double half = double(panda::CubbyLayout::cubby_size) / 2;
   const Vec<3> vertical = Vec<3>::UnitZ();
   const Vec<3> lateral = vertical.cross(c.outward).normalized();
@@ -504,7 +578,9 @@ Vec<3> point_in_cubby(const panda::CubbyScene& scene, const panda::Cubby& c, dou
                      Scalar(uniform(rng, -half, half)) * lateral +
                      Scalar(uniform(rng, -half, half)) * vertical;
     const double depth = -double((p - c.opening_center).dot(c.outward));
-    if (depth >= clearance && double(scene.distance(p).distance) >= clearance) return p;
+    if (depth < clearance || double(scene.distance(p).distance) < clearance) continue;
+    if (hand_clearance < 0 || hand_can_hold(scene, p, hand_clearance)) return p;
+    ++rejected;
   }
 }
 
@@ -523,8 +599,10 @@ CubbyProblem random_cubby_problem(std::uint64_t seed, int index, const RandomCub
   const std::uint64_t b = (a + 1 + rng() % (n - 1)) % n;  // uniform among the other nine
   p.start.cubby = scene.reachable(std::size_t(a));
   p.goal.cubby = scene.reachable(std::size_t(b));
-  p.start.target = point_in_cubby(scene, scene.cubbies[p.start.cubby], family.wall_clearance_m, rng);
-  p.goal.target = point_in_cubby(scene, scene.cubbies[p.goal.cubby], family.wall_clearance_m, rng);
+  p.start.target = point_in_cubby(scene, scene.cubbies[p.start.cubby], family.wall_clearance_m,
+                                  family.hand_clearance_m, rng, p.points_rejected);
+  p.goal.target = point_in_cubby(scene, scene.cubbies[p.goal.cubby], family.wall_clearance_m,
+                                 family.hand_clearance_m, rng, p.points_rejected);
   return p;
 }
 

@@ -40,6 +40,7 @@ struct CubbyOptions {
   unsigned long long seed = 1;                                ///< cubbies --seed S
   int first = 0;                                              ///< cubbies --first K
   double wall_clearance_m = RandomCubbyFamily{}.wall_clearance_m;  ///< cubbies --wall-clearance M
+  double hand_clearance_m = RandomCubbyFamily{}.hand_clearance_m;  ///< cubbies --hand-clearance M
 };
 
 std::string parse(int argc, char** argv, CubbyOptions& o) {
@@ -116,6 +117,12 @@ std::string parse(int argc, char** argv, CubbyOptions& o) {
       if (!v || !(std::atof(v) >= 0) || std::atof(v) > 0.13)
         return "--wall-clearance needs metres in [0, 0.13]";
       o.wall_clearance_m = std::atof(v);
+    } else if (a == "--hand-clearance") {
+      const char* v = value("--hand-clearance");
+      char* end = nullptr;
+      if (v) o.hand_clearance_m = std::strtod(v, &end);
+      if (!v || end == v || *end != '\0' || o.hand_clearance_m > 0.1)
+        return "--hand-clearance needs metres <= 0.1 (negative: keep every point)";
     } else if (a == "--layers") {
       const char* v = value("--layers");
       if (!v || !*v) return "--layers needs 1, 2 or 3, comma-separated";
@@ -345,6 +352,7 @@ int random_family(const CubbyOptions& o, const CubbyRunOptions& run) {
                o.first + o.random_n - 1, to_string(run.plant));
   RandomCubbyFamily family;
   family.wall_clearance_m = o.wall_clearance_m;
+  family.hand_clearance_m = o.hand_clearance_m;
   const RandomSweepResult r = run_random(o.seed, o.first, o.random_n, run, family, to_stderr);
   std::printf(
       "random cubby problems (seed %llu, %d from #%d, plant %s): success %.1f%% (%d of %d)  contacts %d  "
@@ -379,7 +387,11 @@ int random_family(const CubbyOptions& o, const CubbyRunOptions& run) {
                       {"plant", Json::string(to_string(run.plant))},
                       {"seed", Json::number(double(o.seed))},
                       {"first", Json::number(o.first)},
-                      {"wall_clearance_m", Json::number(o.wall_clearance_m)}};
+                      {"wall_clearance_m", Json::number(o.wall_clearance_m)},
+                      {"hand_clearance_m", Json::number(o.hand_clearance_m)}};
+    int rejected = 0;
+    for (const CubbyProblem& q : r.problems) rejected += q.points_rejected;
+    fields.push_back({"points_rejected", Json::number(rejected)});
     for (auto& f : outcome_fields(r.n, r.success_rate(), r.contacts, r.limit_violations, r.mean_time_s,
                                   r.min_clearance_m))
       fields.push_back(std::move(f));

@@ -95,6 +95,12 @@ struct CubbyFabricParams {
   // ---- Objective, damping, speed ----
   /// End-effector execution speed v_d [m/s]: L_ex = |yd|^2 / v_d, desired L_ex,d = v_d.
   Scalar desired_speed_m_s = Scalar(0.35);
+  /// The execution speed the forcing and speed-control gains are stated for [m/s]; 0: the gains
+  /// hold at every speed (the paper's fixed potential). At v_d = c v_ref the forcing gain is scaled
+  /// by c^2, the damping rates, the boost's gain scale and its epsilon by c, the energy gate's rate
+  /// by 1/c: the forced fabric at v_d is then the one at v_ref with time run c times faster, so
+  /// its paths do not depend on the execution speed (the geometry, HD2, does that by itself).
+  Scalar gain_reference_speed_m_s = Scalar(0);
   /// Speed control (SpeedControlParams): damping B_low and B [1/s], the damping switch s_beta
   /// (alpha_beta [1/m], radius r [m] around the target), the energy gate (alpha_eta, alpha_shift),
   /// boost epsilon [rad/s]; boost_gain_k and desired_execution_energy are set per cycle.

@@ -15,6 +15,8 @@ struct CubbyFabricParamField {
 };
 
 inline constexpr CubbyFabricParamField cubby_fabric_param_fields[] = {
+    {"desired_speed_m_s", [](CubbyFabricParams& p) -> Scalar& { return p.desired_speed_m_s; }},
+    {"gain_reference_speed_m_s", [](CubbyFabricParams& p) -> Scalar& { return p.gain_reference_speed_m_s; }},
     {"boost_gain_scale", [](CubbyFabricParams& p) -> Scalar& { return p.boost_gain_scale; }},
     {"joint_execution_weight", [](CubbyFabricParams& p) -> Scalar& { return p.joint_execution_weight; }},
     {"default_config.lambda_dc", [](CubbyFabricParams& p) -> Scalar& { return p.default_config.lambda_dc; }},

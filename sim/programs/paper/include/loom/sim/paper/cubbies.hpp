@@ -144,16 +144,29 @@ struct RandomCubbyFamily {
   double base_yaw_rad = 0.61;      ///< base yaw uniform in [-base_yaw_rad, base_yaw_rad] (35 degrees)
   double wall_clearance_m = 0.03;  ///< every drawn point at least this far from every wall and
                                    ///< behind the cubby's opening plane by as much
+  /// A drawn point is kept only where the Panda can hold its TCP there with Franka's capsules this
+  /// far from every wall (hand_can_hold); negative: every point is kept. The Franka Hand is 0.21 m
+  /// across in a cubby 0.28 m wide, and a point deep in a cubby can lie beyond the arm's reach
+  /// from a base moved back, so a point 3 cm from the walls is not always a problem with a solution.
+  double hand_clearance_m = 0.01;
 };
 
 /// One problem: where the robot stands, where the arm starts (at rest in the default
 /// configuration nearest `start`, then brought to it) and where it is sent.
 struct CubbyProblem {
   int index = 0;             ///< position in its family's sequence
+  int points_rejected = 0;   ///< points drawn and dropped because the hand cannot hold them
   panda::BasePose base{};    ///< world frame
   panda::CubbyGoal start{};  ///< robot frame, as the fabric sees it
   panda::CubbyGoal goal{};   ///< robot frame
 };
+
+/// Whether the Panda can hold its TCP at `point` with Franka's capsules (their covering spheres)
+/// at least `clearance_m` from every wall and every joint inside its limits: a search over
+/// configurations from the default ones, the hand rolled by 0 and +-90 degrees. The
+/// configuration found goes to `q_out`.
+bool hand_can_hold(const panda::CubbyScene& scene, const Vec<3>& point, double clearance_m,
+                   Vec<panda::dof>* q_out = nullptr);
 
 /// Problem `index` of the family drawn with `seed`: the same on every run of one build (its own
 /// 64-bit Mersenne twister, std::mt19937_64, and the mapping to [0, 1) spelled out, not
