@@ -31,15 +31,22 @@ if(LOOM_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# The loom_firmware_options interface target carries the flags every firmware
-# part (core, robots, freestanding platform) is built with.
-add_library(loom_firmware_options INTERFACE)
-target_compile_options(loom_firmware_options INTERFACE
+# loom::firmware_flags: the flags loom's firmware parts (core, robots, the
+# freestanding platform, the controller) are compiled with -- no exceptions, no
+# RTTI, and the warnings that catch lossy conversions. Each library links it
+# PRIVATE, so a program that uses loom keeps its own flags (exceptions, RTTI,
+# host libraries); a firmware target opts in by linking loom::firmware_flags,
+# and so do loom's own tests (loom_add_doctest), which compile the headers
+# under the same flags. LOOM_SCALAR_FLOAT is not a flag but the definition of
+# loom::Scalar: it stays on the libraries' public interface
+# (loom_firmware_library), so every user of the headers sees the same Scalar.
+add_library(loom_firmware_flags INTERFACE)
+add_library(loom::firmware_flags ALIAS loom_firmware_flags)
+set_target_properties(loom_firmware_flags PROPERTIES EXPORT_NAME firmware_flags)
+target_compile_options(loom_firmware_flags INTERFACE
   $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti>
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
-target_compile_definitions(loom_firmware_options INTERFACE
-  $<$<BOOL:${LOOM_SCALAR_FLOAT}>:LOOM_SCALAR_FLOAT=1>)
-install(TARGETS loom_firmware_options EXPORT loomTargets)
+install(TARGETS loom_firmware_flags EXPORT loomTargets)
 
 loom_add_layer(core)
 loom_add_layer(robots)
@@ -55,7 +62,9 @@ if(LOOM_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# Package config: find_package(loom) gives loom::core, loom::panda, ...
+# Package config: find_package(loom) gives loom::core, loom::panda, ... and
+# loom::firmware_flags (opt-in); a bare-metal build's package adds
+# loom::no_heap and loom::mps2_an500 (toolchains/cortex-m7). examples/ shows each.
 include(CMakePackageConfigHelpers)
 install(EXPORT loomTargets NAMESPACE loom:: DESTINATION lib/cmake/loom)
 configure_package_config_file(cmake/loomConfig.cmake.in

@@ -24,8 +24,11 @@ function(loom_add_subfolders parent)
   endforeach()
 endfunction()
 
-# loom_firmware_library(name alias SOURCES... ) -- a firmware library: no
-# exceptions, no RTTI, exported as loom::<alias>.
+# loom_firmware_library(name alias SOURCES... DEPS ...) -- a firmware library,
+# exported as loom::<alias>: its sources are compiled with loom::firmware_flags
+# (no exceptions, no RTTI, the conversion warnings), which stay private to it; a
+# header-only one (no SOURCES) leaves them to whoever compiles its headers.
+# LOOM_SCALAR_FLOAT (the type of loom::Scalar) is part of its interface.
 function(loom_firmware_library name alias)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   if(ARG_SOURCES)
@@ -39,7 +42,13 @@ function(loom_firmware_library name alias)
   set_target_properties(${name} PROPERTIES EXPORT_NAME ${alias})
   target_include_directories(${name} ${scope}
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
-  target_link_libraries(${name} ${scope} loom_firmware_options ${ARG_DEPS})
+  target_link_libraries(${name} ${scope} ${ARG_DEPS})
+  if(ARG_SOURCES)
+    target_link_libraries(${name} PRIVATE loom_firmware_flags)
+  endif()
+  if(LOOM_SCALAR_FLOAT)
+    target_compile_definitions(${name} ${scope} LOOM_SCALAR_FLOAT=1)
+  endif()
   install(TARGETS ${name} EXPORT loomTargets ARCHIVE DESTINATION lib LIBRARY DESTINATION lib)
   install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION include)
 endfunction()
@@ -85,7 +94,8 @@ function(loom_add_doctest name)
   if(NOT ARG_NO_MAIN)
     target_link_libraries(${name} PRIVATE loom_doctest_main)
   endif()
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} loom_test_support)
+  # Tests compile loom's headers under the firmware flags, as its libraries do.
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} loom_test_support loom_firmware_flags)
   # (Not for NO_MAIN tests: they define DOCTEST_CONFIG_IMPLEMENT before doctest.h.)
   if(TARGET loom_test_pch AND NOT ARG_NO_MAIN)
     target_precompile_headers(${name} REUSE_FROM loom_test_pch)

@@ -21,7 +21,7 @@ endif()
 # text, so a test with other flags builds the same, only without the saving.
 if(LOOM_PRECOMPILE_TEST_HEADERS AND NOT LOOM_BARE_METAL)
   add_library(loom_test_pch OBJECT test_pch.cpp)
-  target_link_libraries(loom_test_pch PRIVATE loom_test_support loom_firmware_options)
+  target_link_libraries(loom_test_pch PRIVATE loom_test_support loom_firmware_flags)
   target_precompile_headers(loom_test_pch PRIVATE
     <Eigen/Core> <Eigen/LU> <Eigen/Cholesky> <doctest/doctest.h>
     <algorithm> <array> <cmath> <cstdint> <cstdio> <cstring> <string> <vector>)

@@ -7,7 +7,7 @@
 # One library holds the (template-heavy) control cycle; everything else calls it.
 if(TARGET loom::panda)
   add_library(loom_firmware_cycle STATIC fabric/control_cycle.cpp)
-  target_link_libraries(loom_firmware_cycle PUBLIC loom::panda loom_firmware_options)
+  target_link_libraries(loom_firmware_cycle PUBLIC loom::panda loom_firmware_flags)
   target_include_directories(loom_firmware_cycle PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fabric)
 endif()
 

@@ -9,7 +9,7 @@ endif()
 # skipped (exit 77) where no vcan can be had.
 if(TARGET loom::socketcan AND NOT LOOM_BARE_METAL AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
   add_executable(test_platform_protocols_vcan protocols_vcan_test.cpp)
-  target_link_libraries(test_platform_protocols_vcan PRIVATE loom::cia402 loom::mit loom::socketcan loom_test_support)
+  target_link_libraries(test_platform_protocols_vcan PRIVATE loom::cia402 loom::mit loom::socketcan loom_test_support loom_firmware_flags)
   target_compile_definitions(test_platform_protocols_vcan PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
   set_target_properties(test_platform_protocols_vcan PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   loom_add_vcan_test_command(NAME test_platform_protocols_vcan PROGRAM test_platform_protocols_vcan

@@ -13,7 +13,7 @@ target_compile_definitions(test_platform_socketcan PRIVATE DOCTEST_CONFIG_NO_EXC
 # the tool interoperability in the other.
 function(loom_add_vcan_test name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE loom::socketcan loom_can_contract loom_test_support)
+  target_link_libraries(${name} PRIVATE loom::socketcan loom_can_contract loom_test_support loom_firmware_flags)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
