@@ -3,4 +3,4 @@ if(LOOM_BARE_METAL)
   return()
 endif()
 loom_sim_library(loom_sim sim SOURCES src/simulated_arm.cpp
-  DEPS loom::sim_dynamics loom::sim_drives loom::sim_scene loom::busplan loom::can loom::core)
+  DEPS loom::sim_dynamics loom::sim_drives loom::sim_scene loom::panda_bus_plan loom::busplan loom::can loom::core)

@@ -8,14 +8,12 @@ namespace loom::busplan {
 static_assert(classic_frame_bits_unstuffed(8) == 111);
 static_assert(classic_frame_bits_worst(8) == 135);
 static_assert(classic_frame_bits_worst(0) == 55);
-static_assert(compute_plan(panda_default_config()).fits(), "the default Panda plan must fit");
-static_assert(!compute_plan(make_panda_config(1, false)).fits(),
-              "one classic bus cannot carry 7 joints at 1 kHz");
 }  // namespace loom::busplan
 
 namespace loom::busplan::audit {
-// Non-inline use so the nm audit inspects real machine code.
-Plan<panda_max_buses> plan(const PandaBusConfig& cfg, Scalar limit) {
+// Non-inline use so the nm audit inspects real machine code (a plan of up to
+// 8 joints on up to 4 buses).
+Plan<4> plan(const RobotBusConfig<8, 4>& cfg, Scalar limit) {
   return compute_plan(cfg, limit);
 }
 }  // namespace loom::busplan::audit

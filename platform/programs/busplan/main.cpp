@@ -10,10 +10,14 @@
 #include "loom/platform/busplan/busplan.hpp"
 #include "loom/platform/busplan/joint_config.hpp"
 #include "loom/platform/busplan/report.hpp"
+#include "loom/platform/controller/panda_bus_plan.hpp"
 
 namespace {
 
 using namespace loom::busplan;
+using loom::controller::make_panda_config;
+using loom::controller::panda_default_config;
+using loom::controller::PandaBusConfig;
 
 struct Named {
   const char* name;

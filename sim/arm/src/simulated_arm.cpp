@@ -23,20 +23,19 @@ class SimulatedArm::LossyBus final : public can::Bus {
 };
 
 SimulatedArm::SimulatedArm(const SimulatedArmConfig& config, std::span<can::Bus* const> buses)
-    : config_(config), model_(panda::make_model(config.model)) {
+    : config_(config), model_(dynamics::make_model(config.model)) {
   for (std::size_t i = 0; i < buses.size() && i < buses_.size(); ++i) buses_[i] = buses[i];
   state_.q = config.q0;
   state_.qd = config.qd0;
   rng_ = config.loss_seed ? config.loss_seed : 1;
   crba(model_, data_, state_.q);
-  // Franka docs joint limits: dq_max and tau_max.
-  constexpr std::array<Scalar, 7> qd_max{2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61};
+  // The drives' limits are the Panda's joint limits (robots/panda PandaModel: dq_max, tau_max).
   const Scalar w = 2 * Scalar(3.141592653589793) * config.position_loop_hz;
   for (int j = 0; j < panda::dof; ++j) {
     VirtualDriveConfig dc;
     dc.drive = config.buses.joints[j].drive;
-    dc.torque_limit_Nm = busplan::panda_rated_torque_Nm[j];
-    dc.velocity_limit_rad_s = qd_max[j];
+    dc.torque_limit_Nm = Scalar(loom::panda::PandaModel::tau_max_Nm[j]);
+    dc.velocity_limit_rad_s = Scalar(loom::panda::PandaModel::qd_max_rad_s[j]);
     const Scalar m = data_.mass(j, j);
     // PID with a triple pole at -w on the joint's own inertia M_ii(q0).
     dc.kp_Nm_per_rad = 3 * m * w * w;
@@ -153,7 +152,7 @@ void SimulatedArm::integrate_cycle_with_drives() {
   if (contacts_) contacts_->check(model_, state_.q, time_ns_);
   if (log_) {
     std::fprintf(log_, "%.6f", Scalar(time_ns_) * 1e-9);
-    for (const panda::JointVector* v : {&state_.q, &state_.qd, &tau_})
+    for (const dynamics::JointVector* v : {&state_.q, &state_.qd, &tau_})
       for (int j = 0; j < 7; ++j) std::fprintf(log_, ",%.9g", (*v)[j]);
     std::fprintf(log_, "\n");
   }

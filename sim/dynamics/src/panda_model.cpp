@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace loom::sim::panda {
+namespace loom::sim::dynamics {
 namespace {
 constexpr Scalar half_pi = Scalar(1.5707963267948966);
 
@@ -95,4 +95,4 @@ Model make_model(const ModelOptions& options) {
   return m;
 }
 
-}  // namespace loom::sim::panda
+}  // namespace loom::sim::dynamics

@@ -359,7 +359,7 @@ CaseResult bus_lost(const panda::CubbyFabricModel& m) {
   const BusTotals t = totals(h->controller().report());
   r.visible = t.feedback_missing > 0;
   r.visible_as = num(t.feedback_missing) + " missing feedback PDOs";
-  const busplan::PandaBusConfig& bc = h->config().buses;
+  const controller::PandaBusConfig& bc = h->config().buses;
   const bool joint_on_bus2 = r.joint >= 0 && bc.joints[static_cast<std::size_t>(r.joint)].bus == 1;
   r.expected_met = safe_stop(r) && r.reason == Reason::feedback_stale && joint_on_bus2 && drives_holding(*h);
   return r;
@@ -812,7 +812,7 @@ enum HostileKind { unexpected_ids, wrong_lengths, rtr, fd_where_classic, unsolic
 void send_hostile(FaultHarness& h, FaultHarness::HookPoint where, std::uint64_t cycle, void* user) {
   auto* s = static_cast<Hostile*>(user);
   if (where != FaultHarness::HookPoint::cycle_start || !s->armed) return;
-  const busplan::PandaBusConfig& bc = h.config().buses;
+  const controller::PandaBusConfig& bc = h.config().buses;
   const auto j = static_cast<std::size_t>(cycle % controller::joint_count);
   const busplan::JointBusConfig& jc = bc.joints[j];
   const std::uint8_t node = jc.drive.node_id;
@@ -921,10 +921,10 @@ CaseResult hostile_impersonation(const panda::CubbyFabricModel& m) {
 }
 
 /// The classic plan the FD-on-classic case runs: the default Panda plan does not fit one or
-/// two classic buses at 1 kHz (joint_config.hpp), four do (two joints each, the last one).
+/// two classic buses at 1 kHz (panda_bus_plan.hpp), four do (two joints each, the last one).
 HarnessConfig classic_harness_config(const panda::CubbyFabricModel& m) {
   HarnessConfig c = default_harness_config(m);
-  c.buses = busplan::make_panda_config(4, false);
+  c.buses = controller::make_panda_config(4, false);
   c.arm.buses = c.buses;
   c.fd_capable_buses = true;
   return c;
@@ -935,7 +935,7 @@ HarnessConfig classic_harness_config(const panda::CubbyFabricModel& m) {
 void send_fd_on_classic(FaultHarness& h, FaultHarness::HookPoint where, std::uint64_t cycle, void* user) {
   auto* s = static_cast<Hostile*>(user);
   if (where != FaultHarness::HookPoint::cycle_start || !s->armed) return;
-  const busplan::PandaBusConfig& bc = h.config().buses;
+  const controller::PandaBusConfig& bc = h.config().buses;
   const busplan::JointBusConfig& jc = bc.joints[static_cast<std::size_t>(cycle % controller::joint_count)];
   const std::uint8_t node = jc.drive.node_id;
   can::Frame f;

@@ -18,7 +18,7 @@ HarnessConfig default_harness_config(const panda::CubbyFabricModel& model) {
   HarnessConfig c;
   c.controller.target_time_limit_ns = 8'000'000'000ull;
   c.controller.dwell_ns = 100'000'000;
-  c.buses = busplan::panda_default_config();
+  c.buses = controller::panda_default_config();
   c.arm.buses = c.buses;
   // The arm's time advances every cycle whether or not a SYNC arrived (the
   // harness calls it once per controller cycle, so with every SYNC delivered

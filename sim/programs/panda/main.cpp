@@ -591,7 +591,7 @@ int main(int argc, char** argv) {
   if (const int rc = parse_args(argc, argv, o); rc != 0) return rc;
 
   // The bus plan: the controller prints what it uses and refuses one that does not fit.
-  BusConfig bus_config = busplan::panda_default_config();
+  BusConfig bus_config = controller::panda_default_config();
   bus_config.cycle_ns = static_cast<std::uint64_t>(o.period_us) * 1000u;
   for (std::size_t j = 0; j < bus_config.joint_count; ++j)
     bus_config.joints[j].drive.cycle_us = static_cast<std::uint32_t>(o.period_us);

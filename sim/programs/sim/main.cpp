@@ -96,7 +96,7 @@ void print_help() {
       "touched the scene, 4 if --virtual did not reach its target.\n");
 }
 
-bool parse_seven(const char* s, loom::sim::panda::JointVector& out) {
+bool parse_seven(const char* s, loom::sim::dynamics::JointVector& out) {
   double q[7];
   if (std::sscanf(s, "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &q[0], &q[1], &q[2], &q[3], &q[4], &q[5], &q[6]) != 7)
     return false;
@@ -201,8 +201,8 @@ int main(int argc, char** argv) {
       }
     } else if (a == "--buses") {
       bus_count = std::atol(value());
-      if (bus_count < 1 || bus_count > static_cast<long>(busplan::panda_max_buses)) {
-        std::fprintf(stderr, "loom-sim: --buses must be 1..%zu\n", busplan::panda_max_buses);
+      if (bus_count < 1 || bus_count > static_cast<long>(controller::panda_max_buses)) {
+        std::fprintf(stderr, "loom-sim: --buses must be 1..%zu\n", controller::panda_max_buses);
         return 2;
       }
     } else if (a == "--target") {
@@ -257,7 +257,7 @@ int main(int argc, char** argv) {
       config.timing = realtime ? sim::TimingMode::free_running : sim::TimingMode::lockstep;
     } else if (a == "--integrator") {
       const std::string m = value();
-      config.method = m == "rk4" ? sim::IntegrationMethod::rk4 : sim::IntegrationMethod::semi_implicit_euler;
+      config.method = m == "rk4" ? sim::dynamics::IntegrationMethod::rk4 : sim::dynamics::IntegrationMethod::semi_implicit_euler;
     } else if (a == "--substeps") {
       config.substeps = std::atoi(value());
       if (config.substeps < 1 || config.substeps > 1000) {
@@ -300,15 +300,15 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "loom-sim: --virtual runs in-process; it takes no interfaces (see --help)\n");
     return 2;
   }
-  if (!virtual_mode && (interfaces.empty() || interfaces.size() > busplan::panda_max_buses)) {
+  if (!virtual_mode && (interfaces.empty() || interfaces.size() > controller::panda_max_buses)) {
     std::fprintf(stderr,
                  "loom-sim: give 1..%zu SocketCAN interfaces, e.g. `loom-sim vcan0 vcan1`, or --virtual (see "
                  "--help)\n",
-                 busplan::panda_max_buses);
+                 controller::panda_max_buses);
     return 2;
   }
   const std::size_t buses_used = virtual_mode ? static_cast<std::size_t>(bus_count) : interfaces.size();
-  config.buses = busplan::make_panda_config(
+  config.buses = controller::make_panda_config(
       buses_used, fd && !mit_actuators, mit_actuators ? busplan::Protocol::mit : busplan::Protocol::cia402);
   config.buses.cycle_ns = static_cast<std::uint64_t>(period_us) * 1000;
   // Keep the integrator's step (10 kHz by default) when the cycle is longer.
@@ -347,7 +347,7 @@ int main(int argc, char** argv) {
               virtual_mode ? "in-process" : "SocketCAN",
               virtual_mode ? (realtime ? "wall-clock paced" : "as fast as possible")
                            : (realtime ? "real-time timing" : "lockstep timing"),
-              sim::to_string(config.method), config.substeps, config.model.friction ? "on" : "off");
+              sim::dynamics::to_string(config.method), config.substeps, config.model.friction ? "on" : "off");
 
   if (virtual_mode) {
     run.duration_s = duration_s >= 0 ? duration_s : run.move_time_s + 1.0;

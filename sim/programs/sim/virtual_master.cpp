@@ -100,7 +100,7 @@ struct Feedback {
 class Runner {
  public:
   Runner(const SimulatedArmConfig& config, const VirtualRunOptions& options)
-      : config_(config), options_(options), model_(panda::make_model(config.model)) {
+      : config_(config), options_(options), model_(dynamics::make_model(config.model)) {
     if (options.trace_path == "-")
       trace_ = stdout;
     else if (!options.trace_path.empty())
@@ -246,12 +246,12 @@ class Runner {
   }
 
   /// One cycle of commands: CiA 402 RPDO1 (+ SYNC per bus), MIT command frames.
-  void send_commands(std::uint16_t controlword, const panda::JointVector& q_ref,
-                     const panda::JointVector& qd_ref) {
+  void send_commands(std::uint16_t controlword, const dynamics::JointVector& q_ref,
+                     const dynamics::JointVector& qd_ref) {
     // Gravity at the measured posture: feed-forward for CST and MIT (the master knows the model).
-    panda::JointVector q_meas;
+    dynamics::JointVector q_meas;
     for (int j = 0; j < 7; ++j) q_meas[j] = feedback_[j].q;
-    rnea(model_, data_, q_meas, panda::JointVector::Zero(), panda::JointVector::Zero());
+    rnea(model_, data_, q_meas, dynamics::JointVector::Zero(), dynamics::JointVector::Zero());
     for (int j = 0; j < 7; ++j) {
       can::Frame f;
       if (mit(j)) {
@@ -290,7 +290,7 @@ class Runner {
       return result;
     }
     // First feedback: CiA 402 TPDOs at a SYNC with controlword 0, MIT replies to "enter motor mode".
-    const panda::JointVector here = arm_->state().q;
+    const dynamics::JointVector here = arm_->state().q;
     for (int j = 0; j < 7; ++j)
       if (mit(j))
         master(j).send(
@@ -303,7 +303,7 @@ class Runner {
       }
     sync_cia402_buses();
     cycle(after_cycle);
-    panda::JointVector start;
+    dynamics::JointVector start;
     for (int j = 0; j < 7; ++j) {
       if (!feedback_[j].seen) {
         std::fprintf(stderr, "loom-sim: no feedback from joint %d\n", j + 1);
@@ -314,7 +314,7 @@ class Runner {
     }
     // CiA 402 enable: shutdown, switch on, enable operation, holding the measured posture.
     for (int cw : {0x06, 0x07, 0x0F}) {
-      send_commands(static_cast<std::uint16_t>(cw), start, panda::JointVector::Zero());
+      send_commands(static_cast<std::uint16_t>(cw), start, dynamics::JointVector::Zero());
       cycle(after_cycle);
     }
     for (int j = 0; j < 7; ++j)
@@ -324,7 +324,7 @@ class Runner {
         result.exit_code = 1;
         return result;
       }
-    const panda::JointVector target = options_.has_target ? options_.target : start;
+    const dynamics::JointVector target = options_.has_target ? options_.target : start;
     const std::uint64_t t_start = now_;
     const auto t_end = static_cast<std::uint64_t>(options_.duration_s * 1e9);
     const auto silent_at =
@@ -345,8 +345,8 @@ class Runner {
           std::clamp(Scalar(now_ - t_start) * 1e-9 / std::max(options_.move_time_s, 1e-9), 0.0, 1.0);
       const double blend = 3 * s * s - 2 * s * s * s,
                    rate = 6 * s * (1 - s) / std::max(options_.move_time_s, 1e-9);
-      const panda::JointVector q_ref = start + blend * (target - start);
-      const panda::JointVector qd_ref = rate * (target - start);
+      const dynamics::JointVector q_ref = start + blend * (target - start);
+      const dynamics::JointVector qd_ref = rate * (target - start);
       if (now_ < silent_at) {
         send_commands(0x0F, q_ref, qd_ref);
       } else if (!announced_silence) {
@@ -406,8 +406,8 @@ class Runner {
   std::vector<std::unique_ptr<InProcessBus>> buses_;
   std::vector<std::unique_ptr<TracingBus>> master_, arm_side_;
   std::unique_ptr<SimulatedArm> arm_;
-  panda::Model model_;
-  panda::Data data_;
+  dynamics::Model model_;
+  dynamics::Data data_;
   std::array<Scalar, 7> mass_diag_{};
   std::array<Feedback, 7> feedback_{};
   std::array<bool, 7> sdo_ok_{};

@@ -14,7 +14,7 @@ namespace loom::sim::program {
 
 struct VirtualRunOptions {
   bool has_target = false;
-  panda::JointVector target = panda::JointVector::Zero();  ///< rad; default: hold the start posture
+  dynamics::JointVector target = dynamics::JointVector::Zero();  ///< rad; default: hold the start posture
   double move_time_s = 2.0;     ///< smooth (cubic) step from the start posture to the target
   double silent_at_s = -1;      ///< from this simulated time on the master sends nothing (< 0: never)
   double duration_s = 3.0;      ///< simulated seconds

@@ -14,21 +14,21 @@ using namespace loom;
 using namespace loom::sim;
 
 namespace {
-const panda::JointVector ready = (panda::JointVector() << 0, -0.785, 0, -2.356, 0, 1.571, 0.785).finished();
+const dynamics::JointVector ready = (dynamics::JointVector() << 0, -0.785, 0, -2.356, 0, 1.571, 0.785).finished();
 
 // Dynamics only: 10 substeps of 0.1 ms (one simulated ms), zero torque.
-void BM_loom_dynamics_1ms(benchmark::State& st, IntegrationMethod method) {
-  const panda::Model model = panda::make_model();
-  panda::Data data;
-  ChainState<7> s{ready, panda::JointVector::Zero()};
+void BM_loom_dynamics_1ms(benchmark::State& st, dynamics::IntegrationMethod method) {
+  const dynamics::Model model = dynamics::make_model();
+  dynamics::Data data;
+  dynamics::ChainState<7> s{ready, dynamics::JointVector::Zero()};
   for (auto _ : st) {
-    integrate_cycle(model, data, s, panda::JointVector::Zero(), 1e-3, 10, method);
+    dynamics::integrate_cycle(model, data, s, dynamics::JointVector::Zero(), 1e-3, 10, method);
     benchmark::DoNotOptimize(s.q.data());
-    if (st.iterations() % 500 == 0) s = ChainState<7>{ready, panda::JointVector::Zero()};  // stay in range
+    if (st.iterations() % 500 == 0) s = dynamics::ChainState<7>{ready, dynamics::JointVector::Zero()};  // stay in range
   }
 }
-BENCHMARK_CAPTURE(BM_loom_dynamics_1ms, euler, IntegrationMethod::semi_implicit_euler);
-BENCHMARK_CAPTURE(BM_loom_dynamics_1ms, rk4, IntegrationMethod::rk4);
+BENCHMARK_CAPTURE(BM_loom_dynamics_1ms, euler, dynamics::IntegrationMethod::semi_implicit_euler);
+BENCHMARK_CAPTURE(BM_loom_dynamics_1ms, rk4, dynamics::IntegrationMethod::rk4);
 
 // The whole simulated ms: master RPDOs + SYNC over the virtual bus, 7 drives (CSP PID at every
 // substep), TPDOs back, 10 Euler substeps.
@@ -36,10 +36,10 @@ void BM_loom_full_cycle_1ms(benchmark::State& st) {
   simtest::LockstepHarness h{SimulatedArmConfig{}};
   h.arm().power_on();
   h.configure();
-  h.cycle(0x00, h.arm().state().q, panda::JointVector::Zero());
-  const panda::JointVector hold = h.feedback_position();
+  h.cycle(0x00, h.arm().state().q, dynamics::JointVector::Zero());
+  const dynamics::JointVector hold = h.feedback_position();
   h.enable(hold);
-  for (auto _ : st) h.cycle(0x0F, hold, panda::JointVector::Zero());
+  for (auto _ : st) h.cycle(0x0F, hold, dynamics::JointVector::Zero());
 }
 BENCHMARK(BM_loom_full_cycle_1ms);
 

@@ -1,17 +1,13 @@
-// Bus plan: worst-case frame bit counts, per-bus utilisation, refusal above the limit.
+// Bus plan: worst-case frame bit counts, per-bus utilisation, refusal above the limit
+// (on a small robot of the test's own; the Panda's plan: tests/platform/controller).
 #include "loom/platform/busplan/busplan.hpp"
 
 #include <doctest/doctest.h>
-
-#include <limits>
 
 #include "loom/platform/busplan/joint_config.hpp"
 
 using namespace loom;
 using namespace loom::busplan;
-
-// Utilisation is busy_ns / cycle_ns in loom::Scalar: a few ulps of it.
-static const double scalar_tol = 8 * static_cast<double>(std::numeric_limits<Scalar>::epsilon());
 
 TEST_CASE("classic frame bit counts: 8 data bytes take 111 bits unstuffed and 135 worst case") {
   CHECK(classic_frame_bits_unstuffed(8) == 111);
@@ -33,53 +29,44 @@ TEST_CASE("FD frame bits: nominal and data phase, CRC-17 up to 16 bytes and CRC-
   CHECK(frame_time_ns(FrameSpec{8, false, false}, fd) == 135'000);
 }
 
-TEST_CASE("seven joints with one command and one reply on one classic 1 Mbit/s bus need 1.6-1.9 ms") {
-  PandaBusConfig mit1 = make_panda_config(1, false, Protocol::mit);
-  const auto p = compute_plan(mit1);
-  CHECK_FALSE(p.fits());
-  CHECK(p.status == PlanStatus::over_limit);
-  CHECK(p.buses[0].frames_per_cycle == 14);
-  CHECK(p.buses[0].busy_ns == 14 * 135'000);                        // 1.89 ms worst case
-  CHECK(14 * classic_frame_bits_unstuffed(8) * 1000 == 1'554'000);  // 1.55 ms without stuffing
+// A robot of this test's own: four CiA 402 FD joints, two on each of two FD buses.
+static RobotBusConfig<4, 2> two_bus_robot() {
+  RobotBusConfig<4, 2> c;
+  c.bus_count = 2;
+  c.buses[0] = BusConfig{"a", 1'000'000, 5'000'000, true};
+  c.buses[1] = BusConfig{"b", 1'000'000, 5'000'000, true};
+  c.joint_count = 4;
+  for (std::size_t j = 0; j < 4; ++j) {
+    c.joints[j].bus = static_cast<std::uint8_t>(j / 2);
+    c.joints[j].drive.node_id = static_cast<std::uint8_t>(j + 1);
+    c.joints[j].drive.fd = true;
+  }
+  return c;
 }
 
-TEST_CASE("the default Panda plan fits under 70 % on both buses and one or two classic buses do not") {
-  const auto p = compute_plan(panda_default_config());
+TEST_CASE("a plan's load per bus: two FD joints and SYNC take 28.6 % of a 1 ms cycle") {
+  const auto p = compute_plan(two_bus_robot());
   REQUIRE(p.fits());
-  REQUIRE(p.bus_count == 2);
-  CHECK(p.buses[0].joints == 4);
-  CHECK(p.buses[1].joints == 3);
-  CHECK(p.buses[0].frames_per_cycle == 9);  // 4 x (RPDO + TPDO) + SYNC
-  CHECK(p.buses[1].frames_per_cycle == 7);
+  CHECK(p.buses[0].frames_per_cycle == 5);  // 2 x (RPDO + TPDO) + SYNC
   // RPDO 6 bytes FD: 33 us + 94 bits at 5 Mbit/s; TPDO 12 bytes: 33 us + 154 bits; SYNC 55 us.
-  CHECK(p.buses[0].busy_ns == 4 * (33'000 + 94 * 200 + 33'000 + 154 * 200) + 55'000);
-  CHECK(p.buses[0].utilization == doctest::Approx(0.5174).epsilon(scalar_tol));
-  CHECK(p.buses[1].utilization == doctest::Approx(0.4018).epsilon(scalar_tol));
-  CHECK_FALSE(compute_plan(make_panda_config(1, false)).fits());
-  CHECK_FALSE(compute_plan(make_panda_config(2, false)).fits());
-  CHECK_FALSE(compute_plan(make_panda_config(1, true)).fits());  // one FD bus: 86.4 %
-  // Classic CiA 402 needs 3 frames per joint (RPDO + 2 TPDOs): even 2 joints per bus are 74.5 %.
-  const auto classic4 = compute_plan(make_panda_config(4, false));
-  CHECK_FALSE(classic4.fits());
-  CHECK(classic4.buses[0].busy_ns == 2 * 3 * 115'000 + 55'000);
-  // MIT mode (2 frames per joint, no SYNC) on four classic buses fits: 2 x 2 x 135 us = 54 %.
-  CHECK(compute_plan(make_panda_config(4, false, Protocol::mit)).fits());
+  CHECK(p.buses[0].busy_ns == 2 * (33'000 + 94 * 200 + 33'000 + 154 * 200) + 55'000);
+  CHECK(p.buses[1].busy_ns == p.buses[0].busy_ns);
 }
 
 TEST_CASE("the limit is configurable and plans with bad assignments are refused with their reason") {
-  CHECK_FALSE(compute_plan(panda_default_config(), Scalar(0.5)).fits());
-  CHECK(compute_plan(panda_default_config(), Scalar(0.5)).offending_bus == 0);
-  PandaBusConfig c = panda_default_config();
-  c.joints[6].bus = 3;
+  CHECK_FALSE(compute_plan(two_bus_robot(), Scalar(0.2)).fits());
+  CHECK(compute_plan(two_bus_robot(), Scalar(0.2)).offending_bus == 0);
+  auto c = two_bus_robot();
+  c.joints[3].bus = 3;
   CHECK(compute_plan(c).status == PlanStatus::joint_on_missing_bus);
-  CHECK(compute_plan(c).offending_joint == 6);
-  c = panda_default_config();
+  CHECK(compute_plan(c).offending_joint == 3);
+  c = two_bus_robot();
   c.buses[1].fd = false;
   CHECK(compute_plan(c).status == PlanStatus::fd_joint_on_classic_bus);
-  c = panda_default_config();
+  c = two_bus_robot();
   c.buses[0].bitrate = 0;
   CHECK(compute_plan(c).status == PlanStatus::invalid_bitrate);
-  c = panda_default_config();
+  c = two_bus_robot();
   c.cycle_ns = 0;
   CHECK(compute_plan(c).status == PlanStatus::invalid_cycle);
   c.bus_count = 0;
@@ -87,7 +74,7 @@ TEST_CASE("the limit is configurable and plans with bad assignments are refused 
 }
 
 TEST_CASE("the SYNC counter adds one byte to the SYNC frame") {
-  PandaBusConfig c = panda_default_config();
+  auto c = two_bus_robot();
   const auto base = compute_plan(c);
   c.sync_counter = true;
   const auto counted = compute_plan(c);

@@ -1,5 +1,8 @@
 # tests/platform/controller: the Panda controller (issue 8) in lockstep
 # against ideal drives, its allocation count, and the loom-panda CLI.
+# The Panda's bus plan: every build, the Cortex-M7 included (portable).
+loom_add_doctest(test_platform_panda_bus_plan SOURCES panda_bus_plan_test.cpp LIBS loom::panda_bus_plan
+                 LABELS portable)
 if(NOT TARGET loom::controller)
   return()
 endif()

@@ -14,7 +14,7 @@ TEST_CASE("a full lockstep run from start() to the quick stop allocates nothing"
   test::IdealDrivesConfig dc;
   for (int j = 0; j < 7; ++j) dc.q0[static_cast<std::size_t>(j)] = model.default_configurations[2](j);
   Lockstep<test::IdealDrives, test::IdealDrivesConfig> h(model, ControllerOptions{},
-                                                         busplan::panda_default_config(), dc);
+                                                         controller::panda_default_config(), dc);
   std::array<Target, 2> targets{};
   REQUIRE(make_cubby_target(model.scene, "front-mid-left", targets[0]));
   REQUIRE(make_cubby_target(model.scene, "front-low-center", targets[1]));

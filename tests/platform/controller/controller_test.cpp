@@ -47,7 +47,7 @@ TEST_CASE(
   const auto& model = shared_model();
   ControllerOptions opt;
   opt.stop_after_last_target = false;
-  Harness h(model, opt, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, opt, controller::panda_default_config(), drives_at_front(model));
   h.start();
   int cycles = 0;
   while (h.controller().phase() != Phase::running && !h.controller().finished() && cycles < 3000) {
@@ -60,7 +60,7 @@ TEST_CASE(
     CHECK(h.drives().drive(j).nmt == canopen::NmtState::operational);
     CHECK(
         h.drives().drive(j).sdo_writes ==
-        cia402::make_startup_writes(busplan::panda_default_config().joints[static_cast<std::size_t>(j)].drive)
+        cia402::make_startup_writes(controller::panda_default_config().joints[static_cast<std::size_t>(j)].drive)
             .count);
     CHECK(h.controller().drive(j).status() == cia402::DriveMachineStatus::reached);
     // The controller measures what the drive holds (one encoder count: 6e-6 rad).
@@ -85,7 +85,7 @@ struct TourResult {
 TourResult run_tour(std::initializer_list<const char*> names, std::uint64_t max_cycles) {
   const auto& model = shared_model();
   ControllerOptions opt;
-  Harness h(model, opt, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, opt, controller::panda_default_config(), drives_at_front(model));
   const std::vector<Target> targets = tour(model, names);
   REQUIRE(h.controller().set_targets(targets));
   h.start();
@@ -151,7 +151,7 @@ TEST_CASE("a drive that never answers gives a clear start-up failure naming it, 
   dc.silent_joint = 4;  // panda_joint5, node 5 on bus 1
   ControllerOptions opt;
   opt.boot_timeout_ns = 200'000'000;
-  Harness h(model, opt, busplan::panda_default_config(), dc);
+  Harness h(model, opt, controller::panda_default_config(), dc);
   h.start();
   const std::uint64_t cycles = h.run(5'000);
   const ControllerReport& r = h.controller().report();
@@ -178,7 +178,7 @@ TEST_CASE(
     panda::CubbyFabricParams params;
     params.desired_speed_m_s = Scalar(speed);
     const panda::CubbyFabricModel model = panda::make_cubby_fabric_model({}, params);
-    Harness h(model, ControllerOptions{}, busplan::panda_default_config(), drives_at_front(model));
+    Harness h(model, ControllerOptions{}, controller::panda_default_config(), drives_at_front(model));
     REQUIRE(h.controller().set_targets(tour(model, {"left-high"})));
     h.start();
     h.run(100);
@@ -193,7 +193,7 @@ TEST_CASE(
   panda::CubbyFabricParams params;
   params.desired_speed_m_s = Scalar(max_execution_speed_m_s);
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model({}, params);
-  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, ControllerOptions{}, controller::panda_default_config(), drives_at_front(model));
   REQUIRE(h.controller().set_targets(tour(model, {"left-high"})));
   h.start();
   h.run(10);
@@ -205,7 +205,7 @@ TEST_CASE("a drive that aborts its start-up writes gives a start-up failure with
   const auto& model = shared_model();
   test::IdealDrivesConfig dc = drives_at_front(model);
   dc.refuse_sdo_joint = 2;
-  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), dc);
+  Harness h(model, ControllerOptions{}, controller::panda_default_config(), dc);
   h.start();
   h.run(5'000);
   const ControllerReport& r = h.controller().report();
@@ -253,7 +253,7 @@ TEST_CASE("a lost NMT reset is sent again to each drive that missed it after the
   const auto& model = shared_model();
   ControllerOptions opt;
   opt.stop_after_last_target = false;
-  Harness h(model, opt, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, opt, controller::panda_default_config(), drives_at_front(model));
   h.start();
   lose_first_frame(h, 1, canopen::cob::nmt, 0);
   run_to_running(h);
@@ -270,7 +270,7 @@ TEST_CASE("a lost boot-up message gets its drive a second NMT reset: start-up su
   const auto& model = shared_model();
   ControllerOptions opt;
   opt.stop_after_last_target = false;
-  Harness h(model, opt, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, opt, controller::panda_default_config(), drives_at_front(model));
   h.start();
   // The power-on boot-ups were delivered in start(); the next one of node 3 answers the reset.
   lose_first_frame(h, 0, canopen::heartbeat_cob_id(3), 1);
@@ -288,7 +288,7 @@ namespace {
 /// lockstep bus): every one, or only the first (`once`).
 template <class H>
 void lose_sdo_responses(H& h, std::uint8_t node, bool once) {
-  const std::size_t b = busplan::panda_default_config().joints[node - 1u].bus;
+  const std::size_t b = controller::panda_default_config().joints[node - 1u].bus;
   can::FaultConfig f;
   f.drop_ppm = 1'000'000;
   f.id_mask = 0x7FF;
@@ -306,7 +306,7 @@ TEST_CASE("a lost SDO start-up response is retried after the timeout: start-up s
   const auto& model = shared_model();
   ControllerOptions opt;
   opt.stop_after_last_target = false;
-  Harness h(model, opt, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, opt, controller::panda_default_config(), drives_at_front(model));
   h.start();
   lose_sdo_responses(h, 3, true);
   int cycles = 0;
@@ -329,7 +329,7 @@ TEST_CASE("a lost SDO start-up response is retried after the timeout: start-up s
 TEST_CASE("a drive whose SDO answers are all lost fails the start-up after 1 + sdo_max_retries attempts") {
   const auto& model = shared_model();
   ControllerOptions opt;
-  Harness h(model, opt, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, opt, controller::panda_default_config(), drives_at_front(model));
   h.start();
   lose_sdo_responses(h, 3, false);
   const std::uint64_t cycles = h.run(5'000);
@@ -356,7 +356,7 @@ TEST_CASE(
     "re-configuration counted") {
   const auto& model = shared_model();
   const auto writes = static_cast<std::uint32_t>(
-      cia402::make_startup_writes(busplan::panda_default_config().joints[3].drive).count);
+      cia402::make_startup_writes(controller::panda_default_config().joints[3].drive).count);
   for (const std::uint32_t k : {1u, 7u, writes - 1, writes}) {
     CAPTURE(k);
     test::IdealDrivesConfig dc = drives_at_front(model);
@@ -364,7 +364,7 @@ TEST_CASE(
     dc.reboot_after_writes = k;
     ControllerOptions opt;
     opt.stop_after_last_target = false;
-    Harness h(model, opt, busplan::panda_default_config(), dc);
+    Harness h(model, opt, controller::panda_default_config(), dc);
     h.start();
     run_to_running(h);
     const ControllerReport& r = h.controller().report();
@@ -394,7 +394,7 @@ TEST_CASE("a drive that keeps rebooting during its SDO configuration fails the s
   dc.reboot_after_writes = 2;
   dc.reboots = 100;
   ControllerOptions opt;
-  Harness h(model, opt, busplan::panda_default_config(), dc);
+  Harness h(model, opt, controller::panda_default_config(), dc);
   h.start();
   h.run(5'000);
   const ControllerReport& r = h.controller().report();
@@ -417,13 +417,13 @@ TEST_CASE("a drive that keeps rebooting during its SDO configuration fails the s
 TEST_CASE("a drive that reboots on its NMT start, while the drives enable, is configured and started again") {
   const auto& model = shared_model();
   const auto writes = static_cast<std::uint32_t>(
-      cia402::make_startup_writes(busplan::panda_default_config().joints[1].drive).count);
+      cia402::make_startup_writes(controller::panda_default_config().joints[1].drive).count);
   test::IdealDrivesConfig dc = drives_at_front(model);
   dc.reboot_joint = 1;  // panda_joint2, node 2 on bus 0
   dc.reboot_at_nmt_start = true;
   ControllerOptions opt;
   opt.stop_after_last_target = false;
-  Harness h(model, opt, busplan::panda_default_config(), dc);
+  Harness h(model, opt, controller::panda_default_config(), dc);
   h.start();
   run_to_running(h);
   const ControllerReport& r = h.controller().report();
@@ -442,7 +442,7 @@ TEST_CASE("a drive that reboots on its NMT start, while the drives enable, is co
 
   // Rebooting on every start: named failure after sdo_max_reconfigurations, the others quick-stopped.
   dc.reboots = 100;
-  Harness g(model, opt, busplan::panda_default_config(), dc);
+  Harness g(model, opt, controller::panda_default_config(), dc);
   g.start();
   g.run(5'000);
   const ControllerReport& f = g.controller().report();
@@ -457,7 +457,7 @@ TEST_CASE("a drive that reboots on its NMT start, while the drives enable, is co
 
 TEST_CASE("a stop request while moving decelerates within the limits and quick-stops every drive") {
   const auto& model = shared_model();
-  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, ControllerOptions{}, controller::panda_default_config(), drives_at_front(model));
   const std::vector<Target> targets = tour(model, {"left-high"});
   REQUIRE(h.controller().set_targets(targets));
   h.start();
@@ -494,7 +494,7 @@ TEST_CASE("a stop request while moving decelerates within the limits and quick-s
 
 TEST_CASE("a stop request during bring-up finishes without enabling any drive") {
   const auto& model = shared_model();
-  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, ControllerOptions{}, controller::panda_default_config(), drives_at_front(model));
   h.start();
   for (int k = 0; k < 5; ++k) h.step();
   REQUIRE(h.controller().phase() == Phase::configuring);
@@ -507,7 +507,7 @@ TEST_CASE("a stop request during bring-up finishes without enabling any drive") 
 
 TEST_CASE("unexpected frames are counted per bus and change nothing: the tour completes as without them") {
   const auto& model = shared_model();
-  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, ControllerOptions{}, controller::panda_default_config(), drives_at_front(model));
   const std::vector<Target> targets = tour(model, {"front-mid-left"});
   REQUIRE(h.controller().set_targets(targets));
   h.start();
@@ -545,7 +545,7 @@ TEST_CASE("duplicated frames of a drive are counted as duplicates, dropped, and 
   const auto& model = shared_model();
   const std::vector<Target> targets = tour(model, {"front-mid-left"});
   auto run = [&](bool duplicate, std::uint64_t& injected, std::array<Scalar, 7>& q_end) {
-    Harness h(model, ControllerOptions{}, busplan::panda_default_config(), drives_at_front(model));
+    Harness h(model, ControllerOptions{}, controller::panda_default_config(), drives_at_front(model));
     REQUIRE(h.controller().set_targets(targets));
     if (duplicate) {
       can::FaultConfig f;
@@ -585,7 +585,7 @@ TEST_CASE(
   const auto& model = shared_model();
   test::IdealDrivesConfig dc = drives_at_front(model);
   dc.stuck_joint = 6;  // panda_joint7 ignores its controlwords
-  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), dc);
+  Harness h(model, ControllerOptions{}, controller::panda_default_config(), dc);
   h.start();
   h.run(5'000);
   const ControllerReport& r = h.controller().report();
@@ -604,7 +604,7 @@ TEST_CASE(
     "holds, and the next target is reached") {
   const auto& model = shared_model();
   ControllerOptions opt;
-  Harness h(model, opt, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, opt, controller::panda_default_config(), drives_at_front(model));
   const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
   std::vector<Target> targets;
   targets.push_back(make_point_target(model.scene, Vec<3>(1.5, 0, 0.5)));  // 1.51 m from the shoulder

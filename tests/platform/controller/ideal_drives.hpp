@@ -12,7 +12,6 @@
 #include <cstdint>
 #include <span>
 
-#include "loom/platform/busplan/joint_config.hpp"
 #include "loom/platform/can/bus.hpp"
 #include "loom/platform/canopen/nmt.hpp"
 #include "loom/platform/canopen/sdo.hpp"
@@ -20,11 +19,12 @@
 #include "loom/platform/cia402/cyclic.hpp"
 #include "loom/platform/cia402/objects.hpp"
 #include "loom/platform/cia402/statusword.hpp"
+#include "loom/platform/controller/panda_bus_plan.hpp"
 
 namespace loom::test {
 
 struct IdealDrivesConfig {
-  busplan::PandaBusConfig buses = busplan::panda_default_config();
+  controller::PandaBusConfig buses = controller::panda_default_config();
   std::array<Scalar, 7> q0{};  ///< initial joint positions, rad
   std::uint64_t period_ns = 1'000'000;
   int silent_joint = -1;      ///< this joint's drive never answers anything (0-based)
@@ -215,7 +215,7 @@ class IdealDrives {
   }
 
   IdealDrivesConfig config_;
-  std::array<can::Bus*, busplan::panda_max_buses> buses_{};
+  std::array<can::Bus*, controller::panda_max_buses> buses_{};
   std::array<Drive, 7> drives_{};
   std::uint64_t now_ns_ = 0;
 };

@@ -12,7 +12,7 @@ using SimHarness = Lockstep<sim::SimulatedArm, sim::SimulatedArmConfig>;  // the
 
 inline sim::SimulatedArmConfig arm_config(const panda::CubbyFabricModel& model) {
   sim::SimulatedArmConfig c;
-  c.buses = busplan::panda_default_config();  // the controller's plan: two CAN FD buses
+  c.buses = controller::panda_default_config();  // the controller's plan: two CAN FD buses
   for (int j = 0; j < 7; ++j) c.q0(j) = model.default_configurations[2](j);
   return c;
 }

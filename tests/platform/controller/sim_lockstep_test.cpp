@@ -19,7 +19,7 @@ TEST_CASE(
     "against the simulated arm: bring-up enables all seven virtual drives and a cubby is reached within 1 "
     "cm") {
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
-  SimHarness h(model, ControllerOptions{}, busplan::panda_default_config(), arm_config(model));
+  SimHarness h(model, ControllerOptions{}, controller::panda_default_config(), arm_config(model));
   std::array<Target, 2> targets{};
   REQUIRE(make_cubby_target(model.scene, "front-mid-left", targets[0]));
   REQUIRE(make_cubby_target(model.scene, "left-high", targets[1]));
@@ -59,7 +59,7 @@ TEST_CASE(
     "against the simulated arm: a drive fault mid-motion stops the arm and quick-stops the drives, naming "
     "the joint") {
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
-  SimHarness h(model, ControllerOptions{}, busplan::panda_default_config(), arm_config(model));
+  SimHarness h(model, ControllerOptions{}, controller::panda_default_config(), arm_config(model));
   std::array<Target, 1> targets{};
   REQUIRE(make_cubby_target(model.scene, "left-high", targets[0]));
   REQUIRE(h.controller().set_targets(targets));

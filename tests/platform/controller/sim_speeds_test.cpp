@@ -28,7 +28,7 @@ TEST_CASE(
     panda::CubbyFabricParams params;
     params.desired_speed_m_s = Scalar(v);
     const panda::CubbyFabricModel model = panda::make_cubby_fabric_model({}, params);
-    auto h = std::make_unique<SimHarness>(model, ControllerOptions{}, busplan::panda_default_config(),
+    auto h = std::make_unique<SimHarness>(model, ControllerOptions{}, controller::panda_default_config(),
                                           arm_config(model));
     std::array<Target, 5> targets{};
     for (std::size_t i = 0; i < targets.size(); ++i)

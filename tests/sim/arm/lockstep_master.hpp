@@ -82,8 +82,8 @@ class LockstepHarness {
     return failures;
   }
   /// One lockstep cycle: RPDO per joint (controlword + target), SYNC on both buses, feedback back.
-  bool cycle(std::uint16_t controlword, const panda::JointVector& target_rad,
-             const panda::JointVector& torque_Nm) {
+  bool cycle(std::uint16_t controlword, const dynamics::JointVector& target_rad,
+             const dynamics::JointVector& torque_Nm) {
     for (int j = 0; j < 7; ++j) {
       const cia402::DriveConfig& dc = config_.buses.joints[j].drive;
       const cia402::CyclicMapping m = cia402::command_mapping(dc);
@@ -123,8 +123,8 @@ class LockstepHarness {
       }
     }
   }
-  panda::JointVector feedback_position() const {
-    panda::JointVector q;
+  dynamics::JointVector feedback_position() const {
+    dynamics::JointVector q;
     for (int j = 0; j < 7; ++j) q[j] = feedback[j].position / config_.buses.joints[j].drive.counts_per_rad;
     return q;
   }
@@ -136,9 +136,9 @@ class LockstepHarness {
       for (const can::Frame& f : drain(b)) decode_feedback(f);
   }
   /// Shutdown, switch on, enable operation, holding the current feedback position.
-  void enable(const panda::JointVector& hold) {
+  void enable(const dynamics::JointVector& hold) {
     for (int cw : {0x06, 0x07, 0x0F, 0x0F})
-      cycle(static_cast<std::uint16_t>(cw), hold, panda::JointVector::Zero());
+      cycle(static_cast<std::uint16_t>(cw), hold, dynamics::JointVector::Zero());
   }
 
   std::array<JointFeedbackRaw, 7> feedback{};

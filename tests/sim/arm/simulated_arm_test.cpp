@@ -19,7 +19,7 @@ TEST_CASE("drives accept the cia402 start-up SDO writes, enable, and report oper
   simtest::LockstepHarness h{SimulatedArmConfig{}};
   h.arm().power_on();
   CHECK(h.configure() == 0);
-  h.cycle(0x00, h.arm().state().q, panda::JointVector::Zero());
+  h.cycle(0x00, h.arm().state().q, dynamics::JointVector::Zero());
   h.enable(h.feedback_position());
   for (int j = 0; j < 7; ++j) {
     CHECK(operation_enabled(h.feedback[j].statusword));
@@ -35,7 +35,7 @@ TEST_CASE("lockstep: simulated time advances exactly one cycle per SYNC and not 
   const std::uint64_t t0 = h.arm().time_ns();
   for (int k = 0; k < 5; ++k) h.exchange();  // no SYNC
   CHECK(h.arm().time_ns() == t0);
-  for (int k = 0; k < 5; ++k) CHECK(h.cycle(0x00, h.arm().state().q, panda::JointVector::Zero()));
+  for (int k = 0; k < 5; ++k) CHECK(h.cycle(0x00, h.arm().state().q, dynamics::JointVector::Zero()));
   CHECK(h.arm().time_ns() == t0 + 5'000'000);
 }
 
@@ -43,15 +43,15 @@ TEST_CASE("CSP: a 0.2 rad joint-4 move over 1 s is tracked within 10 mrad and en
   simtest::LockstepHarness h{SimulatedArmConfig{}};
   h.arm().power_on();
   h.configure();
-  h.cycle(0x00, h.arm().state().q, panda::JointVector::Zero());
-  const panda::JointVector start = h.feedback_position();
+  h.cycle(0x00, h.arm().state().q, dynamics::JointVector::Zero());
+  const dynamics::JointVector start = h.feedback_position();
   h.enable(start);
   double worst = 0;
-  panda::JointVector target = start;
+  dynamics::JointVector target = start;
   for (int k = 0; k < 1500; ++k) {
     const double s = std::min(1.0, k / 1000.0);
     target[3] = start[3] + 0.2 * (3 * s * s - 2 * s * s * s);  // smooth step
-    h.cycle(0x0F, target, panda::JointVector::Zero());
+    h.cycle(0x0F, target, dynamics::JointVector::Zero());
     worst = std::max(worst, (h.arm().state().q - target).cwiseAbs().maxCoeff());
   }
   const double final_error = (h.arm().state().q - target).cwiseAbs().maxCoeff();
@@ -70,10 +70,10 @@ TEST_CASE("CST: zero torque with gravity makes the arm fall; the drive reports t
   simtest::LockstepHarness h{c};
   h.arm().power_on();
   CHECK(h.configure() == 0);
-  h.cycle(0x00, h.arm().state().q, panda::JointVector::Zero());
-  const panda::JointVector q0 = h.arm().state().q;
-  for (int cw : {0x06, 0x07, 0x0F}) h.cycle(static_cast<std::uint16_t>(cw), q0, panda::JointVector::Zero());
-  for (int k = 0; k < 100; ++k) h.cycle(0x0F, q0, panda::JointVector::Zero());
+  h.cycle(0x00, h.arm().state().q, dynamics::JointVector::Zero());
+  const dynamics::JointVector q0 = h.arm().state().q;
+  for (int cw : {0x06, 0x07, 0x0F}) h.cycle(static_cast<std::uint16_t>(cw), q0, dynamics::JointVector::Zero());
+  for (int k = 0; k < 100; ++k) h.cycle(0x0F, q0, dynamics::JointVector::Zero());
   CHECK((h.arm().state().q - q0).cwiseAbs().maxCoeff() > 0.01);
   CHECK(h.arm().drive(0).mode() == 10);
 }
@@ -84,10 +84,10 @@ TEST_CASE("watchdog: when SYNC stops the drives quick-stop, then fault with EMCY
   simtest::LockstepHarness h{c};
   h.arm().power_on();
   h.configure();
-  h.cycle(0x00, h.arm().state().q, panda::JointVector::Zero());
+  h.cycle(0x00, h.arm().state().q, dynamics::JointVector::Zero());
   h.enable(h.feedback_position());
-  for (int k = 0; k < 10; ++k) h.cycle(0x0F, h.feedback_position(), panda::JointVector::Zero());
-  const panda::JointVector q_stop = h.arm().state().q;
+  for (int k = 0; k < 10; ++k) h.cycle(0x0F, h.feedback_position(), dynamics::JointVector::Zero());
+  const dynamics::JointVector q_stop = h.arm().state().q;
   for (int k = 0; k < 20; ++k) h.silent_cycle();
   for (int j = 0; j < 7; ++j) CHECK(h.arm().drive(j).state() == cia402::DriveState::fault);
   int sync_lost = 0;
@@ -102,17 +102,17 @@ TEST_CASE("injected drive fault at t raises EMCY 0xFF00 on that node only; fault
   simtest::LockstepHarness h{SimulatedArmConfig{}};
   h.arm().power_on();
   h.configure();
-  h.cycle(0x00, h.arm().state().q, panda::JointVector::Zero());
+  h.cycle(0x00, h.arm().state().q, dynamics::JointVector::Zero());
   h.enable(h.feedback_position());
   h.arm().drive(2).faults().fault_at_ns = h.arm().time_ns() + 5'000'000;
-  for (int k = 0; k < 10; ++k) h.cycle(0x0F, h.feedback_position(), panda::JointVector::Zero());
+  for (int k = 0; k < 10; ++k) h.cycle(0x0F, h.feedback_position(), dynamics::JointVector::Zero());
   CHECK(h.emcys.size() == 1);
   if (!h.emcys.empty()) {
     CHECK(h.emcys[0].node == 3);
     CHECK(h.emcys[0].error_code == emcy_code::injected);
   }
   CHECK((h.feedback[2].statusword & cia402::statusword::state_mask) == cia402::statusword::pattern_fault);
-  h.cycle(0x80, h.feedback_position(), panda::JointVector::Zero());  // fault reset (rising edge of bit 7)
+  h.cycle(0x80, h.feedback_position(), dynamics::JointVector::Zero());  // fault reset (rising edge of bit 7)
   h.enable(h.feedback_position());
   CHECK(operation_enabled(h.feedback[2].statusword));
 }
@@ -122,18 +122,18 @@ TEST_CASE(
   simtest::LockstepHarness h{SimulatedArmConfig{}};
   h.arm().power_on();
   h.configure();
-  h.cycle(0x00, h.arm().state().q, panda::JointVector::Zero());
-  const panda::JointVector q = h.feedback_position();
+  h.cycle(0x00, h.arm().state().q, dynamics::JointVector::Zero());
+  const dynamics::JointVector q = h.feedback_position();
   h.enable(q);
   h.arm().drive(3).set_torque_limit(5);  // gravity needs ~20 Nm at the ready pose
   bool faulted = false;
   for (int k = 0; k < 1000 && !faulted; ++k) {
-    h.cycle(0x0F, q, panda::JointVector::Zero());
+    h.cycle(0x0F, q, dynamics::JointVector::Zero());
     CHECK(std::abs(h.arm().applied_torque()[3]) <= 5.0);
     for (const auto& m : h.emcys) faulted |= m.node == 4 && m.error_code == emcy_code::following_error;
   }
   CHECK(faulted);
-  h.cycle(0x0F, q, panda::JointVector::Zero());  // the statusword of the next SYNC shows the fault
+  h.cycle(0x0F, q, dynamics::JointVector::Zero());  // the statusword of the next SYNC shows the fault
   CHECK(std::abs(h.arm().state().q[3] - q[3]) > 0.1);
   CHECK((h.feedback[3].statusword & cia402::statusword::state_mask) == cia402::statusword::pattern_fault);
 }
@@ -142,15 +142,15 @@ TEST_CASE("frozen feedback: the master keeps receiving the value from the freeze
   simtest::LockstepHarness h{SimulatedArmConfig{}};
   h.arm().power_on();
   h.configure();
-  h.cycle(0x00, h.arm().state().q, panda::JointVector::Zero());
-  panda::JointVector q = h.feedback_position();
+  h.cycle(0x00, h.arm().state().q, dynamics::JointVector::Zero());
+  dynamics::JointVector q = h.feedback_position();
   h.enable(q);
   h.arm().drive(4).faults().freeze_at_ns = h.arm().time_ns();
-  h.cycle(0x0F, q, panda::JointVector::Zero());
+  h.cycle(0x0F, q, dynamics::JointVector::Zero());
   const std::int32_t frozen = h.feedback[4].position;
   for (int k = 0; k < 200; ++k) {
     q[4] += 0.001;
-    h.cycle(0x0F, q, panda::JointVector::Zero());
+    h.cycle(0x0F, q, dynamics::JointVector::Zero());
   }
   CHECK(h.feedback[4].position == frozen);
   CHECK(std::abs(h.arm().state().q[4] - q[4]) < 0.01);  // the joint itself moved
@@ -161,12 +161,12 @@ TEST_CASE("lockstep runs are reproducible bit for bit") {
     simtest::LockstepHarness h{SimulatedArmConfig{}};
     h.arm().power_on();
     h.configure();
-    h.cycle(0x00, h.arm().state().q, panda::JointVector::Zero());
-    panda::JointVector q = h.feedback_position();
+    h.cycle(0x00, h.arm().state().q, dynamics::JointVector::Zero());
+    dynamics::JointVector q = h.feedback_position();
     h.enable(q);
     for (int k = 0; k < 300; ++k) {
       q[1] += 0.0002;
-      h.cycle(0x0F, q, panda::JointVector::Zero());
+      h.cycle(0x0F, q, dynamics::JointVector::Zero());
     }
     return h.arm().state();
   };
@@ -184,14 +184,14 @@ TEST_CASE(
   h.arm().set_scene(scene);
   h.arm().power_on();
   h.configure();
-  h.cycle(0x00, h.arm().state().q, panda::JointVector::Zero());
-  panda::JointVector q = h.feedback_position();
+  h.cycle(0x00, h.arm().state().q, dynamics::JointVector::Zero());
+  dynamics::JointVector q = h.feedback_position();
   h.enable(q);
-  for (int k = 0; k < 100; ++k) h.cycle(0x0F, q, panda::JointVector::Zero());
+  for (int k = 0; k < 100; ++k) h.cycle(0x0F, q, dynamics::JointVector::Zero());
   CHECK(h.arm().contacts()->events().empty());
   for (int k = 0; k < 1500; ++k) {  // drive joint 2 forward towards the front shelf at 1 rad/s
     q[1] = std::min(1.2, q[1] + 0.001);
-    h.cycle(0x0F, q, panda::JointVector::Zero());
+    h.cycle(0x0F, q, dynamics::JointVector::Zero());
   }
   CHECK_FALSE(h.arm().contacts()->events().empty());
   if (!h.arm().contacts()->events().empty()) {

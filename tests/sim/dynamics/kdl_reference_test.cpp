@@ -12,16 +12,17 @@
 
 using namespace loom;
 using namespace loom::sim;
+using namespace loom::sim::dynamics;
 
 namespace {
-KDL::Frame to_kdl(const RigidTransform& t) {
+KDL::Frame to_kdl(const dynamics::RigidTransform& t) {
   KDL::Rotation r(t.rotation(0, 0), t.rotation(0, 1), t.rotation(0, 2), t.rotation(1, 0), t.rotation(1, 1),
                   t.rotation(1, 2), t.rotation(2, 0), t.rotation(2, 1), t.rotation(2, 2));
   return KDL::Frame(r, KDL::Vector(t.translation.x(), t.translation.y(), t.translation.z()));
 }
-KDL::RigidBodyInertia to_kdl(const RigidBodyInertia& b) {
+KDL::RigidBodyInertia to_kdl(const dynamics::RigidBodyInertia& b) {
   const Mat3& i = b.inertia_about_com;
-  // KDL's RotationalInertia here is about the centre of mass (RigidBodyInertia ctor argument Ic).
+  // KDL's RotationalInertia here is about the centre of mass (dynamics::RigidBodyInertia ctor argument Ic).
   return KDL::RigidBodyInertia(b.mass, KDL::Vector(b.com.x(), b.com.y(), b.com.z()),
                                KDL::RotationalInertia(i(0, 0), i(1, 1), i(2, 2), i(0, 1), i(0, 2), i(1, 2)));
 }
@@ -31,32 +32,32 @@ KDL::RigidBodyInertia to_kdl(const RigidBodyInertia& b) {
 // RotZ segment with identity tip carrying the link inertia in link frame i.
 KDL::Chain panda_chain() {
   KDL::Chain chain;
-  for (int i = 0; i < panda::dof; ++i) {
+  for (int i = 0; i < dynamics::dof; ++i) {
     chain.addSegment(
-        KDL::Segment(KDL::Joint(KDL::Joint::None), to_kdl(panda::craig_placement(panda::dh_table[i]))));
+        KDL::Segment(KDL::Joint(KDL::Joint::None), to_kdl(dynamics::craig_placement(dynamics::dh_table[i]))));
     chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::RotZ), KDL::Frame::Identity(),
-                                  to_kdl(panda::gaz2019_link_inertia[i])));
+                                  to_kdl(dynamics::gaz2019_link_inertia[i])));
   }
-  chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None), to_kdl(panda::link7_to_hand()),
-                                to_kdl(panda::franka_hand_inertia())));
+  chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None), to_kdl(dynamics::link7_to_hand()),
+                                to_kdl(dynamics::franka_hand_inertia())));
   return chain;
 }
 
-KDL::JntArray to_kdl(const panda::JointVector& v) {
-  KDL::JntArray a(panda::dof);
-  for (int i = 0; i < panda::dof; ++i) a(i) = v[i];
+KDL::JntArray to_kdl(const dynamics::JointVector& v) {
+  KDL::JntArray a(dynamics::dof);
+  for (int i = 0; i < dynamics::dof; ++i) a(i) = v[i];
   return a;
 }
-double max_diff(const KDL::JntArray& a, const panda::JointVector& b) {
+double max_diff(const KDL::JntArray& a, const dynamics::JointVector& b) {
   double m = 0;
-  for (int i = 0; i < panda::dof; ++i) m = std::max(m, std::abs(a(i) - b[i]));
+  for (int i = 0; i < dynamics::dof; ++i) m = std::max(m, std::abs(a(i) - b[i]));
   return m;
 }
 }  // namespace
 
 TEST_CASE("RNEA torques, mass matrix, Coriolis and gravity equal KDL to 1e-9 at 1000 seeded random states") {
-  const panda::Model model = panda::make_model({.with_hand = true, .friction = false});
-  panda::Data data;
+  const dynamics::Model model = dynamics::make_model({.with_hand = true, .friction = false});
+  dynamics::Data data;
   const KDL::Chain chain = panda_chain();
   CHECK(chain.getNrOfJoints() == 7);
   const KDL::Vector gravity(0, 0, -9.81);
@@ -77,9 +78,9 @@ TEST_CASE("RNEA torques, mass matrix, Coriolis and gravity equal KDL to 1e-9 at 
 
     rnea(model, data, s.q, s.qd, s.qdd, true);
     worst_tau = std::max(worst_tau, max_diff(tau_kdl, data.tau));
-    rnea(model, data, s.q, s.qd, panda::JointVector::Zero(), false);
+    rnea(model, data, s.q, s.qd, dynamics::JointVector::Zero(), false);
     worst_coriolis = std::max(worst_coriolis, max_diff(coriolis_kdl, data.tau));
-    rnea(model, data, s.q, panda::JointVector::Zero(), panda::JointVector::Zero(), true);
+    rnea(model, data, s.q, dynamics::JointVector::Zero(), dynamics::JointVector::Zero(), true);
     worst_gravity = std::max(worst_gravity, max_diff(gravity_kdl, data.tau));
     crba(model, data, s.q);
     for (int r = 0; r < 7; ++r)

@@ -12,6 +12,7 @@
 
 using namespace loom;
 using namespace loom::sim;
+using namespace loom::sim::dynamics;
 
 namespace {
 struct MujocoArm {
@@ -38,7 +39,7 @@ struct MujocoArm {
                               model->body_inertia[3 * b + 2]);
       const Eigen::Matrix3d tensor = r.toRotationMatrix() * d.asDiagonal() * r.toRotationMatrix().transpose();
       worst =
-          std::max(worst, (tensor - panda::gaz2019_link_inertia[i].inertia_about_com).cwiseAbs().maxCoeff());
+          std::max(worst, (tensor - dynamics::gaz2019_link_inertia[i].inertia_about_com).cwiseAbs().maxCoeff());
     }
     return worst;
   }
@@ -50,7 +51,7 @@ struct MujocoArm {
     for (int i = 0; i < 7; ++i) {
       const int b = i + 2;
       const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(
-          panda::gaz2019_link_inertia[i].inertia_about_com);
+          dynamics::gaz2019_link_inertia[i].inertia_about_com);
       Eigen::Matrix3d axes = eig.eigenvectors();
       if (axes.determinant() < 0) axes.col(2) = -axes.col(2);
       const Eigen::Quaterniond r(axes);
@@ -65,7 +66,7 @@ struct MujocoArm {
     if (data) mj_deleteData(data);
     if (model) mj_deleteModel(model);
   }
-  void set(const panda::JointVector& q, const panda::JointVector& qd) {
+  void set(const dynamics::JointVector& q, const dynamics::JointVector& qd) {
     for (int i = 0; i < 7; ++i) {
       data->qpos[i] = q[i];
       data->qvel[i] = qd[i];
@@ -87,8 +88,8 @@ TEST_CASE(
   MESSAGE("max |I_mujoco - I| compiled " << compiled << ", after refinement " << refined << " kg m^2");
   CHECK(compiled < 1e-6);
   CHECK(refined < 1e-14);
-  for (int i = 0; i < 7; ++i) CHECK(mj.model->body_mass[i + 2] == panda::gaz2019_link_inertia[i].mass);
-  CHECK(mj.model->body_mass[9] == panda::franka_hand_inertia().mass);
+  for (int i = 0; i < 7; ++i) CHECK(mj.model->body_mass[i + 2] == dynamics::gaz2019_link_inertia[i].mass);
+  CHECK(mj.model->body_mass[9] == dynamics::franka_hand_inertia().mass);
 }
 
 TEST_CASE("mass matrix and bias forces equal MuJoCo to 1e-9 at 1000 seeded random states") {
@@ -97,8 +98,8 @@ TEST_CASE("mass matrix and bias forces equal MuJoCo to 1e-9 at 1000 seeded rando
   if (mj.model == nullptr) return;
   mj.refine_principal_inertia();
   CHECK(mj.model->nv == 7);
-  const panda::Model model = panda::make_model();
-  panda::Data data;
+  const dynamics::Model model = dynamics::make_model();
+  dynamics::Data data;
   simtest::JointStateSampler sampler(2022);
   double worst_mass = 0, worst_bias = 0;
   mjtNum dense[49];
@@ -111,7 +112,7 @@ TEST_CASE("mass matrix and bias forces equal MuJoCo to 1e-9 at 1000 seeded rando
     for (int r = 0; r < 7; ++r)
       for (int c = 0; c < 7; ++c)
         worst_mass = std::max(worst_mass, std::abs(dense[r * 7 + c] - data.mass(r, c)));
-    rnea(model, data, s.q, s.qd, panda::JointVector::Zero(), true);  // C qd + g
+    rnea(model, data, s.q, s.qd, dynamics::JointVector::Zero(), true);  // C qd + g
     for (int i = 0; i < 7; ++i)
       worst_bias = std::max(worst_bias, std::abs(mj.data->qfrc_bias[i] - data.tau[i]));
   }
@@ -127,28 +128,28 @@ TEST_CASE(
   CHECK(mj.model != nullptr);
   if (mj.model == nullptr) return;
   mj.refine_principal_inertia();
-  const panda::Model model = panda::make_model();
-  panda::Data data;
+  const dynamics::Model model = dynamics::make_model();
+  dynamics::Data data;
   struct Case {
-    IntegrationMethod method;
+    dynamics::IntegrationMethod method;
     int mujoco_integrator;
     double tolerance_rad;
   };
   // Both sides integrate the same ODE with the same scheme and step; the differences are
   // round-off (1e-15 per step) amplified by the chaotic motion of a falling 7-link chain.
   // Measured: 6.6e-13 rad (Euler) and 4.9e-13 rad (RK4) after 1 s; asserted with margin.
-  for (const Case c : {Case{IntegrationMethod::semi_implicit_euler, mjINT_EULER, 1e-10},
-                       Case{IntegrationMethod::rk4, mjINT_RK4, 1e-10}}) {
+  for (const Case c : {Case{dynamics::IntegrationMethod::semi_implicit_euler, mjINT_EULER, 1e-10},
+                       Case{dynamics::IntegrationMethod::rk4, mjINT_RK4, 1e-10}}) {
     mj.model->opt.integrator = c.mujoco_integrator;
     mj.model->opt.timestep = 1e-4;
     mj_resetData(mj.model, mj.data);
-    ChainState<7> state;
+    dynamics::ChainState<7> state;
     state.q << 0.3, -0.5, 0.2, -1.8, 0.4, 1.2, -0.6;  // away from singularities; the arm swings freely
     mj.set(state.q, state.qd);
     double worst_q = 0, worst_qd = 0;
     for (int step = 0; step < 10000; ++step) {
       mj_step(mj.model, mj.data);
-      integrate_step(model, data, state, panda::JointVector::Zero(), 1e-4, c.method);
+      integrate_step(model, data, state, dynamics::JointVector::Zero(), 1e-4, c.method);
       for (int i = 0; i < 7; ++i) {
         worst_q = std::max(worst_q, std::abs(mj.data->qpos[i] - state.q[i]));
         worst_qd = std::max(worst_qd, std::abs(mj.data->qvel[i] - state.qd[i]));

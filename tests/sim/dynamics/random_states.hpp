@@ -7,15 +7,15 @@
 namespace loom::sim::simtest {
 
 // Franka docs, "Limits for Panda": q_min, q_max, dq_max (rad, rad/s).
-inline const panda::JointVector q_min =
-    (panda::JointVector() << -2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973).finished();
-inline const panda::JointVector q_max =
-    (panda::JointVector() << 2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973).finished();
-inline const panda::JointVector qd_max =
-    (panda::JointVector() << 2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61).finished();
+inline const dynamics::JointVector q_min =
+    (dynamics::JointVector() << -2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973).finished();
+inline const dynamics::JointVector q_max =
+    (dynamics::JointVector() << 2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973).finished();
+inline const dynamics::JointVector qd_max =
+    (dynamics::JointVector() << 2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61).finished();
 
 struct RandomJointState {
-  panda::JointVector q, qd, qdd, tau;
+  dynamics::JointVector q, qd, qdd, tau;
 };
 
 class JointStateSampler {
@@ -23,7 +23,7 @@ class JointStateSampler {
   explicit JointStateSampler(std::uint64_t seed) : rng_(seed) {}
   RandomJointState next() {
     RandomJointState s;
-    for (int i = 0; i < panda::dof; ++i) {
+    for (int i = 0; i < dynamics::dof; ++i) {
       s.q[i] = uniform(q_min[i], q_max[i]);
       s.qd[i] = uniform(-qd_max[i], qd_max[i]);
       s.qdd[i] = uniform(-10, 10);

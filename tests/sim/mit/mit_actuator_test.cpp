@@ -245,7 +245,7 @@ class MitLockstep {
 
 SimulatedArmConfig mit_config() {
   SimulatedArmConfig c;
-  c.buses = busplan::make_panda_config(2, false, busplan::Protocol::mit);
+  c.buses = controller::make_panda_config(2, false, busplan::Protocol::mit);
   // Joints 1-4 carry the arm: AK10-9 (+-65 Nm); the wrist AK80-9 (+-18 Nm).
   for (int j = 0; j < 4; ++j) c.buses.joints[j].mit_model = mit::Model::ak10_9;
   return c;
@@ -274,28 +274,28 @@ TEST_CASE("MIT lockstep: time advances once every actuator of a bus got its fram
 TEST_CASE("MIT lockstep: a master with gravity feed-forward drives the seven actuators to a target") {
   SimulatedArmConfig config = mit_config();
   MitLockstep h(config);
-  panda::Model model = panda::make_model(config.model);
-  panda::Data data;
+  dynamics::Model model = dynamics::make_model(config.model);
+  dynamics::Data data;
   h.special(mit::SpecialCommand::enter_motor_mode);
   for (int j = 0; j < 7; ++j) CHECK(h.arm().mit_actuator(j).motor_mode());
-  panda::JointVector start;
+  dynamics::JointVector start;
   for (int j = 0; j < 7; ++j) start[j] = h.reply[j].position_rad;
   CHECK((start - h.arm().state().q).cwiseAbs().maxCoeff() < 4e-4);  // 16 bits over 25 rad
-  const panda::JointVector delta = (panda::JointVector() << 0.3, 0.2, -0.3, 0.25, 0.4, -0.3, 0.5).finished();
-  const panda::JointVector target = start + delta;
+  const dynamics::JointVector delta = (dynamics::JointVector() << 0.3, 0.2, -0.3, 0.25, 0.4, -0.3, 0.5).finished();
+  const dynamics::JointVector target = start + delta;
   const std::array<Scalar, 7> kp{400, 400, 400, 400, 60, 60, 30}, kd{5, 5, 5, 5, 1, 1, 0.5};
   double worst = 0;
   for (int k = 0; k < 3000; ++k) {  // 1.5 s smooth step, then 1.5 s holding
     const double s = std::min(1.0, k / 1500.0);
     const double blend = 3 * s * s - 2 * s * s * s, rate = 6 * s * (1 - s) / 1.5;
-    panda::JointVector q_meas, zero = panda::JointVector::Zero();
+    dynamics::JointVector q_meas, zero = dynamics::JointVector::Zero();
     for (int j = 0; j < 7; ++j) q_meas[j] = h.reply[j].position_rad;
     rnea(model, data, q_meas, zero, zero);  // gravity at the measured posture
     std::array<mit::Command, 7> c;
     for (int j = 0; j < 7; ++j)
       c[j] = {start[j] + blend * delta[j], rate * delta[j], kp[j], kd[j], data.tau[j]};
     REQUIRE(h.command(c));
-    const panda::JointVector ref = start + blend * delta;
+    const dynamics::JointVector ref = start + blend * delta;
     worst = std::max(worst, (h.arm().state().q - ref).cwiseAbs().maxCoeff());
   }
   const double final_error = (h.arm().state().q - target).cwiseAbs().maxCoeff();
@@ -310,19 +310,19 @@ TEST_CASE(
     "command") {
   SimulatedArmConfig config = mit_config();
   MitLockstep h(config);
-  panda::Model model = panda::make_model(config.model);
-  panda::Data data;
+  dynamics::Model model = dynamics::make_model(config.model);
+  dynamics::Data data;
   h.special(mit::SpecialCommand::enter_motor_mode);
-  const panda::JointVector hold = h.arm().state().q;
+  const dynamics::JointVector hold = h.arm().state().q;
   std::uint64_t last_command_ns = 0;
   for (int k = 0; k < 50; ++k) {
-    rnea(model, data, hold, panda::JointVector::Zero(), panda::JointVector::Zero());
+    rnea(model, data, hold, dynamics::JointVector::Zero(), dynamics::JointVector::Zero());
     std::array<mit::Command, 7> c;
     for (int j = 0; j < 7; ++j) c[j] = {hold[j], 0, 200, 2, data.tau[j]};
     last_command_ns = h.arm().time_ns();
     h.command(c);
   }
-  const panda::JointVector q_stop = h.arm().state().q;
+  const dynamics::JointVector q_stop = h.arm().state().q;
   // Silent master: SYNC only. Each cycle is 10 substeps of 100 us; applied_torque() is the last one.
   for (int k = 0; k < 100; ++k) {
     h.sync_only();
@@ -351,7 +351,7 @@ TEST_CASE(
   h.arm().fault_injection(2).fault_at_ns = 10'000'000;
   h.arm().fault_injection(4).freeze_at_ns = 5'000'000;
   h.special(mit::SpecialCommand::enter_motor_mode);
-  const panda::JointVector hold = h.arm().state().q;
+  const dynamics::JointVector hold = h.arm().state().q;
   Scalar frozen = 0;
   for (int k = 0; k < 40; ++k) {
     std::array<mit::Command, 7> c;

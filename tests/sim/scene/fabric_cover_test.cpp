@@ -38,20 +38,20 @@ sim::Scene sim_walls(const panda::CubbyScene& scene) {
 
 /// Smallest clearance of the simulator's capsules 2..11 (links 2..7 and the hand) to the walls,
 /// computed the way sim::ContactMonitor does (its kinematics, its capsule table).
-double capsule_clearance(const sim::panda::Model& model, sim::panda::Data& data, const sim::Scene& walls,
+double capsule_clearance(const sim::dynamics::Model& model, sim::dynamics::Data& data, const sim::Scene& walls,
                          const Vec<7>& q) {
-  sim::panda::JointVector qs;
+  sim::dynamics::JointVector qs;
   for (int j = 0; j < 7; ++j) qs(j) = q(j);
-  sim::update_kinematics(model, data, qs);
-  const sim::RigidTransform h = sim::panda::link7_to_hand();
-  const sim::RigidTransform& l7 = data.link_pose[6];
-  const sim::RigidTransform hand{l7.rotation * h.rotation, l7.translation + l7.rotation * h.translation};
+  sim::dynamics::update_kinematics(model, data, qs);
+  const sim::dynamics::RigidTransform h = sim::dynamics::link7_to_hand();
+  const sim::dynamics::RigidTransform& l7 = data.link_pose[6];
+  const sim::dynamics::RigidTransform hand{l7.rotation * h.rotation, l7.translation + l7.rotation * h.translation};
   double best = 1e9;
   const auto& caps = sim::panda_capsules();
   for (std::size_t c = 2; c < caps.size(); ++c) {
-    const sim::RigidTransform& pose = caps[c].link == 8 ? hand : data.link_pose[caps[c].link - 1];
-    const sim::Vec3 a = pose.translation + pose.rotation * caps[c].a;
-    const sim::Vec3 b = pose.translation + pose.rotation * caps[c].b;
+    const sim::dynamics::RigidTransform& pose = caps[c].link == 8 ? hand : data.link_pose[caps[c].link - 1];
+    const sim::dynamics::Vec3 a = pose.translation + pose.rotation * caps[c].a;
+    const sim::dynamics::Vec3 b = pose.translation + pose.rotation * caps[c].b;
     for (const sim::SceneBox& box : walls.boxes)
       best = std::min(best, -double(sim::capsule_box_depth(a, b, caps[c].radius, box)));
   }
@@ -123,8 +123,8 @@ TEST_CASE(
 TEST_CASE(
     "fabric sphere clearance lower-bounds the simulator's capsule clearance, and is at most d below it "
     "(20,000 seeded configurations, two bases, tolerance 1e-6 m; a tenth under sanitizers and emulation)") {
-  const sim::panda::Model model = sim::panda::make_model();
-  sim::panda::Data data;
+  const sim::dynamics::Model model = sim::dynamics::make_model();
+  sim::dynamics::Data data;
   panda::PandaKinematicsData<Scalar> kin;
   std::mt19937_64 rng(20261217);
   const double d = panda::capsule_cover_inflation_m, tol = 1e-6;

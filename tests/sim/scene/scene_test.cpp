@@ -5,6 +5,7 @@
 
 using namespace loom;
 using namespace loom::sim;
+using namespace loom::sim::dynamics;
 
 TEST_CASE("capsule-box depth equals the analytic value for axis-aligned and rotated boxes (1e-9 m)") {
   SceneBox box{"b", Vec3(1, 0, 0), Vec3(0.1, 0.2, 0.3), 0};
@@ -37,12 +38,12 @@ TEST_CASE("cubby scene: the ready pose is collision-free, reaching through the f
   const SceneLoadResult r = load_scene("sim/scenes/cubbies.scene", s);
   CHECK(r.ok);
   CHECK(s.boxes.size() == 9 + 2 * 6);  // front: back, 4 dividers, 4 shelves; sides: back, 2 sides, 3 shelves
-  const panda::Model model = panda::make_model();
+  const dynamics::Model model = dynamics::make_model();
   ContactMonitor monitor(s);
-  const panda::JointVector ready = (panda::JointVector() << 0, -0.785, 0, -2.356, 0, 1.571, 0.785).finished();
+  const dynamics::JointVector ready = (dynamics::JointVector() << 0, -0.785, 0, -2.356, 0, 1.571, 0.785).finished();
   CHECK(monitor.check(model, ready, 0) == 0);
   // Stretch the arm forward and down: the hand hits the front shelf.
-  const panda::JointVector reach = (panda::JointVector() << 0, 1.2, 0, -0.3, 0, 1.5, 0.785).finished();
+  const dynamics::JointVector reach = (dynamics::JointVector() << 0, 1.2, 0, -0.3, 0, 1.5, 0.785).finished();
   CHECK(monitor.check(model, reach, 1'000'000) > 0);
   CHECK_FALSE(monitor.events().empty());
   if (!monitor.events().empty()) {

@@ -246,7 +246,7 @@ std::vector<PairResult> run_sim(const panda::CubbyFabricModel& model, const Vec<
   co.target_time_limit_ns = seconds_to_ns(options.time_limit_s);
   co.dwell_ns = seconds_to_ns(options.dwell_s);
   sim::SimulatedArmConfig arm;
-  arm.buses = busplan::panda_default_config();  // loom-panda's plan: two CAN FD buses
+  arm.buses = controller::panda_default_config();  // loom-panda's plan: two CAN FD buses
   arm.q0 = q0;
   auto h = std::make_unique<SimLockstep>(model, co, arm.buses, arm);
   std::vector<controller::Target> tour(targets.size());

@@ -22,8 +22,8 @@
 #include <memory>
 #include <span>
 
-#include "loom/platform/busplan/joint_config.hpp"
 #include "loom/platform/can/bus.hpp"
+#include "loom/platform/controller/panda_bus_plan.hpp"
 #include "loom/sim/drives/virtual_drive.hpp"
 #include "loom/sim/drives/virtual_mit_actuator.hpp"
 #include "loom/sim/dynamics/integrator.hpp"
@@ -35,14 +35,14 @@ namespace loom::sim {
 enum class TimingMode : std::uint8_t { lockstep, free_running };
 
 struct SimulatedArmConfig {
-  busplan::PandaBusConfig buses = busplan::make_panda_config(2, false);
-  panda::ModelOptions model{};
-  IntegrationMethod method = IntegrationMethod::semi_implicit_euler;
+  controller::PandaBusConfig buses = controller::make_panda_config(2, false);
+  dynamics::ModelOptions model{};
+  dynamics::IntegrationMethod method = dynamics::IntegrationMethod::semi_implicit_euler;
   int substeps = 10;  ///< 10 kHz inside the 1 ms cycle
   TimingMode timing = TimingMode::lockstep;
-  panda::JointVector q0 =
-      (panda::JointVector() << 0, -0.785398, 0, -2.356194, 0, 1.570796, 0.785398).finished();
-  panda::JointVector qd0 = panda::JointVector::Zero();
+  dynamics::JointVector q0 =
+      (dynamics::JointVector() << 0, -0.785398, 0, -2.356194, 0, 1.570796, 0.785398).finished();
+  dynamics::JointVector qd0 = dynamics::JointVector::Zero();
   /// CSP loop bandwidth w: PID kp = 3 M_ii w^2, kd = 3 M_ii w, ki = M_ii w^3 (triple pole at -w
   /// on the diagonal inertia M_ii(q0)).
   Scalar position_loop_hz = 15;
@@ -63,8 +63,8 @@ class SimulatedArm {
 
   std::uint64_t time_ns() const { return time_ns_; }
   std::uint64_t cycles() const { return cycles_; }
-  const ChainState<panda::dof>& state() const { return state_; }
-  const panda::JointVector& applied_torque() const { return tau_; }
+  const dynamics::ChainState<panda::dof>& state() const { return state_; }
+  const dynamics::JointVector& applied_torque() const { return tau_; }
   /// The CiA 402 drive of a joint (unused for MIT joints).
   VirtualDrive& drive(int joint) { return drives_[joint]; }
   /// The MIT actuator of a joint (unused for CiA 402 joints).
@@ -74,7 +74,7 @@ class SimulatedArm {
   DriveFaultInjection& fault_injection(int joint) {
     return is_mit(joint) ? mit_[joint].faults() : drives_[joint].faults();
   }
-  const panda::Model& model() const { return model_; }
+  const dynamics::Model& model() const { return model_; }
   /// Start a CSV log of the true state (one row per cycle): t_s, q1..7, qd1..7, tau1..7.
   /// Host-only: writes through stdio.
   bool open_log(const char* path);
@@ -92,15 +92,15 @@ class SimulatedArm {
   bool lose_frame();
 
   SimulatedArmConfig config_;
-  std::array<can::Bus*, busplan::panda_max_buses> buses_{};
+  std::array<can::Bus*, controller::panda_max_buses> buses_{};
   std::array<VirtualDrive, panda::dof> drives_{};
   std::array<VirtualMitActuator, panda::dof> mit_{};
   std::array<bool, panda::dof> addressed_{};  ///< MIT: a frame arrived this cycle
-  panda::Model model_;
-  panda::Data data_;
-  ChainState<panda::dof> state_;
-  panda::JointVector tau_ = panda::JointVector::Zero();
-  std::array<bool, busplan::panda_max_buses> synced_{};
+  dynamics::Model model_;
+  dynamics::Data data_;
+  dynamics::ChainState<panda::dof> state_;
+  dynamics::JointVector tau_ = dynamics::JointVector::Zero();
+  std::array<bool, controller::panda_max_buses> synced_{};
   std::uint64_t time_ns_ = 0;
   std::uint64_t cycles_ = 0;
   std::uint64_t rng_ = 1;

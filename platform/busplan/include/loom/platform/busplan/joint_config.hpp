@@ -1,6 +1,8 @@
 #pragma once
 // How a robot's joints sit on its CAN buses: protocol, node/motor ID, bus,
-// unit scaling. Shared by the controller, the simulator and the bus plan.
+// unit scaling. Shared by the controller, the simulator and the bus plan. The
+// types are generic; a robot's own plan is built from its model above
+// platform/ (the Panda's: loom/platform/controller/panda_bus_plan.hpp).
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -44,62 +46,5 @@ struct RobotBusConfig {
   std::uint64_t cycle_ns = 1'000'000;  ///< control cycle: one command and one feedback per joint
   bool sync_counter = false;           ///< SYNC with the 1-byte counter
 };
-
-inline constexpr std::size_t panda_joint_count = 7;
-inline constexpr std::size_t panda_max_buses = 4;
-using PandaBusConfig = RobotBusConfig<panda_joint_count, panda_max_buses>;
-
-/// Joint torque limits tau_max (Franka docs, "Robot and interface specifications"), used as rated torque.
-inline constexpr std::array<Scalar, panda_joint_count> panda_rated_torque_Nm{87, 87, 87, 87, 12, 12, 12};
-/// 2^20 counts per joint revolution (a 20-bit absolute encoder at the joint output).
-inline constexpr Scalar panda_counts_per_rad = Scalar(1048576.0 / 6.283185307179586);
-
-/// The Panda's seven joints spread over `bus_count` buses (1..4) in order
-/// (joints 1-4 on bus 0 and 5-7 on bus 1 for two buses), all CiA 402 CSP,
-/// node IDs 1..7; or MIT-mode actuators with motor IDs 1..7: AK10-9 on joints 1-4 and
-/// AK80-9 on 5-7 (an AK80-9's 18 Nm peak cannot hold joint 4, which needs 21.9 Nm against
-/// gravity at the ready pose with the hand: sim/dynamics; peaks from mit.hpp's model table).
-constexpr PandaBusConfig make_panda_config(std::size_t bus_count, bool fd,
-                                           Protocol protocol = Protocol::cia402,
-                                           std::uint32_t data_bitrate = 5'000'000) {
-  PandaBusConfig c;
-  constexpr const char* bus_names[panda_max_buses] = {"can0", "can1", "can2", "can3"};
-  constexpr const char* joint_names[panda_joint_count] = {"panda_joint1", "panda_joint2", "panda_joint3",
-                                                          "panda_joint4", "panda_joint5", "panda_joint6",
-                                                          "panda_joint7"};
-  if (bus_count < 1) bus_count = 1;
-  if (bus_count > panda_max_buses) bus_count = panda_max_buses;
-  c.bus_count = bus_count;
-  for (std::size_t b = 0; b < bus_count; ++b)
-    c.buses[b] = BusConfig{bus_names[b], 1'000'000, fd ? data_bitrate : 1'000'000, fd};
-  c.joint_count = panda_joint_count;
-  // Contiguous blocks, the first buses taking the extra joints: 7 over 2 = 4 + 3.
-  const std::size_t per_bus = (panda_joint_count + bus_count - 1) / bus_count;
-  for (std::size_t j = 0; j < panda_joint_count; ++j) {
-    JointBusConfig& jc = c.joints[j];
-    jc.name = joint_names[j];
-    jc.bus = static_cast<std::uint8_t>(j / per_bus);
-    jc.protocol = protocol;
-    jc.drive.node_id = static_cast<std::uint8_t>(j + 1);
-    jc.drive.mode = cia402::OperationMode::cyclic_synchronous_position;
-    jc.drive.counts_per_rad = panda_counts_per_rad;
-    jc.drive.rated_torque_Nm = panda_rated_torque_Nm[j];
-    jc.drive.fd = fd && protocol == Protocol::cia402;
-    jc.drive.cycle_us = 1000;
-    jc.drive.heartbeat_ms = 20;
-    jc.mit_model = j < 4 ? mit::Model::ak10_9 : mit::Model::ak80_9;
-    jc.mit_motor_id = static_cast<std::uint8_t>(j + 1);
-    jc.mit_reply_can_id = 0;
-  }
-  return c;
-}
-
-/// The default Panda plan: two CAN FD buses (1 Mbit/s arbitration, 5 Mbit/s data),
-/// joints 1-4 on can0 and 5-7 on can1, CiA 402 CSP with one 6-byte RPDO and one
-/// 12-byte TPDO per joint. It fits the 70 % limit at 1 kHz (loom-busplan shows
-/// ~52 % and ~40 %); one or two classic buses do not.
-constexpr PandaBusConfig panda_default_config() {
-  return make_panda_config(2, true);
-}
 
 }  // namespace loom::busplan

@@ -19,7 +19,6 @@
 #include <cstdint>
 #include <span>
 
-#include "loom/platform/busplan/joint_config.hpp"
 #include "loom/platform/can/bus.hpp"
 #include "loom/platform/canopen/emcy.hpp"
 #include "loom/platform/canopen/nmt.hpp"
@@ -29,13 +28,14 @@
 #include "loom/platform/cia402/cyclic.hpp"
 #include "loom/platform/cia402/drive_state_machine.hpp"
 #include "loom/platform/cia402/startup.hpp"
+#include "loom/platform/controller/panda_bus_plan.hpp"
 #include "loom/platform/supervisor/supervisor.hpp"
 #include "loom/robots/panda/motion_generator.hpp"
 
 namespace loom::controller {
 
 inline constexpr int joint_count = panda::dof;
-inline constexpr std::size_t max_buses = busplan::panda_max_buses;
+inline constexpr std::size_t max_buses = controller::panda_max_buses;
 inline constexpr std::size_t max_targets = 64;
 inline constexpr std::size_t target_name_capacity = 40;
 inline constexpr std::size_t event_capacity = 64;
@@ -48,7 +48,7 @@ inline constexpr std::size_t event_capacity = 64;
 /// StartupError::invalid_execution_speed before anything is sent.
 inline constexpr double max_execution_speed_m_s = 2.5;
 
-using BusConfig = busplan::PandaBusConfig;
+using BusConfig = controller::PandaBusConfig;
 
 /// One goal of the tour: a point for the end effector and its cubby (-1: free space).
 struct Target {
@@ -312,7 +312,7 @@ class PandaController {
   /// must outlive the controller.
   PandaController(std::span<can::Bus* const> buses, const panda::CubbyFabricModel& model,
                   const ControllerOptions& options = {},
-                  const BusConfig& config = busplan::panda_default_config());
+                  const BusConfig& config = controller::panda_default_config());
   PandaController(const PandaController&) = delete;
   PandaController& operator=(const PandaController&) = delete;
 

@@ -15,7 +15,7 @@
 
 #include "loom/sim/dynamics/serial_chain.hpp"
 
-namespace loom::sim {
+namespace loom::sim::dynamics {
 
 enum class IntegrationMethod : std::uint8_t { semi_implicit_euler, rk4 };
 
@@ -67,4 +67,4 @@ void integrate_cycle(const SerialChainModel<N>& model, SerialChainData<N>& data,
   for (int s = 0; s < substeps; ++s) integrate_step(model, data, state, tau_motor, h, method);
 }
 
-}  // namespace loom::sim
+}  // namespace loom::sim::dynamics

@@ -18,7 +18,7 @@
 
 #include "loom/sim/dynamics/serial_chain.hpp"
 
-namespace loom::sim::panda {
+namespace loom::sim::dynamics {
 
 inline constexpr int dof = 7;
 using Model = SerialChainModel<dof>;
@@ -55,4 +55,4 @@ struct ModelOptions {
 /// The simulator's Panda model.
 Model make_model(const ModelOptions& options = {});
 
-}  // namespace loom::sim::panda
+}  // namespace loom::sim::dynamics

@@ -18,7 +18,7 @@
 
 #include "loom/sim/dynamics/spatial.hpp"
 
-namespace loom::sim {
+namespace loom::sim::dynamics {
 
 /// A joint-space vector in a parameter position that does not take part in template
 /// argument deduction, so Eigen expressions (Vec<N>::Zero(), a + b) can be passed directly.
@@ -240,4 +240,4 @@ ChainEnergy energy(const SerialChainModel<N>& model, SerialChainData<N>& data, c
   return e;
 }
 
-}  // namespace loom::sim
+}  // namespace loom::sim::dynamics

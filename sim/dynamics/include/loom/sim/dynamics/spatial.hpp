@@ -6,7 +6,7 @@
 
 #include "loom/core/scalar.hpp"
 
-namespace loom::sim {
+namespace loom::sim::dynamics {
 
 using Vec3 = Vec<3>;
 using Vec6 = Vec<6>;
@@ -114,4 +114,4 @@ inline RigidBodyInertia combine(const RigidBodyInertia& body, const RigidBodyIne
   return out;
 }
 
-}  // namespace loom::sim
+}  // namespace loom::sim::dynamics

@@ -73,7 +73,7 @@ struct Invariants {
 
 struct HarnessConfig {
   controller::ControllerOptions controller{};
-  controller::BusConfig buses = busplan::panda_default_config();
+  controller::BusConfig buses = controller::panda_default_config();
   sim::SimulatedArmConfig arm{};
   can::VirtualBusConfig virtual_bus{};
   /// The virtual buses carry CAN FD frames even where the plan runs a bus classic: a controller

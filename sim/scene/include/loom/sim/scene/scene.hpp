@@ -26,8 +26,8 @@ namespace loom::sim {
 
 struct SceneBox {
   std::string name;
-  Vec3 centre = Vec3::Zero();
-  Vec3 half_extents = Vec3::Zero();
+  dynamics::Vec3 centre = dynamics::Vec3::Zero();
+  dynamics::Vec3 half_extents = dynamics::Vec3::Zero();
   Scalar yaw = 0;
 };
 
@@ -44,13 +44,13 @@ struct SceneLoadResult {
 SceneLoadResult load_scene(const std::string& path, Scene& out);
 SceneLoadResult parse_scene(const std::string& text, Scene& out);
 /// Append the boxes of a cubby shelf (see the `cubbies` directive).
-void add_cubbies(Scene& scene, const std::string& name, const Vec3& origin, Scalar yaw, int cols, int rows,
+void add_cubbies(Scene& scene, const std::string& name, const dynamics::Vec3& origin, Scalar yaw, int cols, int rows,
                  Scalar cell, Scalar depth, Scalar wall);
 
 /// A capsule of the arm's collision model: segment a-b in a link frame, radius.
 struct ArmCapsule {
   int link;  ///< 0 = link0 (base), 1..7 = link1..7, 8 = hand
-  Vec3 a, b;
+  dynamics::Vec3 a, b;
   Scalar radius;
 };
 /// Franka's coarse collision capsules (franka_description franka_arm.xacro / franka_hand.xacro,
@@ -66,7 +66,7 @@ struct ContactEvent {
 };
 
 /// Penetration of a capsule (segment p-q, radius r, base frame) into a box; <= 0 if apart.
-Scalar capsule_box_depth(const Vec3& p, const Vec3& q, Scalar r, const SceneBox& box);
+Scalar capsule_box_depth(const dynamics::Vec3& p, const dynamics::Vec3& q, Scalar r, const SceneBox& box);
 
 /// Tracks contacts between the arm and a scene: an event when a (link, box) pair starts touching,
 /// the deepest penetration per contact in max_depth().
@@ -74,13 +74,13 @@ class ContactMonitor {
  public:
   explicit ContactMonitor(const Scene& scene) : scene_(scene) {}
   /// Check at joint configuration q; returns the number of new contact events.
-  int check(const panda::Model& model, const panda::JointVector& q, std::uint64_t time_ns);
+  int check(const dynamics::Model& model, const dynamics::JointVector& q, std::uint64_t time_ns);
   const std::vector<ContactEvent>& events() const { return events_; }
   Scalar max_depth() const { return max_depth_; }
 
  private:
   const Scene& scene_;
-  panda::Data data_;
+  dynamics::Data data_;
   std::vector<ContactEvent> events_;
   std::vector<bool> touching_;
   Scalar max_depth_ = 0;
