@@ -3,7 +3,7 @@
 // under a simulated clock: each period the controller's cycle, the bus, the
 // drives, the bus. Starts at (0.3, 0.2) m and moves to (0, 0) m around the
 // clamp. Prints the phases and the path; exits 0 if the drives were
-// configured, enabled, moved to within 0.1 mm of the target without the set-point
+// booted, configured, enabled, moved to within 0.1 mm of the target without the set-point
 // ever entering the clamp, and ended in quick stop, all within 10 s.
 #include <cstdio>
 
@@ -14,10 +14,8 @@
 namespace {
 const char* name(stage::Phase p) {
   switch (p) {
-    case stage::Phase::configuring:
-      return "configuring";
-    case stage::Phase::enabling:
-      return "enabling";
+    case stage::Phase::bringing_up:
+      return "bringing up";
     case stage::Phase::running:
       return "running";
     case stage::Phase::quick_stopping:

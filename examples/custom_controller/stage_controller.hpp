@@ -5,31 +5,23 @@
 // are metres here: cia402's "rad" is the axis unit, counts_per_rad its scale.
 //
 // Parts used (each one replaceable on its own):
-//   canopen::SdoClient + SdoSequence   the start-up writes of each drive
-//                                      (cia402::make_startup_writes: PDO
-//                                      mappings, mode, interpolation period)
-//   canopen::encode_nmt, encode_sync   start the drives, clock the cycle
-//   cia402::DriveStateMachine          enable, and quick stop at the end
-//   cia402::encode_command /           the cyclic exchange (RPDO1, TPDO1-2)
-//     decode_feedback
-//   point2d::ParticleFabric (robots/)  the motion: attractor, obstacle
-//                                      barrier, execution energy, with speed
-//                                      control at the root
+//   can::BusSet                      the buses the controller owns (one here)
+//   cia402::DriveGroup               the drives: NMT reset and boot-up, the SDO
+//                                    start-up writes, NMT start, the CiA 402
+//                                    enable, the cyclic RPDO/TPDO exchange and
+//                                    SYNC, the quick stop at the end
+//   point2d::ParticleFabric (robots/) the motion: attractor, obstacle barrier,
+//                                    execution energy, with speed control at
+//                                    the root
 // Firmware rules: no heap, fixed sizes, errors as values, buses and time
-// passed in (can::Bus&, now_ns), so the same object runs on SocketCAN or, as
+// passed in (can::Bus*, now_ns), so the same object runs on SocketCAN or, as
 // in main.cpp, on the in-process virtual bus.
 #include <array>
 #include <cstdint>
 
 #include "loom/core/core.hpp"
-#include "loom/platform/can/bus.hpp"
-#include "loom/platform/canopen/nmt.hpp"
-#include "loom/platform/canopen/sdo.hpp"
-#include "loom/platform/canopen/sdo_sequence.hpp"
-#include "loom/platform/canopen/sync.hpp"
-#include "loom/platform/cia402/cyclic.hpp"
-#include "loom/platform/cia402/drive_state_machine.hpp"
-#include "loom/platform/cia402/startup.hpp"
+#include "loom/platform/can/bus_set.hpp"
+#include "loom/platform/cia402/drive_group.hpp"
 #include "loom/robots/point2d/particle_fabric.hpp"
 
 namespace stage {
@@ -49,12 +41,12 @@ inline loom::cia402::DriveConfig axis_drive(int axis) {
   return c;
 }
 
-enum class Phase : std::uint8_t { configuring, enabling, running, quick_stopping, done, failed };
+enum class Phase : std::uint8_t { bringing_up, running, quick_stopping, done, failed };
 
-/// The two-axis controller. start() once, then cycle(now_ns) every period.
+/// The two-axis controller. Constructed on its bus, then cycle(now_ns) every period.
 class StageController {
  public:
-  explicit StageController(loom::can::Bus& bus, const Vec<2>& target) : bus_(bus), target_(target) {
+  StageController(loom::can::Bus& bus, const Vec<2>& target) : target_(target) {
     loom::point2d::ParticleScene scene;
     scene.target = target;
     scene.obstacle_center = Vec<2>(Scalar(0.15), Scalar(0.1));  // the clamp [m]
@@ -74,76 +66,63 @@ class StageController {
     speed_.radius_r = Scalar(0.05);
     speed_.alpha_beta = Scalar(60);
     speed_.desired_execution_energy = p.desired_speed;
-    for (int a = 0; a < axes; ++a) {
-      drive_[a] = axis_drive(a);
-      sdo_.add_node(drive_[a].node_id);
-      writes_[a] = SdoSequence(drive_[a].node_id, loom::cia402::make_startup_writes(drive_[a]),
-                               loom::canopen::sdo_write_timeout_ns);
-      machine_[a] = loom::cia402::DriveStateMachine(drive_[a].timeouts);
-    }
+
+    loom::can::Bus* ports[] = {&bus};
+    bool ok = buses_.assign(ports);
+    group_.attach(buses_);
+    for (int a = 0; a < axes; ++a) ok = group_.add({axis_drive(a), 0, a}) && ok;
+    if (ok)
+      group_.start();
+    else
+      phase_ = Phase::failed;  // a drive the group cannot take (its capacity, a node ID twice)
   }
 
   Phase phase() const { return phase_; }
-  const Vec<2>& measured() const { return measured_; }
+  Vec<2> measured() const { return Vec<2>(q_[0], q_[1]); }
   const Vec<2>& set_point() const { return q_desired_; }
-  const loom::cia402::DriveStateMachine& machine(int axis) const { return machine_[axis]; }
+  const loom::cia402::BringUpFailure& failure() const { return group_.failure(); }
   const loom::point2d::ParticleScene& scene() const { return scene_; }
 
-  /// One period: read what arrived, advance the phase, send this period's frames.
+  /// One period: read what arrived, advance, send this period's frames and SYNC.
   void cycle(std::uint64_t now_ns) {
-    receive(now_ns);
+    group_.begin_period();
+    buses_.receive([&](std::size_t b, const loom::can::Frame& f) { return group_.on_frame(b, f, now_ns); });
+    group_.estimate(now_ns, q_, qd_, phase_ == Phase::running);
     switch (phase_) {
-      case Phase::configuring:
-        configure(now_ns);
-        break;
-      case Phase::enabling:
-      case Phase::quick_stopping:
-        exchange(now_ns, measured_);  // hold where the axes are
+      case Phase::bringing_up:
+        bring_up(now_ns);
         break;
       case Phase::running:
         move(now_ns);
+        break;
+      case Phase::quick_stopping:
+        if (group_.settled()) phase_ = Phase::done;
         break;
       case Phase::done:
       case Phase::failed:
         break;
     }
+    std::array<Scalar, axes> target{q_desired_(0), q_desired_(1)};
+    if (group_.transmit(now_ns, target, sent_) != 0) phase_ = Phase::failed;  // a set-point out of range
+    group_.sync();
   }
 
  private:
-  using SdoSequence = loom::canopen::SdoSequence<loom::cia402::startup_write_capacity>;
-
-  void receive(std::uint64_t now_ns) {
-    std::array<loom::can::Frame, 16> frames;
-    for (std::size_t n; (n = bus_.receive(frames)) != 0;) {
-      for (std::size_t i = 0; i < n; ++i) {
-        (void)sdo_.on_frame(frames[i], now_ns);  // SDO answers (other frames: not for it)
-        for (int a = 0; a < axes; ++a) {
-          if (loom::cia402::decode_feedback(drive_[a], frames[i], now_ns, feedback_[a]) !=
-              loom::canopen::FrameStatus::ok)
-            continue;
-          if (feedback_[a].has_status_position) {
-            machine_[a].on_statusword(feedback_[a].statusword, now_ns);
-            measured_(a) = feedback_[a].position_rad;
-          }
-        }
-      }
-    }
-  }
-
-  void configure(std::uint64_t now_ns) {
-    int done = 0;
-    for (int a = 0; a < axes; ++a) {
-      loom::can::Frame out;
-      const auto status = writes_[a].step(sdo_, now_ns, out);
-      if (status == loom::canopen::SdoSequenceStatus::send) bus_.send(out);
-      if (writes_[a].status() == loom::canopen::SdoSequenceStatus::failed) phase_ = Phase::failed;
-      if (status == loom::canopen::SdoSequenceStatus::done) ++done;
-    }
-    if (done == axes) {
-      bus_.send(loom::canopen::encode_nmt(loom::canopen::NmtCommand::start_remote_node,
-                                          loom::canopen::nmt_all_nodes));
-      for (auto& m : machine_) m.request_enable(now_ns);
-      phase_ = Phase::enabling;
+  void bring_up(std::uint64_t now_ns) {
+    q_desired_ = measured();  // hold where the axes are until they are enabled
+    switch (group_.step_bring_up(now_ns)) {
+      case loom::cia402::BringUpStatus::enabled:
+        group_.hand_over();
+        qd_desired_.setZero();  // the motion starts at rest where the axes are
+        phase_ = Phase::running;
+        break;
+      case loom::cia402::BringUpStatus::failed:
+        group_.abandon_start(now_ns);
+        phase_ = Phase::failed;
+        break;
+      case loom::cia402::BringUpStatus::idle:
+      case loom::cia402::BringUpStatus::in_progress:
+        break;
     }
   }
 
@@ -155,54 +134,24 @@ class StageController {
           return loom::solve_with_speed_control(fabric_data_.channels, qd, (q - target).norm(), speed_).qdd;
         });
     const bool arrived = (q_desired_ - target_).norm() < Scalar(1e-4) && qd_desired_.norm() < Scalar(1e-3) &&
-                         (measured_ - target_).norm() < Scalar(1e-4);
+                         (measured() - target_).norm() < Scalar(1e-4);
     if (!loom::is_usable(status) || arrived) {  // at the target, or the fabric gave no usable motion
-      for (auto& m : machine_) m.request_quick_stop(now_ns);
+      group_.request_quick_stop(now_ns);
       phase_ = Phase::quick_stopping;
     }
-    exchange(now_ns, q_desired_);
   }
 
-  /// The cyclic exchange: each drive's controlword and set-point, then SYNC
-  /// (the drives act on it and answer with their feedback).
-  void exchange(std::uint64_t now_ns, const Vec<2>& set_point) {
-    int reached = 0;
-    for (int a = 0; a < axes; ++a) {
-      const std::uint16_t cw = machine_[a].controlword(now_ns);
-      loom::can::Frame command;
-      if (loom::cia402::encode_command(drive_[a], cw, set_point(a), command) != loom::cia402::ScaleStatus::ok)
-        phase_ = Phase::failed;
-      else
-        bus_.send(command);
-      if (loom::cia402::is_failure(machine_[a].status())) phase_ = Phase::failed;
-      if (machine_[a].status() == loom::cia402::DriveMachineStatus::reached) ++reached;
-    }
-    bus_.send(loom::canopen::encode_sync());
-    if (reached < axes || phase_ == Phase::failed) return;
-    if (phase_ == Phase::enabling) {
-      q_desired_ = measured_;  // the motion starts at rest where the axes are
-      qd_desired_.setZero();
-      phase_ = Phase::running;
-    } else if (phase_ == Phase::quick_stopping) {
-      phase_ = Phase::done;
-    }
-  }
-
-  loom::can::Bus& bus_;
   Vec<2> target_;
   loom::point2d::ParticleScene scene_{};
   loom::point2d::ParticleFabric fabric_{};
   loom::point2d::ParticleFabric::Data fabric_data_{};
   loom::SpeedControlParams speed_{};
-  std::array<loom::cia402::DriveConfig, axes> drive_{};
-  std::array<loom::cia402::JointFeedback, axes> feedback_{};
-  std::array<loom::cia402::DriveStateMachine, axes> machine_{};
-  loom::canopen::SdoClient<axes> sdo_{};
-  std::array<SdoSequence, axes> writes_{};
-  Vec<2> measured_ = Vec<2>::Zero();
+  loom::can::BusSet<1> buses_{};
+  loom::cia402::DriveGroup<axes, 1> group_{};
+  std::array<Scalar, axes> q_{}, qd_{}, sent_{};
   Vec<2> q_desired_ = Vec<2>::Zero();
   Vec<2> qd_desired_ = Vec<2>::Zero();
-  Phase phase_ = Phase::configuring;
+  Phase phase_ = Phase::bringing_up;
 };
 
 }  // namespace stage

@@ -1,8 +1,8 @@
 #pragma once
 // The other end of the bus for this example: a CiA 402 drive reduced to what
 // the controller talks to (the way libfranka tests against a mock robot).
-// It confirms every SDO write, follows NMT start, runs the CiA 402 state
-// machine on the controlwords it receives, and on each SYNC while operational
+// It answers NMT reset communication with its boot-up message, confirms every
+// SDO write, follows NMT start, runs the CiA 402 state machine on the controlwords it receives, and on each SYNC while operational
 // takes the latest set-point as its position (an ideal position loop) and
 // answers with its feedback PDOs. Drive side of loom's codecs throughout.
 #include <array>
@@ -45,8 +45,10 @@ class StageDrive {
     }
     canopen::NmtRequest nmt;
     if (canopen::decode_nmt(f, nmt) == canopen::FrameStatus::ok) {
-      if (nmt.addresses(config_.node_id) && nmt.command == canopen::NmtCommand::start_remote_node)
-        operational_ = true;
+      if (!nmt.addresses(config_.node_id)) return;
+      if (nmt.command == canopen::NmtCommand::reset_communication)
+        bus_.send(canopen::encode_heartbeat(config_.node_id, canopen::NmtState::boot_up));
+      if (nmt.command == canopen::NmtCommand::start_remote_node) operational_ = true;
       return;
     }
     loom::cia402::DriveCommand command;
