@@ -1,4 +1,5 @@
-# tests/ mirrors the source tree: tests/core, tests/robots/<robot>, tests/platform/<part>, tests/sim;
+# tests/ mirrors the source tree: tests/<layer>/<part> (tests/core, tests/robots/panda,
+# tests/platform/can, tests/sim/drives, tests/sim/programs/paper, ...), tests/examples for examples/;
 # tests/layering checks the tree as a whole (every include points down the layers).
 # Host tests link doctest from Debian; the bare-metal build has its own runner
 # (toolchains/cortex-m7) and uses only tests that are marked portable there.
@@ -11,7 +12,7 @@ if(LOOM_BARE_METAL OR CMAKE_CROSSCOMPILING)
   file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/doctest-include/doctest)
   file(COPY ${LOOM_DOCTEST_INCLUDE}/doctest/doctest.h DESTINATION ${CMAKE_BINARY_DIR}/doctest-include/doctest)
   target_include_directories(loom_doctest_headers INTERFACE ${CMAKE_BINARY_DIR}/doctest-include)
-  # Tests that link a firmware library inherit -fno-exceptions: keep REQUIRE & co.
+  # Tests are compiled with the firmware flags (-fno-exceptions, loom_add_doctest): keep REQUIRE & co.
   target_compile_definitions(loom_doctest_headers INTERFACE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
   if(LOOM_BARE_METAL)
     # doctest on the target (MACHINE_NOTES.md): no signals, no threads, no colours.
@@ -22,7 +23,7 @@ else()
   find_package(doctest REQUIRED)
   add_library(loom_doctest_headers INTERFACE)
   target_link_libraries(loom_doctest_headers INTERFACE doctest::doctest)
-  # As in the cross builds: tests inherit -fno-exceptions from firmware libraries.
+  # As in the cross builds: tests are compiled with the firmware flags.
   target_compile_definitions(loom_doctest_headers INTERFACE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
 endif()
 add_subdirectory(support)
@@ -36,8 +37,10 @@ elseif(LOOM_BARE_METAL)
 elseif("sim" IN_LIST LOOM_TEST_LABELS_NOT_BUILT)
   # The simulator is a host tool: the aarch64 controller build tests the
   # library (core, robots, platform; the controller against the simulated arm
-  # included) and leaves the simulator's own tests to the host builds.
+  # included) and leaves the simulator's own tests to the host builds, but for
+  # those of loom-panda, the controller program it ships.
   loom_add_subfolders(${CMAKE_CURRENT_SOURCE_DIR} support sim)
+  add_subdirectory(sim/programs/panda)
 else()
   loom_add_subfolders(${CMAKE_CURRENT_SOURCE_DIR} support)
 endif()

@@ -1,6 +1,6 @@
 # Tests of core/ (tests mirror the source tree). Tolerances scale with
 # loom::Scalar, so the same tests run in the double and the float build.
-# loom::core carries -fno-exceptions to whoever links it, so doctest runs
+# The tests are compiled with the firmware flags (-fno-exceptions, loom_add_doctest), so doctest runs
 # without exceptions here (REQUIRE is still available, it ends the test case).
 function(loom_core_test name)
   loom_add_doctest(${name} ${ARGN})

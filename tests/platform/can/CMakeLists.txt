@@ -13,7 +13,7 @@ if(LOOM_HAVE_ALLOC_COUNTER)
     LIBS loom::can loom_alloc_counter)
 endif()
 
-# These tests inherit -fno-exceptions from the firmware library they test;
+# These tests are compiled with the firmware flags (-fno-exceptions, loom_add_doctest);
 # keep REQUIRE (a failed REQUIRE still ends the test case, see doctest's
 # DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS).
 foreach(t test_platform_can_frame test_platform_can_virtual_bus_timing test_platform_can_virtual_bus test_platform_can_virtual_bus_faults

@@ -1,5 +1,5 @@
 loom_add_doctest(test_platform_canopen SOURCES canopen_test.cpp LIBS loom::canopen LABELS portable)
-# The firmware library's -fno-exceptions reaches this test: keep REQUIRE working.
+# Compiled with the firmware flags (-fno-exceptions, loom_add_doctest): keep REQUIRE working.
 target_compile_definitions(test_platform_canopen PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
 add_subdirectory(fuzz)
 

@@ -1,5 +1,5 @@
 # tests/platform/controller: the Panda controller in lockstep
-# against ideal drives, its allocation count, and the loom-panda CLI; its
+# against ideal drives and the simulated arm, its allocation count, and its
 # robot-neutral tour sequencer alone.
 # The Panda's bus plan: every build, the Cortex-M7 included (portable).
 loom_add_doctest(test_platform_panda_bus_plan SOURCES panda_bus_plan_test.cpp LIBS loom::panda_bus_plan
@@ -16,12 +16,6 @@ if(LOOM_HAVE_ALLOC_COUNTER)
     LIBS loom::controller loom_alloc_counter TIMEOUT 600)
   target_compile_definitions(test_platform_controller_alloc PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
 endif()
-if(TARGET loom-panda)
-  loom_program_command(loom_panda_command loom-panda)
-  add_test(NAME test_platform_panda_cli
-           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/panda_cli_test.sh ${loom_panda_command})
-  set_tests_properties(test_platform_panda_cli PROPERTIES TIMEOUT 60)
-endif()
 # Against sim's simulated arm (virtual drives + dynamics), when sim is built.
 if(TARGET loom::sim)
   loom_add_doctest(test_platform_controller_sim SOURCES sim_lockstep_test.cpp
@@ -31,10 +25,4 @@ if(TARGET loom::sim)
   loom_add_doctest(test_platform_controller_speeds SOURCES sim_speeds_test.cpp
     LIBS loom::controller loom::sim LABELS experiment TIMEOUT 600)
   target_compile_definitions(test_platform_controller_speeds PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
-endif()
-# The two processes over a real kernel CAN stack (scripts/vcan; exit 77 where no vcan can be had).
-if(TARGET loom-panda AND TARGET loom-sim)
-  # The two processes keep a 10 ms period under user-mode Linux only with the cores to themselves.
-  loom_add_vcan_test_command(NAME test_platform_panda_vcan RUN_SERIAL
-    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/panda_vcan_test.sh $<TARGET_FILE:loom-sim> $<TARGET_FILE:loom-panda>)
 endif()

@@ -6,7 +6,7 @@ if(LOOM_HAVE_ALLOC_COUNTER)
   loom_add_doctest(test_platform_exec_alloc SOURCES executive_alloc_test.cpp LIBS loom::exec loom_alloc_counter)
 endif()
 
-# These tests inherit -fno-exceptions from the firmware library they test; keep
+# These tests are compiled with the firmware flags (-fno-exceptions, loom_add_doctest); keep
 # REQUIRE & co. working (doctest's DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS).
 foreach(t test_platform_exec test_platform_exec_alloc test_platform_exec_freestanding)
   if(TARGET ${t})

@@ -11,7 +11,7 @@ if(LOOM_HAVE_ALLOC_COUNTER)
                    loom_alloc_counter)
 endif()
 
-# These tests inherit -fno-exceptions from the firmware library they test; keep
+# These tests are compiled with the firmware flags (-fno-exceptions, loom_add_doctest); keep
 # REQUIRE & co. working (doctest's DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS).
 foreach(t test_platform_supervisor test_platform_supervisor_alloc)
   if(TARGET ${t})

@@ -2,7 +2,7 @@
 # (the working directory is the source root) are host-only; the derivative and
 # task-map tests need no files and also run on the Cortex-M7 (label portable).
 
-# The firmware flags (-fno-exceptions) reach the tests through loom::panda, so
+# The tests are compiled with the firmware flags (-fno-exceptions, loom_add_doctest), so
 # doctest's REQUIRE family needs its no-exceptions mode (a failed REQUIRE then
 # ends the test program, which still fails the test).
 function(loom_panda_test name)
@@ -12,6 +12,17 @@ endfunction()
 
 loom_panda_test(test_panda_derivatives SOURCES derivatives_test.cpp LIBS loom::panda LABELS portable)
 loom_panda_test(test_panda_task_maps SOURCES task_maps_test.cpp LIBS loom::panda LABELS portable)
+# The cubby experiment parts (scene, terms, fabric, motion generator).
+loom_add_doctest(test_panda_cubby_scene SOURCES cubby_scene_test.cpp LIBS loom::panda)
+set(fabric_libs loom::panda)
+if(LOOM_HAVE_ALLOC_COUNTER)
+  list(APPEND fabric_libs loom_alloc_counter)
+endif()
+loom_add_doctest(test_panda_cubby_fabric SOURCES cubby_fabric_test.cpp LIBS ${fabric_libs})
+if(LOOM_HAVE_ALLOC_COUNTER)
+  target_compile_definitions(test_panda_cubby_fabric PRIVATE LOOM_TEST_ALLOCATIONS=1)
+endif()
+
 if(LOOM_BARE_METAL)
   return()
 endif()

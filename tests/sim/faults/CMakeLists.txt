@@ -25,11 +25,6 @@ get_test_property(test_sim_faults_soak DISABLED soak_disabled)
 if(soak_disabled)
   set_tests_properties(test_sim_faults_soak_extended PROPERTIES DISABLED ON)
 endif()
-if(TARGET loom-faults)
-  loom_program_command(loom_faults_command loom-faults)
-  add_test(NAME test_sim_faults_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/faults_cli_test.sh ${loom_faults_command})
-  set_tests_properties(test_sim_faults_cli PROPERTIES TIMEOUT 120)
-endif()
 # The vcan subset: loom-sim and loom-panda as two processes on a real kernel CAN
 # stack (scripts/vcan, user-mode Linux here): a drive fault, the simulator killed and
 # 1 % of the drives' frames lost, mid-motion (faults_vcan_test.sh). Alone, as

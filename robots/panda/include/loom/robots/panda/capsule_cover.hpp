@@ -13,7 +13,7 @@
 // (right) the capsule point nearest the obstacle lies in a sphere, and a
 // point's distance to a convex set is 1-Lipschitz; (left) every centre lies on
 // the segment. So "sphere clearance > 0" implies "no capsule contact", and the
-// spheres see at most d more than the capsules (tests/robots/panda_cubby).
+// spheres see at most d more than the capsules (tests/robots/panda, cubby_fabric_test.cpp).
 //
 // The capsules are copied from the same source as sim/scene (franka_description
 // robots/common/franka_arm.xacro and end_effectors/common/franka_hand.xacro

@@ -1,5 +1,0 @@
-# Tests of loom-paper's cubby experiment library (sim/programs/paper, cubbies.hpp).
-if(LOOM_BARE_METAL OR LOOM_CORE_ONLY OR NOT TARGET loom_paper_cubbies)
-  return()
-endif()
-loom_add_doctest(test_sim_paper_cubbies SOURCES cubbies_test.cpp LIBS loom_paper_cubbies LABELS experiment TIMEOUT 900)
