@@ -22,6 +22,7 @@ set(LOOM_TEST_LABELS_NOT_BUILT "" CACHE STRING
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(LoomHelpers)
+include(LoomHostLibraries)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
@@ -47,6 +48,10 @@ target_compile_options(loom_firmware_flags INTERFACE
   $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti>
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 install(TARGETS loom_firmware_flags EXPORT loomTargets)
+
+if(NOT LOOM_BARE_METAL AND NOT LOOM_CORE_ONLY)
+  loom_host_libraries()  # loom::cli11, loom::json: the host programs' command lines and JSON
+endif()
 
 loom_add_layer(core)
 loom_add_layer(robots)

@@ -2,9 +2,9 @@
 // Panda one without arguments) as a table, or with --json as one JSON object
 // on the last line. Exit status 0 if the plan fits, 2 if it is refused, 1 on usage errors.
 // Host program: may allocate.
+#include <CLI/CLI.hpp>
+
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <string>
 
 #include "loom/platform/busplan/busplan.hpp"
@@ -54,58 +54,44 @@ void usage(std::FILE* out) {
   for (const Named& c : configs) std::fprintf(out, "  %-16s %s\n", c.name, c.description);
 }
 
-bool parse_number(const char* s, double& out) {
-  char* end = nullptr;
-  out = std::strtod(s, &end);
-  return end != s && *end == '\0' && out == out;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   bool json = false;
   bool sync_counter = false;
-  const char* config_name = "panda";
+  std::string config_name = "panda";
   double limit_percent = 70.0;
   double cycle_us = 1000.0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* what) -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "loom-busplan: %s needs a value (see --help)\n", what);
-        std::exit(1);
-      }
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      usage(stdout);
-      return 0;
-    } else if (a == "--json") {
-      json = true;
-    } else if (a == "--sync-counter") {
-      sync_counter = true;
-    } else if (a == "--config") {
-      config_name = value("--config");
-    } else if (a == "--limit") {
-      if (!parse_number(value("--limit"), limit_percent) || limit_percent <= 0 || limit_percent > 100) {
-        std::fprintf(stderr, "loom-busplan: --limit must be a percentage in (0, 100]\n");
-        return 1;
-      }
-    } else if (a == "--cycle-us") {
-      if (!parse_number(value("--cycle-us"), cycle_us) || cycle_us < 1 || cycle_us > 1e6) {
-        std::fprintf(stderr, "loom-busplan: --cycle-us must be between 1 and 1000000\n");
-        return 1;
-      }
-    } else {
-      std::fprintf(stderr, "loom-busplan: unknown argument '%s' (see --help)\n", argv[i]);
-      return 1;
-    }
+  CLI::App app{"loom-busplan"};
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);  // the last one counts
+  app.set_help_flag("-h,--help");  // answered with usage() below: the text stays the program's own
+  app.add_flag("--json", json);
+  app.add_flag("--sync-counter", sync_counter);
+  app.add_option("--config", config_name);
+  CLI::Option* limit = app.add_option("--limit", limit_percent);
+  CLI::Option* cycle = app.add_option("--cycle-us", cycle_us);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    usage(stdout);
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "loom-busplan: %s (see --help)\n", e.what());
+    return 1;
+  }
+  if (limit->count() > 0 && !(limit_percent > 0 && limit_percent <= 100)) {
+    std::fprintf(stderr, "loom-busplan: --limit must be a percentage in (0, 100]\n");
+    return 1;
+  }
+  if (cycle->count() > 0 && !(cycle_us >= 1 && cycle_us <= 1e6)) {
+    std::fprintf(stderr, "loom-busplan: --cycle-us must be between 1 and 1000000\n");
+    return 1;
   }
   const Named* chosen = nullptr;
   for (const Named& c : configs)
-    if (std::strcmp(c.name, config_name) == 0) chosen = &c;
+    if (config_name == c.name) chosen = &c;
   if (chosen == nullptr) {
-    std::fprintf(stderr, "loom-busplan: unknown configuration '%s'; known:", config_name);
+    std::fprintf(stderr, "loom-busplan: unknown configuration '%s'; known:", config_name.c_str());
     for (const Named& c : configs) std::fprintf(stderr, " %s", c.name);
     std::fprintf(stderr, "\n");
     return 1;

@@ -1,32 +1,31 @@
 #pragma once
 // Host-only: the bus plan as a human-readable table and as one JSON object.
 // Used by loom-busplan and by the controller program to print the plan it uses.
-// Allocates (std::string): host code, never linked into firmware.
+// Allocates (std::string, nlohmann-json): host code, never linked into firmware.
+#include <cmath>
 #include <cstdio>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "loom/platform/busplan/busplan.hpp"
 
 namespace loom::busplan {
 
 /// {"buses":[{"name":...,"bitrate":...,"fd":...,"frames_per_cycle":...,"utilization":...}],"fits":...}
+/// (fields in this order; utilization rounded to 4 decimals).
 template <std::size_t B>
 std::string plan_json(const Plan<B>& p) {
-  std::string s = "{\"buses\":[";
-  char buf[256];
+  nlohmann::ordered_json buses = nlohmann::ordered_json::array();
   for (std::size_t b = 0; b < p.bus_count; ++b) {
     const BusLoad& l = p.buses[b];
-    std::snprintf(buf, sizeof buf,
-                  "%s{\"name\":\"%s\",\"bitrate\":%u,\"fd\":%s,\"frames_per_cycle\":%u,\"utilization\":%.4f}",
-                  b == 0 ? "" : ",", l.bus.name, static_cast<unsigned>(l.bus.bitrate),
-                  l.bus.fd ? "true" : "false", static_cast<unsigned>(l.frames_per_cycle),
-                  static_cast<double>(l.utilization));
-    s += buf;
+    buses.push_back({{"name", l.bus.name},
+                     {"bitrate", static_cast<unsigned>(l.bus.bitrate)},
+                     {"fd", l.bus.fd},
+                     {"frames_per_cycle", static_cast<unsigned>(l.frames_per_cycle)},
+                     {"utilization", std::round(static_cast<double>(l.utilization) * 1e4) / 1e4}});
   }
-  s += "],\"fits\":";
-  s += p.fits() ? "true" : "false";
-  s += "}";
-  return s;
+  return nlohmann::ordered_json{{"buses", buses}, {"fits", p.fits()}}.dump();
 }
 
 /// A table, one row per bus, and a verdict line naming the reason if the plan is refused.
