@@ -1,14 +1,15 @@
 #pragma once
 // The other end of the bus for this example: a CiA 402 drive reduced to what
 // the controller talks to (the way libfranka tests against a mock robot).
-// It answers NMT reset communication with its boot-up message, confirms every
-// SDO write, follows NMT start, runs the CiA 402 state machine on the controlwords it receives, and on each SYNC while operational
+// It answers NMT reset communication with its boot-up message, its device type
+// (0x1000) to the master's identity check, confirms every SDO write, follows NMT start, runs the CiA 402 state machine on the controlwords it receives, and on each SYNC while operational
 // takes the latest set-point as its position (an ideal position loop) and
 // answers with its feedback PDOs. Drive side of loom's codecs throughout.
 #include <array>
 #include <cstdint>
 
 #include "loom/platform/can/bus.hpp"
+#include "loom/platform/canopen/identity.hpp"
 #include "loom/platform/canopen/nmt.hpp"
 #include "loom/platform/canopen/sdo.hpp"
 #include "loom/platform/canopen/sync.hpp"
@@ -40,6 +41,13 @@ class StageDrive {
       if (sdo.kind == canopen::SdoRequestKind::download) {
         ++sdo_writes_;
         bus_.send(canopen::encode_sdo_download_response(config_.node_id, sdo.address));
+      } else if (sdo.kind == canopen::SdoRequestKind::upload) {
+        // The master reads the device type first (0x1000): a CiA 402 servo drive.
+        if (sdo.address == canopen::identity_object::device_type)
+          bus_.send(canopen::encode_sdo_upload_response(config_.node_id, sdo.address, 0x00020192, 4));
+        else
+          bus_.send(canopen::encode_sdo_abort(config_.node_id, sdo.address, canopen::sdo_abort::object_does_not_exist,
+                                              canopen::SdoDirection::server_to_client));
       }
       return;
     }

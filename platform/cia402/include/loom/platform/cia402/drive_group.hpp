@@ -1,8 +1,10 @@
 #pragma once
 // A group of CiA 402 drives on a set of CAN buses, as one master sees them:
-// the bring-up (NMT reset communication with retries, the SDO start-up writes of
-// cia402::make_startup_writes with retries and re-configuration after a reboot,
-// NMT start, the CiA 402 enable), and the cyclic exchange (feedback TPDOs
+// the bring-up (NMT reset communication with retries, per drive the identity
+// checks and start-up writes of cia402::make_startup_sequence -- 0x1000 and 0x1018
+// read and compared first, then its configuration -- with retries and
+// re-configuration after a reboot, NMT start, the CiA 402 enable; after a failed
+// start-up every drive is sent to NMT pre-operational), and the cyclic exchange (feedback TPDOs
 // decoded, statuswords into each drive's state machine, RPDOs with the
 // controlword and the CSP target, SYNC), with duplicate filtering.
 //
@@ -31,6 +33,7 @@
 #include "loom/platform/can/bus_set.hpp"
 #include "loom/platform/canopen/cob_id.hpp"
 #include "loom/platform/canopen/emcy.hpp"
+#include "loom/platform/canopen/identity.hpp"
 #include "loom/platform/canopen/nmt.hpp"
 #include "loom/platform/canopen/sdo.hpp"
 #include "loom/platform/canopen/sdo_sequence.hpp"
@@ -76,6 +79,24 @@ enum class GroupPhase : std::uint8_t {
   stopped,      ///< quick stop or disable requested, or the start-up abandoned: no more bring-up
 };
 
+constexpr const char* to_string(GroupPhase p) {
+  switch (p) {
+    case GroupPhase::idle:
+      return "idle";
+    case GroupPhase::booting:
+      return "booting";
+    case GroupPhase::configuring:
+      return "configuring";
+    case GroupPhase::enabling:
+      return "enabling";
+    case GroupPhase::in_service:
+      return "in service";
+    case GroupPhase::stopped:
+      return "stopped";
+  }
+  return "unknown";
+}
+
 enum class BringUpError : std::uint8_t {
   none,
   no_boot_up,                  ///< no boot-up after every NMT reset (attempts: resets sent)
@@ -83,6 +104,10 @@ enum class BringUpError : std::uint8_t {
   sdo_write_unanswered,        ///< a start-up write unanswered after every retry (attempts)
   rebooted_while_configuring,  ///< rebooted during its configuration 1 + sdo_max_reconfigurations times
   enable_failed,               ///< the CiA 402 state machine failed (drive_status)
+  wrong_device_type,           ///< 0x1000 read is not DriveConfig::identity's (value expected, read_value)
+  wrong_identity,              ///< a 0x1018 field read is not the expected one (object, value, read_value)
+  identity_unreadable,         ///< the drive aborted the read of 0x1000 / 0x1018 (object, abort code)
+  invalid_configuration,       ///< its identity checks and writes do not fit startup_write_capacity
 };
 
 struct BringUpFailure {
@@ -91,11 +116,28 @@ struct BringUpFailure {
   int joint = -1;   ///< the member's robot joint
   std::uint8_t node = 0;
   std::uint8_t bus = 0;
-  canopen::ObjectAddress object{};  ///< sdo_write_*: the object written
-  std::uint32_t abort_code = 0;     ///< sdo_write_failed: the drive's; sdo_write_unanswered: 0x05040000
+  canopen::ObjectAddress object{};  ///< sdo_write_*, wrong_*, identity_unreadable: the object written or read
+  /// A refused PDO mapping entry (0x1600:01 = 0x60400010): the object it maps (0x6040:00).
+  bool maps_object = false;
+  canopen::ObjectAddress mapped_object{};
+  std::uint32_t value = 0;       ///< the value written; wrong_*: the value expected
+  std::uint32_t read_value = 0;  ///< wrong_*: the value read
+  std::uint32_t abort_code = 0;  ///< sdo_write_failed: the drive's; sdo_write_unanswered: 0x05040000
   std::uint8_t attempts = 0;        ///< see BringUpError
   DriveMachineStatus drive_status = DriveMachineStatus::idle;  ///< enable_failed
 };
+
+/// An EMCY received during the bring-up (booting, configuring, enabling).
+struct StartupEmcy {
+  int member = -1;
+  int joint = -1;
+  std::uint8_t node = 0;
+  std::uint16_t error_code = 0;
+  std::uint8_t error_register = 0;
+  GroupPhase phase = GroupPhase::idle;
+  std::uint64_t time_ns = 0;
+};
+inline constexpr std::size_t startup_emcy_capacity = 16;
 
 enum class [[nodiscard]] BringUpStatus : std::uint8_t {
   idle,         ///< not started (or stopped before the drives were enabled)
@@ -190,18 +232,30 @@ class DriveGroup {
         if (s != canopen::BootUpStatus::done) return BringUpStatus::in_progress;
         for (std::size_t i = 0; i < count_; ++i) {
           Member& m = members_[i];
-          m.startup = StartupSequence(m.cfg.node_id, make_startup_writes(m.cfg), options_.sdo_timeout_ns,
-                                      options_.sdo_max_retries, options_.sdo_max_reconfigurations);
+          const StartupWrites sequence = make_startup_sequence(m.cfg);  // 0x1000 / 0x1018 first
+          if (sequence.overflowed) {
+            BringUpFailure f;
+            f.error = BringUpError::invalid_configuration;
+            f.member = static_cast<int>(i);
+            return fail(f);
+          }
+          m.startup = StartupSequence(m.cfg.node_id, sequence, options_.sdo_timeout_ns, options_.sdo_max_retries,
+                                      options_.sdo_max_reconfigurations);
         }
         phase_ = GroupPhase::configuring;
       }
         [[fallthrough]];
       case GroupPhase::configuring: {
-        bool all_done = true;
+        // A drive that fails waits for the others to finish or fail, so that failures() names
+        // every drive that does not come up, not only the first.
+        bool all_done = true, any_running = false;
         for (std::size_t i = 0; i < count_; ++i) {
-          if (!step_startup_writes(i, now_ns)) return BringUpStatus::failed;
-          all_done = all_done && members_[i].startup.status() == canopen::SdoSequenceStatus::done;
+          (void)step_startup_writes(i, now_ns);
+          const canopen::SdoSequenceStatus st = members_[i].startup.status();
+          all_done = all_done && st == canopen::SdoSequenceStatus::done;
+          any_running = any_running || (st != canopen::SdoSequenceStatus::done && st != canopen::SdoSequenceStatus::failed);
         }
+        if (failure_count_ > 0) return any_running ? BringUpStatus::in_progress : fail(failures_[0]);
         if (all_done) {
           queue_all(canopen::encode_nmt(canopen::NmtCommand::start_remote_node, canopen::nmt_all_nodes));
           nmt_started_ = true;
@@ -218,7 +272,7 @@ class DriveGroup {
           if (m.reconfiguring) {
             // Rebooted after the NMT start (see on_frame): its writes again, then its own NMT
             // start and enable; the others hold meanwhile, and the group is not enabled before it is back.
-            if (!step_startup_writes(i, now_ns)) return BringUpStatus::failed;
+            if (!step_startup_writes(i, now_ns)) return fail(failures_[0]);
             all_reached = false;
             if (m.startup.status() != canopen::SdoSequenceStatus::done) continue;
             queue(m.bus, canopen::encode_nmt(canopen::NmtCommand::start_remote_node, m.cfg.node_id));
@@ -262,7 +316,11 @@ class DriveGroup {
   /// The owner gives the start-up up: every state machine cleared, then, once NMT start was
   /// sent (some drives may already hold the arm), a quick stop -- never the power stage dropped
   /// under a carried load -- and before it a disable (nothing can be enabled yet).
+  /// Once the bring-up began, every drive is then also sent NMT enter pre-operational, after the
+  /// next sync() (so that drives already started take their quick stop first): none is left
+  /// operational (sent_to_pre_operational()).
   void abandon_start(std::uint64_t now_ns) {
+    pre_operational_pending_ = phase_ != GroupPhase::idle;
     for (std::size_t i = 0; i < count_; ++i) {
       Member& m = members_[i];
       m.machine.clear();
@@ -281,8 +339,17 @@ class DriveGroup {
     }
     return true;
   }
-  /// The bring-up's failure (error none if there was none).
+  /// The bring-up's failure (error none if there was none): the first of failures().
   const BringUpFailure& failure() const { return failure_; }
+  /// Every drive whose bring-up failed, in the order they failed.
+  std::span<const BringUpFailure> failures() const { return {failures_.data(), failure_count_}; }
+  /// NMT enter pre-operational went to every drive after the start-up was abandoned.
+  bool sent_to_pre_operational() const { return sent_pre_operational_; }
+  /// EMCYs received during the bring-up: the first startup_emcy_capacity, and how many in all.
+  std::span<const StartupEmcy> startup_emcys() const {
+    return {startup_emcys_.data(), startup_emcy_count_ < startup_emcy_capacity ? startup_emcy_count_ : startup_emcy_capacity};
+  }
+  std::size_t startup_emcy_count() const { return startup_emcy_count_; }
 
   // ------------------------------------------------------------------- cycle
 
@@ -348,6 +415,15 @@ class DriveGroup {
         break;
       case canopen::CobFunction::emcy:
         taken = emcy_.on_frame(f, now_ns) == canopen::FrameStatus::ok;
+        if (taken && (phase_ == GroupPhase::booting || phase_ == GroupPhase::configuring ||
+                      phase_ == GroupPhase::enabling)) {
+          // Before the drives are in service nothing else would show it: kept for the report.
+          const canopen::EmcyRecord* e = emcy_.record(m.cfg.node_id);
+          if (startup_emcy_count_ < startup_emcy_capacity && e != nullptr)
+            startup_emcys_[startup_emcy_count_] = StartupEmcy{i,      m.joint, m.cfg.node_id, e->latest.error_code,
+                                                              e->latest.error_register, phase_, now_ns};
+          ++startup_emcy_count_;
+        }
         break;
       case canopen::CobFunction::sdo_response:
         taken = sdo_.on_frame(f, now_ns) == canopen::FrameStatus::ok;
@@ -434,6 +510,13 @@ class DriveGroup {
     const can::Frame s = sync_producer_.next();
     for (std::size_t b = 0; b < MaxBuses; ++b)
       if (uses_bus_[b]) buses_->send(b, s);
+    if (pre_operational_pending_) {  // after abandon_start: see there
+      pre_operational_pending_ = false;
+      for (std::size_t i = 0; i < count_; ++i)
+        buses_->send(members_[i].bus,
+                     canopen::encode_nmt(canopen::NmtCommand::enter_pre_operational, members_[i].cfg.node_id));
+      sent_pre_operational_ = true;
+    }
   }
 
   // -------------------------------------------------------------- inspection
@@ -442,7 +525,8 @@ class DriveGroup {
     return GroupMember{members_[i].cfg, members_[i].bus, members_[i].joint};
   }
   const DriveStateMachine& machine(std::size_t i) const { return members_[i].machine; }
-  /// The member's SDO start-up writes (progress: completed(), reconfigurations()).
+  /// The member's SDO start-up accesses, identity checks then writes (progress: completed(),
+  /// reconfigurations(); list()).
   const StartupSequence& startup_writes(std::size_t i) const { return members_[i].startup; }
   /// The member moving robot joint `joint`, -1 if none.
   int member_of_joint(int joint) const {
@@ -484,6 +568,7 @@ class DriveGroup {
     DriveStateMachine machine{};
     StartupSequence startup{};
     bool reconfiguring = false;  ///< rebooted after the NMT start: its writes again, then its NMT start
+    bool failure_recorded = false;
     std::array<SeenFrame, seen_kinds> seen{};
   };
   struct TxQueue {
@@ -516,34 +601,57 @@ class DriveGroup {
     return true;
   }
 
-  /// One step of member i's start-up writes (the request to send queued); false if they failed.
+  /// One step of member i's start-up accesses (the request to send queued); false if they failed
+  /// (the failure is then in failures()).
   bool step_startup_writes(std::size_t i, std::uint64_t now_ns) {
     Member& m = members_[i];
     can::Frame out;
-    if (m.startup.step(sdo_, now_ns, out) == canopen::SdoSequenceStatus::send) queue(m.bus, out);
+    if (m.startup.status() != canopen::SdoSequenceStatus::failed &&
+        m.startup.step(sdo_, now_ns, out) == canopen::SdoSequenceStatus::send)
+      queue(m.bus, out);
     if (m.startup.status() != canopen::SdoSequenceStatus::failed) return true;
+    if (m.failure_recorded) return false;
+    m.failure_recorded = true;
+    const auto& list = m.startup.list();
+    const bool known = m.startup.failed_write() < list.count;
+    const canopen::SdoWrite w = known ? list.writes[m.startup.failed_write()] : canopen::SdoWrite{};
+    const bool read = known && w.access == canopen::SdoAccess::verify;
     BringUpFailure f;
     f.error = m.startup.rebooted()    ? BringUpError::rebooted_while_configuring
               : m.startup.timed_out() ? BringUpError::sdo_write_unanswered
+              : m.startup.mismatch()  ? (w.address == canopen::identity_object::device_type ? BringUpError::wrong_device_type
+                                                                                           : BringUpError::wrong_identity)
+              : read                  ? BringUpError::identity_unreadable
                                       : BringUpError::sdo_write_failed;
     f.attempts = m.startup.rebooted() ? static_cast<std::uint8_t>(1 + m.startup.reconfigurations())
                                       : m.startup.failed_attempts();
     f.member = static_cast<int>(i);
-    const StartupWrites w = make_startup_writes(m.cfg);
-    if (m.startup.failed_write() < w.count) f.object = w.writes[m.startup.failed_write()].address;
+    if (known) {
+      f.object = w.address;
+      f.value = w.value;
+      f.maps_object = !read && canopen::mapped_object_of(w.address, w.value, f.mapped_object);
+    }
+    if (m.startup.mismatch()) f.read_value = m.startup.read_value();
     f.abort_code = m.startup.abort_code();
-    (void)fail(f);
+    record(f);
     return false;
   }
 
-  BringUpStatus fail(BringUpFailure f) {
+  /// Fill in the member's joint, node and bus, and keep the failure (failures()).
+  void record(BringUpFailure& f) {
     if (f.member >= 0 && static_cast<std::size_t>(f.member) < count_) {
       const Member& m = members_[static_cast<std::size_t>(f.member)];
       f.joint = m.joint;
       f.node = m.cfg.node_id;
       f.bus = m.bus;
     }
-    failure_ = f;
+    if (failure_count_ < Capacity) failures_[failure_count_++] = f;
+  }
+
+  /// The bring-up failed with `f` (recorded in failures() unless it is already there).
+  BringUpStatus fail(BringUpFailure f) {
+    if (failure_count_ == 0 || !(failures_[0].member == f.member && failures_[0].error == f.error)) record(f);
+    failure_ = failures_[0];
     phase_ = GroupPhase::stopped;  // no more bring-up: the owner abandons the start (abandon_start)
     return BringUpStatus::failed;
   }
@@ -575,6 +683,11 @@ class DriveGroup {
   GroupPhase phase_ = GroupPhase::idle;
   bool nmt_started_ = false;
   BringUpFailure failure_{};
+  std::array<BringUpFailure, Capacity> failures_{};
+  std::size_t failure_count_ = 0;
+  bool pre_operational_pending_ = false, sent_pre_operational_ = false;
+  std::array<StartupEmcy, startup_emcy_capacity> startup_emcys_{};
+  std::size_t startup_emcy_count_ = 0;
 };
 
 }  // namespace loom::cia402

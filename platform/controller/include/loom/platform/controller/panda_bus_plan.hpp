@@ -28,6 +28,12 @@ constexpr Scalar panda_rated_torque_Nm(std::size_t joint) {
   return static_cast<Scalar>(panda::PandaModel::tau_max_Nm[joint]);
 }
 
+/// The joint drive the Panda plan expects at every node, checked at start-up (0x1000, 0x1018:01,
+/// :02): a CiA 402 servo drive (0x00020192) of vendor 0x4C4F4F4D, product 0x402 -- the device
+/// sim/drives simulates (sim/drives/loom_virtual_drive.eds); a vendor-ID not assigned by CiA (the
+/// ASCII of "LOOM"). Real drives: give their identity (e.g. from their DCF, canopen::parse_dcf).
+inline constexpr canopen::ExpectedIdentity panda_drive_identity{0x00020192, 0xFFFFFFFFu, 0x4C4F4F4D, 0x00000402, 0, 0};
+
 /// The Panda's seven joints spread over `bus_count` buses (1..4) in order
 /// (joints 1-4 on bus 0 and 5-7 on bus 1 for two buses), all CiA 402 CSP,
 /// node IDs 1..7; or MIT-mode actuators with motor IDs 1..7: AK10-9 on joints 1-4 and
@@ -61,6 +67,7 @@ constexpr PandaBusConfig make_panda_config(std::size_t bus_count, bool fd,
     jc.drive.fd = fd && protocol == busplan::Protocol::cia402;
     jc.drive.cycle_us = 1000;
     jc.drive.heartbeat_ms = 20;
+    jc.drive.identity = panda_drive_identity;
     jc.mit_model = j < 4 ? mit::Model::ak10_9 : mit::Model::ak80_9;
     jc.mit_motor_id = static_cast<std::uint8_t>(j + 1);
     jc.mit_reply_can_id = 0;
