@@ -6,12 +6,13 @@
 // these machines are virtual and not real-time, so absolute numbers vary run
 // to run (MACHINE_NOTES.md, "Timing").
 //
-// Host program: allocates freely (argument parsing, the histograms, popen).
-#include <cerrno>
+// Host program: allocates freely (argument parsing with CLI11, JSON with nlohmann-json, the
+// histograms, popen).
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <string>
 
 #include "cyclictest.hpp"
@@ -73,15 +74,6 @@ void print_help() {
       timing::fabric_available() ? "" : " -- not in this build");
 }
 
-bool parse_int(const char* text, long lo, long hi, long& out) {
-  char* end = nullptr;
-  errno = 0;
-  const long v = std::strtol(text, &end, 10);
-  if (errno != 0 || end == text || *end != '\0' || v < lo || v > hi) return false;
-  out = v;
-  return true;
-}
-
 int usage_error(const std::string& message) {
   std::fprintf(stderr, "loom-timing: %s (see --help)\n", message.c_str());
   return 2;
@@ -122,13 +114,11 @@ void print_summary_row(const char* name, const timing::LatencySummary& s) {
               static_cast<unsigned long long>(s.samples), s.p50_us, s.p99_us, s.p999_us, s.max_us, s.mean_us);
 }
 
-std::string json_summary(const timing::LatencySummary& s) {
-  char buf[256];
-  std::snprintf(
-      buf, sizeof buf,
-      "{\"p50_us\":%.0f,\"p99_us\":%.0f,\"p999_us\":%.0f,\"max_us\":%.0f,\"mean_us\":%.1f,\"samples\":%llu}",
-      s.p50_us, s.p99_us, s.p999_us, s.max_us, s.mean_us, static_cast<unsigned long long>(s.samples));
-  return buf;
+/// {"p50_us":...,"p99_us":...,"p999_us":...,"max_us":... (whole us),"mean_us":... (0.1 us),"samples":...}
+nlohmann::ordered_json json_summary(const timing::LatencySummary& s) {
+  return {{"p50_us", std::llround(s.p50_us)},          {"p99_us", std::llround(s.p99_us)},
+          {"p999_us", std::llround(s.p999_us)},        {"max_us", std::llround(s.max_us)},
+          {"mean_us", std::round(s.mean_us * 10) / 10}, {"samples", static_cast<unsigned long long>(s.samples)}};
 }
 
 double ratio(double a, double b) {
@@ -139,70 +129,50 @@ double ratio(double a, double b) {
 
 int main(int argc, char** argv) {
   Options o;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    auto value = [&](const char* name) -> const char* {
-      if (i + 1 >= argc) return nullptr;
-      (void)name;
-      return argv[++i];
-    };
-    long n = 0;
-    if (arg == "-h" || arg == "--help") {
-      print_help();
-      return 0;
-    } else if (arg == "--duration") {
-      const char* v = value("--duration");
-      char* end = nullptr;
-      o.duration_s = v ? std::strtod(v, &end) : -1;
-      if (!v || *end != '\0' || !(o.duration_s > 0) || o.duration_s > 86400)
-        return usage_error("--duration needs a number of seconds in (0, 86400]");
-    } else if (arg == "--period-us") {
-      const char* v = value(arg.c_str());
-      if (!v || !parse_int(v, 50, 1'000'000, n))
-        return usage_error("--period-us needs an integer in [50, 1000000]");
-      o.period_us = static_cast<int>(n);
-    } else if (arg == "--priority") {
-      const char* v = value(arg.c_str());
-      if (!v || !parse_int(v, 0, 99, n)) return usage_error("--priority needs an integer in [0, 99]");
-      o.priority = static_cast<int>(n);
-    } else if (arg == "--cpu") {
-      const char* v = value(arg.c_str());
-      if (!v || !parse_int(v, 0, 4095, n)) return usage_error("--cpu needs a CPU number");
-      o.cpu = static_cast<int>(n);
-    } else if (arg == "--workload") {
-      const char* v = value(arg.c_str());
-      if (!v || !timing::parse_workload(v, o.workload))
-        return usage_error("--workload must be none, synthetic or fabric");
-      if (o.workload == timing::Workload::fabric && !timing::fabric_available())
-        return usage_error("this build has no fabric workload (robots/point2d was not built)");
-    } else if (arg == "--synthetic-iterations") {
-      const char* v = value(arg.c_str());
-      if (!v || !parse_int(v, 1, 100'000'000, n))
-        return usage_error("--synthetic-iterations needs a positive integer");
-      o.synthetic_iterations = static_cast<std::uint32_t>(n);
-    } else if (arg == "--vs-cyclictest") {
-      o.vs_cyclictest = true;
-    } else if (arg == "--rounds") {
-      const char* v = value(arg.c_str());
-      if (!v || !parse_int(v, 1, 1000, n)) return usage_error("--rounds needs an integer in [1, 1000]");
-      o.rounds = static_cast<int>(n);
-    } else if (arg == "--histogram-us") {
-      const char* v = value(arg.c_str());
-      if (!v || !parse_int(v, 10, 1'000'000, n))
-        return usage_error("--histogram-us needs an integer in [10, 1000000]");
-      o.histogram_us = static_cast<int>(n);
-    } else if (arg == "--cyclictest") {
-      const char* v = value(arg.c_str());
-      if (!v) return usage_error("--cyclictest needs a path");
-      o.cyclictest = v;
-    } else if (arg == "--no-rt") {
-      o.rt_setup = false;
-    } else if (arg == "--json") {
-      o.json = true;
-    } else {
-      return usage_error("unknown option '" + arg + "'");
-    }
+  std::string workload = "none";
+  CLI::App app{"loom-timing"};
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);  // the last one counts
+  app.set_help_flag("-h,--help");  // answered with print_help() below: the text stays the program's own
+  CLI::Option* duration = app.add_option("--duration", o.duration_s);
+  CLI::Option* period = app.add_option("--period-us", o.period_us);
+  CLI::Option* priority = app.add_option("--priority", o.priority);
+  CLI::Option* cpu = app.add_option("--cpu", o.cpu);
+  app.add_option("--workload", workload);
+  CLI::Option* iterations = app.add_option("--synthetic-iterations", o.synthetic_iterations);
+  app.add_flag("--vs-cyclictest", o.vs_cyclictest);
+  CLI::Option* rounds_option = app.add_option("--rounds", o.rounds);
+  CLI::Option* histogram = app.add_option("--histogram-us", o.histogram_us);
+  app.add_option("--cyclictest", o.cyclictest);
+  bool no_rt = false;
+  app.add_flag("--no-rt", no_rt);
+  app.add_flag("--json", o.json);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    print_help();
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    return usage_error(e.what());
   }
+  o.rt_setup = !no_rt;
+  auto given = [](const CLI::Option* option) { return option->count() > 0; };
+  if (given(duration) && !(o.duration_s > 0 && o.duration_s <= 86400))
+    return usage_error("--duration needs a number of seconds in (0, 86400]");
+  if (given(period) && !(o.period_us >= 50 && o.period_us <= 1'000'000))
+    return usage_error("--period-us needs an integer in [50, 1000000]");
+  if (given(priority) && !(o.priority >= 0 && o.priority <= 99))
+    return usage_error("--priority needs an integer in [0, 99]");
+  if (given(cpu) && !(o.cpu >= 0 && o.cpu <= 4095)) return usage_error("--cpu needs a CPU number");
+  if (!timing::parse_workload(workload.c_str(), o.workload))
+    return usage_error("--workload must be none, synthetic or fabric");
+  if (o.workload == timing::Workload::fabric && !timing::fabric_available())
+    return usage_error("this build has no fabric workload (robots/point2d was not built)");
+  if (given(iterations) && !(o.synthetic_iterations >= 1 && o.synthetic_iterations <= 100'000'000))
+    return usage_error("--synthetic-iterations needs a positive integer");
+  if (given(rounds_option) && !(o.rounds >= 1 && o.rounds <= 1000))
+    return usage_error("--rounds needs an integer in [1, 1000]");
+  if (given(histogram) && !(o.histogram_us >= 10 && o.histogram_us <= 1'000'000))
+    return usage_error("--histogram-us needs an integer in [10, 1000000]");
 
   const std::uint64_t period_ns = static_cast<std::uint64_t>(o.period_us) * 1000;
   const long total_cycles = std::lround(o.duration_s * 1e9 / static_cast<double>(period_ns));
@@ -295,24 +265,19 @@ int main(int argc, char** argv) {
   exec::print_stats(stdout_sink, executive.stats());
 
   if (o.json) {
-    std::string line = "{\"loom\":" + json_summary(ls);
+    nlohmann::ordered_json line{{"loom", json_summary(ls)}};
     if (o.vs_cyclictest) {
       const double r99 = ratio(ls.p99_us, cs.p99_us);
-      char buf[64];
-      if (std::isfinite(r99))
-        std::snprintf(buf, sizeof buf, "%.3f", r99);
-      else
-        std::snprintf(buf, sizeof buf, "null");
-      line += ",\"cyclictest\":" + json_summary(cs) + ",\"ratio_p99\":" + buf;
+      line["cyclictest"] = json_summary(cs);
+      line["ratio_p99"] = std::isfinite(r99) ? nlohmann::ordered_json(std::round(r99 * 1000) / 1000) : nullptr;
     } else {
-      line += ",\"cyclictest\":null,\"ratio_p99\":null";
+      line["cyclictest"] = nullptr;
+      line["ratio_p99"] = nullptr;
     }
-    char extra[160];
-    std::snprintf(extra, sizeof extra, ",\"period_us\":%d,\"workload\":\"%s\",\"late_cycles\":%llu}",
-                  o.period_us, timing::to_string(o.workload),
-                  static_cast<unsigned long long>(executive.stats().late_cycles));
-    line += extra;
-    std::printf("%s\n", line.c_str());
+    line["period_us"] = o.period_us;
+    line["workload"] = timing::to_string(o.workload);
+    line["late_cycles"] = static_cast<unsigned long long>(executive.stats().late_cycles);
+    std::printf("%s\n", line.dump().c_str());
   }
   return 0;
 }
