@@ -1,9 +1,10 @@
 // loom-faults: runs the fault campaign (sim/faults) -- the Panda controller and
 // the simulated arm in lockstep on the in-process virtual bus through every
-// fault case -- and prints the README table, optionally the soak.
+// fault case -- and prints the README table, optionally the soak. Host program:
+// its command line is parsed by CLI11.
+#include <CLI/CLI.hpp>
+
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <string>
 #include <vector>
 
@@ -43,43 +44,31 @@ void soak_progress(std::uint64_t done, std::uint64_t total) {
 int main(int argc, char** argv) {
   std::vector<std::string> only;
   unsigned long long soak = 0, seed = 1;
-  bool quiet = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* name) -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "loom-faults: %s needs a value\n", name);
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      usage(stdout);
-      return 0;
-    } else if (a == "--list") {
-      for (const loom::faults::CaseInfo& c : loom::faults::campaign_cases())
-        std::printf("%-26s %s\n", c.id, c.group);
-      return 0;
-    } else if (a == "--case") {
-      const char* id = value("--case");
-      if (loom::faults::find_case(id) == nullptr) {
-        std::fprintf(stderr, "loom-faults: no case '%s' (see --list)\n", id);
-        return 2;
-      }
-      only.push_back(id);
-    } else if (a == "--soak" || a == "--seed") {
-      const char* v = value(a.c_str());
-      char* end = nullptr;
-      const unsigned long long n = std::strtoull(v, &end, 10);
-      if (end == v || *end != '\0') {
-        std::fprintf(stderr, "loom-faults: %s wants a whole number, got '%s'\n", a.c_str(), v);
-        return 2;
-      }
-      (a == "--soak" ? soak : seed) = n;
-    } else if (a == "--quiet") {
-      quiet = true;
-    } else {
-      std::fprintf(stderr, "loom-faults: unknown argument '%s' (see --help)\n", a.c_str());
+  bool quiet = false, list = false;
+  CLI::App app{"loom-faults"};
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);  // the last one counts
+  app.set_help_flag("-h,--help");  // answered with usage() below: the text stays the program's own
+  app.add_flag("--list", list);
+  app.add_option("--case", only)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app.add_option("--soak", soak);
+  app.add_option("--seed", seed);
+  app.add_flag("--quiet", quiet);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    usage(stdout);
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "loom-faults: %s (see --help)\n", e.what());
+    return 2;
+  }
+  if (list) {
+    for (const loom::faults::CaseInfo& c : loom::faults::campaign_cases()) std::printf("%-26s %s\n", c.id, c.group);
+    return 0;
+  }
+  for (const std::string& id : only) {
+    if (loom::faults::find_case(id.c_str()) == nullptr) {
+      std::fprintf(stderr, "loom-faults: no case '%s' (see --list)\n", id.c_str());
       return 2;
     }
   }
