@@ -8,6 +8,8 @@ platform/can/include, sim/programs/paper/include, ...). A file belongs to the
 part it sits in. Allowed, by the including file's layer:
 
     core        core                      and no OS header (freestanding maths)
+    (core, robots, platform and the controller include neither CLI11 nor nlohmann-json:
+    the host programs' libraries)
     robots      core, robots
     platform    core, platform            (not the controller, robots, sim or a program)
     controller  core, robots, platform, controller
@@ -35,6 +37,9 @@ ALLOWED = {
 # OS and threading headers core may not include (ARCHITECTURE: "never an OS header").
 OS_HEADERS = re.compile(r"^(unistd\.h|pthread\.h|fcntl\.h|signal\.h|sys/.*|linux/.*|net/.*|netinet/.*|"
                         r"poll\.h|time\.h|thread|mutex|chrono|fstream|iostream|filesystem)$")
+# The host programs' libraries (CLI11, nlohmann-json): programs only, never a library of
+# core/, robots/, platform/ or the controller (a sim library is host code and may).
+HOST_ONLY_HEADERS = re.compile(r"^(CLI|nlohmann)/")
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
 
 
@@ -94,6 +99,9 @@ def check(root):
                 target = m.group(2)
                 if layer == "core" and m.group(1) == "<" and OS_HEADERS.match(target):
                     problems.append(f"{rel}:{number}: core includes the OS/host header <{target}>")
+                    continue
+                if layer in ("core", "robots", "platform", "controller") and HOST_ONLY_HEADERS.match(target):
+                    problems.append(f"{rel}:{number}: {layer} ({part}) includes <{target}>, a host program's library")
                     continue
                 owner = headers.get(target)
                 if owner is None:
