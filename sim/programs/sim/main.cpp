@@ -4,6 +4,8 @@
 // built-in scripted master (`loom-sim --virtual`). Host-only program: it allocates freely.
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
+
 #include <algorithm>
 #include <cctype>
 #include <chrono>
@@ -13,6 +15,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "loom/platform/socketcan/socketcan_bus.hpp"
@@ -173,131 +176,151 @@ int main(int argc, char** argv) {
   sim::program::VirtualRunOptions run;
   bool realtime = false;
   long period_us = 1000;  // the controller's period: simulated time per SYNC in lockstep
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "loom-sim: %s needs a value (see --help)\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      print_help();
-      return 0;
-    } else if (a == "--virtual") {
-      virtual_mode = true;
-    } else if (a == "--actuators") {
-      const std::string m = value();
-      if (m != "cia402" && m != "mit") {
-        std::fprintf(stderr, "loom-sim: --actuators is cia402 or mit\n");
-        return 2;
-      }
-      mit_actuators = m == "mit";
-    } else if (a == "--mit-models") {
-      if (!parse_mit_models(value(), mit_models)) {
-        std::fprintf(stderr, "loom-sim: --mit-models needs one or 7 comma-separated names of: ");
-        for (const auto& m : mit::model_table) std::fprintf(stderr, "%s ", m.name);
-        std::fprintf(stderr, "\n");
-        return 2;
-      }
-    } else if (a == "--buses") {
-      bus_count = std::atol(value());
-      if (bus_count < 1 || bus_count > static_cast<long>(controller::panda_max_buses)) {
-        std::fprintf(stderr, "loom-sim: --buses must be 1..%zu\n", controller::panda_max_buses);
-        return 2;
-      }
-    } else if (a == "--target") {
-      if (!parse_seven(value(), run.target)) {
-        std::fprintf(stderr, "loom-sim: --target needs 7 comma-separated angles in rad\n");
-        return 2;
-      }
-      run.has_target = true;
-    } else if (a == "--move-time" || a == "--silent-at" || a == "--print-every" || a == "--tolerance") {
-      const char* v = value();
-      char* end = nullptr;
-      const double x = std::strtod(v, &end);
-      if (end == v || *end != '\0' || !(x >= 0)) {
-        std::fprintf(stderr, "loom-sim: %s needs a number >= 0\n", a.c_str());
-        return 2;
-      }
-      (a == "--move-time"     ? run.move_time_s
-       : a == "--silent-at"   ? run.silent_at_s
-       : a == "--print-every" ? run.print_every_s
-                              : run.tolerance_rad) = x;
-    } else if (a == "--trace") {
-      run.trace_path = value();
-    } else if (a == "--fd") {
-      fd = true;
-    } else if (a == "--period-us") {
-      period_us = std::atol(value());
-      if (period_us < 100 || period_us > 100000) {
-        std::fprintf(stderr, "loom-sim: --period-us must be 100..100000\n");
-        return 2;
-      }
-    } else if (a == "--q0") {
-      if (!parse_seven(value(), config.q0)) {
-        std::fprintf(stderr, "loom-sim: --q0 needs 7 comma-separated angles in rad\n");
-        return 2;
-      }
-    } else if (a == "--friction") {
-      config.model.friction = std::string(value()) == "on";
-    } else if (a == "--mode") {
-      const std::string m = value();
-      if (m != "csp" && m != "cst") {
-        std::fprintf(stderr, "loom-sim: --mode is csp or cst\n");
-        return 2;
-      }
-      cst = m == "cst";
-    } else if (a == "--timing") {
-      const std::string m = value();
-      if (m != "lockstep" && m != "realtime") {
-        std::fprintf(stderr, "loom-sim: --timing is lockstep or realtime\n");
-        return 2;
-      }
-      realtime = m == "realtime";
-      config.timing = realtime ? sim::TimingMode::free_running : sim::TimingMode::lockstep;
-    } else if (a == "--integrator") {
-      const std::string m = value();
-      config.method = m == "rk4" ? sim::dynamics::IntegrationMethod::rk4 : sim::dynamics::IntegrationMethod::semi_implicit_euler;
-    } else if (a == "--substeps") {
-      config.substeps = std::atoi(value());
-      if (config.substeps < 1 || config.substeps > 1000) {
-        std::fprintf(stderr, "loom-sim: --substeps must be 1..1000\n");
-        return 2;
-      }
-    } else if (a == "--fault" || a == "--freeze") {
-      int j = 0;
-      double t = 0;
-      if (!parse_joint_at(value(), j, t)) {
-        std::fprintf(stderr, "loom-sim: %s needs JOINT@SECONDS, e.g. 3@1.5\n", a.c_str());
-        return 2;
-      }
-      (a == "--fault" ? faults : freezes).push_back({j - 1, t});
-    } else if (a == "--lose-frames") {
-      const char* v = value();
-      config.lost_frame_ppm = static_cast<std::uint32_t>(std::atol(v));
-      if (const char* at = std::strchr(v, '@')) {
-        const double t = std::atof(at + 1);
-        if (!(t >= 0)) {
-          std::fprintf(stderr, "loom-sim: --lose-frames needs PPM or PPM@SECONDS, e.g. 10000@1.5\n");
-          return 2;
-        }
-        config.lost_frame_from_ns = static_cast<std::uint64_t>(t * 1e9);
-      }
-    } else if (a == "--scene") {
-      scene_path = value();
-    } else if (a == "--log") {
-      log_path = value();
-    } else if (a == "--duration") {
-      duration_s = std::atof(value());
-    } else if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "loom-sim: unknown option %s (see --help)\n", a.c_str());
+  // CLI11 takes the command line apart (flags, values, the interfaces); each value is then
+  // checked here, in this order, with the program's own messages.
+  std::string actuators_arg, mit_models_arg, buses_arg, target_arg, move_time, silent_at, print_every, tolerance,
+      period_arg, q0_arg, friction, mode, timing, integrator, substeps, lose_frames, duration;
+  std::vector<std::string> fault_args, freeze_args;
+  CLI::App app{"loom-sim"};
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);  // the last one counts
+  app.set_help_flag("-h,--help");  // answered with print_help() below: the text stays the program's own
+  app.add_flag("--virtual", virtual_mode);
+  app.add_option("--actuators", actuators_arg);
+  app.add_option("--mit-models", mit_models_arg);
+  app.add_option("--buses", buses_arg);
+  app.add_option("--target", target_arg);
+  app.add_option("--move-time", move_time);
+  app.add_option("--silent-at", silent_at);
+  app.add_option("--print-every", print_every);
+  app.add_option("--tolerance", tolerance);
+  app.add_option("--trace", run.trace_path);
+  app.add_flag("--fd", fd);
+  app.add_option("--period-us", period_arg);
+  app.add_option("--q0", q0_arg);
+  app.add_option("--friction", friction);
+  app.add_option("--mode", mode);
+  app.add_option("--timing", timing);
+  app.add_option("--integrator", integrator);
+  app.add_option("--substeps", substeps);
+  app.add_option("--fault", fault_args)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app.add_option("--freeze", freeze_args)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app.add_option("--lose-frames", lose_frames);
+  app.add_option("--scene", scene_path);
+  app.add_option("--log", log_path);
+  app.add_option("--duration", duration);
+  app.add_option("interfaces", interfaces)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    print_help();
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "loom-sim: %s (see --help)\n", e.what());
+    return 2;
+  }
+  if (app.count("--actuators") > 0) {
+    if (actuators_arg != "cia402" && actuators_arg != "mit") {
+      std::fprintf(stderr, "loom-sim: --actuators is cia402 or mit\n");
       return 2;
-    } else {
-      interfaces.push_back(a);
+    }
+    mit_actuators = actuators_arg == "mit";
+  }
+  if (app.count("--mit-models") > 0 && !parse_mit_models(mit_models_arg.c_str(), mit_models)) {
+    std::fprintf(stderr, "loom-sim: --mit-models needs one or 7 comma-separated names of: ");
+    for (const auto& m : mit::model_table) std::fprintf(stderr, "%s ", m.name);
+    std::fprintf(stderr, "\n");
+    return 2;
+  }
+  if (app.count("--buses") > 0) {
+    bus_count = std::atol(buses_arg.c_str());
+    if (bus_count < 1 || bus_count > static_cast<long>(controller::panda_max_buses)) {
+      std::fprintf(stderr, "loom-sim: --buses must be 1..%zu\n", controller::panda_max_buses);
+      return 2;
     }
   }
+  if (app.count("--target") > 0) {
+    if (!parse_seven(target_arg.c_str(), run.target)) {
+      std::fprintf(stderr, "loom-sim: --target needs 7 comma-separated angles in rad\n");
+      return 2;
+    }
+    run.has_target = true;
+  }
+  const std::pair<const char*, std::string*> times[] = {
+      {"--move-time", &move_time}, {"--silent-at", &silent_at}, {"--print-every", &print_every},
+      {"--tolerance", &tolerance}};
+  double* const time_fields[] = {&run.move_time_s, &run.silent_at_s, &run.print_every_s, &run.tolerance_rad};
+  for (std::size_t k = 0; k < 4; ++k) {
+    const std::string& v = *times[k].second;
+    if (app.count(times[k].first) == 0) continue;
+    char* end = nullptr;
+    const double x = std::strtod(v.c_str(), &end);
+    if (end == v.c_str() || *end != '\0' || !(x >= 0)) {
+      std::fprintf(stderr, "loom-sim: %s needs a number >= 0\n", times[k].first);
+      return 2;
+    }
+    *time_fields[k] = x;
+  }
+  if (app.count("--period-us") > 0) {
+    period_us = std::atol(period_arg.c_str());
+    if (period_us < 100 || period_us > 100000) {
+      std::fprintf(stderr, "loom-sim: --period-us must be 100..100000\n");
+      return 2;
+    }
+  }
+  if (app.count("--q0") > 0 && !parse_seven(q0_arg.c_str(), config.q0)) {
+    std::fprintf(stderr, "loom-sim: --q0 needs 7 comma-separated angles in rad\n");
+    return 2;
+  }
+  if (app.count("--friction") > 0) config.model.friction = friction == "on";
+  if (app.count("--mode") > 0) {
+    if (mode != "csp" && mode != "cst") {
+      std::fprintf(stderr, "loom-sim: --mode is csp or cst\n");
+      return 2;
+    }
+    cst = mode == "cst";
+  }
+  if (app.count("--timing") > 0) {
+    if (timing != "lockstep" && timing != "realtime") {
+      std::fprintf(stderr, "loom-sim: --timing is lockstep or realtime\n");
+      return 2;
+    }
+    realtime = timing == "realtime";
+    config.timing = realtime ? sim::TimingMode::free_running : sim::TimingMode::lockstep;
+  }
+  if (app.count("--integrator") > 0)
+    config.method =
+        integrator == "rk4" ? sim::dynamics::IntegrationMethod::rk4 : sim::dynamics::IntegrationMethod::semi_implicit_euler;
+  if (app.count("--substeps") > 0) {
+    config.substeps = std::atoi(substeps.c_str());
+    if (config.substeps < 1 || config.substeps > 1000) {
+      std::fprintf(stderr, "loom-sim: --substeps must be 1..1000\n");
+      return 2;
+    }
+  }
+  for (const auto& [name, args, into] : {std::tuple{"--fault", &fault_args, &faults},
+                                         std::tuple{"--freeze", &freeze_args, &freezes}}) {
+    for (const std::string& v : *args) {
+      int j = 0;
+      double t = 0;
+      if (!parse_joint_at(v.c_str(), j, t)) {
+        std::fprintf(stderr, "loom-sim: %s needs JOINT@SECONDS, e.g. 3@1.5\n", name);
+        return 2;
+      }
+      into->push_back({j - 1, t});
+    }
+  }
+  if (app.count("--lose-frames") > 0) {
+    config.lost_frame_ppm = static_cast<std::uint32_t>(std::atol(lose_frames.c_str()));
+    if (const char* at = std::strchr(lose_frames.c_str(), '@')) {
+      const double t = std::atof(at + 1);
+      if (!(t >= 0)) {
+        std::fprintf(stderr, "loom-sim: --lose-frames needs PPM or PPM@SECONDS, e.g. 10000@1.5\n");
+        return 2;
+      }
+      config.lost_frame_from_ns = static_cast<std::uint64_t>(t * 1e9);
+    }
+  }
+  if (app.count("--duration") > 0) duration_s = std::atof(duration.c_str());
   if (virtual_mode && !interfaces.empty()) {
     std::fprintf(stderr, "loom-sim: --virtual runs in-process; it takes no interfaces (see --help)\n");
     return 2;
