@@ -10,7 +10,7 @@ set -u
 sim="$1"
 panda="$2"
 log=/tmp/loom-panda-vcan.$$
-. "$(dirname "$0")/../../support/vcan_programs_check.sh"
+. "$(dirname "$0")/../../../support/vcan_programs_check.sh"
 "$sim" --fd --period-us 10000 --q0 0,-0.5,0,-2.7,0,3.5,0.785 --duration 600 vcan0 vcan1 >"$log.sim" 2>&1 &
 sim_pid=$!
 sleep 1
