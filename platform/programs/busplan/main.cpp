@@ -2,8 +2,6 @@
 // Panda one without arguments) as a table, or with --json as one JSON object
 // on the last line. Exit status 0 if the plan fits, 2 if it is refused, 1 on usage errors.
 // Host program: may allocate.
-#include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <string>
 
@@ -11,6 +9,7 @@
 #include "loom/platform/busplan/joint_config.hpp"
 #include "loom/platform/busplan/report.hpp"
 #include "loom/platform/controller/panda_bus_plan.hpp"
+#include "loom/platform/programs/command_line.hpp"
 
 namespace {
 
@@ -63,22 +62,14 @@ int main(int argc, char** argv) {
   double limit_percent = 70.0;
   double cycle_us = 1000.0;
   CLI::App app{"loom-busplan"};
-  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);  // the last one counts
-  app.set_help_flag("-h,--help");  // answered with usage() below: the text stays the program's own
+  loom::programs::configure(app);
   app.add_flag("--json", json);
   app.add_flag("--sync-counter", sync_counter);
   app.add_option("--config", config_name);
   CLI::Option* limit = app.add_option("--limit", limit_percent);
   CLI::Option* cycle = app.add_option("--cycle-us", cycle_us);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp&) {
-    usage(stdout);
-    return 0;
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "loom-busplan: %s (see --help)\n", e.what());
-    return 1;
-  }
+  if (const int status = loom::programs::parse(app, argc, argv, [] { usage(stdout); }, 1); status >= 0)
+    return status;
   if (limit->count() > 0 && !(limit_percent > 0 && limit_percent <= 100)) {
     std::fprintf(stderr, "loom-busplan: --limit must be a percentage in (0, 100]\n");
     return 1;

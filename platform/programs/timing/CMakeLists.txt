@@ -4,7 +4,7 @@ if(LOOM_BARE_METAL)
   return()
 endif()
 add_executable(loom-timing main.cpp cyclictest.cpp workloads.cpp)
-target_link_libraries(loom-timing PRIVATE loom::exec loom::rt loom::cli11 loom::json)
+target_link_libraries(loom-timing PRIVATE loom::exec loom::rt loom::command_line loom::json)
 # The fabric workload needs a fabric from robots/ (core's fabric API plus the
 # paper's particle fabric); without it the program offers none and synthetic.
 if(TARGET loom_point2d AND EXISTS ${PROJECT_SOURCE_DIR}/core/include/loom/core/fabric.hpp)

@@ -8,7 +8,6 @@
 //
 // Host program: allocates freely (argument parsing with CLI11, JSON with nlohmann-json, the
 // histograms, popen).
-#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -19,6 +18,7 @@
 #include "latency_histogram.hpp"
 #include "loom/platform/exec/executive.hpp"
 #include "loom/platform/exec/report.hpp"
+#include "loom/platform/programs/command_line.hpp"
 #include "loom/platform/rt/monotonic_clock.hpp"
 #include "loom/platform/rt/rt_setup.hpp"
 #include "workloads.hpp"
@@ -131,8 +131,7 @@ int main(int argc, char** argv) {
   Options o;
   std::string workload = "none";
   CLI::App app{"loom-timing"};
-  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);  // the last one counts
-  app.set_help_flag("-h,--help");  // answered with print_help() below: the text stays the program's own
+  loom::programs::configure(app);
   CLI::Option* duration = app.add_option("--duration", o.duration_s);
   CLI::Option* period = app.add_option("--period-us", o.period_us);
   CLI::Option* priority = app.add_option("--priority", o.priority);
@@ -146,14 +145,8 @@ int main(int argc, char** argv) {
   bool no_rt = false;
   app.add_flag("--no-rt", no_rt);
   app.add_flag("--json", o.json);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp&) {
-    print_help();
-    return 0;
-  } catch (const CLI::ParseError& e) {
-    return usage_error(e.what());
-  }
+  if (const int status = loom::programs::parse(app, argc, argv, [] { print_help(); }, 2); status >= 0)
+    return status;
   o.rt_setup = !no_rt;
   auto given = [](const CLI::Option* option) { return option->count() > 0; };
   if (given(duration) && !(o.duration_s > 0 && o.duration_s <= 86400))

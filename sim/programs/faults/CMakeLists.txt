@@ -3,7 +3,7 @@ if(LOOM_BARE_METAL OR NOT TARGET loom::sim_faults)
   return()
 endif()
 add_executable(loom-faults main.cpp)
-target_link_libraries(loom-faults PRIVATE loom::sim_faults loom::cli11)
+target_link_libraries(loom-faults PRIVATE loom::sim_faults loom::command_line)
 target_compile_options(loom-faults PRIVATE -Wall -Wextra)
 # OPTIONAL: the aarch64 preset leaves sim/programs out of "all" (see
 # ../CMakeLists.txt); `cmake --install` then skips loom-faults unless built by name.

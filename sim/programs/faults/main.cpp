@@ -2,12 +2,11 @@
 // the simulated arm in lockstep on the in-process virtual bus through every
 // fault case -- and prints the README table, optionally the soak. Host program:
 // its command line is parsed by CLI11.
-#include <CLI/CLI.hpp>
-
 #include <cstdio>
 #include <string>
 #include <vector>
 
+#include "loom/platform/programs/command_line.hpp"
 #include "loom/sim/faults/campaign.hpp"
 
 namespace {
@@ -46,22 +45,14 @@ int main(int argc, char** argv) {
   unsigned long long soak = 0, seed = 1;
   bool quiet = false, list = false;
   CLI::App app{"loom-faults"};
-  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);  // the last one counts
-  app.set_help_flag("-h,--help");  // answered with usage() below: the text stays the program's own
+  loom::programs::configure(app);
   app.add_flag("--list", list);
   app.add_option("--case", only)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_option("--soak", soak);
   app.add_option("--seed", seed);
   app.add_flag("--quiet", quiet);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp&) {
-    usage(stdout);
-    return 0;
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "loom-faults: %s (see --help)\n", e.what());
-    return 2;
-  }
+  if (const int status = loom::programs::parse(app, argc, argv, [] { usage(stdout); }, 2); status >= 0)
+    return status;
   if (list) {
     for (const loom::faults::CaseInfo& c : loom::faults::campaign_cases()) std::printf("%-26s %s\n", c.id, c.group);
     return 0;

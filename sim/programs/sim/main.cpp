@@ -4,8 +4,6 @@
 // built-in scripted master (`loom-sim --virtual`). Host-only program: it allocates freely.
 #include <unistd.h>
 
-#include <CLI/CLI.hpp>
-
 #include <algorithm>
 #include <cctype>
 #include <chrono>
@@ -18,6 +16,7 @@
 #include <tuple>
 #include <vector>
 
+#include "loom/platform/programs/command_line.hpp"
 #include "loom/platform/socketcan/socketcan_bus.hpp"
 #include "loom/sim/simulated_arm.hpp"
 #include "virtual_master.hpp"
@@ -182,8 +181,7 @@ int main(int argc, char** argv) {
       period_arg, q0_arg, friction, mode, timing, integrator, substeps, lose_frames, duration;
   std::vector<std::string> fault_args, freeze_args;
   CLI::App app{"loom-sim"};
-  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);  // the last one counts
-  app.set_help_flag("-h,--help");  // answered with print_help() below: the text stays the program's own
+  loom::programs::configure(app);
   app.add_flag("--virtual", virtual_mode);
   app.add_option("--actuators", actuators_arg);
   app.add_option("--mit-models", mit_models_arg);
@@ -209,15 +207,8 @@ int main(int argc, char** argv) {
   app.add_option("--log", log_path);
   app.add_option("--duration", duration);
   app.add_option("interfaces", interfaces)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp&) {
-    print_help();
-    return 0;
-  } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "loom-sim: %s (see --help)\n", e.what());
-    return 2;
-  }
+  if (const int status = loom::programs::parse(app, argc, argv, [] { print_help(); }, 2); status >= 0)
+    return status;
   if (app.count("--actuators") > 0) {
     if (actuators_arg != "cia402" && actuators_arg != "mit") {
       std::fprintf(stderr, "loom-sim: --actuators is cia402 or mit\n");
