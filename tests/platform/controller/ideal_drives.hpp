@@ -12,7 +12,6 @@
 #include <cstdint>
 #include <span>
 
-#include "loom/platform/busplan/joint_config.hpp"
 #include "loom/platform/can/bus.hpp"
 #include "loom/platform/canopen/emcy.hpp"
 #include "loom/platform/canopen/nmt.hpp"
@@ -21,11 +20,12 @@
 #include "loom/platform/cia402/cyclic.hpp"
 #include "loom/platform/cia402/objects.hpp"
 #include "loom/platform/cia402/statusword.hpp"
+#include "loom/platform/controller/panda_bus_plan.hpp"
 
 namespace loom::test {
 
 struct IdealDrivesConfig {
-  busplan::PandaBusConfig buses = busplan::panda_default_config();
+  controller::PandaBusConfig buses = controller::panda_default_config();
   std::array<Scalar, 7> q0{};  ///< initial joint positions, rad
   std::uint64_t period_ns = 1'000'000;
   int silent_joint = -1;      ///< this joint's drive never answers anything (0-based)
@@ -39,9 +39,9 @@ struct IdealDrivesConfig {
   int reboots = 1;
   /// What the drives answer for 0x1000 and 0x1018:01..04 (serial 0: the node ID); by default
   /// the device the Panda plan expects.
-  std::uint32_t device_type = busplan::panda_drive_identity.device_type;
-  std::array<std::uint32_t, 4> identity{busplan::panda_drive_identity.vendor_id,
-                                        busplan::panda_drive_identity.product_code, 0x00010000, 0};
+  std::uint32_t device_type = controller::panda_drive_identity.device_type;
+  std::array<std::uint32_t, 4> identity{controller::panda_drive_identity.vendor_id,
+                                        controller::panda_drive_identity.product_code, 0x00010000, 0};
   /// This joint's drive (-2: every drive) reports another device type / vendor-ID.
   int other_device_joint = -1;
   std::uint32_t other_device_type = 0x00000191;  ///< CiA 401, I/O modules
@@ -284,7 +284,7 @@ class IdealDrives {
   }
 
   IdealDrivesConfig config_;
-  std::array<can::Bus*, busplan::panda_max_buses> buses_{};
+  std::array<can::Bus*, controller::panda_max_buses> buses_{};
   std::array<Drive, 7> drives_{};
   std::uint64_t now_ns_ = 0;
 };
