@@ -49,8 +49,8 @@ TEST_CASE(
 TEST_CASE("a replay sample draws Franka's capsules where the simulator's kinematics put them") {
   const panda::CubbyFabricModel model =
       panda::make_cubby_fabric_model({Scalar(-0.1), Scalar(0.1), Scalar(0.5)});
-  const sim::panda::Model sim_model = sim::panda::make_model();
-  sim::panda::Data sim_data;
+  const sim::dynamics::Model sim_model = sim::dynamics::make_model();
+  sim::dynamics::Data sim_data;
   std::mt19937 rng(20231);
   replay::ReplayRecorder rec(model, 0.001);
   std::vector<Vec<7>> qs;
@@ -62,21 +62,21 @@ TEST_CASE("a replay sample draws Franka's capsules where the simulator's kinemat
   REQUIRE(samples.size() == qs.size());
   double worst = 0;
   for (std::size_t k = 0; k < qs.size(); ++k) {
-    sim::panda::JointVector q;
+    sim::dynamics::JointVector q;
     for (int j = 0; j < 7; ++j) q(j) = qs[k](j);
-    sim::update_kinematics(sim_model, sim_data, q);
-    const sim::RigidTransform h = sim::panda::link7_to_hand();
-    const sim::RigidTransform& l7 = sim_data.link_pose[6];
-    const sim::RigidTransform hand{l7.rotation * h.rotation, l7.translation + l7.rotation * h.translation};
+    sim::dynamics::update_kinematics(sim_model, sim_data, q);
+    const sim::dynamics::RigidTransform h = sim::dynamics::link7_to_hand();
+    const sim::dynamics::RigidTransform& l7 = sim_data.link_pose[6];
+    const sim::dynamics::RigidTransform hand{l7.rotation * h.rotation, l7.translation + l7.rotation * h.translation};
     for (const sim::ArmCapsule& c : sim::panda_capsules()) {
-      sim::RigidTransform pose;  // link0: the base itself
+      sim::dynamics::RigidTransform pose;  // link0: the base itself
       if (c.link >= 1 && c.link <= 7) pose = sim_data.link_pose[std::size_t(c.link - 1)];
       if (c.link == 8) pose = hand;
       // The page: the capsule's end points in its frame, posed by the sample (frame index = link).
       const replay::FramePose& f = samples[k].poses[std::size_t(c.link)];
-      for (const sim::Vec3& end : {c.a, c.b}) {
+      for (const sim::dynamics::Vec3& end : {c.a, c.b}) {
         const Vec<3> page = f.position_m + f.rotation * Vec<3>(end.x(), end.y(), end.z());
-        const sim::Vec3 ref = pose.translation + pose.rotation * end;
+        const sim::dynamics::Vec3 ref = pose.translation + pose.rotation * end;
         worst = std::max(worst, double((page - Vec<3>(ref.x(), ref.y(), ref.z())).norm()));
       }
     }
@@ -107,7 +107,7 @@ TEST_CASE(
         return s.poses[0];
       }();
       const Vec<3> c = f.position_m + f.rotation * spheres[k].center.offset_m;
-      const sim::Vec3 p(c.x(), c.y(), c.z());
+      const sim::dynamics::Vec3 p(c.x(), c.y(), c.z());
       double clearance = 1e9;
       for (const sim::SceneBox& b : walls)
         clearance = std::min(clearance, -double(sim::capsule_box_depth(p, p, spheres[k].radius_m, b)));
