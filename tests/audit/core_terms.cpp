@@ -1,5 +1,5 @@
-// Explicit instantiations of the fabric terms and of accumulate() for the
-// dimensions loom's robots use; see instantiate_specs.cpp for why.
+// Core's heap audit (tests/audit): explicit instantiations of the fabric terms and of accumulate() for the
+// dimensions loom's robots use (core_specs.cpp).
 #include "loom/core/fabric.hpp"
 #include "loom/core/terms.hpp"
 

@@ -1,5 +1,5 @@
-// Explicit instantiations of the root solve (energization, speed control) for
-// the root dimensions loom's robots use; see instantiate_specs.cpp for why.
+// Core's heap audit (tests/audit): explicit instantiations of the root solve (energization, speed control) for
+// the root dimensions loom's robots use (core_specs.cpp).
 #include "loom/core/speed_control.hpp"
 
 namespace loom {

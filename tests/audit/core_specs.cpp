@@ -1,8 +1,7 @@
-// Explicit instantiations of the spec algebra and the metric solve for the
-// dimensions loom's robots use (1-D barriers, 2-D particle, 3-D planar arm and
-// Cartesian points, 7-D Panda). They give core real object code, so that the
-// `nm` allocation audit (tests/core/CMakeLists.txt) inspects the maths that
-// runs in the control loop and not an empty library.
+// Core's heap audit (tests/audit): explicit instantiations of the spec algebra
+// and the metric solve for the dimensions loom's robots use (1-D barriers, 2-D
+// particle, 3-D planar arm and Cartesian points, 7-D Panda), so that the audit
+// inspects the maths that runs in the control loop.
 #include "loom/core/linalg.hpp"
 #include "loom/core/maps.hpp"
 #include "loom/core/spec.hpp"
