@@ -1,4 +1,4 @@
-# sim/faults: the fault campaign (issue 10) -- the Panda controller and the
+# sim/faults: the fault campaign -- the Panda controller and the
 # simulated arm in lockstep on the in-process virtual bus, driven through bus,
 # drive, hostile-input, bad-command and process faults with the safety
 # invariants checked every cycle. Host-only (the case list and its reports
@@ -11,5 +11,5 @@ endif()
 if("sim" IN_LIST LOOM_TEST_LABELS_NOT_BUILT)
   set_property(DIRECTORY PROPERTY EXCLUDE_FROM_ALL ON)
 endif()
-loom_sim_library(loom_sim_faults sim_faults SOURCES src/harness.cpp src/campaign.cpp
+loom_sim_library(loom_sim_faults sim_faults SOURCES src/invariants.cpp src/harness.cpp src/campaign.cpp
   DEPS loom::sim loom::controller loom::canopen loom::cia402 loom::can loom::core)

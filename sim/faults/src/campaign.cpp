@@ -1049,9 +1049,10 @@ CaseResult command_goal_every_cycle(const panda::CubbyFabricModel& m) {
     in.drive_enabled[j] = true;
   }
   sup.request_enable();
-  Invariants inv;
-  std::array<Scalar, 7> pq{}, pv{}, pa{};
-  for (int j = 0; j < 7; ++j) pq[j] = q0(j);
+  InvariantChecker checker(lim, Scalar(1e-3));
+  InvariantChecker::Joints start{};
+  for (int j = 0; j < 7; ++j) start[j] = q0(j);
+  Scalar contact_depth_m = 0;
   std::uint64_t rejected = 0;
   const int steps = 5000;
   for (int k = 0; k < steps; ++k) {
@@ -1071,28 +1072,18 @@ CaseResult command_goal_every_cycle(const panda::CubbyFabricModel& m) {
     }
     const auto& out = sup.check_command(cmd);
     if (sup.state() != supervisor::State::running) ++rejected;
+    InvariantChecker::Joints sent{};
     for (int j = 0; j < 7; ++j) {
-      const Scalar q = out.position[j];
-      if (!std::isfinite(q)) {
-        ++inv.non_finite;
-        continue;
-      }
-      inv.command_position_margin_rad = std::fmin(
-          inv.command_position_margin_rad, std::fmin(q - lim.position_min[j], lim.position_max[j] - q));
-      const Scalar v = (q - pq[j]) / Scalar(1e-3), a = (v - pv[j]) / Scalar(1e-3),
-                   jk = (a - pa[j]) / Scalar(1e-3);
-      inv.command_velocity_ratio = std::fmax(inv.command_velocity_ratio, std::fabs(v) / lim.velocity_max[j]);
-      inv.command_acceleration_ratio =
-          std::fmax(inv.command_acceleration_ratio, std::fabs(a) / lim.acceleration_max[j]);
-      inv.command_jerk_ratio = std::fmax(inv.command_jerk_ratio, std::fabs(jk) / lim.jerk_max[j]);
-      pq[j] = q;
-      pv[j] = v;
-      pa[j] = a;
-      in.position[j] = q;  // ideal tracking
+      sent[j] = out.position[j];
+      in.position[j] = out.position[j];  // ideal tracking
     }
-    inv.contact_depth_m = std::fmax(inv.contact_depth_m, -std::fmin(gen.fabric().min_clearance_m, Scalar(0)));
-    ++inv.judged_cycles;
+    // Every cycle is judged; the first one against the start posture, at rest.
+    checker.observe_command(true, sent, start);
+    checker.end_cycle();
+    contact_depth_m = std::fmax(contact_depth_m, -std::fmin(gen.fabric().min_clearance_m, Scalar(0)));
   }
+  Invariants inv = checker.invariants();
+  inv.contact_depth_m = contact_depth_m;
   inv.sim_position_margin_rad = inv.command_position_margin_rad;  // ideal tracking: the arm is the command
   inv.sim_velocity_ratio = inv.command_velocity_ratio;
   r.invariants = inv;
@@ -1430,14 +1421,14 @@ std::string describe(const CaseResult& r) {
        fmt(" | margin cmd %.3f", i.command_position_margin_rad) +
        fmt(" sim %.3f rad", i.sim_position_margin_rad) + fmt(" | contact %.4f m", i.contact_depth_m) +
        " | NaN " + num(i.non_finite);
+  if (!i.hold()) s += " | VIOLATED: " + describe(i.violated());
   if (!r.expected_met) s += " | EXPECTED: " + r.expected;
   if (!r.visible) s += " | NOT VISIBLE";
   if (!r.note.empty()) s += " | " + r.note;
   return s;
 }
 
-namespace {
-std::string worst_text(const Invariants& i, bool judged) {
+std::string worst_invariant_text(const Invariants& i, bool judged) {
   if (!judged) return "-";
   struct Item {
     const char* name;
@@ -1455,9 +1446,9 @@ std::string worst_text(const Invariants& i, bool judged) {
            std::fmin(i.command_position_margin_rad, i.sim_position_margin_rad));
   if (i.contacts > 0) s += fmt("; CONTACT %.4f m", i.contact_depth_m);
   if (i.non_finite > 0) s += "; NaN in " + num(i.non_finite) + " cycles";
+  if (!i.hold()) s += "; VIOLATED: " + describe(i.violated());
   return s;
 }
-}  // namespace
 
 std::string format_table(const std::vector<CaseResult>& results) {
   std::string t =
@@ -1467,7 +1458,7 @@ std::string format_table(const std::vector<CaseResult>& results) {
     std::string outcome = r.outcome;
     if (!r.note.empty()) outcome += " (" + r.note + ")";
     t += "| " + r.fault + " | " + r.injected + " | " + r.expected + " | " + outcome +
-         "; seen as: " + r.visible_as + " | " + worst_text(r.invariants, judged) + " | " +
+         "; seen as: " + r.visible_as + " | " + worst_invariant_text(r.invariants, judged) + " | " +
          (r.pass() ? "pass" : "**FAIL**") + " |\n";
   }
   return t;
@@ -1528,7 +1519,7 @@ std::string format_soak(const SoakResult& s) {
        num(s.error_frames_seen) + " error frames, " + num(s.duplicates_seen) + " duplicates, " +
        num(s.nmt_retries) + " NMT reset retries, " + num(s.sdo_retries) + " SDO retries, " +
        num(s.sdo_stale_responses) + " late SDO answers, " + num(s.sdo_reconfigurations) +
-       " re-configurations after a reboot; " + worst_text(s.invariants, true) + "; " +
+       " re-configurations after a reboot; " + worst_invariant_text(s.invariants, true) + "; " +
        (s.pass() ? "pass" : "FAIL");
   return t;
 }

@@ -6,14 +6,6 @@
 
 namespace loom::faults {
 
-Scalar Invariants::worst_ratio() const {
-  Scalar w = std::fmax(std::fmax(command_velocity_ratio, command_acceleration_ratio),
-                       std::fmax(command_jerk_ratio, sim_velocity_ratio));
-  if (command_position_margin_rad < 0 || sim_position_margin_rad < 0)
-    w = std::fmax(w, Scalar(1) + Scalar(1e-6));
-  return w;
-}
-
 HarnessConfig default_harness_config(const panda::CubbyFabricModel& model) {
   HarnessConfig c;
   c.controller.target_time_limit_ns = 8'000'000'000ull;
@@ -31,7 +23,10 @@ HarnessConfig default_harness_config(const panda::CubbyFabricModel& model) {
 
 FaultHarness::FaultHarness(const panda::CubbyFabricModel& model, const HarnessConfig& config,
                            std::span<const controller::Target> targets)
-    : model_(&model), config_(config), scene_(scene_from_cubbies(model.scene)) {
+    : model_(&model),
+      config_(config),
+      scene_(scene_from_cubbies(model.scene)),
+      checker_(controller::panda_joint_limits(), Scalar(config.controller.period_ns) * Scalar(1e-9)) {
   target_count_ = targets.size() < targets_.size() ? targets.size() : targets_.size();
   for (std::size_t i = 0; i < target_count_; ++i) targets_[i] = targets[i];
   bus_count_ =
@@ -50,7 +45,6 @@ FaultHarness::FaultHarness(const panda::CubbyFabricModel& model, const HarnessCo
   arm_ = std::make_unique<sim::SimulatedArm>(config_.arm,
                                              std::span<can::Bus* const>(drive_ports_.data(), bus_count_));
   arm_->set_scene(scene_);
-  limits_ = controller::panda_joint_limits();
   controller_.emplace(std::span<can::Bus* const>(controller_ports_.data(), bus_count_), *model_,
                       config_.controller, config_.buses);
   controller_->set_targets(std::span<const controller::Target>(targets_.data(), target_count_));
@@ -76,7 +70,7 @@ void FaultHarness::restart_controller() {
                       config_.controller, config_.buses);
   controller_->set_targets(std::span<const controller::Target>(targets_.data(), target_count_));
   controller_->start(now_ns_);
-  judging_ = false;
+  checker_.restart_stretch();
   ++starts_;
 }
 
@@ -134,25 +128,18 @@ void FaultHarness::set_bus_faults(const can::FaultConfig& faults) {
 }
 
 void FaultHarness::check_invariants() {
-  Invariants& inv = invariants_;
-  bool bad = false;
   // The true arm.
   const auto& st = arm_->state();
+  InvariantChecker::Joints q{}, qd{};
   for (int j = 0; j < controller::joint_count; ++j) {
-    const Scalar q = st.q(j), qd = st.qd(j);
-    if (!std::isfinite(q) || !std::isfinite(qd)) {
-      bad = true;
-      continue;
-    }
-    inv.sim_position_margin_rad = std::fmin(
-        inv.sim_position_margin_rad, std::fmin(q - limits_.position_min[j], limits_.position_max[j] - q));
-    inv.sim_velocity_ratio = std::fmax(inv.sim_velocity_ratio, std::fabs(qd) / limits_.velocity_max[j]);
+    q[j] = st.q(j);
+    qd[j] = st.qd(j);
   }
-  if (const sim::ContactMonitor* m = arm_->contacts()) {
-    inv.contacts = m->events().size();
-    inv.contact_depth_m = m->max_depth();
-  }
+  checker_.observe_arm(q, qd);
+  if (const sim::ContactMonitor* m = arm_->contacts()) checker_.observe_contacts(m->events().size(), m->max_depth());
   // What the controller transmitted, judged as the supervisor judges it.
+  bool judged = false;
+  InvariantChecker::Joints sent{}, measured{};
   if (controller_) {
     const controller::PandaController& c = *controller_;
     for (auto r = static_cast<unsigned>(supervisor::first_fault_reason);
@@ -163,12 +150,13 @@ void FaultHarness::check_invariants() {
     const supervisor::DriveMode mode = c.supervisor().output().mode;
     const bool positioned = mode == supervisor::DriveMode::hold || mode == supervisor::DriveMode::follow ||
                             mode == supervisor::DriveMode::decelerate;
-    const bool judged = (ss == supervisor::State::running || ss == supervisor::State::stopping) &&
-                        positioned && c.phase() != controller::Phase::idle;
-    const Scalar dt = Scalar(config_.controller.period_ns) * Scalar(1e-9);
-    const auto& sent = c.sent_position();
+    judged = (ss == supervisor::State::running || ss == supervisor::State::stopping) && positioned &&
+             c.phase() != controller::Phase::idle;
+    for (int j = 0; j < controller::joint_count; ++j) {
+      sent[j] = c.sent_position()[j];
+      measured[j] = c.measured_position()(j);
+    }
     if (judged) {
-      ++inv.judged_cycles;
       const auto mix = [this](std::uint64_t v) {
         for (int k = 0; k < 8; ++k) {
           command_hash_ ^= (v >> (8 * k)) & 0xFF;
@@ -181,54 +169,10 @@ void FaultHarness::check_invariants() {
         std::memcpy(&bits, &sent[j], sizeof(Scalar) < sizeof(bits) ? sizeof(Scalar) : sizeof(bits));
         mix(bits);
       }
-      for (int j = 0; j < controller::joint_count; ++j) {
-        const Scalar q = sent[j];
-        if (!std::isfinite(q)) {
-          bad = true;
-          continue;
-        }
-        inv.command_position_margin_rad =
-            std::fmin(inv.command_position_margin_rad,
-                      std::fmin(q - limits_.position_min[j], limits_.position_max[j] - q));
-        if (!judging_) continue;  // the first judged cycle starts the differences
-        const Scalar v = (q - prev_q_[j]) / dt;
-        const Scalar a = (v - prev_v_[j]) / dt;
-        const Scalar jk = (a - prev_a_[j]) / dt;
-        inv.command_velocity_ratio =
-            std::fmax(inv.command_velocity_ratio, std::fabs(v) / limits_.velocity_max[j]);
-        inv.command_acceleration_ratio =
-            std::fmax(inv.command_acceleration_ratio, std::fabs(a) / limits_.acceleration_max[j]);
-        inv.command_jerk_ratio = std::fmax(inv.command_jerk_ratio, std::fabs(jk) / limits_.jerk_max[j]);
-        prev_v_[j] = v;
-        prev_a_[j] = a;
-        prev_q_[j] = q;
-      }
-      if (!judging_) {
-        // Running starts at the measured position, at rest (the supervisor's rule): the
-        // first judged command is differenced against it.
-        for (int j = 0; j < controller::joint_count; ++j) {
-          const Scalar q0 = c.measured_position()(j);
-          const Scalar v = (sent[j] - q0) / dt;
-          const Scalar a = v / dt;
-          const Scalar jk = a / dt;
-          inv.command_velocity_ratio =
-              std::fmax(inv.command_velocity_ratio, std::fabs(v) / limits_.velocity_max[j]);
-          inv.command_acceleration_ratio =
-              std::fmax(inv.command_acceleration_ratio, std::fabs(a) / limits_.acceleration_max[j]);
-          inv.command_jerk_ratio = std::fmax(inv.command_jerk_ratio, std::fabs(jk) / limits_.jerk_max[j]);
-          prev_q_[j] = sent[j];
-          prev_v_[j] = v;
-          prev_a_[j] = a;
-        }
-        judging_ = true;
-      }
-    } else {
-      judging_ = false;
     }
-  } else {
-    judging_ = false;
   }
-  if (bad) ++inv.non_finite;
+  checker_.observe_command(judged, sent, measured);
+  checker_.end_cycle();
 }
 
 }  // namespace loom::faults

@@ -39,3 +39,5 @@ if(TARGET loom-panda AND TARGET loom-sim)
   loom_add_vcan_test_command(NAME test_sim_faults_vcan RUN_SERIAL
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/faults_vcan_test.sh $<TARGET_FILE:loom-sim> $<TARGET_FILE:loom-panda>)
 endif()
+# The invariant checker fires: one planted violation of each invariant (no simulation, < 1 s).
+loom_add_doctest(test_sim_faults_invariants SOURCES invariants_test.cpp LIBS loom::sim_faults TIMEOUT 60)

@@ -1,4 +1,4 @@
-// The fault campaign of issue 10, one test per fault: each case states its
+// The fault campaign, one test per fault: each case states its
 // expected outcome (sim/faults/src/campaign.cpp) and passes only if that outcome
 // is met, the fault is visible in the controller's report or the bus counters,
 // and every safety invariant held in every cycle (commanded positions inside
@@ -47,6 +47,13 @@ TEST_SUITE("bus") {
     check_passes(r);
     CHECK(r.invariants.judged_cycles > 1000);
     CHECK(r.invariants.command_jerk_ratio > 0.5);  // the checks see real motion
+    // The margins sized on the gap between command and measured position (motion_generator.hpp,
+    // controller.hpp) keep their factors: 4x for the generator's position margin, 20x for the
+    // supervisor's tracking window.
+    const panda::CubbyMotionGenerator generator(model());
+    CHECK(r.invariants.tracking_gap_rad > 0);
+    CHECK(4 * r.invariants.tracking_gap_rad < generator.position_margin_rad);
+    CHECK(20 * r.invariants.tracking_gap_rad < controller::ControllerOptions{}.supervisor.max_tracking_error_rad);
   }
   TEST_CASE("0.1 % and 1 % of frames lost: the tour completes, the losses are counted") {
     for (const char* id : {"bus-drop-0.1", "bus-drop-1"}) {

@@ -1,5 +1,5 @@
 #pragma once
-// The Panda cubby controller (issue 8, "The controller"): brings seven CiA 402
+// The Panda cubby controller: brings seven CiA 402
 // drives up over the bus plan (NMT, SDO start-up writes, CiA 402 enable), then
 // runs the cubby fabric as a trajectory generator (robots/panda
 // motion_generator.hpp) through a sequence of targets, every command checked by
@@ -99,8 +99,9 @@ struct ControllerOptions {
   ControllerOptions() {
     supervisor.enable_timeout_ns = 2'000'000'000;  // the drives are enabled before the supervisor is asked
     // Frozen or jumping position values: 0.05 rad beyond the feedback's age at
-    // full speed. Measured in lockstep against the simulated arm: at most
-    // 2.4 mrad between a command and its feedback over a ten-cubby tour.
+    // full speed, over 20x the largest gap between a command and the measured
+    // position on the fault campaign's reference run against the simulated arm
+    // (loom-faults --case bus-clean --json: tracking_gap_rad).
     supervisor.max_tracking_error_rad = Scalar(0.05);
   }
 };

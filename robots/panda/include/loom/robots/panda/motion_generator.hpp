@@ -134,8 +134,10 @@ class CubbyMotionGenerator {
   Scalar governor_gain_per_s = Scalar(20);
   /// The generated positions stay this far inside the Panda's position limits,
   /// so the drives' tracking error cannot carry the measured position past them
-  /// (the supervisor stops on that); 4x the largest command-to-feedback gap
-  /// measured in lockstep against the simulated arm, 2.4 mrad (ours).
+  /// (the supervisor stops on that); more than 4x the largest gap between a command
+  /// and the measured position on the fault campaign's reference run against the
+  /// simulated arm (`loom-faults --case bus-clean --json`: tracking_gap_rad; the
+  /// campaign test checks the factor) (ours).
   Scalar position_margin_rad = Scalar(0.01);
   /// Time scaling (step_time_scaled) instead of clipping the fabric's acceleration.
   bool time_scaling = true;

@@ -1,5 +1,5 @@
 #pragma once
-// The fault campaign (issue 10): every fault is a case with a stated expected
+// The fault campaign: every fault is a case with a stated expected
 // outcome, run on the FaultHarness (controller + simulated arm, lockstep, the
 // in-process virtual bus) with the safety invariants checked every cycle.
 // A case passes when its expected outcome is met, the fault is visible in the
@@ -42,7 +42,7 @@ struct CaseInfo {
   CaseResult (*run)(const panda::CubbyFabricModel& model);
 };
 
-/// Every case of the campaign, in the order of the issue.
+/// Every case of the campaign, grouped: bus, drive, hostile, command, process.
 std::span<const CaseInfo> campaign_cases();
 const CaseInfo* find_case(const char* id);
 
@@ -120,8 +120,11 @@ SoakResult run_soak(const panda::CubbyFabricModel& model, std::uint64_t cycles, 
                     void (*progress)(std::uint64_t done, std::uint64_t total) = nullptr,
                     std::size_t tour_targets = 0, std::uint64_t (*allocation_count)() = nullptr);
 
-/// The README table (Markdown) of the results.
+/// The table (Markdown) of the results: fault, injected, expected, outcome, worst invariant, result.
 std::string format_table(const std::vector<CaseResult>& results);
+/// The "worst invariant" cell: the largest ratio to a limit, the smallest distance to a position
+/// limit, contacts, NaN, and the invariants violated ("-" if no command was judged).
+std::string worst_invariant_text(const Invariants& invariants, bool judged);
 std::string format_soak(const SoakResult& soak);
 /// One line per tour that did not complete and per contact (for analysis; `scene` names the boxes).
 std::string format_soak_details(const SoakResult& soak, const sim::Scene& scene);

@@ -1,5 +1,5 @@
 #pragma once
-// The fault campaign's harness (issue 10): the PandaController and the
+// The fault campaign's harness: the PandaController and the
 // simulated arm (sim/arm) in lockstep on the in-process virtual bus, as
 // platform/controller/lockstep.hpp runs them, with what a fault campaign
 // needs on top:
@@ -16,7 +16,8 @@
 //   2. every bus runs until idle (at most to t + period);
 //   3. the drives handle what arrived and the arm integrates one period (unless paused);
 //   4. every bus advances to t + period;
-//   5. the invariants are checked on what the controller sent and on the true arm state.
+//   5. the invariants are checked on what the controller sent and on the true arm state
+//      (InvariantChecker, invariants.hpp).
 //
 // Host-only: the buses, the arm and the contact monitor are allocated at
 // construction; step() allocates nothing.
@@ -28,6 +29,7 @@
 
 #include "loom/platform/can/virtual_bus.hpp"
 #include "loom/platform/controller/controller.hpp"
+#include "loom/sim/faults/invariants.hpp"
 #include "loom/sim/scene/cubby_world.hpp"
 #include "loom/sim/scene/scene.hpp"
 #include "loom/sim/simulated_arm.hpp"
@@ -37,39 +39,6 @@ namespace loom::faults {
 /// Controller, drives, intruder.
 using FaultBus = can::VirtualBus<3, 64, 256, 64>;
 inline constexpr std::size_t controller_node = 0, drive_node = 1, intruder_node = 2;
-
-/// The safety invariants of issue 10, as worst values over a run.
-///
-/// Commanded: the positions the controller transmits while its supervisor
-/// commands motion or the safe stop (follow, decelerate, hold in running or
-/// stopping), judged by backward differences at the period from the measured
-/// position at rest -- the rule the supervisor and libfranka's rate limiter use.
-/// Simulated: the arm's true joint positions and velocities (sim/dynamics),
-/// and its capsules against the scene (sim/scene ContactMonitor, independent
-/// of the fabric's own collision spheres).
-struct Invariants {
-  Scalar command_position_margin_rad = 1e9;  ///< min distance of a commanded position inside its limits
-  Scalar command_velocity_ratio = 0;         ///< max |v| / v_max of the commanded trajectory
-  Scalar command_acceleration_ratio = 0;     ///< max |a| / a_max
-  Scalar command_jerk_ratio = 0;             ///< max |j| / j_max
-  Scalar sim_position_margin_rad = 1e9;      ///< min distance of a true joint position inside its limits
-  Scalar sim_velocity_ratio = 0;             ///< max |qd| / v_max of the true arm
-  Scalar contact_depth_m = 0;                ///< deepest penetration of an arm capsule into the scene
-  std::uint64_t contacts = 0;                ///< contact events (the simulator's check)
-  std::uint64_t non_finite = 0;              ///< cycles with NaN/Inf in a command or the true state
-  std::uint64_t judged_cycles = 0;           ///< cycles whose command was judged
-
-  /// Every invariant holds: positions inside, ratios <= 1 (plus `tolerance` for rounding), no contact, no
-  /// NaN.
-  bool hold(Scalar tolerance = Scalar(1e-9)) const {
-    return command_position_margin_rad >= 0 && sim_position_margin_rad >= 0 &&
-           command_velocity_ratio <= 1 + tolerance && command_acceleration_ratio <= 1 + tolerance &&
-           command_jerk_ratio <= 1 + tolerance && sim_velocity_ratio <= 1 + tolerance && contacts == 0 &&
-           non_finite == 0;
-  }
-  /// The largest of the ratios (1 = at a limit); a position outside its limits counts as > 1.
-  Scalar worst_ratio() const;
-};
 
 struct HarnessConfig {
   controller::ControllerOptions controller{};
@@ -136,7 +105,7 @@ class FaultHarness {
   std::uint64_t cycles() const { return cycles_; }
   std::uint64_t period_ns() const { return config_.controller.period_ns; }
   const HarnessConfig& config() const { return config_; }
-  const Invariants& invariants() const { return invariants_; }
+  const Invariants& invariants() const { return checker_.invariants(); }
   /// FNV-1a hash of every judged commanded position (bit patterns) and its cycle: two runs
   /// with the same hash transmitted the same trajectory.
   std::uint64_t command_hash() const { return command_hash_; }
@@ -168,12 +137,8 @@ class FaultHarness {
   std::uint32_t starts_ = 0;
   std::uint64_t now_ns_ = 0, cycles_ = 0;
   supervisor::FaultSet latched_ever_{};
-  // Backward differences of the judged commanded trajectory.
-  std::array<Scalar, controller::joint_count> prev_q_{}, prev_v_{}, prev_a_{};
-  bool judging_ = false;
-  Invariants invariants_{};
+  InvariantChecker checker_;
   std::uint64_t command_hash_ = 1469598103934665603ull;
-  supervisor::JointLimits<controller::joint_count> limits_{};
 };
 
 }  // namespace loom::faults
