@@ -282,6 +282,10 @@ int main(int argc, char** argv) {
   timing::LatencySummary cs;
   if (o.vs_cyclictest) {
     cs = cyclictest_hist.summary();
+    if (cs.samples == 0) {
+      std::fprintf(stderr, "loom-timing: cyclictest reported no samples: nothing to compare with\n");
+      return 3;
+    }
     print_summary_row("cyclictest", cs);
     std::printf("  %-22s %9s %8.2f %8.2f %8.2f %8.2f %8.2f\n", "ratio loom/cyclictest", "",
                 ratio(ls.p50_us, cs.p50_us), ratio(ls.p99_us, cs.p99_us), ratio(ls.p999_us, cs.p999_us),
