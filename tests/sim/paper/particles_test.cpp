@@ -1,4 +1,4 @@
-// The outcomes issue 2 asks of `loom-paper particles`, asserted on the
+// The outcomes the paper reports for `loom-paper particles`, asserted on the
 // experiment itself (run_particles), plus determinism.
 #include "loom/sim/paper/particles.hpp"
 
@@ -51,15 +51,23 @@ TEST_CASE("particles: paths spread less across v_d = 2 and 4 with geometric than
 }
 
 TEST_CASE(
-    "particles: speed control reaches 90% of v_d = 2.5 within 1.5 s and holds +-10% until the damping "
-    "region") {
+    "particles: speed control reaches 90% of v_d = 2.5 within 1.5 s and, after the rise, holds +-10% until "
+    "the damping region") {
   const auto& r = result();
+  const ParticlesConfig c;
   CHECK(r.speed_control.t_reach_s.size() == 14);
   CHECK(r.speed_control.worst_t_reach_s <= 1.5);
-  CHECK(r.speed_control.worst_hold_band <= 0.10);
+  // The hold is measured from the rise's end (the speed first within 2 % of v_d), so the 10 % band
+  // is a bound the speed can break anywhere in the window, not the window's own floor (at the
+  // 90 % crossing the deviation is 10 % by definition).
+  CHECK(r.speed_control.worst_t_rise_end_s >= r.speed_control.worst_t_reach_s);
+  CHECK(r.speed_control.worst_t_rise_end_s <= 1.5);
+  CHECK(r.speed_control.worst_hold_band <= c.hold_band_limit);
+  CHECK(r.speed_control_holds_band);
   CHECK(r.speed_control.all_reached_target);
-  // Basic damping (beta = 4) does not hold the speed: it never reaches the band the same way.
-  CHECK(r.basic_damping.worst_hold_band > r.speed_control.worst_hold_band);
+  // Basic damping (beta = 4) does not hold v_d: its speed never comes within 2 % of it, and the same
+  // measure fails it.
+  CHECK_FALSE(r.basic_damping.worst_hold_band <= c.hold_band_limit);
 }
 
 TEST_CASE("particles: two runs of the same particle give bit-identical trajectories") {
@@ -81,11 +89,12 @@ TEST_CASE("particles: two runs of the same particle give bit-identical trajector
   CHECK(particles_json(c, a) == particles_json(c, b));
 }
 
-TEST_CASE("particles JSON summary carries the issue's keys") {
+TEST_CASE("particles JSON summary carries the keys scripts/report reads") {
   const std::string j = particles_json(ParticlesConfig{}, result());
   CHECK(j.rfind("{\"experiment\":\"particles\",\"runs\":[", 0) == 0);
   CHECK(j.find("\"speed_control\":{") != std::string::npos);
   CHECK(j.find("\"t_reach_s\":") != std::string::npos);
   CHECK(j.find("\"hold_band\":") != std::string::npos);
+  CHECK(j.find("\"t_rise_end_s\":") != std::string::npos);
   CHECK(j.find('\n') == std::string::npos);
 }

@@ -76,23 +76,26 @@ SpeedProfileStats speed_stats(const ParticlesConfig& c, const char* strategy,
   const double v_d = c.speed_test_v_d;
   st.all_reached_target = true;
   for (const auto& t : runs) {
-    double t_reach = INFINITY, band = 0;
-    bool in_window = false;
+    double t_reach = INFINITY, t_rise_end = INFINITY, band = 0;
+    bool risen = false;
     for (const auto& s : t.samples) {
       const double v = double(s.qd.norm());
       const double distance = double((s.q - c.scene.target).norm());
       if (s_beta_at(c.speed_control, distance) > c.damping_region_s_beta)
         break;  // damping region: window ends
-      if (!in_window && v >= c.reach_fraction * v_d) {
-        t_reach = s.t;
-        in_window = true;
+      if (t_reach == INFINITY && v >= c.reach_fraction * v_d) t_reach = s.t;
+      if (!risen && std::abs(v / v_d - 1.0) <= c.rise_end_band) {
+        t_rise_end = s.t;
+        risen = true;
       }
-      if (in_window) band = std::max(band, std::abs(v / v_d - 1.0));
+      if (risen) band = std::max(band, std::abs(v / v_d - 1.0));
     }
-    if (!in_window) band = INFINITY;
+    if (!risen) band = INFINITY;
     st.t_reach_s.push_back(t_reach);
+    st.t_rise_end_s.push_back(t_rise_end);
     st.hold_band.push_back(band);
     st.worst_t_reach_s = std::max(st.worst_t_reach_s, t_reach);
+    st.worst_t_rise_end_s = std::max(st.worst_t_rise_end_s, t_rise_end);
     st.worst_hold_band = std::max(st.worst_hold_band, band);
     const double err = double((t.samples.back().q - c.scene.target).norm());
     if (!(t.status == Status::ok && err < c.reach_tolerance_m)) st.all_reached_target = false;
@@ -170,11 +173,12 @@ ParticlesResult run_particles(const ParticlesConfig& c, ProgressFn progress) {
     res.speed_control = speed_stats(c, "speed_control", std::move(controlled));
     res.basic_damping = speed_stats(c, "basic_damping", std::move(damped));
     std::snprintf(line, sizeof line,
-                  "particles: speed control v_d=%.1f: 90%% of v_d after %.2f s, within %.1f%% until damping; "
-                  "basic damping beta=%.0f: %.2f s, %.1f%%",
+                  "particles: speed control v_d=%.1f: 90%% of v_d after %.2f s, within %.1f%% from the rise's end "
+                  "(%.2f s) until damping; basic damping beta=%.0f: %.2f s, %.1f%%",
                   c.speed_test_v_d, res.speed_control.worst_t_reach_s,
-                  100 * res.speed_control.worst_hold_band, c.basic_damping_beta,
-                  res.basic_damping.worst_t_reach_s, 100 * res.basic_damping.worst_hold_band);
+                  100 * res.speed_control.worst_hold_band, res.speed_control.worst_t_rise_end_s,
+                  c.basic_damping_beta, res.basic_damping.worst_t_reach_s,
+                  100 * res.basic_damping.worst_hold_band);
     say(progress, line);
   }
   res.geometric_all_reach = true;
@@ -189,7 +193,7 @@ ParticlesResult run_particles(const ParticlesConfig& c, ProgressFn progress) {
         res.geometric_spread_smaller = false;
   }
   res.speed_control_reaches_in_time = res.speed_control.worst_t_reach_s <= 1.5;
-  res.speed_control_holds_band = res.speed_control.worst_hold_band <= 0.10;
+  res.speed_control_holds_band = res.speed_control.worst_hold_band <= c.hold_band_limit;
   return res;
 }
 
@@ -213,6 +217,7 @@ std::string particles_json(const ParticlesConfig& c, const ParticlesResult& r) {
                                  {"max_m", J::number(s.max_m)}}));
   auto profile = [&](const SpeedProfileStats& s) {
     return J::object({{"t_reach_s", J::number(s.worst_t_reach_s)},
+                      {"t_rise_end_s", J::number(s.worst_t_rise_end_s)},
                       {"hold_band", J::number(s.worst_hold_band)},
                       {"all_reached_target", J::boolean(s.all_reached_target)}});
   };
@@ -222,7 +227,9 @@ std::string particles_json(const ParticlesConfig& c, const ParticlesResult& r) {
        {"path_spread", J::array(spreads)},
        {"speed_control", J::object({{"v_d", J::number(c.speed_test_v_d)},
                                     {"t_reach_s", J::number(r.speed_control.worst_t_reach_s)},
+                                    {"t_rise_end_s", J::number(r.speed_control.worst_t_rise_end_s)},
                                     {"hold_band", J::number(r.speed_control.worst_hold_band)},
+                                    {"hold_band_limit", J::number(c.hold_band_limit)},
                                     {"all_reached_target", J::boolean(r.speed_control.all_reached_target)}})},
        {"basic_damping",
         J::object({{"beta", J::number(c.basic_damping_beta)}, {"profile", profile(r.basic_damping)}})},

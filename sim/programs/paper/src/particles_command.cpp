@@ -31,17 +31,19 @@ int particles_command(int argc, char** argv) {
                 s.form == PolicyForm::geometric ? "geometric" : "lagrangian",
                 s.velocity_gated ? "velocity-gated" : "position-only", s.mean_m, s.max_m);
   std::printf(
-      "speed control v_d = %.1f: 90%% of v_d after %.2f s (worst particle), holds within %.1f%% until the "
-      "damping region\n",
-      config.speed_test_v_d, r.speed_control.worst_t_reach_s, 100 * r.speed_control.worst_hold_band);
+      "speed control v_d = %.1f: 90%% of v_d after %.2f s (worst particle); from the rise's end (within %.0f%% "
+      "of v_d, %.2f s) to the damping region within %.1f%% of v_d\n",
+      config.speed_test_v_d, r.speed_control.worst_t_reach_s, 100 * config.rise_end_band,
+      r.speed_control.worst_t_rise_end_s, 100 * r.speed_control.worst_hold_band);
   std::printf("basic damping beta = %.0f: 90%% of v_d after %.2f s, band %.1f%%\n", config.basic_damping_beta,
               r.basic_damping.worst_t_reach_s, 100 * r.basic_damping.worst_hold_band);
   std::printf("expected: every geometric run reaches (< 1 cm) without entering the obstacle: %s\n",
               yes_no(r.geometric_all_reach));
   std::printf("expected: geometric path spread smaller than Lagrangian for both metrics: %s\n",
               yes_no(r.geometric_spread_smaller));
-  std::printf("expected: speed control reaches 90%% of v_d within 1.5 s: %s; holds +-10%%: %s\n",
-              yes_no(r.speed_control_reaches_in_time), yes_no(r.speed_control_holds_band));
+  std::printf("expected: speed control reaches 90%% of v_d within 1.5 s: %s; holds +-%.0f%% after the rise: %s\n",
+              yes_no(r.speed_control_reaches_in_time), 100 * config.hold_band_limit,
+              yes_no(r.speed_control_holds_band));
   if (!options.out_dir.empty()) {
     if (auto e = write_particles_outputs(options.out_dir, config, r); !e.empty()) {
       std::fprintf(stderr, "loom-paper particles: %s\n", e.c_str());

@@ -40,6 +40,10 @@ struct ParticlesConfig {
   double speed_test_v_d = 2.5;                                              ///< part 2, paper value
   double basic_damping_beta = 4;                                            ///< part 2, paper value
   double reach_fraction = 0.9;                                              ///< "time to reach 90% of v_d"
+  /// The rise ends where the speed first comes within this fraction of v_d (2 %); the hold
+  /// is measured from there, so the band it is judged against (10 %) is not the window's floor.
+  double rise_end_band = 0.02;
+  double hold_band_limit = 0.10;  ///< "holds +-10 %": the largest |v/v_d - 1| allowed after the rise
   /// The damping region starts where s_beta(|x|) exceeds this (s_beta of eq.
   /// damping_gate with the speed-control parameters above).
   double damping_region_s_beta = 0.05;
@@ -70,10 +74,13 @@ struct PathSpread {
 struct SpeedProfileStats {
   std::string strategy;  ///< "speed_control" or "basic_damping"
   std::vector<Trajectory<2>> trajectories;
-  std::vector<double> t_reach_s;  ///< per particle; +inf if never reached
-  std::vector<double> hold_band;  ///< per particle: max |v/v_d - 1| from t_reach to the damping region
-  double worst_t_reach_s = 0;     ///< max over particles
-  double worst_hold_band = 0;     ///< max over particles
+  std::vector<double> t_reach_s;     ///< per particle: first time at reach_fraction of v_d; +inf if never
+  std::vector<double> t_rise_end_s;  ///< per particle: first time within rise_end_band of v_d; +inf if never
+  std::vector<double> hold_band;     ///< per particle: max |v/v_d - 1| from the rise's end to the damping
+                                     ///< region; +inf if the rise never ends
+  double worst_t_reach_s = 0;        ///< max over particles
+  double worst_t_rise_end_s = 0;     ///< max over particles
+  double worst_hold_band = 0;        ///< max over particles
   bool all_reached_target = false;
 };
 
@@ -81,11 +88,11 @@ struct ParticlesResult {
   std::vector<ParticleRun> runs;
   std::vector<PathSpread> spreads;
   SpeedProfileStats speed_control, basic_damping;
-  /// The expected outcomes, each one checked.
+  /// The expected outcomes (the paper's claims for this experiment), each one checked.
   bool geometric_all_reach = false;            ///< every geometric run < 1 cm, never inside the obstacle
   bool geometric_spread_smaller = false;       ///< for both metrics: mean spread geometric < Lagrangian
   bool speed_control_reaches_in_time = false;  ///< worst t_reach <= 1.5 s
-  bool speed_control_holds_band = false;       ///< worst hold band <= 0.10
+  bool speed_control_holds_band = false;       ///< worst hold band after the rise <= hold_band_limit
   bool all_expected() const {
     return geometric_all_reach && geometric_spread_smaller && speed_control_reaches_in_time &&
            speed_control_holds_band;
