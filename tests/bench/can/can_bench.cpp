@@ -3,8 +3,10 @@
 // only meaningful as ratios):
 //   virtual bus: loom's simulator vs a bare ring-buffer copy of the same frames;
 //                plus virtual-time latency and load from the bit-time model
-//   vcan:        loom::socketcan vs raw write()/recvmsg() on an AF_CAN socket;
-//                latency = kernel receive timestamp - CLOCK_REALTIME before send
+//   vcan:        loom::socketcan vs a raw AF_CAN socket making the same calls
+//                (write per frame, recvmmsg of up to 32 frames with timestamps);
+//                latency, one frame at a time for both: kernel receive timestamp
+//                - CLOCK_REALTIME before send
 // Host-only program: std::vector allocates, which is fine here.
 #include <stdio.h>
 #include <stdlib.h>
@@ -200,6 +202,39 @@ std::uint64_t raw_read_timestamped(int fd) {
   return 1;
 }
 
+volatile std::uint64_t g_sink = 0;  // keeps the timestamps read
+
+// Reads up to 32 frames with one recvmmsg, each with its kernel timestamp, as
+// loom::socketcan's receive() does (the best use of the socket for throughput);
+// returns the frames read.
+std::size_t raw_read_batch(int fd) {
+  constexpr unsigned batch = 32;
+  can_frame f[batch];
+  iovec iov[batch];
+  alignas(cmsghdr) char control[batch][CMSG_SPACE(sizeof(timespec))];
+  mmsghdr msgs[batch];
+  for (unsigned i = 0; i < batch; ++i) {
+    iov[i] = {&f[i], sizeof f[i]};
+    msgs[i] = mmsghdr{};
+    msgs[i].msg_hdr.msg_iov = &iov[i];
+    msgs[i].msg_hdr.msg_iovlen = 1;
+    msgs[i].msg_hdr.msg_control = control[i];
+    msgs[i].msg_hdr.msg_controllen = sizeof control[i];
+  }
+  const int got = recvmmsg(fd, msgs, batch, MSG_DONTWAIT, nullptr);
+  if (got <= 0) return 0;
+  std::uint64_t stamps = 0;
+  for (int i = 0; i < got; ++i)
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msgs[i].msg_hdr); c; c = CMSG_NXTHDR(&msgs[i].msg_hdr, c))
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
+        timespec ts;
+        memcpy(&ts, CMSG_DATA(c), sizeof ts);
+        stamps += static_cast<std::uint64_t>(ts.tv_nsec);
+      }
+  g_sink = g_sink + stamps;
+  return static_cast<std::size_t>(got);
+}
+
 bool wait_fd(int fd, int ms) {
   pollfd p{fd, POLLIN, 0};
   return poll(&p, 1, ms) > 0;
@@ -251,15 +286,16 @@ int bench_vcan(std::uint32_t frames, std::uint32_t samples) {
         break;
       }
     }
-    while (raw_read_timestamped(rrx) != 0) ++raw_received;
+    raw_received += raw_read_batch(rrx);
   }
   while (raw_received < frames && wait_fd(rrx, 200))
-    while (raw_read_timestamped(rrx) != 0) ++raw_received;
+    for (std::size_t n = raw_read_batch(rrx); n > 0; n = raw_read_batch(rrx)) raw_received += n;
   const double raw_s = static_cast<double>(now_ns() - t1) / 1e9;
   printf("  loom socketcan:    %12.0f frames/s (%llu received, %llu dropped, %llu tx-full retries)\n",
          frames / loom_s, static_cast<unsigned long long>(received), static_cast<unsigned long long>(dropped),
          static_cast<unsigned long long>(retries));
-  printf("  raw AF_CAN socket: %12.0f frames/s (%llu received; write + recvmsg per frame)\n", frames / raw_s,
+  printf("  raw AF_CAN socket: %12.0f frames/s (%llu received; write per frame, recvmmsg of up to 32 with\n"
+         "                     timestamps: the same calls as loom::socketcan)\n", frames / raw_s,
          static_cast<unsigned long long>(raw_received));
   printf("  ratio loom/raw:    %12.2f x the time per frame\n", loom_s / raw_s);
 

@@ -1,5 +1,5 @@
-# Benchmarks of robots/panda against Orocos KDL (issue 3, "Benchmark"). Run
-# them with scripts/bench-panda; the parent folder already checked
+# Benchmarks of robots/panda against Orocos KDL. Run them with scripts/bench-panda
+# (or scripts/report panda-kinematics); the parent folder already checked
 # LOOM_BUILD_BENCHMARKS and found Google Benchmark.
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
@@ -20,3 +20,8 @@ target_include_directories(loom_bench_panda PRIVATE ${PROJECT_SOURCE_DIR}/tests/
 add_executable(loom_callgrind_panda panda_callgrind.cpp)
 target_link_libraries(loom_callgrind_panda PRIVATE loom::panda PkgConfig::LOOM_BENCH_KDL)
 target_include_directories(loom_callgrind_panda PRIVATE ${PROJECT_SOURCE_DIR}/tests/robots/panda)
+# The baseline computes what loom computes: positions, 6x7 Jacobians and Jdot*qd of the 59
+# sphere centres agree within 1e-9 over every benchmark input (a comparison of unequal work
+# would mean nothing).
+add_test(NAME test_bench_panda_kdl_baseline_matches COMMAND loom_callgrind_panda --check)
+set_tests_properties(test_bench_panda_kdl_baseline_matches PROPERTIES TIMEOUT 60)

@@ -16,9 +16,11 @@ namespace {
 
 void usage(std::FILE* out) {
   std::fprintf(out,
-               "usage: loom_callgrind_panda --case CASE [--calls N]\n"
+               "usage: loom_callgrind_panda --case CASE [--calls N] | --check\n"
                "  CASE: loom-flange | kdl-flange | loom-spheres | loom-spheres6 | kdl-spheres\n"
                "  N:    calls inside the instrumented window (default 1000)\n"
+               "  --check: loom-spheres6 and kdl-spheres compute the same positions, Jacobians and\n"
+               "           Jdot*qd over every input (within 1e-9); exit 1 if not\n"
                "Run under: valgrind --tool=callgrind --instr-atstart=no\n");
 }
 
@@ -44,6 +46,11 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
       usage(stdout);
       return 0;
+    } else if (!std::strcmp(argv[i], "--check")) {
+      const loom::bench::SphereDifference d = loom::bench::compare_sphere_cases();
+      std::printf("loom vs KDL, %d spheres x %d inputs: max |dx| %.2e m, |dJ| %.2e, |d(Jdot qd)| %.2e\n",
+                  loom::bench::kSpheres, loom::bench::kInputs, d.position, d.jacobian, d.bias);
+      return d.position < 1e-9 && d.jacobian < 1e-9 && d.bias < 1e-9 ? 0 : 1;
     } else if (!std::strcmp(argv[i], "--case") && i + 1 < argc) {
       which = argv[++i];
     } else if (!std::strcmp(argv[i], "--calls") && i + 1 < argc) {

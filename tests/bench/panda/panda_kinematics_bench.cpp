@@ -1,6 +1,6 @@
-// loom's Panda kinematics against Orocos KDL, side by side in one run (issue 3,
-// "Benchmark"). Cases are in panda_bench_cases.hpp. Report ratios with
-// scripts/bench-panda; the absolute times depend on the machine.
+// loom's Panda kinematics against Orocos KDL, side by side in one run. Cases are
+// in panda_bench_cases.hpp. Report ratios with scripts/bench-panda; the absolute
+// times depend on the machine.
 #include <benchmark/benchmark.h>
 
 #include "panda_bench_cases.hpp"

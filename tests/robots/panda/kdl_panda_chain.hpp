@@ -68,4 +68,24 @@ inline KDL::Chain kdl_chain_to_point(panda::Frame f, const Eigen::Vector3d& offs
   return chain;
 }
 
+/// One chain from the base to link 7 whose segment ends include every link frame: joint
+/// segment i (RotZ, tip TransZ(d_i)) ends at link i's frame, and a fixed segment after it
+/// (RotX(alpha_i) TransX(a_i) of the next Craig row) leads to joint i + 1. A KDL user solves
+/// this chain once and places points on the link frames (the benchmark's KdlSpheres).
+inline KDL::Chain kdl_chain_with_link_frames() {
+  using panda::PandaModel;
+  KDL::Chain chain;
+  for (int i = 1; i <= panda::dof; ++i) {
+    chain.addSegment(
+        KDL::Segment(KDL::Joint(KDL::Joint::RotZ), KDL::Frame(KDL::Vector(0, 0, PandaModel::dh[i - 1].d_m))));
+    if (i < panda::dof)
+      chain.addSegment(KDL::Segment(KDL::Joint(KDL::Joint::None),
+                                    KDL::Frame(KDL::Rotation::RotX(kdl_twist_rad(PandaModel::dh[i].alpha)),
+                                               KDL::Vector(PandaModel::dh[i].a_m, 0, 0))));
+  }
+  return chain;
+}
+/// The index of the segment of kdl_chain_with_link_frames() that ends at link i's frame (1..7).
+constexpr int kdl_link_segment(int link) { return 2 * (link - 1); }
+
 }  // namespace loom::test
