@@ -12,6 +12,7 @@
 #include "loom/platform/canopen/nmt.hpp"
 #include "loom/platform/canopen/sdo.hpp"
 #include "loom/platform/cia402/cyclic.hpp"
+#include "loom/platform/supervisor/trajectory_meter.hpp"
 
 namespace loom::faults {
 namespace {
@@ -1049,10 +1050,11 @@ CaseResult command_goal_every_cycle(const panda::CubbyFabricModel& m) {
     in.drive_enabled[j] = true;
   }
   sup.request_enable();
-  InvariantChecker checker(lim, Scalar(1e-3));
-  InvariantChecker::Joints start{};
-  for (int j = 0; j < 7; ++j) start[j] = q0(j);
-  Scalar contact_depth_m = 0;
+  Invariants inv;
+  supervisor::TrajectoryMeter<controller::joint_count> meter(lim, Scalar(1e-3));
+  std::array<Scalar, controller::joint_count> at_rest{};
+  for (int j = 0; j < controller::joint_count; ++j) at_rest[j] = q0(j);
+  meter.rest_at(at_rest);
   std::uint64_t rejected = 0;
   const int steps = 5000;
   for (int k = 0; k < steps; ++k) {
@@ -1072,18 +1074,19 @@ CaseResult command_goal_every_cycle(const panda::CubbyFabricModel& m) {
     }
     const auto& out = sup.check_command(cmd);
     if (sup.state() != supervisor::State::running) ++rejected;
-    InvariantChecker::Joints sent{};
-    for (int j = 0; j < 7; ++j) {
-      sent[j] = out.position[j];
-      in.position[j] = out.position[j];  // ideal tracking
-    }
-    // Every cycle is judged; the first one against the start posture, at rest.
-    checker.observe_command(true, sent, start);
-    checker.end_cycle();
-    contact_depth_m = std::fmax(contact_depth_m, -std::fmin(gen.fabric().min_clearance_m, Scalar(0)));
+    (void)meter.sample(out.position, t);
+    for (int j = 0; j < 7; ++j)
+      if (std::isfinite(out.position[j])) in.position[j] = out.position[j];  // ideal tracking
+    // (Only a negative clearance is a depth: fmax(0, -0) may keep either zero.)
+    if (const Scalar c = gen.fabric().min_clearance_m; c < 0) inv.contact_depth_m = std::fmax(inv.contact_depth_m, -c);
+    ++inv.judged_cycles;
   }
-  Invariants inv = checker.invariants();
-  inv.contact_depth_m = contact_depth_m;
+  const supervisor::TrajectoryExtremes& x = meter.extremes();
+  inv.command_position_margin_rad = x.position_margin_rad;
+  inv.command_velocity_ratio = x.velocity_ratio;
+  inv.command_acceleration_ratio = x.acceleration_ratio;
+  inv.command_jerk_ratio = x.jerk_ratio;
+  inv.non_finite = x.non_finite;
   inv.sim_position_margin_rad = inv.command_position_margin_rad;  // ideal tracking: the arm is the command
   inv.sim_velocity_ratio = inv.command_velocity_ratio;
   r.invariants = inv;

@@ -171,7 +171,7 @@ void FaultHarness::check_invariants() {
       }
     }
   }
-  checker_.observe_command(judged, sent, measured);
+  checker_.observe_command(judged, sent, measured, now_ns_);
   checker_.end_cycle();
 }
 

@@ -76,52 +76,33 @@ void InvariantChecker::observe_contacts(std::uint64_t events, Scalar max_depth_m
   inv_.contact_depth_m = max_depth_m;
 }
 
-void InvariantChecker::judge(int j, Scalar v, Scalar a, Scalar jerk) {
-  inv_.command_velocity_ratio = std::fmax(inv_.command_velocity_ratio, std::fabs(v) / limits_.velocity_max[j]);
-  inv_.command_acceleration_ratio =
-      std::fmax(inv_.command_acceleration_ratio, std::fabs(a) / limits_.acceleration_max[j]);
-  inv_.command_jerk_ratio = std::fmax(inv_.command_jerk_ratio, std::fabs(jerk) / limits_.jerk_max[j]);
-}
-
-void InvariantChecker::observe_command(bool judged, const Joints& sent, const Joints& measured) {
+void InvariantChecker::observe_command(bool judged, const Joints& sent, const Joints& measured,
+                                       std::uint64_t now_ns) {
   if (!judged) {
     judging_ = false;
     return;
   }
   ++inv_.judged_cycles;
-  for (int j = 0; j < invariant_joints; ++j) {
-    const Scalar q = sent[j];
-    if (!std::isfinite(q)) {
-      bad_this_cycle_ = true;
-      continue;
-    }
-    inv_.command_position_margin_rad = std::fmin(
-        inv_.command_position_margin_rad, std::fmin(q - limits_.position_min[j], limits_.position_max[j] - q));
-    if (!judging_) continue;  // the first judged cycle starts the differences
-    if (std::isfinite(measured[j]))
-      inv_.tracking_gap_rad = std::fmax(inv_.tracking_gap_rad, std::fabs(measured[j] - prev_q_[j]));
-    const Scalar v = (q - prev_q_[j]) / dt_;
-    const Scalar a = (v - prev_v_[j]) / dt_;
-    const Scalar jk = (a - prev_a_[j]) / dt_;
-    judge(j, v, a, jk);
-    prev_v_[j] = v;
-    prev_a_[j] = a;
-    prev_q_[j] = q;
-  }
   if (!judging_) {
     // Running starts at the measured position, at rest (the supervisor's rule): the first
     // judged command is differenced against it.
-    for (int j = 0; j < invariant_joints; ++j) {
-      const Scalar v = (sent[j] - measured[j]) / dt_;
-      const Scalar a = v / dt_;
-      const Scalar jk = a / dt_;
-      judge(j, v, a, jk);
-      prev_q_[j] = sent[j];
-      prev_v_[j] = v;
-      prev_a_[j] = a;
-    }
+    meter_.rest_at(measured);
     judging_ = true;
+  } else {
+    for (int j = 0; j < invariant_joints; ++j)
+      if (std::isfinite(measured[j]) && std::isfinite(previous_sent_[j]))
+        inv_.tracking_gap_rad = std::fmax(inv_.tracking_gap_rad, std::fabs(measured[j] - previous_sent_[j]));
   }
+  const std::uint64_t non_finite_before = meter_.extremes().non_finite;
+  (void)meter_.sample(sent, now_ns);
+  const supervisor::TrajectoryExtremes& x = meter_.extremes();
+  if (x.non_finite != non_finite_before) bad_this_cycle_ = true;
+  inv_.command_position_margin_rad = x.position_margin_rad;
+  inv_.command_velocity_ratio = x.velocity_ratio;
+  inv_.command_acceleration_ratio = x.acceleration_ratio;
+  inv_.command_jerk_ratio = x.jerk_ratio;
+  for (int j = 0; j < invariant_joints; ++j)
+    if (std::isfinite(sent[j])) previous_sent_[j] = sent[j];
 }
 
 void InvariantChecker::end_cycle() {

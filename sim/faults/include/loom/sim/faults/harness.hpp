@@ -8,7 +8,7 @@
 //   - the controller held in place (std::optional), so it can be killed and
 //     started again mid-motion without touching the heap (a process restart);
 //   - the simulator can be paused (its drives neither read nor answer);
-//   - the safety invariants checked after every cycle (Invariants below).
+//   - the safety invariants checked after every cycle (invariants.hpp).
 //
 // One cycle at t = k * period (the Lockstep order):
 //   0. the per-cycle hook (the case's injections, intruder frames);
@@ -137,6 +137,7 @@ class FaultHarness {
   std::uint32_t starts_ = 0;
   std::uint64_t now_ns_ = 0, cycles_ = 0;
   supervisor::FaultSet latched_ever_{};
+  /// The invariants over every controller run (restarts begin a new stretch at rest).
   InvariantChecker checker_;
   std::uint64_t command_hash_ = 1469598103934665603ull;
 };

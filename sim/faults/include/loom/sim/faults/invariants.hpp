@@ -5,7 +5,8 @@
 // Commanded: the positions the controller transmits while its supervisor
 // commands motion or the safe stop, judged by backward differences at the
 // period from the measured position at rest -- the rule the supervisor and
-// libfranka's rate limiter use: v = (q_k - q_{k-1}) / dt, a and j likewise.
+// libfranka's rate limiter use: v = (q_k - q_{k-1}) / dt, a and j likewise
+// (supervisor::TrajectoryMeter, the same measurement the controller reports).
 // Simulated: the arm's true joint positions and velocities (sim/dynamics), and
 // its capsules against the scene (sim/scene ContactMonitor, independent of the
 // fabric's own collision spheres).
@@ -18,6 +19,7 @@
 
 #include "loom/core/scalar.hpp"
 #include "loom/platform/supervisor/joint_limits.hpp"
+#include "loom/platform/supervisor/trajectory_meter.hpp"
 
 namespace loom::faults {
 
@@ -84,7 +86,7 @@ class InvariantChecker {
  public:
   using Joints = std::array<Scalar, invariant_joints>;
   InvariantChecker(const supervisor::JointLimits<invariant_joints>& limits, Scalar period_s)
-      : limits_(limits), dt_(period_s) {}
+      : limits_(limits), meter_(limits, period_s) {}
 
   /// The true arm this cycle.
   void observe_arm(const Joints& q, const Joints& qd);
@@ -92,8 +94,8 @@ class InvariantChecker {
   void observe_contacts(std::uint64_t events, Scalar max_depth_m);
   /// What was transmitted this cycle. `judged`: the supervisor commands motion or the safe
   /// stop; the first judged cycle of a stretch is differenced against `measured` at rest.
-  /// A cycle that is not judged ends the stretch.
-  void observe_command(bool judged, const Joints& sent, const Joints& measured);
+  /// A cycle that is not judged ends the stretch. `now_ns`: the cycle's time (where maxima occurred).
+  void observe_command(bool judged, const Joints& sent, const Joints& measured, std::uint64_t now_ns = 0);
   /// Closes the cycle (counts it once if anything in it was not finite).
   void end_cycle();
 
@@ -102,12 +104,10 @@ class InvariantChecker {
   void restart_stretch() { judging_ = false; }
 
  private:
-  void judge(int j, Scalar v, Scalar a, Scalar jerk);
-
   supervisor::JointLimits<invariant_joints> limits_;
-  Scalar dt_;
+  supervisor::TrajectoryMeter<invariant_joints> meter_;
   Invariants inv_{};
-  Joints prev_q_{}, prev_v_{}, prev_a_{};
+  Joints previous_sent_{};
   bool judging_ = false;
   bool bad_this_cycle_ = false;
 };
