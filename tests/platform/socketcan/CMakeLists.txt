@@ -25,3 +25,14 @@ if(LOOM_HAVE_ALLOC_COUNTER)
   target_compile_definitions(test_platform_socketcan_vcan PRIVATE LOOM_TEST_COUNT_ALLOCATIONS=1)
 endif()
 loom_add_vcan_test(test_platform_socketcan_interop socketcan_interop_test.cpp)
+
+# The same SocketCAN test program under valgrind's memcheck inside user-mode Linux, with a
+# planted uninitialised read that must be reported (memcheck_vcan.sh). Not in a sanitizer
+# build (ASan and valgrind do not mix) nor a cross build (no UML for it here).
+if(NOT LOOM_SANITIZE AND NOT CMAKE_CROSSCOMPILING)
+  add_executable(loom_socketcan_memcheck_fixture memcheck_fixture.cpp)
+  set_target_properties(loom_socketcan_memcheck_fixture PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  loom_add_vcan_test_command(NAME test_platform_socketcan_vcan_memcheck
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/memcheck_vcan.sh $<TARGET_FILE:test_platform_socketcan_vcan>
+            $<TARGET_FILE:loom_socketcan_memcheck_fixture>)
+endif()
