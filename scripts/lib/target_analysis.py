@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Analyses for scripts/measure-target (issue 9).
+"""Analyses for scripts/measure-target.
 
   trace-count TRACE BEGIN_SYMBOL CALLER_SYMBOL|auto [--objdump OBJDUMP --elf ELF]
       Counts, in a QEMU `-singlestep -d exec,nochain` trace (one "Trace" line per

@@ -54,8 +54,8 @@ set_tests_properties(test_target_poison_clean_image_runs PROPERTIES LABELS "targ
 # The Panda fabrics on the target (needs robots/panda), each as a replay of
 # the host-recorded run compared with the host's accelerations, and a
 # closed-loop image that scripts/measure-target sizes and counts:
-#   fabric_*  the layer-1 fabric (kept: cheap, and the issue's goal of 10 %
-#             of a cycle is stated for it),
+#   fabric_*  the layer-1 fabric (kept: cheap, and the goal of 10 % of a
+#             cycle is stated for it),
 #   cubby_*   the full three-layer cubby fabric the controller runs.
 if(TARGET loom::panda)
   # loom_fabric_images(prefix reference.bin test_suffix [definitions...])

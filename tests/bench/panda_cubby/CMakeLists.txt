@@ -1,3 +1,3 @@
-# Benchmark of one control cycle of the Panda cubby fabric (issue 8). Run with scripts/bench.
+# Benchmark of one control cycle of the Panda cubby fabric. Run with scripts/bench (or scripts/report cubby-cycle).
 add_executable(loom_bench_cubby_cycle cubby_cycle_bench.cpp)
 target_link_libraries(loom_bench_cubby_cycle PRIVATE loom::panda benchmark::benchmark)

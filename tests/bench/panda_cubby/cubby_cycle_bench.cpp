@@ -1,5 +1,5 @@
 // Time per control cycle of the full three-layer Panda cubby fabric with all 59
-// collision points (issue 8, "Benchmark"), side by side with the layer-1
+// collision points, side by side with the layer-1
 // fabric and the kinematics pass alone, in one run. `--callgrind N` instead
 // runs N cycles of one case between callgrind's start/stop markers, for an
 // instruction count per cycle (valgrind --tool=callgrind --instr-atstart=no).

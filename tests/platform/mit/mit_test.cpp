@@ -33,7 +33,7 @@ TEST_CASE("MIT command golden frames at the lower limits, the upper limits and t
   CHECK(same_on_wire(f, make_frame(0x007, {0x80, 0x00, 0x80, 0x08, 0x00, 0x80, 0x08, 0x00})));
 }
 
-TEST_CASE("MIT command bit fields are packed big-endian as the issue lays them out") {
+TEST_CASE("MIT command bit fields are packed big-endian as the MIT protocol lays them out") {
   const can::Frame f = pack_command(0x10, RawCommand{0x1234, 0xABC, 0xDEF, 0x123, 0x456});
   CHECK(same_on_wire(f, make_frame(0x010, {0x12, 0x34, 0xAB, 0xCD, 0xEF, 0x12, 0x34, 0x56})));
   const RawCommand back = unpack_command(f);

@@ -1,4 +1,4 @@
-# Tests of robots/panda (issue 3). Those that read tests/data/panda
+# Tests of robots/panda. Those that read tests/data/panda
 # (the working directory is the source root) are host-only; the derivative and
 # task-map tests need no files and also run on the Cortex-M7 (label portable).
 

@@ -1,5 +1,5 @@
 // Point Jacobians and Jdot*qd of the velocity recursion against finite
-// differences of the forward pass itself (issue 3, "Validation").
+// differences of the forward pass itself.
 #include <doctest/doctest.h>
 
 #include <vector>

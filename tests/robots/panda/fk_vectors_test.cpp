@@ -1,5 +1,4 @@
-// Poses of every row of tests/data/panda/fk_vectors.csv (issue 3:
-// "Poses against fk_vectors.csv (the published ones included), every row").
+// Poses of every row of tests/data/panda/fk_vectors.csv, the published ones included.
 //
 // Tolerances (max abs element difference of the 3x4 pose):
 //  * rows computed from the Franka DH table (printed to 9 decimals): 1e-9;

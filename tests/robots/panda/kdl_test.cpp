@@ -1,6 +1,5 @@
-// loom's hand-written Panda against the same chain in Orocos KDL (issue 3:
-// "compare flange pose and Jacobian at 1000 seeded random configurations
-// within limits, to 1e-12"), plus every collision point's position, Jacobian
+// loom's hand-written Panda against the same chain in Orocos KDL: flange pose
+// and Jacobian at 1000 seeded random configurations within limits, to 1e-12, plus every collision point's position, Jacobian
 // and Jdot*qd.
 #include <doctest/doctest.h>
 

@@ -1,5 +1,5 @@
 // The forward pass, the point queries and the task maps never touch the heap
-// (issue 3: "Zero allocations during 10,000 evaluations"). The counter
+// (zero allocations during 10,000 evaluations). The counter
 // replaces malloc/calloc/realloc/free and every operator new.
 #include <doctest/doctest.h>
 

@@ -1,4 +1,4 @@
-# Tests of the fault campaign (sim/faults, issue 10): every case with its expected
+# Tests of the fault campaign (sim/faults): every case with its expected
 # outcome and the safety invariants, a short soak with the allocation counter in
 # the normal suite, and the 1,000,000-cycle soak behind the label "extended".
 # Labels for scripts/test: "campaign" (the cases: 35 s in release, 400 s under ASan)

@@ -1,5 +1,5 @@
 #!/bin/sh
-# The fault campaign's vcan subset (issue 10: "a subset on vcan"): loom-sim and
+# The fault campaign's vcan subset: loom-sim and
 # loom-panda as two processes on vcan0/vcan1 (run under scripts/vcan, which
 # brings the interfaces up or exits 77), each with a fault injected mid-motion,
 # and the outcome the lockstep campaign expects for the same fault:

@@ -1,4 +1,4 @@
-// The soak of issue 10: a lockstep cubby tour (restarted whenever it ends) with
+// The fault campaign's soak: a lockstep cubby tour (restarted whenever it ends) with
 // random bus faults at a low rate on every frame -- zero invariant violations,
 // zero allocations after start-up, and every supervisor stop explained by the
 // injected faults. The environment variable LOOM_SOAK_CYCLES sets the length

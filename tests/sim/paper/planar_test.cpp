@@ -1,4 +1,4 @@
-// The outcomes issue 2 asks of `loom-paper planar`, asserted on the
+// The outcomes the paper reports for `loom-paper planar`, asserted on the
 // experiment itself (run_planar), plus determinism.
 #include "loom/sim/paper/planar.hpp"
 
@@ -47,7 +47,7 @@ TEST_CASE("planar: the Lagrangian fabric of the same terms misses each target by
   CHECK(r.lagrangian_misses_all_cases);
 }
 
-// Issue 2 asks for >= 99%. The family is the region the default
+// The goal: >= 99%. The family is the region the default
 // configuration covers (PlanarConfig: base within 1 rad of its default, elbows
 // bent in the default's sense); measured 99/100 with the committed seed
 // (794/800 over seeds 20201 and 1..7). 100 targets x 2 fabrics x 10 s at 5 ms
@@ -109,7 +109,7 @@ TEST_CASE("planar: the random family is the same for the same seed and differs f
   CHECK(differs);
 }
 
-TEST_CASE("planar JSON summary has the issue's shape") {
+TEST_CASE("planar JSON summary has the shape scripts/report reads") {
   const std::string j = planar_json(PlanarConfig{}, result());
   CHECK(
       j.rfind("{\"experiment\":\"planar\",\"cases\":[{\"case\":1,\"fabric\":\"geometric\",\"final_error_m\":",

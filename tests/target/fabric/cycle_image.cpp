@@ -9,7 +9,7 @@
 // Prints one "key value" line per result (parsed by scripts/measure-target),
 // then check: every cycle usable, the end effector got closer to the target
 // (layer 1: by half; cubby: closer, and no collision sphere touched a wall),
-// and the stack stayed under the 8 KiB goal of issue 9. Exit code 0 iff so.
+// and the stack stayed under the 8 KiB goal. Exit code 0 iff so.
 // Without -icount the instruction counts are not meaningful and say so.
 #include "control_cycle.hpp"
 #include "loom/target/instruction_counter.hpp"

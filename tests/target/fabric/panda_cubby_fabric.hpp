@@ -1,5 +1,5 @@
 #pragma once
-// The full Panda cubby fabric the firmware images run (issue 9): the paper's
+// The full Panda cubby fabric the firmware images run: the paper's
 // three behavioural layers ("Franka Arm Experiments": global navigation, cubby
 // heuristics, collision avoidance of all 59 collision spheres against the 22
 // walls of the cubby scene) as robots/panda builds them

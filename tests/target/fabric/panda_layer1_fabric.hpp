@@ -1,5 +1,5 @@
 #pragma once
-// The Panda layer-1 fabric the firmware images run (issue 9): the paper's
+// The Panda layer-1 fabric the firmware images run: the paper's
 // first layer ("Geometric fabrics", section "Planar Manipulator Experiments",
 // and the Panda experiments) on the 7-DoF Panda:
 //   - end-effector attraction to a fixed target (forcing term, AttractorTerm<3>

@@ -4,8 +4,7 @@
 // (platform/controller PandaController) brings seven virtual CiA 402
 // drives up and runs the fabric as its trajectory generator against sim's
 // simulated arm (rigid-body dynamics, the drives' position loops), all on the
-// in-process virtual bus in lockstep (lockstep.hpp) -- the issue's "simulated
-// arm in lockstep, exactly reproducible"; success is judged on the arm's true
+// in-process virtual bus in lockstep (lockstep.hpp), exactly reproducible; success is judged on the arm's true
 // state. ideal: the motion generator's output is taken as the arm's state,
 // which isolates the fabric's paths from tracking.
 #include "loom/sim/paper/cubbies.hpp"

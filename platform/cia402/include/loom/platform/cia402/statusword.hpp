@@ -72,7 +72,7 @@ inline constexpr std::uint16_t pattern_fault_reaction_active = 0x000F;
 inline constexpr std::uint16_t pattern_fault = 0x0008;
 }  // namespace statusword
 
-/// The state a statusword reports. The mask is 0x006F; CiA 402 Table 30
+/// The state a statusword reports. The usual mask is 0x006F; CiA 402 Table 30
 /// leaves bit 5 (quick stop) "don't care" in not ready, switch on disabled, fault
 /// reaction active and fault, and real drives do set it there (0x0060 is a
 /// common switch-on-disabled word), so those four states are matched under 0x004F.

@@ -1,8 +1,7 @@
 #pragma once
 // The paper's cubby scene (section "Franka Arm Experiments"): 0.3 m cubbies,
 // a 3x3 shelf in front of the robot of which the lower six are reachable, and
-// a shelf of two cubbies on each side -- ten target cubbies in all (the issue's
-// "90 ordered pairs of the 10 cubbies").
+// a shelf of two cubbies on each side -- ten target cubbies in all (90 ordered pairs).
 //
 // Geometry is a fixed set of walls (thin boxes that may be yawed about z), so
 // the scene is freestanding and sized at compile time. The scene is written in

@@ -42,8 +42,8 @@ struct PlanarConfig {
                            ///< fabric of case 3 jump a joint limit 0.01 rad away)
   double duration_s = 10;  ///< simulated time per run
   std::vector<PlanarCase> cases = default_cases();
-  double reach_tolerance_m = 0.01;  ///< geometric must end closer than this (issue: < 1 cm)
-  double miss_distance_m = 0.05;    ///< Lagrangian is expected to end farther than this (issue: > 5 cm)
+  double reach_tolerance_m = 0.01;  ///< geometric must end closer than this (< 1 cm)
+  double miss_distance_m = 0.05;    ///< Lagrangian is expected to end farther than this (> 5 cm)
   // The random family.
   int random_count = 100;
   std::uint32_t random_seed = 20201;
