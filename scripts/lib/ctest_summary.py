@@ -111,6 +111,9 @@ def preset(name, junit, tests_json, not_built_labels, seconds, out_json):
         for n, why in group:
             by_reason.setdefault(why, []).append(n)
         for why, names in by_reason.items():
+            if len(names) > 1:
+                why = why.replace("the host presets run it", "the host presets run them").replace(
+                    "preset runs it", "preset runs them").replace("--extended runs it", "--extended runs them")
             print(f"    {title:<10} {', '.join(names)}: {why}")
 
 
