@@ -107,10 +107,17 @@ def benchmark_medians(doc):
             if b.get("aggregate_name") == "median"}
 
 
-def google_benchmark(binary, repetitions=5, extra=()):
-    """A Google Benchmark run: CPU-time medians of `repetitions` (measured, not deterministic)."""
+def google_benchmark(binary, target, repetitions=5):
+    """A Google Benchmark run of the CMake target `target`: CPU-time medians of `repetitions`
+    (measured, not deterministic)."""
     return Command([binary, f"--benchmark_repetitions={repetitions}", "--benchmark_report_aggregates_only=true",
-                    "--benchmark_format=json", *extra], kind="json-doc", deterministic=False)
+                    "--benchmark_format=json"], kind="json-doc", deterministic=False, targets=[target])
+
+
+def expected_line(expected):
+    """'Expected outcomes met: a b: yes, ...' from a program's {"expected": {name: bool}}."""
+    return "\nExpected outcomes met: " + ", ".join(
+        f"{k.replace('_', ' ')}: {'yes' if v else '**no**'}" for k, v in expected.items()) + ".\n"
 
 
 def callgrind(argv, **kw):

@@ -18,9 +18,8 @@ COMMANDS = {
                            targets=["loom_bench_core_count"]),
     "solve_ir": callgrind(["{bin}/loom_bench_core_count", "--iterations", str(ITERATIONS), "--reference"],
                           targets=["loom_bench_core_count"]),
-    "timing": google_benchmark("{bin}/loom_bench_core"),
+    "timing": google_benchmark("{bin}/loom_bench_core", "loom_bench_core"),
 }
-COMMANDS["timing"].targets = ["loom_bench_core"]
 
 
 def render(r):

@@ -19,9 +19,8 @@ COMMANDS = {
                             targets=["loom_bench_cubby_cycle"]),
     "layer1_ir": callgrind(["{bin}/loom_bench_cubby_cycle", "--callgrind", str(CYCLES), "1"],
                            targets=["loom_bench_cubby_cycle"]),
-    "timing": google_benchmark("{bin}/loom_bench_cubby_cycle"),
+    "timing": google_benchmark("{bin}/loom_bench_cubby_cycle", "loom_bench_cubby_cycle"),
 }
-COMMANDS["timing"].targets = ["loom_bench_cubby_cycle"]
 
 
 def render(r):

@@ -21,8 +21,7 @@ prints the same table in its own build folder.
 CASES = ["loom-flange", "kdl-flange", "loom-spheres", "loom-spheres6", "kdl-spheres"]
 COMMANDS = {c: callgrind(["{bin}/loom_callgrind_panda", "--case", c, "--calls", str(CALLS)],
                          targets=["loom_callgrind_panda"]) for c in CASES}
-COMMANDS["timing"] = google_benchmark("{bin}/loom_bench_panda")
-COMMANDS["timing"].targets = ["loom_bench_panda"]
+COMMANDS["timing"] = google_benchmark("{bin}/loom_bench_panda", "loom_bench_panda")
 
 ROWS = [("(a) flange pose + 6x7 Jacobian", "loom-flange", "kdl-flange",
          "a_flange_pose_jacobian/loom", "a_flange_pose_jacobian/kdl"),

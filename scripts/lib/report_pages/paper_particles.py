@@ -1,5 +1,5 @@
 """The paper's particles: path consistency across speeds and speed control."""
-from loom_report import Command, table
+from loom_report import Command, expected_line, table
 
 TITLE = "Paper: particles (2-D)"
 ABOUT = """
@@ -32,10 +32,7 @@ def render(r):
         [f"speed control, v_d = {sc['v_d']:g}", secs(sc["t_reach_s"]), secs(sc.get("t_rise_end_s")), pct(sc["hold_band"])],
         [f"basic damping, beta = {d['basic_damping']['beta']:g}", secs(bd["t_reach_s"]), secs(bd.get("t_rise_end_s")),
          pct(bd["hold_band"])]], "lrrr")
-    exp = d["expected"]
-    out += "\nExpected outcomes met: " + ", ".join(f"{k.replace('_', ' ')}: {'yes' if v else '**no**'}"
-                                                 for k, v in exp.items()) + ".\n"
-    return out
+    return out + expected_line(d["expected"])
 
 
 def summary(r):

@@ -1,5 +1,5 @@
 """The paper's planar arm: geometric vs Lagrangian fabric, three cases and a random family."""
-from loom_report import Command, table
+from loom_report import Command, expected_line, table
 
 TITLE = "Paper: planar arm (3 DoF)"
 ABOUT = """
@@ -28,10 +28,7 @@ def render(r):
          f"{100 * rnd['lagrangian_success']:.0f} %"],
         ["full joint box", f"{100 * full['geometric_success']:.0f} %", f"{100 * full['lagrangian_success']:.0f} %"]],
         "lrr")
-    exp = d["expected"]
-    out += "\nExpected outcomes met: " + ", ".join(f"{k.replace('_', ' ')}: {'yes' if v else '**no**'}"
-                                                 for k, v in exp.items()) + ".\n"
-    return out
+    return out + expected_line(d["expected"])
 
 
 def summary(r):

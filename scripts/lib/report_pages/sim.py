@@ -9,8 +9,7 @@ from Gaz et al.'s parameters, 10 substeps of 0.1 ms) against MuJoCo's `mj_step` 
 cycle (dynamics, seven virtual CiA 402 drives, the bus exchange). CPU-time medians of 3
 repetitions of Google Benchmark on the shared VM: read the ratios.
 """
-COMMANDS = {"bench": google_benchmark("{bin}/loom_bench_sim", repetitions=3)}
-COMMANDS["bench"].targets = ["loom_bench_sim"]
+COMMANDS = {"bench": google_benchmark("{bin}/loom_bench_sim", "loom_bench_sim", repetitions=3)}
 
 
 def render(r):
