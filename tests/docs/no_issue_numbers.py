@@ -3,9 +3,10 @@
 
 usage: no_issue_numbers.py ROOT
 
-Fails listing every line of a tracked text file that cites one of the project's issues
-("issue 12", "issues 3 and 4", "(#12)", "helper-12"). References to other projects' issue
-trackers, named as such (a URL, "mujoco_menagerie issue 85"), are sources and allowed.
+Fails listing every line of a tracked text file that cites one of the project's issues: the
+word issue followed by a number, a number after '#' in parentheses, or helper- and a number.
+References to other projects' issue trackers, named as such on the same line (a URL, the
+project's name), are sources and allowed.
 """
 import os
 import re

@@ -10,7 +10,7 @@ HarnessConfig default_harness_config(const panda::CubbyFabricModel& model) {
   HarnessConfig c;
   c.controller.target_time_limit_ns = 8'000'000'000ull;
   c.controller.dwell_ns = 100'000'000;
-  c.buses = busplan::panda_default_config();
+  c.buses = controller::panda_default_config();
   c.arm.buses = c.buses;
   // The arm's time advances every cycle whether or not a SYNC arrived (the
   // harness calls it once per controller cycle, so with every SYNC delivered
@@ -21,12 +21,23 @@ HarnessConfig default_harness_config(const panda::CubbyFabricModel& model) {
   return c;
 }
 
+namespace {
+HarnessObserver* installed_observer = nullptr;
+}
+
+HarnessObserver* observe_harnesses(HarnessObserver* observer) {
+  HarnessObserver* before = installed_observer;
+  installed_observer = observer;
+  return before;
+}
+
 FaultHarness::FaultHarness(const panda::CubbyFabricModel& model, const HarnessConfig& config,
                            std::span<const controller::Target> targets)
     : model_(&model),
       config_(config),
       scene_(scene_from_cubbies(model.scene)),
-      checker_(controller::panda_joint_limits(), Scalar(config.controller.period_ns) * Scalar(1e-9)) {
+      checker_(controller::panda_joint_limits(), Scalar(config.controller.period_ns) * Scalar(1e-9)),
+      observer_(installed_observer) {
   target_count_ = targets.size() < targets_.size() ? targets.size() : targets_.size();
   for (std::size_t i = 0; i < target_count_; ++i) targets_[i] = targets[i];
   bus_count_ =
@@ -48,6 +59,7 @@ FaultHarness::FaultHarness(const panda::CubbyFabricModel& model, const HarnessCo
   controller_.emplace(std::span<can::Bus* const>(controller_ports_.data(), bus_count_), *model_,
                       config_.controller, config_.buses);
   controller_->set_targets(std::span<const controller::Target>(targets_.data(), target_count_));
+  if (observer_ != nullptr) observer_->on_created(*this);
 }
 
 void FaultHarness::start() {
@@ -85,6 +97,7 @@ void FaultHarness::step() {
   now_ns_ = end;
   ++cycles_;
   check_invariants();
+  if (observer_ != nullptr) observer_->on_step(*this);
 }
 
 std::uint64_t FaultHarness::run(std::uint64_t max_cycles) {

@@ -1,14 +1,17 @@
 // loom-faults: runs the fault campaign (sim/faults) -- the Panda controller and
 // the simulated arm in lockstep on the in-process virtual bus through every
-// fault case -- and prints the table of outcomes (or one JSON line), optionally the soak.
+// fault case -- and prints the table of outcomes (or one JSON line), optionally the soak. Host program:
+// its command line is parsed by CLI11.
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
+#include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "loom/platform/programs/command_line.hpp"
 #include "loom/sim/faults/campaign.hpp"
+#include "loom/sim/faults/case_recorder.hpp"
 
 namespace {
 
@@ -63,7 +66,7 @@ std::string json_case(const loom::faults::CaseResult& r, const char* group) {
 
 void usage(std::FILE* out) {
   std::fprintf(out,
-               "usage: loom-faults [--case ID]... [--list] [--soak CYCLES] [--seed N] [--quiet] [--json]\n"
+               "usage: loom-faults [--case ID]... [--list] [--soak CYCLES] [--seed N] [--out DIR] [--quiet] [--json]\n"
                "\n"
                "Runs the fault campaign: the Panda controller and the simulated arm\n"
                "(virtual CiA 402 drives) in lockstep on the in-process virtual bus, through bus,\n"
@@ -77,6 +80,9 @@ void usage(std::FILE* out) {
                "  --soak CYCLES   also run the soak: a cubby tour of CYCLES control cycles with\n"
                "                  random bus faults at a low rate (1000000 = about 17 min of robot time)\n"
                "  --seed N        the soak's fault seed (default 1)\n"
+               "  --out DIR       write each case's run: case_<ID>.csv (t_s, q1..q7: the simulated arm's\n"
+               "                  true state per cycle) and case_<ID>.replay.json, its replay page's data\n"
+               "                  (scripts/replay DIR/case_<ID>.replay.json writes the page; not the soak)\n"
                "  --quiet         only the table\n"
                "  --json          one JSON line instead of the table: every case's columns and\n"
                "                  invariants (docs/results/faults.md is made from it by scripts/report)\n"
@@ -95,49 +101,38 @@ void soak_progress(std::uint64_t done, std::uint64_t total) {
 int main(int argc, char** argv) {
   std::vector<std::string> only;
   unsigned long long soak = 0, seed = 1;
-  bool quiet = false, json = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* name) -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "loom-faults: %s needs a value\n", name);
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      usage(stdout);
-      return 0;
-    } else if (a == "--list") {
-      for (const loom::faults::CaseInfo& c : loom::faults::campaign_cases())
-        std::printf("%-26s %s\n", c.id, c.group);
-      return 0;
-    } else if (a == "--case") {
-      const char* id = value("--case");
-      if (loom::faults::find_case(id) == nullptr) {
-        std::fprintf(stderr, "loom-faults: no case '%s' (see --list)\n", id);
-        return 2;
-      }
-      only.push_back(id);
-    } else if (a == "--soak" || a == "--seed") {
-      const char* v = value(a.c_str());
-      char* end = nullptr;
-      const unsigned long long n = std::strtoull(v, &end, 10);
-      if (end == v || *end != '\0') {
-        std::fprintf(stderr, "loom-faults: %s wants a whole number, got '%s'\n", a.c_str(), v);
-        return 2;
-      }
-      (a == "--soak" ? soak : seed) = n;
-    } else if (a == "--quiet") {
-      quiet = true;
-    } else if (a == "--json") {
-      json = true;
-    } else {
-      std::fprintf(stderr, "loom-faults: unknown argument '%s' (see --help)\n", a.c_str());
+  bool quiet = false, list = false, json = false;
+  std::string out_dir;
+  CLI::App app{"loom-faults"};
+  loom::programs::configure(app);
+  app.add_flag("--list", list);
+  app.add_option("--case", only)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  app.add_option("--soak", soak);
+  app.add_option("--seed", seed);
+  app.add_flag("--quiet", quiet);
+  app.add_flag("--json", json);
+  app.add_option("--out", out_dir);
+  if (const int status = loom::programs::parse(app, argc, argv, [] { usage(stdout); }, 2); status >= 0)
+    return status;
+  if (list) {
+    for (const loom::faults::CaseInfo& c : loom::faults::campaign_cases()) std::printf("%-26s %s\n", c.id, c.group);
+    return 0;
+  }
+  for (const std::string& id : only) {
+    if (loom::faults::find_case(id.c_str()) == nullptr) {
+      std::fprintf(stderr, "loom-faults: no case '%s' (see --list)\n", id.c_str());
       return 2;
     }
   }
 
+  if (!out_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (ec) {
+      std::fprintf(stderr, "loom-faults: cannot create %s: %s\n", out_dir.c_str(), ec.message().c_str());
+      return 2;
+    }
+  }
   const loom::panda::CubbyFabricModel model = loom::panda::make_cubby_fabric_model();
   std::vector<loom::faults::CaseResult> results;
   std::string cases_json;
@@ -146,8 +141,19 @@ int main(int argc, char** argv) {
     bool wanted = only.empty();
     for (const std::string& id : only) wanted = wanted || id == c.id;
     if (!wanted) continue;
+    auto recorder = out_dir.empty() ? nullptr : std::make_unique<loom::faults::CaseRecorder>();
     loom::faults::CaseResult r = c.run(model);
     r.id = c.id;
+    if (recorder) {
+      std::string error;
+      for (const std::string& path : recorder->write(out_dir, r, error))
+        std::fprintf(stderr, "replay data: %s\n", path.c_str());
+      if (!error.empty()) {
+        std::fprintf(stderr, "loom-faults: %s\n", error.c_str());
+        return 2;
+      }
+      recorder.reset();
+    }
     ok = ok && r.pass();
     if (!quiet) std::fprintf(stderr, "%s\n", loom::faults::describe(r).c_str());
     cases_json += (cases_json.empty() ? "" : ",") + json_case(r, c.group);

@@ -32,6 +32,11 @@ struct TrajectoryExtremes {
   std::uint64_t non_finite = 0;  ///< samples with a NaN/Inf position (those joints are skipped)
 };
 
+/// The ratios of one sample, the largest over the joints (TrajectoryMeter::last).
+struct TrajectoryRatios {
+  Scalar velocity_ratio = 0, acceleration_ratio = 0, jerk_ratio = 0;
+};
+
 /// Which maxima a sample raised (bits of TrajectoryMeter::sample's result).
 enum TrajectoryRecord : unsigned {
   record_none = 0,
@@ -51,6 +56,7 @@ class TrajectoryMeter {
     previous_q_ = q;
     previous_v_ = {};
     previous_a_ = {};
+    last_ = {};
   }
 
   /// Measure the commanded positions `q` at `time_ns`. A joint whose value is NaN/Inf is
@@ -59,6 +65,7 @@ class TrajectoryMeter {
   unsigned sample(const std::array<Scalar, N>& q, std::uint64_t time_ns) {
     unsigned raised = record_none;
     bool finite = true;
+    last_ = {};
     for (int j = 0; j < N; ++j) {
       const Scalar qj = q[j];
       if (!std::isfinite(qj)) {
@@ -71,6 +78,10 @@ class TrajectoryMeter {
       const Scalar v = (qj - previous_q_[j]) / dt_;
       const Scalar a = (v - previous_v_[j]) / dt_;
       const Scalar jerk = (a - previous_a_[j]) / dt_;
+      last_.velocity_ratio = std::fmax(last_.velocity_ratio, std::fabs(v) / limits_.velocity_max[j]);
+      last_.acceleration_ratio =
+          std::fmax(last_.acceleration_ratio, std::fabs(a) / limits_.acceleration_max[j]);
+      last_.jerk_ratio = std::fmax(last_.jerk_ratio, std::fabs(jerk) / limits_.jerk_max[j]);
       raised |= keep_max(std::fabs(v) / limits_.velocity_max[j], extremes_.velocity_ratio,
                          extremes_.velocity_joint, extremes_.velocity_ns, j, time_ns, record_velocity);
       raised |= keep_max(std::fabs(a) / limits_.acceleration_max[j], extremes_.acceleration_ratio,
@@ -88,6 +99,9 @@ class TrajectoryMeter {
   }
 
   const TrajectoryExtremes& extremes() const { return extremes_; }
+  /// The ratios of the latest sample (zero after rest_at, until the next sample): what a
+  /// plot of the ratios against time shows.
+  const TrajectoryRatios& last() const { return last_; }
   const JointLimits<N>& limits() const { return limits_; }
   Scalar period_s() const { return dt_; }
 
@@ -105,6 +119,7 @@ class TrajectoryMeter {
   Scalar dt_;
   std::array<Scalar, N> previous_q_{}, previous_v_{}, previous_a_{};
   TrajectoryExtremes extremes_{};
+  TrajectoryRatios last_{};
 };
 
 }  // namespace loom::supervisor

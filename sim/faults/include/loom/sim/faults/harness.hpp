@@ -42,7 +42,7 @@ inline constexpr std::size_t controller_node = 0, drive_node = 1, intruder_node 
 
 struct HarnessConfig {
   controller::ControllerOptions controller{};
-  controller::BusConfig buses = busplan::panda_default_config();
+  controller::BusConfig buses = controller::panda_default_config();
   sim::SimulatedArmConfig arm{};
   can::VirtualBusConfig virtual_bus{};
   /// The virtual buses carry CAN FD frames even where the plan runs a bus classic: a controller
@@ -57,6 +57,23 @@ HarnessConfig default_harness_config(const panda::CubbyFabricModel& model);
 
 /// The cubby walls of the fabric's scene as a simulator scene (for the contact check).
 using sim::scene_from_cubbies;
+
+class FaultHarness;
+
+/// Sees the harnesses built while it is installed (observe_harnesses), cycle by
+/// cycle: loom-faults --out records a case's run with one. It must not change
+/// what it sees.
+class HarnessObserver {
+ public:
+  virtual ~HarnessObserver() = default;
+  /// At the end of the harness's construction.
+  virtual void on_created(FaultHarness& h) = 0;
+  /// At the end of every step() (invariants checked; the time is h.now_ns()).
+  virtual void on_step(FaultHarness& h) = 0;
+};
+/// Installs `observer` for the harnesses constructed from now on (nullptr: none);
+/// returns the one installed before.
+HarnessObserver* observe_harnesses(HarnessObserver* observer);
 
 class FaultHarness {
  public:
@@ -106,6 +123,8 @@ class FaultHarness {
   std::uint64_t period_ns() const { return config_.controller.period_ns; }
   const HarnessConfig& config() const { return config_; }
   const Invariants& invariants() const { return checker_.invariants(); }
+  const panda::CubbyFabricModel& model() const { return *model_; }
+  std::span<const controller::Target> targets() const { return {targets_.data(), target_count_}; }
   /// FNV-1a hash of every judged commanded position (bit patterns) and its cycle: two runs
   /// with the same hash transmitted the same trajectory.
   std::uint64_t command_hash() const { return command_hash_; }
@@ -139,6 +158,7 @@ class FaultHarness {
   supervisor::FaultSet latched_ever_{};
   /// The invariants over every controller run (restarts begin a new stretch at rest).
   InvariantChecker checker_;
+  HarnessObserver* observer_ = nullptr;
   std::uint64_t command_hash_ = 1469598103934665603ull;
 };
 
