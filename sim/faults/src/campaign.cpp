@@ -1429,14 +1429,14 @@ std::string describe(const CaseResult& r) {
        fmt(" | margin cmd %.3f", i.command_position_margin_rad) +
        fmt(" sim %.3f rad", i.sim_position_margin_rad) + fmt(" | contact %.4f m", i.contact_depth_m) +
        " | NaN " + num(i.non_finite);
+  if (!i.hold()) s += " | VIOLATED: " + describe(i.violated());
   if (!r.expected_met) s += " | EXPECTED: " + r.expected;
   if (!r.visible) s += " | NOT VISIBLE";
   if (!r.note.empty()) s += " | " + r.note;
   return s;
 }
 
-namespace {
-std::string worst_text(const Invariants& i, bool judged) {
+std::string worst_invariant_text(const Invariants& i, bool judged) {
   if (!judged) return "-";
   struct Item {
     const char* name;
@@ -1454,9 +1454,9 @@ std::string worst_text(const Invariants& i, bool judged) {
            std::fmin(i.command_position_margin_rad, i.sim_position_margin_rad));
   if (i.contacts > 0) s += fmt("; CONTACT %.4f m", i.contact_depth_m);
   if (i.non_finite > 0) s += "; NaN in " + num(i.non_finite) + " cycles";
+  if (!i.hold()) s += "; VIOLATED: " + describe(i.violated());
   return s;
 }
-}  // namespace
 
 std::string format_table(const std::vector<CaseResult>& results) {
   std::string t =
@@ -1466,7 +1466,7 @@ std::string format_table(const std::vector<CaseResult>& results) {
     std::string outcome = r.outcome;
     if (!r.note.empty()) outcome += " (" + r.note + ")";
     t += "| " + r.fault + " | " + r.injected + " | " + r.expected + " | " + outcome +
-         "; seen as: " + r.visible_as + " | " + worst_text(r.invariants, judged) + " | " +
+         "; seen as: " + r.visible_as + " | " + worst_invariant_text(r.invariants, judged) + " | " +
          (r.pass() ? "pass" : "**FAIL**") + " |\n";
   }
   return t;
@@ -1527,7 +1527,7 @@ std::string format_soak(const SoakResult& s) {
        num(s.error_frames_seen) + " error frames, " + num(s.duplicates_seen) + " duplicates, " +
        num(s.nmt_retries) + " NMT reset retries, " + num(s.sdo_retries) + " SDO retries, " +
        num(s.sdo_stale_responses) + " late SDO answers, " + num(s.sdo_reconfigurations) +
-       " re-configurations after a reboot; " + worst_text(s.invariants, true) + "; " +
+       " re-configurations after a reboot; " + worst_invariant_text(s.invariants, true) + "; " +
        (s.pass() ? "pass" : "FAIL");
   return t;
 }

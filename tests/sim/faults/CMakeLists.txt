@@ -1,4 +1,4 @@
-# Tests of the fault campaign (sim/faults, issue 10): every case with its expected
+# Tests of the fault campaign (sim/faults): every case with its expected
 # outcome and the safety invariants, a short soak with the allocation counter in
 # the normal suite, and the 1,000,000-cycle soak behind the label "extended".
 # Labels for scripts/test: "campaign" (the cases: 35 s in release, 400 s under ASan)
@@ -34,3 +34,5 @@ if(TARGET loom-panda AND TARGET loom-sim)
   loom_add_vcan_test_command(NAME test_sim_faults_vcan RUN_SERIAL
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/faults_vcan_test.sh $<TARGET_FILE:loom-sim> $<TARGET_FILE:loom-panda>)
 endif()
+# The invariant checker fires: one planted violation of each invariant (no simulation, < 1 s).
+loom_add_doctest(test_sim_faults_invariants SOURCES invariants_test.cpp LIBS loom::sim_faults TIMEOUT 60)

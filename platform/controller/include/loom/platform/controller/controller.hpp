@@ -107,8 +107,9 @@ struct ControllerOptions {
   ControllerOptions() {
     supervisor.enable_timeout_ns = 2'000'000'000;  // the drives are enabled before the supervisor is asked
     // Frozen or jumping position values: 0.05 rad beyond the feedback's age at
-    // full speed. Measured in lockstep against the simulated arm: at most
-    // 2.4 mrad between a command and its feedback over a ten-cubby tour.
+    // full speed, over 20x the largest gap between a command and the measured
+    // position on the fault campaign's reference run against the simulated arm
+    // (loom-faults --case bus-clean --json: tracking_gap_rad).
     supervisor.max_tracking_error_rad = Scalar(0.05);
   }
 };
