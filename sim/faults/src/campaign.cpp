@@ -365,7 +365,7 @@ CaseResult bus_lost(const panda::CubbyFabricModel& m) {
   const BusTotals t = totals(h->controller().report());
   r.visible = t.feedback_missing > 0;
   r.visible_as = num(t.feedback_missing) + " missing feedback PDOs";
-  const busplan::PandaBusConfig& bc = h->config().buses;
+  const controller::PandaBusConfig& bc = h->config().buses;
   const bool joint_on_bus2 = r.joint >= 0 && bc.joints[static_cast<std::size_t>(r.joint)].bus == 1;
   r.expected_met = safe_stop(r) && r.reason == Reason::feedback_stale && joint_on_bus2 && drives_holding(*h);
   return r;
@@ -818,7 +818,7 @@ enum HostileKind { unexpected_ids, wrong_lengths, rtr, fd_where_classic, unsolic
 void send_hostile(FaultHarness& h, FaultHarness::HookPoint where, std::uint64_t cycle, void* user) {
   auto* s = static_cast<Hostile*>(user);
   if (where != FaultHarness::HookPoint::cycle_start || !s->armed) return;
-  const busplan::PandaBusConfig& bc = h.config().buses;
+  const controller::PandaBusConfig& bc = h.config().buses;
   const auto j = static_cast<std::size_t>(cycle % controller::joint_count);
   const busplan::JointBusConfig& jc = bc.joints[j];
   const std::uint8_t node = jc.drive.node_id;
@@ -927,10 +927,10 @@ CaseResult hostile_impersonation(const panda::CubbyFabricModel& m) {
 }
 
 /// The classic plan the FD-on-classic case runs: the default Panda plan does not fit one or
-/// two classic buses at 1 kHz (joint_config.hpp), four do (two joints each, the last one).
+/// two classic buses at 1 kHz (panda_bus_plan.hpp), four do (two joints each, the last one).
 HarnessConfig classic_harness_config(const panda::CubbyFabricModel& m) {
   HarnessConfig c = default_harness_config(m);
-  c.buses = busplan::make_panda_config(4, false);
+  c.buses = controller::make_panda_config(4, false);
   c.arm.buses = c.buses;
   c.fd_capable_buses = true;
   return c;
@@ -941,7 +941,7 @@ HarnessConfig classic_harness_config(const panda::CubbyFabricModel& m) {
 void send_fd_on_classic(FaultHarness& h, FaultHarness::HookPoint where, std::uint64_t cycle, void* user) {
   auto* s = static_cast<Hostile*>(user);
   if (where != FaultHarness::HookPoint::cycle_start || !s->armed) return;
-  const busplan::PandaBusConfig& bc = h.config().buses;
+  const controller::PandaBusConfig& bc = h.config().buses;
   const busplan::JointBusConfig& jc = bc.joints[static_cast<std::size_t>(cycle % controller::joint_count)];
   const std::uint8_t node = jc.drive.node_id;
   can::Frame f;
@@ -1429,14 +1429,14 @@ std::string describe(const CaseResult& r) {
        fmt(" | margin cmd %.3f", i.command_position_margin_rad) +
        fmt(" sim %.3f rad", i.sim_position_margin_rad) + fmt(" | contact %.4f m", i.contact_depth_m) +
        " | NaN " + num(i.non_finite);
+  if (!i.hold()) s += " | VIOLATED: " + describe(i.violated());
   if (!r.expected_met) s += " | EXPECTED: " + r.expected;
   if (!r.visible) s += " | NOT VISIBLE";
   if (!r.note.empty()) s += " | " + r.note;
   return s;
 }
 
-namespace {
-std::string worst_text(const Invariants& i, bool judged) {
+std::string worst_invariant_text(const Invariants& i, bool judged) {
   if (!judged) return "-";
   struct Item {
     const char* name;
@@ -1454,9 +1454,9 @@ std::string worst_text(const Invariants& i, bool judged) {
            std::fmin(i.command_position_margin_rad, i.sim_position_margin_rad));
   if (i.contacts > 0) s += fmt("; CONTACT %.4f m", i.contact_depth_m);
   if (i.non_finite > 0) s += "; NaN in " + num(i.non_finite) + " cycles";
+  if (!i.hold()) s += "; VIOLATED: " + describe(i.violated());
   return s;
 }
-}  // namespace
 
 std::string format_table(const std::vector<CaseResult>& results) {
   std::string t =
@@ -1466,7 +1466,7 @@ std::string format_table(const std::vector<CaseResult>& results) {
     std::string outcome = r.outcome;
     if (!r.note.empty()) outcome += " (" + r.note + ")";
     t += "| " + r.fault + " | " + r.injected + " | " + r.expected + " | " + outcome +
-         "; seen as: " + r.visible_as + " | " + worst_text(r.invariants, judged) + " | " +
+         "; seen as: " + r.visible_as + " | " + worst_invariant_text(r.invariants, judged) + " | " +
          (r.pass() ? "pass" : "**FAIL**") + " |\n";
   }
   return t;
@@ -1527,7 +1527,7 @@ std::string format_soak(const SoakResult& s) {
        num(s.error_frames_seen) + " error frames, " + num(s.duplicates_seen) + " duplicates, " +
        num(s.nmt_retries) + " NMT reset retries, " + num(s.sdo_retries) + " SDO retries, " +
        num(s.sdo_stale_responses) + " late SDO answers, " + num(s.sdo_reconfigurations) +
-       " re-configurations after a reboot; " + worst_text(s.invariants, true) + "; " +
+       " re-configurations after a reboot; " + worst_invariant_text(s.invariants, true) + "; " +
        (s.pass() ? "pass" : "FAIL");
   return t;
 }

@@ -6,19 +6,11 @@
 
 namespace loom::faults {
 
-Scalar Invariants::worst_ratio() const {
-  Scalar w = std::fmax(std::fmax(command_velocity_ratio, command_acceleration_ratio),
-                       std::fmax(command_jerk_ratio, sim_velocity_ratio));
-  if (command_position_margin_rad < 0 || sim_position_margin_rad < 0)
-    w = std::fmax(w, Scalar(1) + Scalar(1e-6));
-  return w;
-}
-
 HarnessConfig default_harness_config(const panda::CubbyFabricModel& model) {
   HarnessConfig c;
   c.controller.target_time_limit_ns = 8'000'000'000ull;
   c.controller.dwell_ns = 100'000'000;
-  c.buses = busplan::panda_default_config();
+  c.buses = controller::panda_default_config();
   c.arm.buses = c.buses;
   // The arm's time advances every cycle whether or not a SYNC arrived (the
   // harness calls it once per controller cycle, so with every SYNC delivered
@@ -44,8 +36,7 @@ FaultHarness::FaultHarness(const panda::CubbyFabricModel& model, const HarnessCo
     : model_(&model),
       config_(config),
       scene_(scene_from_cubbies(model.scene)),
-      limits_(controller::panda_joint_limits()),
-      meter_(limits_, Scalar(config.controller.period_ns) * Scalar(1e-9)),
+      checker_(controller::panda_joint_limits(), Scalar(config.controller.period_ns) * Scalar(1e-9)),
       observer_(installed_observer) {
   target_count_ = targets.size() < targets_.size() ? targets.size() : targets_.size();
   for (std::size_t i = 0; i < target_count_; ++i) targets_[i] = targets[i];
@@ -91,7 +82,7 @@ void FaultHarness::restart_controller() {
                       config_.controller, config_.buses);
   controller_->set_targets(std::span<const controller::Target>(targets_.data(), target_count_));
   controller_->start(now_ns_);
-  judging_ = false;
+  checker_.restart_stretch();
   ++starts_;
 }
 
@@ -150,25 +141,18 @@ void FaultHarness::set_bus_faults(const can::FaultConfig& faults) {
 }
 
 void FaultHarness::check_invariants() {
-  Invariants& inv = invariants_;
-  bool bad = false;
   // The true arm.
   const auto& st = arm_->state();
+  InvariantChecker::Joints q{}, qd{};
   for (int j = 0; j < controller::joint_count; ++j) {
-    const Scalar q = st.q(j), qd = st.qd(j);
-    if (!std::isfinite(q) || !std::isfinite(qd)) {
-      bad = true;
-      continue;
-    }
-    inv.sim_position_margin_rad = std::fmin(
-        inv.sim_position_margin_rad, std::fmin(q - limits_.position_min[j], limits_.position_max[j] - q));
-    inv.sim_velocity_ratio = std::fmax(inv.sim_velocity_ratio, std::fabs(qd) / limits_.velocity_max[j]);
+    q[j] = st.q(j);
+    qd[j] = st.qd(j);
   }
-  if (const sim::ContactMonitor* m = arm_->contacts()) {
-    inv.contacts = m->events().size();
-    inv.contact_depth_m = m->max_depth();
-  }
+  checker_.observe_arm(q, qd);
+  if (const sim::ContactMonitor* m = arm_->contacts()) checker_.observe_contacts(m->events().size(), m->max_depth());
   // What the controller transmitted, judged as the supervisor judges it.
+  bool judged = false;
+  InvariantChecker::Joints sent{}, measured{};
   if (controller_) {
     const controller::PandaController& c = *controller_;
     for (auto r = static_cast<unsigned>(supervisor::first_fault_reason);
@@ -179,11 +163,13 @@ void FaultHarness::check_invariants() {
     const supervisor::DriveMode mode = c.supervisor().output().mode;
     const bool positioned = mode == supervisor::DriveMode::hold || mode == supervisor::DriveMode::follow ||
                             mode == supervisor::DriveMode::decelerate;
-    const bool judged = (ss == supervisor::State::running || ss == supervisor::State::stopping) &&
-                        positioned && c.phase() != controller::Phase::idle;
-    const auto& sent = c.sent_position();
+    judged = (ss == supervisor::State::running || ss == supervisor::State::stopping) && positioned &&
+             c.phase() != controller::Phase::idle;
+    for (int j = 0; j < controller::joint_count; ++j) {
+      sent[j] = c.sent_position()[j];
+      measured[j] = c.measured_position()(j);
+    }
     if (judged) {
-      ++inv.judged_cycles;
       const auto mix = [this](std::uint64_t v) {
         for (int k = 0; k < 8; ++k) {
           command_hash_ ^= (v >> (8 * k)) & 0xFF;
@@ -196,29 +182,10 @@ void FaultHarness::check_invariants() {
         std::memcpy(&bits, &sent[j], sizeof(Scalar) < sizeof(bits) ? sizeof(Scalar) : sizeof(bits));
         mix(bits);
       }
-      if (!judging_) {
-        // Running starts at the measured position, at rest (the supervisor's rule): the
-        // first judged command is differenced against it.
-        std::array<Scalar, controller::joint_count> q0{};
-        for (int j = 0; j < controller::joint_count; ++j) q0[j] = c.measured_position()(j);
-        meter_.rest_at(q0);
-        judging_ = true;
-      }
-      const std::uint64_t non_finite_before = meter_.extremes().non_finite;
-      (void)meter_.sample(sent, now_ns_);
-      const supervisor::TrajectoryExtremes& x = meter_.extremes();
-      if (x.non_finite != non_finite_before) bad = true;
-      inv.command_position_margin_rad = x.position_margin_rad;
-      inv.command_velocity_ratio = x.velocity_ratio;
-      inv.command_acceleration_ratio = x.acceleration_ratio;
-      inv.command_jerk_ratio = x.jerk_ratio;
-    } else {
-      judging_ = false;
     }
-  } else {
-    judging_ = false;
   }
-  if (bad) ++inv.non_finite;
+  checker_.observe_command(judged, sent, measured, now_ns_);
+  checker_.end_cycle();
 }
 
 }  // namespace loom::faults

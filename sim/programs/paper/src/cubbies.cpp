@@ -4,8 +4,7 @@
 // (platform/controller PandaController) brings seven virtual CiA 402
 // drives up and runs the fabric as its trajectory generator against sim's
 // simulated arm (rigid-body dynamics, the drives' position loops), all on the
-// in-process virtual bus in lockstep (lockstep.hpp) -- the issue's "simulated
-// arm in lockstep, exactly reproducible"; success is judged on the arm's true
+// in-process virtual bus in lockstep (lockstep.hpp), exactly reproducible; success is judged on the arm's true
 // state. ideal: the motion generator's output is taken as the arm's state,
 // which isolates the fabric's paths from tracking.
 #include "loom/sim/paper/cubbies.hpp"
@@ -273,7 +272,7 @@ std::vector<PairResult> run_sim(const panda::CubbyFabricModel& model, const Vec<
   co.target_time_limit_ns = seconds_to_ns(options.time_limit_s);
   co.dwell_ns = seconds_to_ns(options.dwell_s);
   sim::SimulatedArmConfig arm;
-  arm.buses = busplan::panda_default_config();  // loom-panda's plan: two CAN FD buses
+  arm.buses = controller::panda_default_config();  // loom-panda's plan: two CAN FD buses
   arm.q0 = q0;
   auto h = std::make_unique<SimLockstep>(model, co, arm.buses, arm);
   std::vector<controller::Target> tour(targets.size());

@@ -26,7 +26,6 @@
 #include <cstdint>
 #include <span>
 
-#include "loom/platform/busplan/joint_config.hpp"
 #include "loom/platform/can/bus.hpp"
 #include "loom/platform/can/bus_set.hpp"
 #include "loom/platform/canopen/nmt.hpp"
@@ -35,6 +34,7 @@
 #include "loom/platform/cia402/drive_group.hpp"
 #include "loom/platform/cia402/drive_state_machine.hpp"
 #include "loom/platform/cia402/startup.hpp"
+#include "loom/platform/controller/panda_bus_plan.hpp"
 #include "loom/platform/controller/target_sequencer.hpp"
 #include "loom/platform/supervisor/supervisor.hpp"
 #include "loom/platform/supervisor/trajectory_meter.hpp"
@@ -43,7 +43,7 @@
 namespace loom::controller {
 
 inline constexpr int joint_count = panda::dof;
-inline constexpr std::size_t max_buses = busplan::panda_max_buses;
+inline constexpr std::size_t max_buses = controller::panda_max_buses;
 inline constexpr std::size_t max_targets = 64;
 inline constexpr std::size_t target_name_capacity = 40;
 inline constexpr std::size_t event_capacity = 64;
@@ -56,7 +56,7 @@ inline constexpr std::size_t event_capacity = 64;
 /// StartupError::invalid_execution_speed before anything is sent.
 inline constexpr double max_execution_speed_m_s = 2.5;
 
-using BusConfig = busplan::PandaBusConfig;
+using BusConfig = controller::PandaBusConfig;
 
 /// One goal of the tour: a point for the end effector and its cubby (-1: free space).
 struct Target {
@@ -107,8 +107,9 @@ struct ControllerOptions {
   ControllerOptions() {
     supervisor.enable_timeout_ns = 2'000'000'000;  // the drives are enabled before the supervisor is asked
     // Frozen or jumping position values: 0.05 rad beyond the feedback's age at
-    // full speed. Measured in lockstep against the simulated arm: at most
-    // 2.4 mrad between a command and its feedback over a ten-cubby tour.
+    // full speed, over 20x the largest gap between a command and the measured
+    // position on the fault campaign's reference run against the simulated arm
+    // (loom-faults --case bus-clean --json: tracking_gap_rad).
     supervisor.max_tracking_error_rad = Scalar(0.05);
   }
 };
@@ -337,7 +338,7 @@ class PandaController {
   /// must outlive the controller.
   PandaController(std::span<can::Bus* const> buses, const panda::CubbyFabricModel& model,
                   const ControllerOptions& options = {},
-                  const BusConfig& config = busplan::panda_default_config());
+                  const BusConfig& config = controller::panda_default_config());
   PandaController(const PandaController&) = delete;
   PandaController& operator=(const PandaController&) = delete;
 

@@ -75,7 +75,7 @@ namespace error_register = canopen::error_register;  ///< 0x1001 bits (platform/
 
 /// The identity 0x1018 of the simulated drive (and 0x1000 device type). The vendor ID is not
 /// one assigned by CiA: it is the ASCII of "LOOM", chosen so that it names no real vendor.
-/// platform/busplan's Panda plan expects this device (busplan::panda_drive_identity).
+/// The Panda's bus plan expects this device (controller::panda_drive_identity, platform/controller).
 inline constexpr std::uint32_t virtual_drive_device_type = 0x00020192;  ///< CiA 402, servo drive
 inline constexpr std::uint32_t virtual_drive_vendor_id = 0x4C4F4F4D;
 inline constexpr std::uint32_t virtual_drive_product_code = 0x00000402;
