@@ -133,6 +133,9 @@ PairResult drive(const panda::CubbyFabricModel& model, panda::CubbyMotionGenerat
   r.min_clearance_m = 1e9;
   gen.set_goal(goal);
   const long steps = static_cast<long>(options.time_limit_s / dt + 0.5);
+  const Scalar reach_joint_speed =
+      Scalar(options.reach_joint_speed_rad_s > 0 ? options.reach_joint_speed_rad_s
+                                                 : 0.1 * double(model.params.desired_speed_m_s));
   Vec<3> previous_ee = Vec<3>::Zero();
   bool have_previous = false;
   for (long k = 0; k < steps; ++k) {
@@ -151,7 +154,8 @@ PairResult drive(const panda::CubbyFabricModel& model, panda::CubbyMotionGenerat
       r.max_depth_m = std::max(r.max_depth_m, depth);
     }
     const double error = double(gen.goal_error());
-    if (r.time_to_target_s < 0 && error < options.reach_tolerance_m && gen.velocity().norm() < Scalar(0.05))
+    if (r.time_within_tolerance_s < 0 && error < options.reach_tolerance_m) r.time_within_tolerance_s = t;
+    if (r.time_to_target_s < 0 && error < options.reach_tolerance_m && gen.velocity().norm() < reach_joint_speed)
       r.time_to_target_s = t;
     if (trace) {
       trace->t.push_back(t0 + t);
@@ -747,16 +751,23 @@ SpeedsResult run_speeds(const panda::CubbyFabricModel& model, const SpeedsOption
     CubbyRunOptions run;
     run.plant = options.plant;
     run.speed_m_s = v;
-    run.time_limit_s = options.time_limit_s;
+    // Ideal plant: each leg runs until the arm stops at its target (up to twice the limit), so
+    // every speed's path ends where the others' do; a leg counts as reached, as in the cubby sweep,
+    // when the end effector is within the tolerance by the time limit.
+    run.time_limit_s = options.plant == CubbyPlant::ideal ? 2 * options.time_limit_s : options.time_limit_s;
     run.motion_limits = false;  // the fabric's own paths (ideal plant; the sim plant always limits)
     run.advance_when_reached = true;
+    run.reach_joint_speed_rad_s = 0;  // stopped relative to the speed: the same point of every run's path
     run.fabric_params = options.fabric_params;
     SpeedRun r;
     r.speed_m_s = v;
     const std::vector<PairResult> legs = run_tour(model, tour, run, &r.trace);
     r.targets = static_cast<int>(legs.size());
     for (const PairResult& l : legs) {
-      r.reached += l.success ? 1 : 0;
+      const bool late = options.plant == CubbyPlant::ideal &&
+                        (l.time_within_tolerance_s < 0 || l.time_within_tolerance_s > options.time_limit_s);
+      r.reached += l.success && !late ? 1 : 0;
+      if (l.success && late && r.note.empty()) r.note = "reached after the time limit";
       if (!l.success && r.note.empty())
         r.note = l.note.empty() ? (l.reached ? "contact or joint limit" : "not reached in time") : l.note;
     }

@@ -354,7 +354,9 @@ int random_family(const CubbyOptions& o, const CubbyRunOptions& run) {
   family.wall_clearance_m = o.wall_clearance_m;
   family.hand_clearance_m = o.hand_clearance_m;
   const RandomSweepResult r = run_random(o.seed, o.first, o.random_n, run, family, to_stderr);
-  std::printf(
+  FILE* const text = o.common.json ? stderr : stdout;  // with --json, stdout carries the JSON alone
+  std::fprintf(
+      text,
       "random cubby problems (seed %llu, %d from #%d, plant %s): success %.1f%% (%d of %d)  contacts %d  "
       "limit violations %d  mean time %.2f s  min clearance %.3f m\n",
       o.seed, r.n, o.first, to_string(run.plant), 100 * r.success_rate(), r.successes, r.n, r.contacts,
@@ -365,7 +367,7 @@ int random_family(const CubbyOptions& o, const CubbyRunOptions& run) {
     const PairResult& p = r.results[i];
     if (p.success) continue;
     const CubbyProblem& q = r.problems[i];
-    std::printf("  #%d base (%+.3f, %+.3f, %+.3f rad) %s -> %s: %s, error %.4f m\n", q.index,
+    std::fprintf(text, "  #%d base (%+.3f, %+.3f, %+.3f rad) %s -> %s: %s, error %.4f m\n", q.index,
                 double(q.base.x), double(q.base.y), double(q.base.yaw), names.cubbies[q.start.cubby].name,
                 names.cubbies[q.goal.cubby].name, p.note.c_str(), p.final_error_m);
     failures.push_back(Json::object({{"index", Json::number(q.index)},
@@ -432,9 +434,8 @@ int cubbies_command(int argc, char** argv) {
         "    simulator's check (sim/scene, Franka's collision capsules vs the shelf walls) and ours\n"
         "    (capsules vs walls and table); the target reached as the controller decides, then its dwell\n"
         "    (--dwell S, default 0.2 s as loom-panda), the second goal set after the first one's dwell.\n"
-        "  --plant ideal: the motion generator's output is the arm's state (perfect tracking); 6 s to "
-        "settle\n"
-        "    in the first cubby, then the time limit; contacts: our capsule check.\n"
+        "  --plant ideal: the motion generator's output is the arm's state (perfect tracking); the time\n"
+        "    limit to reach the first cubby, then the time limit; contacts: our capsule check.\n"
         "Bases: nominal, rotated 30 deg counter-clockwise, and the\n"
         "perturbed (-0.1 m, +-0.1 m, +-pi/6) and (-0.1 m, +-0.1 m, 0). Then the layer ablation (layers 1,\n"
         "1-2, 1-3) on the nominal base. --pairs N runs only the first N pairs of each sweep (fixed order).\n"

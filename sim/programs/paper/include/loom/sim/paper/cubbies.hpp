@@ -43,14 +43,20 @@ struct CubbyRunOptions {
   int layers = 3;
   double speed_m_s = -1;     ///< end-effector execution speed; <= 0: the fabric's default
   double time_limit_s = 10;  ///< per target (the paper gives none; ours)
-  /// Ideal plant: time to settle in the start cubby first. (Sim plant: the
-  /// controller reaches the start cubby as its first target, within time_limit_s,
-  /// and dwells there ControllerOptions::dwell_ns before the second.)
-  double settle_s = 6;
+  /// Ideal plant: time to settle in the start cubby first, judged like the second leg (the
+  /// start cubby must be reached), so the same limit by default. (Sim plant: the controller
+  /// reaches the start cubby as its first target, within time_limit_s, and dwells there
+  /// ControllerOptions::dwell_ns before the second.)
+  double settle_s = 10;
   /// Sim plant: the controller's dwell at each reached target before the next
   /// goal (ControllerOptions::dwell_ns; loom-panda's default 0.2 s).
   double dwell_s = 0.2;
   double reach_tolerance_m = 0.01;
+  /// A target counts as reached (time_to_target_s) within reach_tolerance_m and with the joint
+  /// speed |qd| below this [rad/s]; <= 0: 0.1 rad/s per m/s of the execution speed, i.e. a stop
+  /// criterion that scales with the speed (what a comparison of speeds needs: a fixed threshold
+  /// is relatively stricter at higher speeds and makes the tour switch targets later there).
+  double reach_joint_speed_rad_s = 0.05;
   /// Hold the generated motion to the Panda's velocity, acceleration and jerk
   /// limits (90 %). Off: the fabric's own integral curves, as the paper's
   /// path-consistency experiment studies them (ideal plant only: the
@@ -89,6 +95,7 @@ struct PairResult {
   bool success = false;  ///< start cubby reached first, then reached, no contact, no joint-limit violation
   double final_error_m = 0;
   double time_to_target_s = -1;  ///< first time within tolerance and nearly at rest
+  double time_within_tolerance_s = -1;  ///< first time within reach_tolerance_m (moving or not)
   double path_length_m = 0;      ///< end-effector path length
   double min_clearance_m = 0;    ///< fabric's sphere-to-wall clearance, minimum over the run
   /// Contacts: sim plant, the contact events of the simulator's check
