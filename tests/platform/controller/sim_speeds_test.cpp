@@ -18,9 +18,7 @@ using loom::controller::test::SimHarness;
 TEST_CASE(
     "against the simulated arm: loom-panda's default tour has no contact with the walls at any speed it "
     "accepts, inside the limits") {
-  // loom-panda --virtual --speed V (0.01 .. 2.5 m/s): the same controller, arm and contact check. Before
-  // the motion generator played the fabric time-scaled, the limits clipped the fabric's acceleration
-  // from 0.6 m/s on and Franka's capsules went up to 60 mm into the walls (hand, links 5-7).
+  // loom-panda --virtual --speed V (0.01 .. 2.5 m/s): the same controller, arm and contact check.
   constexpr double speeds[] = {0.5, 0.6, 1.0, 1.5, 2.0, 2.5};
   constexpr const char* tour[] = {"front-mid-left", "left-high", "front-low-center", "front-mid-center",
                                   "left-low"};
@@ -49,17 +47,13 @@ TEST_CASE(
     CHECK(h->drives().contacts()->events().empty());
     CHECK(h->drives().contacts()->max_depth() == 0.0);
     // The fabric's covering spheres, which contain the capsules and lie at most
-    // capsule_cover_inflation_m (5 mm) outside them, came no further into a wall than that
-    // inflation. Measured: clear (> 0) at every speed but 2 m/s, 1.6 mm in there (collision k_b
-    // 0.01; with 0.02 clear at all six speeds, but 8 of the 720 cubby pairs then fail).
-    CHECK(r.min_clearance_m > -panda::capsule_cover_inflation_m);
-    if (v != 2.0) CHECK(r.min_clearance_m > 0.0);
+    // capsule_cover_inflation_m (5 mm) outside them, stay clear of the walls.
+    CHECK(r.min_clearance_m > 0.0);
     // Inside the Panda's limits (the generator's 90 % box; the supervisor enforces 100 %).
     CHECK(r.max_velocity_ratio <= 1.0);
     CHECK(r.max_acceleration_ratio <= 1.0);
     CHECK(r.max_jerk_ratio <= 1.0);
-    // Every target reached within its 20 s limit, except one at 2 m/s (measured: left-low, the last,
-    // not within 20 s).
-    CHECK(r.targets_reached >= (v == 2.0 ? 4u : 5u));
+    // Every target reached within its 20 s limit.
+    CHECK(r.targets_reached == 5u);
   }
 }

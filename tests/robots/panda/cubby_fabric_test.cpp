@@ -124,6 +124,52 @@ TEST_CASE("the cubby fabric's geometry is HD2: scaling qd by l scales the geomet
   }
 }
 
+TEST_CASE(
+    "with the gains stated for a reference speed, the fabric at c times that speed is the same fabric with "
+    "time run c times faster: qdd(q, c qd) = c^2 qdd(q, qd)") {
+  // CubbyFabricParams::gain_reference_speed_m_s: at v_d = c v_ref the forcing gain scales by c^2,
+  // the damping and the boost by c (and c^2 through |yd| - v_d), the energy gate's rate by 1/c. The
+  // geometry is HD2 and the execution energy's desired value v_d scales with |yd|^2 / v_d, so the
+  // whole root acceleration is c^2 times the one at v_ref: each speed traces the same paths. The
+  // gates' switches see the same values at both speeds, so the equality is exact up to rounding.
+  panda::CubbyFabricParams reference;
+  REQUIRE(reference.gain_reference_speed_m_s > Scalar(0));
+  reference.desired_speed_m_s = reference.gain_reference_speed_m_s;
+  std::mt19937 rng(11);
+  for (const Scalar c : {Scalar(0.5), Scalar(2), Scalar(5.7)}) {
+    panda::CubbyFabricParams faster = reference;
+    faster.desired_speed_m_s = c * reference.gain_reference_speed_m_s;
+    const panda::CubbyFabricModel model_ref = panda::make_cubby_fabric_model({}, reference);
+    const panda::CubbyFabricModel model_c = panda::make_cubby_fabric_model({}, faster);
+    panda::CubbyFabricData a, b;
+    for (int i = 0; i < 50; ++i) {
+      const int cubby = int(rng() % panda::cubby_count);
+      const panda::CubbyGoal goal{model_ref.scene.cubbies[cubby].target, cubby};
+      const Vec<7> q = random_configuration(rng);
+      const Vec<7> qd = Scalar(0.5) * random_velocity(rng);
+      REQUIRE(panda::evaluate_cubby_fabric(model_ref, a, goal, q, qd) == Status::ok);
+      REQUIRE(panda::evaluate_cubby_fabric(model_c, b, goal, q, Vec<7>(c * qd)) == Status::ok);
+      INFO("c = " << c << ", sample " << i);
+      CHECK((b.solve.qdd - c * c * a.solve.qdd).norm() <=
+            (is_double ? Scalar(1e-8) : Scalar(1e-2)) * (Scalar(1) + c * c * a.solve.qdd.norm()));
+    }
+  }
+  // Off (0): the paper's fixed gains, and the same qd scaling is no longer a time rescaling.
+  panda::CubbyFabricParams fixed = reference;
+  fixed.gain_reference_speed_m_s = 0;
+  panda::CubbyFabricParams fixed_fast = fixed;
+  fixed_fast.desired_speed_m_s = 4 * fixed.desired_speed_m_s;
+  const panda::CubbyFabricModel m1 = panda::make_cubby_fabric_model({}, fixed);
+  const panda::CubbyFabricModel m4 = panda::make_cubby_fabric_model({}, fixed_fast);
+  panda::CubbyFabricData a, b;
+  const int cubby = m1.scene.find("left-high");
+  const panda::CubbyGoal goal{m1.scene.cubbies[cubby].target, cubby};
+  const Vec<7> q = random_configuration(rng), qd = Scalar(0.5) * random_velocity(rng);
+  REQUIRE(panda::evaluate_cubby_fabric(m1, a, goal, q, qd) == Status::ok);
+  REQUIRE(panda::evaluate_cubby_fabric(m4, b, goal, q, Vec<7>(4 * qd)) == Status::ok);
+  CHECK((b.solve.qdd - 16 * a.solve.qdd).norm() > Scalar(1e-3) * (1 + 16 * a.solve.qdd.norm()));
+}
+
 TEST_CASE("the extraction pushes with (|xd|^2 + extra_speed2) pi_l; its metric and curvature do not change") {
   const panda::CubbyScene scene = panda::make_cubby_scene();
   panda::IsotropicTerm<panda::ExtractionShape> paper_term;

@@ -1,7 +1,7 @@
 // Path consistency across execution speeds (sim/programs/paper cubbies.hpp,
 // run_speeds; paper, "Experiment Results", Table config_path_diff): the
 // paper's average arc-length integral measures paths and not their timing,
-// and the experiment's table has the form and the bounds we measured.
+// and the experiment meets the paper's claims about its table.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -67,29 +67,22 @@ const paper::SpeedsResult& paper_task() {
 }  // namespace
 
 TEST_CASE(
-    "the paper's path-consistency task at 0.5-2 m/s: every speed reached, the table symmetric with a zero "
-    "diagonal and within the bounds we measured") {
+    "the paper's path-consistency task at 0.5-2 m/s: five distinct speeds, every target reached, the table "
+    "a symmetric distance with a zero diagonal") {
   const paper::SpeedsOptions options;  // the paper's five speeds, a tour through 7 cubbies, ideal plant
   REQUIRE(options.speeds_m_s.size() == 5);
   REQUIRE(options.tour.size() == 7);
   const paper::SpeedsResult& r = paper_task();
   REQUIRE(r.runs.size() == 5);
   REQUIRE(r.table.size() == 5);
-  int reached = 0;
   for (const paper::SpeedRun& run : r.runs) {
     INFO("speed " << run.speed_m_s << " m/s: " << run.note);
-    // Measured: 7, 7, 7, 6 and 6 of 7 (one leg each at 1.5 and 2 m/s not reached within 10 s;
-    // before the extraction's joint-speed factor and the lighter barrier metric, 7, 7, 7, 7, 5).
-    const bool fastest = run.speed_m_s > 1.9;
-    CHECK(run.reached >= (fastest ? 5 : 6));
-    if (run.speed_m_s < 1.1) CHECK(run.reached == 7);
-    reached += run.reached;
-    // Speed control reaches the commanded speed (measured peaks 0.55, 0.76, 0.98, 1.40, 1.70 m/s),
-    // so the five runs are five speeds; at 2 m/s it falls 15 % short.
-    CHECK(run.peak_ee_speed_m_s > (fastest ? 0.75 : 0.85) * run.speed_m_s);
-    CHECK(run.peak_ee_speed_m_s < 1.15 * run.speed_m_s);
+    CHECK(run.reached == run.targets);  // within 1 cm of each of the 7 targets within 10 s
+    // Speed control reaches the commanded speed and holds it (+-10 %), so the five runs are five
+    // speeds and the table compares paths traversed at different speeds.
+    CHECK(run.peak_ee_speed_m_s > 0.9 * run.speed_m_s);
+    CHECK(run.peak_ee_speed_m_s < 1.1 * run.speed_m_s);
   }
-  CHECK(reached >= 33);  // of 35; measured 34
   for (std::size_t i = 0; i < 5; ++i) {
     REQUIRE(r.table[i].size() == 5);
     CHECK(r.table[i][i] == 0.0);
@@ -99,20 +92,16 @@ TEST_CASE(
       CHECK(std::isfinite(r.table[i][j]));
       CHECK(r.table[i][j] == r.table[j][i]);
       CHECK(r.table[i][j] >= 0.0);
-      // Measured 0.93-1.56 rad (the paper: 0.027-0.119): the joint paths differ in the null space
-      // (README, "Path consistency"). Bound: what we measured, with room for the last digits.
-      CHECK(r.table[i][j] < 1.8);
-      // The end-effector paths agree far better: measured 0.031-0.061 m.
-      CHECK(r.ee_table[i][j] < 0.07);
-      if (i != j) CHECK(r.directed[i][j] > 0.0);
+      if (i != j) CHECK(r.directed[i][j] > 0.0);  // different speeds: not the very same samples
     }
   }
 }
 
-// The paper's claims about this table ("Experiment Results"), as properties. The fabric does not
-// meet them yet (docs/tuning.md, "Path consistency and joint speed"), so the case is expected to
-// fail: doctest reports it as a failure the day it passes, and the decorator must then go.
-TEST_CASE("the paper's claims on its path-consistency task hold" * doctest::should_fail()) {
+// The paper's claims about this table ("Experiment Results"), as properties: the configuration-space
+// paths of the five speeds within twice the paper's cell (it reports 0.027-0.119 rad), the fastest
+// pair nearly coincident, the difference growing with the speed difference, and up to 1 m/s a path
+// the Panda can follow at the speed asked (the fabric's own joint speeds within the limits).
+TEST_CASE("the paper's claims on its path-consistency task hold") {
   const paper::SpeedsOptions options;
   const paper::SpeedsResult& r = paper_task();
   REQUIRE(r.table.size() == 5);
@@ -120,22 +109,19 @@ TEST_CASE("the paper's claims on its path-consistency task hold" * doctest::shou
     const paper::SpeedRun& run = r.runs[i];
     INFO("speed " << run.speed_m_s << " m/s: " << run.note);
     CHECK(run.reached == run.targets);  // every target at every speed
-    // A path the Panda can follow: up to 1 m/s the fabric's own joint speeds within the limits.
     if (run.speed_m_s <= 1.0) CHECK(run.max_peak_joint_speed_ratio() <= 1.0);
     std::size_t farthest = 0;
     for (std::size_t j = 0; j < 5; ++j) {
       INFO(options.speeds_m_s[i] << " vs " << options.speeds_m_s[j] << " m/s: " << r.table[i][j] << " rad");
-      // Every cell within twice the paper's.
       if (i != j) CHECK(r.table[i][j] <= 2 * paper::paper_path_table[i][j]);
       if (std::fabs(options.speeds_m_s[j] - options.speeds_m_s[i]) >
           std::fabs(options.speeds_m_s[farthest] - options.speeds_m_s[i]))
         farthest = j;
     }
-    // The difference grows with the speed difference: in each row the farthest speed differs most.
+    // In each row the farthest speed differs most.
     for (std::size_t j = 0; j < 5; ++j) CHECK(r.table[i][farthest] >= r.table[i][j]);
   }
-  // The fastest speeds nearly coincide.
-  CHECK(r.table[3][4] <= 0.05);
+  CHECK(r.table[3][4] <= 0.05);  // 1.5 vs 2.0 m/s
 }
 
 TEST_CASE("--set changes the named fabric parameter and refuses unknown names") {

@@ -100,7 +100,7 @@ struct CubbyFabricParams {
   /// by c^2, the damping rates, the boost's gain scale and its epsilon by c, the energy gate's rate
   /// by 1/c: the forced fabric at v_d is then the one at v_ref with time run c times faster, so
   /// its paths do not depend on the execution speed (the geometry, HD2, does that by itself).
-  Scalar gain_reference_speed_m_s = Scalar(0);
+  Scalar gain_reference_speed_m_s = Scalar(0.35);
   /// Speed control (SpeedControlParams): damping B_low and B [1/s], the damping switch s_beta
   /// (alpha_beta [1/m], radius r [m] around the target), the energy gate (alpha_eta, alpha_shift),
   /// boost epsilon [rad/s]; boost_gain_k and desired_execution_energy are set per cycle.
@@ -113,7 +113,7 @@ struct CubbyFabricParams {
   /// Joint-space share w of the execution energy [m^2/rad^2]:
   /// L_ex = (|yd|^2 + w |qd|^2) / v_d. With w > 0 its energy tensor (J'J + w I) / (v_d / 2) is
   /// invertible, as the paper asks of an execution energy; 0: the end effector's alone (rank 3).
-  Scalar joint_execution_weight = Scalar(0);
+  Scalar joint_execution_weight = Scalar(0.15);
 };
 
 /// What the controller asks for: a point for the end effector, and the cubby
