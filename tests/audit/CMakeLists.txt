@@ -23,7 +23,7 @@ endif()
 
 set(LOOM_HEAP_AUDIT ${CMAKE_CURRENT_SOURCE_DIR}/heap_audit.py)
 add_library(loom_audit_plant OBJECT plant.cpp)
-target_link_libraries(loom_audit_plant PRIVATE loom_firmware_options)
+target_link_libraries(loom_audit_plant PRIVATE loom_firmware_flags)
 
 # loom_add_heap_audit(NAME name LIBRARY target MIN_FUNCTIONS n [SOURCES file...]
 #                     [HOST_ONLY_HEADERS header...])
@@ -52,7 +52,7 @@ function(loom_add_heap_audit)
     list(APPEND sources ${CMAKE_CURRENT_SOURCE_DIR}/${s})
   endforeach()
   add_library(loom_audit_${ARG_NAME} OBJECT ${sources})
-  target_link_libraries(loom_audit_${ARG_NAME} PRIVATE ${ARG_LIBRARY})
+  target_link_libraries(loom_audit_${ARG_NAME} PRIVATE ${ARG_LIBRARY} loom_firmware_flags)
   target_compile_options(loom_audit_${ARG_NAME} PRIVATE -fkeep-inline-functions)
   set(files $<TARGET_OBJECTS:loom_audit_${ARG_NAME}>)
   get_target_property(type ${ARG_LIBRARY} TYPE)
