@@ -1,12 +1,12 @@
 #!/bin/sh
-# loom-busplan: --help works, the default plan fits and its JSON is the last line,
-# one classic bus is refused with exit status 2 and a reason.
+# loom-busplan: --help works, the default plan fits (the drives' heartbeats counted) and its
+# JSON is the last line, one classic bus is refused with exit status 2 and a reason.
 set -eu
 bin="$1"
 "$bin" --help | grep -q -- "--json" || { echo "FAIL: --help lacks --json"; exit 1; }
 last=$("$bin" --json | tail -n 1)
 case "$last" in
-  '{"buses":[{"name":"can0","bitrate":1000000,"fd":true,"frames_per_cycle":9,"utilization":0.5174},{"name":"can1","bitrate":1000000,"fd":true,"frames_per_cycle":7,"utilization":0.4018}],"fits":true}') ;;
+  '{"buses":[{"name":"can0","bitrate":1000000,"fd":true,"frames_per_cycle":9,"heartbeats":4,"heartbeat_utilization":0.0130,"utilization":0.5304,"peak_cycle_utilization":0.7774},{"name":"can1","bitrate":1000000,"fd":true,"frames_per_cycle":7,"heartbeats":3,"heartbeat_utilization":0.0097,"utilization":0.4116,"peak_cycle_utilization":0.5968}],"fits":true}') ;;
   *) echo "FAIL: unexpected JSON line: $last"; exit 1 ;;
 esac
 set +e

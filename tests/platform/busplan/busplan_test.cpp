@@ -51,17 +51,18 @@ TEST_CASE("the default Panda plan fits under 70 % on both buses and one or two c
   CHECK(p.buses[1].joints == 3);
   CHECK(p.buses[0].frames_per_cycle == 9);  // 4 x (RPDO + TPDO) + SYNC
   CHECK(p.buses[1].frames_per_cycle == 7);
-  // RPDO 6 bytes FD: 33 us + 94 bits at 5 Mbit/s; TPDO 12 bytes: 33 us + 154 bits; SYNC 55 us.
-  CHECK(p.buses[0].busy_ns == 4 * (33'000 + 94 * 200 + 33'000 + 154 * 200) + 55'000);
-  CHECK(p.buses[0].utilization == doctest::Approx(0.5174).epsilon(scalar_tol));
-  CHECK(p.buses[1].utilization == doctest::Approx(0.4018).epsilon(scalar_tol));
+  // RPDO 6 bytes FD: 33 us + 94 bits at 5 Mbit/s; TPDO 12 bytes: 33 us + 154 bits; SYNC 55 us;
+  // each drive's heartbeat (classic, 1 byte: 65 us) every 20 ms: 3.25 us per 1 ms cycle.
+  CHECK(p.buses[0].busy_ns == 4 * (33'000 + 94 * 200 + 33'000 + 154 * 200) + 55'000 + 4 * 3'250);
+  CHECK(p.buses[0].utilization == doctest::Approx(0.5304).epsilon(scalar_tol));
+  CHECK(p.buses[1].utilization == doctest::Approx(0.411550).epsilon(scalar_tol));
   CHECK_FALSE(compute_plan(make_panda_config(1, false)).fits());
   CHECK_FALSE(compute_plan(make_panda_config(2, false)).fits());
   CHECK_FALSE(compute_plan(make_panda_config(1, true)).fits());  // one FD bus: 86.4 %
   // Classic CiA 402 needs 3 frames per joint (RPDO + 2 TPDOs): even 2 joints per bus are 74.5 %.
   const auto classic4 = compute_plan(make_panda_config(4, false));
   CHECK_FALSE(classic4.fits());
-  CHECK(classic4.buses[0].busy_ns == 2 * 3 * 115'000 + 55'000);
+  CHECK(classic4.buses[0].busy_ns == 2 * 3 * 115'000 + 55'000 + 2 * 3'250);
   // MIT mode (2 frames per joint, no SYNC) on four classic buses fits: 2 x 2 x 135 us = 54 %.
   CHECK(compute_plan(make_panda_config(4, false, Protocol::mit)).fits());
 }
@@ -93,4 +94,35 @@ TEST_CASE("the SYNC counter adds one byte to the SYNC frame") {
   const auto counted = compute_plan(c);
   CHECK(counted.buses[0].busy_ns - base.buses[0].busy_ns ==
         (classic_frame_bits_worst(1) - classic_frame_bits_worst(0)) * 1000);
+}
+
+TEST_CASE("the drives' heartbeats (0x1017) count: 1.3 and 1.0 points on the default plan at 1 kHz") {
+  // Heartbeat: a classic frame with 1 data byte, 65 bits worst case at the nominal 1 Mbit/s.
+  CHECK(classic_frame_bits_worst(1) == 65);
+  const BusConfig fd{"x", 1'000'000, 5'000'000, true};
+  CHECK(heartbeat_ns_per_cycle(20, 1'000'000, fd) == 3'250);
+  CHECK(heartbeat_ns_per_cycle(0, 1'000'000, fd) == 0);
+  CHECK(heartbeat_ns_per_cycle(20, 10'000'000, fd) == 32'500);  // 10 ms cycle: half a beat per cycle
+  CHECK(heartbeat_ns_per_cycle(3, 1'000'000, fd) == 21'667);    // rounded up
+  PandaBusConfig c = panda_default_config();
+  const auto with = compute_plan(c);
+  for (std::size_t j = 0; j < c.joint_count; ++j) c.joints[j].drive.heartbeat_ms = 0;
+  const auto without = compute_plan(c);
+  REQUIRE(with.fits());
+  CHECK(with.buses[0].heartbeat_producers == 4);
+  CHECK(with.buses[1].heartbeat_producers == 3);
+  CHECK(without.buses[0].heartbeat_producers == 0);
+  CHECK(without.buses[0].heartbeat_ns == 0);
+  CHECK(with.buses[0].heartbeat_ns == 13'000);
+  CHECK(with.buses[1].heartbeat_ns == 9'750);
+  CHECK(with.buses[0].utilization - without.buses[0].utilization == doctest::Approx(0.013).epsilon(1e-9));
+  CHECK(with.buses[1].utilization - without.buses[1].utilization == doctest::Approx(0.00975).epsilon(1e-9));
+  // Heartbeats are not cyclic frames; a cycle with all of them adds one 65 us frame per drive.
+  CHECK(with.buses[0].frames_per_cycle == without.buses[0].frames_per_cycle);
+  CHECK(with.buses[0].peak_cycle_ns == without.buses[0].busy_ns + 4 * 65'000);
+  CHECK(without.buses[0].peak_cycle_ns == without.buses[0].busy_ns);
+  // MIT actuators send no heartbeat.
+  const auto mit = compute_plan(make_panda_config(2, false, Protocol::mit));
+  CHECK(mit.buses[0].heartbeat_producers == 0);
+  CHECK(mit.buses[0].heartbeat_ns == 0);
 }

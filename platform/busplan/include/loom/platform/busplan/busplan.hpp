@@ -123,10 +123,17 @@ constexpr const char* to_string(PlanStatus s) {
 struct BusLoad {
   BusConfig bus{};
   std::uint16_t joints = 0;
-  std::uint16_t frames_per_cycle = 0;
-  std::uint64_t busy_ns = 0;  ///< worst-case bus time per cycle
-  Scalar utilization = 0;     ///< busy_ns / cycle_ns
-  bool fits = true;           ///< utilization <= limit
+  std::uint16_t frames_per_cycle = 0;  ///< the cyclic frames (commands, feedback, SYNC)
+  std::uint16_t heartbeat_producers = 0;  ///< CiA 402 drives with a producer heartbeat time 0x1017 > 0
+  /// The heartbeats' worst-case bus time averaged over a cycle: one classic 1-byte frame per
+  /// drive every 0x1017 ms, times cycle / heartbeat period (rounded up to whole ns).
+  std::uint64_t heartbeat_ns = 0;
+  std::uint64_t busy_ns = 0;  ///< worst-case bus time per cycle: the cyclic frames + heartbeat_ns
+  /// A cycle in which every drive's heartbeat falls (drives powered on together beat in step):
+  /// the cyclic frames plus one heartbeat frame per producer. Reported, not held to the limit.
+  std::uint64_t peak_cycle_ns = 0;
+  Scalar utilization = 0;  ///< busy_ns / cycle_ns
+  bool fits = true;        ///< utilization <= limit
 };
 
 inline constexpr Scalar default_utilization_limit = Scalar(0.70);
@@ -143,9 +150,21 @@ struct Plan {
   constexpr bool fits() const { return status == PlanStatus::ok; }
 };
 
+/// Bus time of one heartbeat (CiA 301 7.2.8.3: a classic frame, 1 byte, the NMT state)
+/// averaged over one cycle of `cycle_ns`, for a producer heartbeat time of `heartbeat_ms`
+/// (0: no heartbeat). Rounded up to whole ns.
+constexpr std::uint64_t heartbeat_ns_per_cycle(std::uint16_t heartbeat_ms, std::uint64_t cycle_ns,
+                                               const BusConfig& bus) {
+  if (heartbeat_ms == 0) return 0;
+  const std::uint64_t frame = frame_time_ns(FrameSpec{1, false, false}, bus);
+  const std::uint64_t period_ns = std::uint64_t{heartbeat_ms} * 1'000'000;
+  return (frame * cycle_ns + period_ns - 1) / period_ns;
+}
+
 /// Load of every bus for one cycle of `cfg`: every joint's command and feedback
 /// frames plus one SYNC (classic, 0 or 1 byte) on each bus that has a CiA 402
-/// joint. Refuses (status over_limit) if any bus exceeds `limit`.
+/// joint, plus the CiA 402 drives' heartbeats (0x1017) averaged over the cycle.
+/// Refuses (status over_limit) if any bus exceeds `limit`.
 template <std::size_t J, std::size_t B>
 constexpr Plan<B> compute_plan(const RobotBusConfig<J, B>& cfg, Scalar limit = default_utilization_limit) {
   Plan<B> p;
@@ -189,7 +208,14 @@ constexpr Plan<B> compute_plan(const RobotBusConfig<J, B>& cfg, Scalar limit = d
       ++load.frames_per_cycle;
     }
     ++load.joints;
-    if (joint.protocol == Protocol::cia402) has_sync[joint.bus] = true;
+    if (joint.protocol == Protocol::cia402) {
+      has_sync[joint.bus] = true;
+      if (joint.drive.heartbeat_ms > 0) {
+        ++load.heartbeat_producers;
+        load.heartbeat_ns += heartbeat_ns_per_cycle(joint.drive.heartbeat_ms, cfg.cycle_ns, load.bus);
+        load.peak_cycle_ns += frame_time_ns(FrameSpec{1, false, false}, load.bus);
+      }
+    }
   }
   for (std::size_t b = 0; b < cfg.bus_count; ++b) {
     BusLoad& load = p.buses[b];
@@ -198,6 +224,8 @@ constexpr Plan<B> compute_plan(const RobotBusConfig<J, B>& cfg, Scalar limit = d
           FrameSpec{static_cast<std::uint8_t>(cfg.sync_counter ? 1 : 0), false, false}, load.bus);
       ++load.frames_per_cycle;
     }
+    load.peak_cycle_ns += load.busy_ns;  // (the heartbeat frames were added to it above)
+    load.busy_ns += load.heartbeat_ns;
     load.utilization = static_cast<Scalar>(load.busy_ns) / static_cast<Scalar>(cfg.cycle_ns);
     load.fits = load.utilization <= limit;
     if (!load.fits && p.status == PlanStatus::ok) {

@@ -9,18 +9,27 @@
 
 namespace loom::busplan {
 
-/// {"buses":[{"name":...,"bitrate":...,"fd":...,"frames_per_cycle":...,"utilization":...}],"fits":...}
+/// ns of bus time as a share of one cycle.
+inline double cycle_share(std::uint64_t ns, std::uint64_t cycle_ns) {
+  return cycle_ns == 0 ? 0.0 : static_cast<double>(ns) / static_cast<double>(cycle_ns);
+}
+
+/// {"buses":[{"name":...,"bitrate":...,"fd":...,"frames_per_cycle":...,"heartbeats":...,
+///  "heartbeat_utilization":...,"utilization":...,"peak_cycle_utilization":...}],"fits":...}
+/// (utilization includes heartbeat_utilization; peak_cycle_utilization: a cycle with every heartbeat in it)
 template <std::size_t B>
 std::string plan_json(const Plan<B>& p) {
   std::string s = "{\"buses\":[";
-  char buf[256];
+  char buf[384];
   for (std::size_t b = 0; b < p.bus_count; ++b) {
     const BusLoad& l = p.buses[b];
     std::snprintf(buf, sizeof buf,
-                  "%s{\"name\":\"%s\",\"bitrate\":%u,\"fd\":%s,\"frames_per_cycle\":%u,\"utilization\":%.4f}",
+                  "%s{\"name\":\"%s\",\"bitrate\":%u,\"fd\":%s,\"frames_per_cycle\":%u,\"heartbeats\":%u,"
+                  "\"heartbeat_utilization\":%.4f,\"utilization\":%.4f,\"peak_cycle_utilization\":%.4f}",
                   b == 0 ? "" : ",", l.bus.name, static_cast<unsigned>(l.bus.bitrate),
                   l.bus.fd ? "true" : "false", static_cast<unsigned>(l.frames_per_cycle),
-                  static_cast<double>(l.utilization));
+                  static_cast<unsigned>(l.heartbeat_producers), cycle_share(l.heartbeat_ns, p.cycle_ns),
+                  static_cast<double>(l.utilization), cycle_share(l.peak_cycle_ns, p.cycle_ns));
     s += buf;
   }
   s += "],\"fits\":";
@@ -45,16 +54,21 @@ void print_plan_table(std::FILE* out, const RobotBusConfig<J, B>& cfg, const Pla
       std::fprintf(out, " %u B%s", static_cast<unsigned>(frames[k].len), frames[k].fd ? " FD" : "");
     std::fprintf(out, "\n");
   }
-  std::fprintf(out, "  %-6s %10s %10s %4s %7s %12s %8s %s\n", "bus", "bitrate", "data rate", "FD", "frames",
-               "busy (us)", "util", "");
+  std::fprintf(out, "  %-6s %10s %10s %4s %7s %10s %12s %8s %10s %s\n", "bus", "bitrate", "data rate", "FD",
+               "frames", "heartbeat", "busy (us)", "util", "peak cycle", "");
   for (std::size_t b = 0; b < p.bus_count; ++b) {
     const BusLoad& l = p.buses[b];
-    std::fprintf(
-        out, "  %-6s %10u %10u %4s %7u %12.1f %7.1f%% %s\n", l.bus.name, static_cast<unsigned>(l.bus.bitrate),
-        static_cast<unsigned>(l.bus.fd ? l.bus.data_bitrate : l.bus.bitrate), l.bus.fd ? "yes" : "no",
-        static_cast<unsigned>(l.frames_per_cycle), static_cast<double>(l.busy_ns) / 1e3,
-        static_cast<double>(l.utilization) * 100.0, l.fits ? "ok" : "OVER LIMIT");
+    std::fprintf(out, "  %-6s %10u %10u %4s %7u %3u %5.1f%% %12.1f %7.1f%% %9.1f%% %s\n", l.bus.name,
+                 static_cast<unsigned>(l.bus.bitrate),
+                 static_cast<unsigned>(l.bus.fd ? l.bus.data_bitrate : l.bus.bitrate), l.bus.fd ? "yes" : "no",
+                 static_cast<unsigned>(l.frames_per_cycle), static_cast<unsigned>(l.heartbeat_producers),
+                 cycle_share(l.heartbeat_ns, p.cycle_ns) * 100.0, static_cast<double>(l.busy_ns) / 1e3,
+                 static_cast<double>(l.utilization) * 100.0, cycle_share(l.peak_cycle_ns, p.cycle_ns) * 100.0,
+                 l.fits ? "ok" : "OVER LIMIT");
   }
+  std::fprintf(out,
+               "  (frames: cyclic frames per cycle; heartbeat: drives with 0x1017 > 0 and their share, in util;\n"
+               "   peak cycle: a cycle in which every heartbeat falls, not held to the limit)\n");
   if (p.fits()) {
     std::fprintf(out, "plan fits: every bus at or below %.0f %%\n", static_cast<double>(p.limit) * 100.0);
   } else if (p.status == PlanStatus::over_limit) {
