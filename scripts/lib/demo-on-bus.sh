@@ -20,12 +20,18 @@ late=3
 "$bin/loom-panda" --bus vcan0,vcan1 --targets "$targets" --period-us "$period_us" --max-late "$late" --json \
   >"$out/panda.log" 2>&1
 rc=$?
-# loom-sim in lockstep waits for SYNCs that no longer come: ask it to stop, then make sure.
-kill -INT "$sim" 2>/dev/null
+# loom-sim in lockstep waits for SYNCs that no longer come: ask it to stop. SIGTERM, not
+# SIGINT: a background job of a non-interactive shell starts with SIGINT ignored. loom-sim
+# ends between two cycles, closes its log and exits 3 if the arm touched the scene, 0
+# otherwise; SIGKILL only if it has not ended within 5 s (then said so).
+kill -TERM "$sim" 2>/dev/null
 for _ in $(seq 20); do kill -0 "$sim" 2>/dev/null || break; sleep 0.25; done
-kill -KILL "$sim" 2>/dev/null
+if kill -0 "$sim" 2>/dev/null; then
+  echo "demo: loom-sim did not end within 5 s of SIGTERM: killed" >&2
+  kill -KILL "$sim" 2>/dev/null
+fi
 wait "$sim" 2>/dev/null
-# loom-sim prints one "CONTACT t = ..." line per contact (its exit status is
-# lost to the signals above).
-if grep -q "CONTACT t = " "$out/sim.log"; then exit 3; fi
+sim_rc=$?
+# loom-sim prints one "CONTACT t = ..." line per contact (and exits 3).
+if [ $sim_rc -eq 3 ] || grep -q "CONTACT t = " "$out/sim.log"; then exit 3; fi
 exit $rc

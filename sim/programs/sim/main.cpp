@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cctype>
 #include <chrono>
 #include <cstdio>
@@ -20,6 +21,24 @@
 #include "virtual_master.hpp"
 
 namespace {
+
+// SIGINT and SIGTERM end the run between two cycles: the CSV log is complete and closed, the
+// final line printed, and the exit status says whether the arm touched the scene. (SIGTERM too:
+// a background job of a non-interactive shell starts with SIGINT ignored.)
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void on_stop_signal(int sig) {
+  g_stop_signal = sig;
+}
+void install_stop_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+const char* signal_name(int sig) {
+  return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal";
+}
 
 void print_help() {
   std::printf(
@@ -74,7 +93,8 @@ void print_help() {
       "  --scene FILE          boxes / cubbies (sim/scenes/cubbies.scene); contacts between the\n"
       "                        arm's capsules and the scene are printed as events (time, link, depth)\n"
       "  --log FILE.csv        CSV of the true state per cycle: t_s,q1..7,qd1..7,tau1..7\n"
-      "  --duration S          stop after S simulated seconds (SocketCAN default: until Ctrl-C;\n"
+      "  --duration S          stop after S simulated seconds (SocketCAN default: until SIGINT\n"
+      "                        (Ctrl-C) or SIGTERM, which both end the run cleanly, log closed;\n"
       "                        --virtual default: --move-time + 1 s)\n"
       "  --help                this text\n"
       "\n"
@@ -155,6 +175,9 @@ void print_contacts(const loom::sim::SimulatedArm& arm, const loom::sim::Scene& 
 
 int main(int argc, char** argv) {
   using namespace loom;
+  // Line-buffered even into a file or pipe: a log read while the simulator runs (a test, the
+  // demo) sees each event line when it happens.
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   sim::SimulatedArmConfig config;
   std::vector<std::string> interfaces;
   std::string log_path, scene_path;
@@ -349,9 +372,11 @@ int main(int argc, char** argv) {
                            : (realtime ? "real-time timing" : "lockstep timing"),
               sim::to_string(config.method), config.substeps, config.model.friction ? "on" : "off");
 
+  install_stop_handlers();
   if (virtual_mode) {
     run.duration_s = duration_s >= 0 ? duration_s : run.move_time_s + 1.0;
     run.realtime = realtime;
+    run.stop_signal = &g_stop_signal;
     std::size_t reported = 0;
     const sim::program::VirtualRunResult r = sim::program::run_virtual(
         config, run, setup, [&](sim::SimulatedArm& arm) { print_contacts(arm, scene, reported); });
@@ -381,7 +406,7 @@ int main(int argc, char** argv) {
   const auto cycle = std::chrono::nanoseconds(config.buses.cycle_ns);
   auto next = std::chrono::steady_clock::now();
   std::uint64_t last_report = 0;
-  while (duration_s < 0 || arm.time_ns() < static_cast<std::uint64_t>(duration_s * 1e9)) {
+  while ((duration_s < 0 || arm.time_ns() < static_cast<std::uint64_t>(duration_s * 1e9)) && g_stop_signal == 0) {
     if (config.timing == sim::TimingMode::free_running) {
       next += cycle;
       std::this_thread::sleep_until(next);
@@ -400,5 +425,8 @@ int main(int argc, char** argv) {
       std::fflush(stdout);
     }
   }
+  if (g_stop_signal != 0)
+    std::printf("loom-sim: %s received, stopped at t = %.3f s (%zu contact%s)\n", signal_name(g_stop_signal),
+                static_cast<double>(arm.time_ns()) * 1e-9, reported, reported == 1 ? "" : "s");
   return reported > 0 ? 3 : 0;
 }

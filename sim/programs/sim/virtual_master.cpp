@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <memory>
 #include <thread>
@@ -340,7 +341,7 @@ class Runner {
     const auto wall_cycle = std::chrono::nanoseconds(config_.buses.cycle_ns);
     auto next_wall = std::chrono::steady_clock::now();
     bool announced_silence = false;
-    while (now_ < t_end) {
+    while (now_ < t_end && (options_.stop_signal == nullptr || *options_.stop_signal == 0)) {
       const double s =
           std::clamp(Scalar(now_ - t_start) * 1e-9 / std::max(options_.move_time_s, 1e-9), 0.0, 1.0);
       const double blend = 3 * s * s - 2 * s * s * s,
@@ -378,7 +379,11 @@ class Runner {
         Scalar(now_) * 1e-9, result.final_error_rad,
         reached ? "reached, <" : "NOT reached, >=", options_.tolerance_rad, result.max_tracking_error_rad,
         static_cast<unsigned long long>(emcys_), trips);
-    if (!reached && options_.silent_at_s < 0) result.exit_code = 4;
+    const bool interrupted = options_.stop_signal != nullptr && *options_.stop_signal != 0;
+    if (interrupted)
+      std::printf("loom-sim: %s received, stopped before --duration ended (the target is not judged)\n",
+                  *options_.stop_signal == SIGINT ? "SIGINT" : "SIGTERM");
+    if (!reached && options_.silent_at_s < 0 && !interrupted) result.exit_code = 4;
     return result;
   }
 

@@ -4,6 +4,7 @@
 // The master speaks the protocol of the actuators (CiA 402 or MIT) exactly as a
 // real one would on the wire, so the drives can be inspected: a frame trace, the
 // feedback the master decodes, EMCYs and watchdog events. Host-only.
+#include <csignal>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -22,6 +23,8 @@ struct VirtualRunOptions {
   double tolerance_rad = 0.01;  ///< "reached" if the final true error is below this
   bool realtime = false;        ///< pace the loop with the wall clock (default: as fast as possible)
   std::string trace_path;       ///< candump -L style log of every frame ("-": stdout)
+  /// When set, the run ends early (cleanly, between two cycles) once *stop_signal != 0.
+  const volatile std::sig_atomic_t* stop_signal = nullptr;
 };
 
 struct VirtualRunResult {

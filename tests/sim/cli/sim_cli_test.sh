@@ -2,7 +2,8 @@
 # loom-sim --virtual: --help documents the mode; CiA 402 (CSP, CST) and MIT actuators reach a
 # target with the built-in master (exit 0, "reached"); a silent master trips the drives'
 # watchdogs (EMCY 0x8700) and the MIT actuators' 25 ms watchdog (zero torque at the right
-# simulated time); the trace holds the MIT frames; bad options exit 2.
+# simulated time); the trace holds the MIT frames; SIGTERM and SIGINT stop a run cleanly; bad
+# options exit 2.
 set -eu
 bin="$1"
 dir=$(mktemp -d)
@@ -36,6 +37,29 @@ grep -q ' 080#' "$dir/trace.log" && fail "SYNC on an MIT bus"
 "$bin" --virtual --silent-at 0.5 --duration 0.6 --print-every 0 >"$dir/out" 2>&1 ||
   { cat "$dir/out"; fail "CiA 402 silent: exit status $?"; }
 [ "$(grep -c 'code 0x8700 (SYNC lost)' "$dir/out")" -eq 7 ] || { cat "$dir/out"; fail "not 7 EMCY 0x8700"; }
+
+# SIGTERM and SIGINT end a run cleanly (between two cycles, exit 0, the CSV log complete), also
+# as a background job of this non-interactive shell, which starts with SIGINT ignored.
+for sig in TERM INT; do
+  "$bin" --virtual --timing realtime --duration 600 --print-every 0 --log "$dir/log.csv" >"$dir/out" 2>&1 &
+  pid=$!
+  n=0
+  until grep -q "master ready" "$dir/out"; do  # (a hang guard, not a timing check)
+    n=$((n + 1))
+    [ $n -le 600 ] || { kill -KILL $pid; cat "$dir/out"; fail "SIG$sig: the master never got ready"; }
+    sleep 0.1
+  done
+  kill -$sig $pid
+  set +e
+  wait $pid
+  rc=$?
+  set -e
+  [ $rc -eq 0 ] || { cat "$dir/out"; fail "SIG$sig: exit status $rc, expected 0"; }
+  grep -q "loom-sim: SIG$sig received" "$dir/out" || { cat "$dir/out"; fail "SIG$sig: no clean stop reported"; }
+  # Every row of the log has its 22 fields (t, q, qd, tau): none cut off by the signal.
+  awk -F, 'NR > 1 && NF != 22 { bad = 1 } END { exit bad || NR < 2 }' "$dir/log.csv" ||
+    fail "SIG$sig: the CSV log is incomplete"
+done
 
 # Errors: exit status 2 with a reason.
 set +e
