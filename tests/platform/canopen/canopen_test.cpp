@@ -103,6 +103,22 @@ TEST_CASE("SYNC golden frames without and with the counter, which wraps at the o
   CHECK(decode_sync(make_frame(0x081, {}), m) == FrameStatus::unexpected_id);
 }
 
+TEST_CASE("SyncProducer::upcoming is the counter the next SYNC carries, 0 without a counter") {
+  SyncProducer plain;
+  CHECK(plain.upcoming() == 0);
+  SyncProducer counted(3);
+  for (int i = 0; i < 7; ++i) {
+    const std::uint8_t announced = counted.upcoming();
+    const can::Frame f = counted.next();
+    REQUIRE(f.len == 1);
+    CHECK(f.data[0] == announced);
+  }
+  CHECK(counted.upcoming() == 2);  // 1 2 3 1 2 3 1, then 2
+  counted.reset();
+  CHECK(counted.upcoming() == 1);
+  CHECK(counted.overflow() == 3);
+}
+
 TEST_CASE("heartbeat golden frames and decoding of every NMT state") {
   CHECK(same_on_wire(encode_heartbeat(5, NmtState::boot_up), make_frame(0x705, {0x00})));
   CHECK(same_on_wire(encode_heartbeat(5, NmtState::stopped), make_frame(0x705, {0x04})));

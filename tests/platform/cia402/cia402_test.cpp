@@ -417,3 +417,99 @@ TEST_CASE("start-up writes configure the PDOs, mode 8, the 1 ms interpolation pe
   CHECK(w.writes[24].address == object::producer_heartbeat_time);
   CHECK(w.writes[24].value == 20);
 }
+
+TEST_CASE("set-points that mirror the SYNC counter: RPDO1 golden frame, the drive-side decoding, 0x1019") {
+  DriveConfig c;
+  c.node_id = 3;
+  c.counts_per_rad = 10000;
+  c.sync_counter_overflow = 16;
+  CHECK(mirrors_sync_counter(c));
+  const CyclicMapping m = command_mapping(c);
+  REQUIRE(m.count == 3);
+  CHECK(canopen::pdo_entry_index(m.entries[2]) == object::setpoint_sync_counter.index);
+  CHECK(m.byte_length() == 7);
+  can::Frame f;
+  REQUIRE(encode_command(c, controlword::enable_operation, Scalar(-1.5), 9, f) == ScaleStatus::ok);
+  CHECK(same_on_wire(f, make_frame(0x203, {0x0F, 0x00, 0x68, 0xC5, 0xFF, 0xFF, 0x09})));
+  DriveCommand dc;
+  REQUIRE(decode_command(c, f, dc) == canopen::FrameStatus::ok);
+  CHECK(dc.target_position_counts == -15000);
+  CHECK(dc.sync_counter == 9);
+  // Without the counter argument it goes out as 0, "not given".
+  REQUIRE(encode_command(c, controlword::enable_operation, Scalar(-1.5), f) == ScaleStatus::ok);
+  CHECK(f.len == 7);
+  CHECK(f.data[6] == 0);
+  // A 6-byte RPDO1 (a master without the counter) does not decode against the 7-byte mapping.
+  CHECK(decode_command(c, make_frame(0x203, {0x0F, 0x00, 0x68, 0xC5, 0xFF, 0xFF}), dc) ==
+        canopen::FrameStatus::wrong_length);
+  // CST and FD carry it too.
+  DriveConfig t = c;
+  t.mode = OperationMode::cyclic_synchronous_torque;
+  t.rated_torque_Nm = 87;
+  t.fd = true;
+  REQUIRE(encode_command(t, 0x000F, Scalar(43.5), 200, f) == ScaleStatus::ok);
+  CHECK(f.fd);
+  CHECK(f.len == 5);
+  CHECK(f.data[4] == 200);
+  // 0 and 1 (CiA 301: no counter, reserved) and above 240 mean no mirror: the plain 6-byte layout.
+  for (const std::uint8_t overflow : std::array<std::uint8_t, 3>{0, 1, 241}) {
+    DriveConfig p = c;
+    p.sync_counter_overflow = overflow;
+    CHECK_FALSE(mirrors_sync_counter(p));
+    CHECK(command_mapping(p).count == 2);
+    REQUIRE(encode_command(p, 0x0F, Scalar(-1.5), 9, f) == ScaleStatus::ok);
+    CHECK(f.len == 6);
+    REQUIRE(decode_command(p, f, dc) == canopen::FrameStatus::ok);
+    CHECK(dc.sync_counter == 0);
+  }
+  // The start-up maps the counter into RPDO1 and writes 0x1019 to the drive, last.
+  const StartupWrites w = make_startup_writes(c);
+  CHECK_FALSE(w.overflowed);
+  REQUIRE(w.count == 27);  // 25 + the third RPDO1 entry + 0x1019
+  CHECK(w.writes[26].address == object::sync_counter_overflow);
+  CHECK(w.writes[26].value == 16);
+  CHECK(w.writes[26].size == 1);
+  bool mapped = false;
+  for (std::size_t i = 0; i < w.count; ++i)
+    mapped = mapped || (w.writes[i].address == canopen::ObjectAddress{0x1600, 3} &&
+                        w.writes[i].value == canopen::pdo_mapping_entry(0x2F00, 0, 8));
+  CHECK(mapped);
+  DriveConfig plain = c;
+  plain.sync_counter_overflow = 0;
+  CHECK(make_startup_writes(plain).count == 25);
+  // The largest start-up (classic: RPDO1 with the counter, TPDO1, TPDO2) fits the list.
+  DriveConfig classic = c;
+  classic.fd = false;
+  CHECK_FALSE(make_startup_writes(classic).overflowed);
+}
+
+TEST_CASE("order_of_setpoint: upcoming for the SYNCs to come, stale for the last and earlier ones, with wrap") {
+  using O = SetpointOrder;
+  // No counter given, or no SYNC counter seen yet: as without counters.
+  CHECK(order_of_setpoint(0, 5, 16) == O::unchecked);
+  CHECK(order_of_setpoint(5, 0, 16) == O::unchecked);
+  // For the next SYNC, or one after a lost SYNC: upcoming; for the SYNC just gone: stale.
+  CHECK(order_of_setpoint(6, 5, 16) == O::upcoming);
+  CHECK(order_of_setpoint(7, 5, 16) == O::upcoming);
+  CHECK(order_of_setpoint(5, 5, 16) == O::stale);
+  CHECK(order_of_setpoint(4, 5, 16) == O::stale);
+  // Wrap: counters run 1..16.
+  CHECK(order_of_setpoint(1, 16, 16) == O::upcoming);
+  CHECK(order_of_setpoint(16, 1, 16) == O::stale);
+  CHECK(order_of_setpoint(15, 1, 16) == O::stale);
+  // The half after the last SYNC is upcoming (8 of 16), the rest stale: a set-point delayed by d
+  // periods arrives when the last SYNC is d - 1 past the one it was for, so it is stale for d <= 8.
+  int upcoming = 0, stale = 0;
+  for (std::uint8_t s = 1; s <= 16; ++s) (order_of_setpoint(s, 10, 16) == O::upcoming ? upcoming : stale)++;
+  CHECK(upcoming == 8);
+  CHECK(stale == 8);
+  for (int d = 1; d <= 8; ++d) {
+    const std::uint8_t last = static_cast<std::uint8_t>((3 + d - 1 - 1) % 16 + 1);  // set-point for SYNC 3
+    CHECK(order_of_setpoint(3, last, 16) == O::stale);
+  }
+  // Overflow unknown (0x1019 not written): only the last SYNC's own counter is known to be stale.
+  CHECK(order_of_setpoint(4, 5, 0) == O::upcoming);
+  CHECK(order_of_setpoint(5, 5, 0) == O::stale);
+  // Counters beyond the overflow (a foreign master's): not judged by the wrap.
+  CHECK(order_of_setpoint(20, 5, 16) == O::upcoming);
+}

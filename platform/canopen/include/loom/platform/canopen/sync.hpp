@@ -52,6 +52,10 @@ class SyncProducer {
     counter_ = counter_ >= overflow_ ? 1 : static_cast<std::uint8_t>(counter_ + 1);
     return encode_sync(c);
   }
+  /// The counter the next SYNC will carry (0 without a counter): what a set-point sent before
+  /// that SYNC carries to say which SYNC is to apply it (cia402 DriveConfig::sync_counter_overflow).
+  constexpr std::uint8_t upcoming() const { return overflow_ == 0 ? std::uint8_t{0} : counter_; }
+  constexpr std::uint8_t overflow() const { return overflow_; }
   /// Restart the counter at 1 (CiA 301: on NMT start the counter is reset).
   constexpr void reset() { counter_ = 1; }
   constexpr bool has_counter() const { return overflow_ != 0; }

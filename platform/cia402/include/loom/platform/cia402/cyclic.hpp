@@ -2,7 +2,8 @@
 // Cyclic synchronous position (CSP, mode 8) and torque (CST, mode 10) over the
 // PDO layout of drive_config.hpp, with unit scaling: radians <-> counts
 // (counts_per_rad), Nm <-> 0.1 % of rated torque (0x6071/0x6077 units, CiA 402).
-// Master: encode_command, decode_feedback. Drive side: decode_command, encode_feedback.
+// Master: encode_command, decode_feedback. Drive side: decode_command, encode_feedback,
+// order_of_setpoint (set-points that carry the SYNC counter they are for).
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -74,7 +75,11 @@ inline Scalar per_mille_to_torque(const DriveConfig& c, std::int16_t per_mille) 
 
 /// RPDO1 for this cycle. CSP: `setpoint` is the target position in rad; CST: the
 /// target torque in Nm. A non-finite setpoint gives non_finite and no frame (len 0).
-inline ScaleStatus encode_command(const DriveConfig& c, std::uint16_t cw, Scalar setpoint, can::Frame& out) {
+/// Where the mapping mirrors the SYNC counter (DriveConfig::sync_counter_overflow),
+/// `sync_counter` is the counter of the SYNC that is to apply this set-point (the next one the
+/// master's SyncProducer sends: SyncProducer::upcoming()); 0 sends it as "not given".
+inline ScaleStatus encode_command(const DriveConfig& c, std::uint16_t cw, Scalar setpoint,
+                                  std::uint8_t sync_counter, can::Frame& out) {
   out = can::Frame{};
   if (!has_valid_scaling(c)) return ScaleStatus::invalid_config;
   const CyclicMapping m = command_mapping(c);
@@ -90,9 +95,14 @@ inline ScaleStatus encode_command(const DriveConfig& c, std::uint16_t cw, Scalar
     raw = static_cast<std::uint32_t>(p);
   }
   if (s == ScaleStatus::non_finite) return s;
-  const std::array<std::uint64_t, 2> values{cw, raw};
-  canopen::encode_pdo(canopen::rpdo_cob_id(1, c.node_id), m, values, out);
+  const std::array<std::uint64_t, 3> values{cw, raw, sync_counter};
+  canopen::encode_pdo(canopen::rpdo_cob_id(1, c.node_id), m, std::span<const std::uint64_t>(values.data(), m.count),
+                      out);
   return s;
+}
+/// RPDO1 without a SYNC counter (0: "not given" where the mapping has one).
+inline ScaleStatus encode_command(const DriveConfig& c, std::uint16_t cw, Scalar setpoint, can::Frame& out) {
+  return encode_command(c, cw, setpoint, 0, out);
 }
 
 struct JointFeedback {
@@ -148,19 +158,43 @@ struct DriveCommand {
   std::uint16_t controlword = 0;
   std::int32_t target_position_counts = 0;   ///< CSP
   std::int16_t target_torque_per_mille = 0;  ///< CST
+  std::uint8_t sync_counter = 0;             ///< the SYNC it is for (1..overflow); 0: not given / not mapped
 };
 
 /// Drive side: decode the RPDO1 the master sent to drive `c`.
 inline canopen::FrameStatus decode_command(const DriveConfig& c, const can::Frame& f, DriveCommand& out) {
-  std::array<std::uint64_t, 2> v{};
-  const auto s = canopen::decode_pdo(f, canopen::rpdo_cob_id(1, c.node_id), command_mapping(c), v);
+  std::array<std::uint64_t, 3> v{};
+  const CyclicMapping m = command_mapping(c);
+  const auto s = canopen::decode_pdo(f, canopen::rpdo_cob_id(1, c.node_id), m,
+                                     std::span<std::uint64_t>(v.data(), m.count));
   if (s != canopen::FrameStatus::ok) return s;
   out.controlword = static_cast<std::uint16_t>(v[0]);
   if (c.mode == OperationMode::cyclic_synchronous_torque)
     out.target_torque_per_mille = static_cast<std::int16_t>(canopen::pdo_sign_extend(v[1], 16));
   else
     out.target_position_counts = static_cast<std::int32_t>(canopen::pdo_sign_extend(v[1], 32));
+  out.sync_counter = mirrors_sync_counter(c) ? static_cast<std::uint8_t>(v[2]) : std::uint8_t{0};
   return canopen::FrameStatus::ok;
+}
+
+/// Drive side: where a set-point for SYNC counter `setpoint` stands against the SYNCs seen.
+enum class SetpointOrder : std::uint8_t {
+  unchecked,  ///< no counter given (0), or no SYNC counter seen yet: taken as without counters
+  upcoming,   ///< for a SYNC still to come (the next one, or a later one after a lost SYNC)
+  stale,      ///< for the SYNC last seen or an earlier one: late or overtaken, to be dropped
+};
+
+/// `last_sync`: the counter of the last SYNC seen (0: none yet); `overflow`: 0x1019 (2..240; 0:
+/// unknown, then only a set-point for exactly the last SYNC is known to be stale). Counters run
+/// 1..overflow and wrap: of the overflow values, the half after `last_sync` count as upcoming, the
+/// rest (`last_sync` itself included) as stale -- a set-point delayed by more than half the counter's
+/// period would be taken for an upcoming one, so the overflow must exceed twice the longest delay.
+constexpr SetpointOrder order_of_setpoint(std::uint8_t setpoint, std::uint8_t last_sync, std::uint8_t overflow) {
+  if (setpoint == 0 || last_sync == 0) return SetpointOrder::unchecked;
+  if (setpoint == last_sync) return SetpointOrder::stale;
+  if (overflow < 2 || setpoint > overflow || last_sync > overflow) return SetpointOrder::upcoming;
+  const unsigned ahead = (unsigned{setpoint} + overflow - last_sync) % overflow;  // 1..overflow-1
+  return ahead <= overflow / 2u ? SetpointOrder::upcoming : SetpointOrder::stale;
 }
 
 /// Drive side: the feedback PDOs (1 for FD, 2 for classic); returns how many were written.

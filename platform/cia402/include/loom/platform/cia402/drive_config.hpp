@@ -24,12 +24,25 @@ struct DriveConfig {
   std::uint32_t cycle_us = 1000;
   /// Producer heartbeat time 0x1017, ms.
   std::uint16_t heartbeat_ms = 20;
+  /// The SYNC counter mirrored into the set-points. 0: RPDO1 is controlword + target. 2..240:
+  /// the master's SYNC carries a counter running 1..this value (CiA 301 0x1019, written to the
+  /// drive at start-up), and RPDO1 carries, as a third entry (object::setpoint_sync_counter, u8),
+  /// the counter of the SYNC that is to apply it: the drive drops a set-point that arrives for a
+  /// SYNC already gone or behind a newer one (late, or overtaken on the way), and bridges it as a
+  /// lost one.
+  std::uint8_t sync_counter_overflow = 0;
   DriveTimeouts timeouts{};
 };
 
 using CyclicMapping = canopen::PdoMapping<4>;
 
-/// RPDO1 (master -> drive): controlword + target position (CSP) or target torque (CST).
+/// Whether RPDO1 carries the SYNC counter its set-point is for (sync_counter_overflow 2..240).
+constexpr bool mirrors_sync_counter(const DriveConfig& c) {
+  return c.sync_counter_overflow >= 2 && c.sync_counter_overflow <= 240;
+}
+
+/// RPDO1 (master -> drive): controlword + target position (CSP) or target torque (CST)
+/// [+ the SYNC counter the set-point is for, see DriveConfig::sync_counter_overflow].
 constexpr CyclicMapping command_mapping(const DriveConfig& c) {
   CyclicMapping m;
   m.fd = c.fd;
@@ -38,6 +51,7 @@ constexpr CyclicMapping command_mapping(const DriveConfig& c) {
     m.add(0x6071, 0, 16);
   else
     m.add(0x607A, 0, 32);
+  if (mirrors_sync_counter(c)) m.add(object::setpoint_sync_counter.index, object::setpoint_sync_counter.sub, 8);
   return m;
 }
 

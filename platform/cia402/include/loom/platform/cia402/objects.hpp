@@ -7,6 +7,11 @@
 namespace loom::cia402::object {
 using canopen::ObjectAddress;
 inline constexpr ObjectAddress producer_heartbeat_time{0x1017, 0};        ///< u16, ms
+inline constexpr ObjectAddress sync_counter_overflow{0x1019, 0};          ///< u8, CiA 301: 0 none, 2..240
+/// u8, manufacturer-specific (CiA 301 area 0x2000-0x5FFF), loom's simulated drives: the SYNC
+/// counter (1..0x1019) of the SYNC that is to apply the set-point of the same RPDO; 0 = not given.
+/// A real drive needs firmware that implements this object with this meaning.
+inline constexpr ObjectAddress setpoint_sync_counter{0x2F00, 0};
 inline constexpr ObjectAddress controlword{0x6040, 0};                    ///< u16
 inline constexpr ObjectAddress statusword{0x6041, 0};                     ///< u16
 inline constexpr ObjectAddress quick_stop_option_code{0x605A, 0};         ///< i16

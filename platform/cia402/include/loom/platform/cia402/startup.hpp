@@ -2,7 +2,8 @@
 // The SDO writes that configure a CiA 402 drive for cyclic operation, run at
 // start-up (NMT pre-operational) through canopen::SdoSequence:
 // PDO mappings, mode of operation 0x6060, interpolation period 0x60C2,
-// producer heartbeat time 0x1017.
+// producer heartbeat time 0x1017, and the SYNC counter overflow 0x1019 where
+// the set-points carry the SYNC counter (DriveConfig::sync_counter_overflow).
 #include <cstdint>
 
 #include "loom/platform/canopen/sdo_sequence.hpp"
@@ -11,7 +12,7 @@
 
 namespace loom::cia402 {
 
-/// Enough for RPDO1 + TPDO1 + TPDO2 (each 5 + entries) and three objects.
+/// Enough for RPDO1 + TPDO1 + TPDO2 (each 5 + entries: 8 + 9 + 7 at most) and five objects.
 inline constexpr std::size_t startup_write_capacity = 32;
 using StartupWrites = canopen::SdoWriteList<startup_write_capacity>;
 
@@ -49,6 +50,7 @@ constexpr StartupWrites make_startup_writes(const DriveConfig& c) {
   w.add(object::interpolation_period_value, p.value, 1);
   w.add(object::interpolation_period_exponent, static_cast<std::uint8_t>(p.exponent), 1);
   w.add(object::producer_heartbeat_time, c.heartbeat_ms, 2);
+  if (mirrors_sync_counter(c)) w.add(object::sync_counter_overflow, c.sync_counter_overflow, 1);
   return w;
 }
 
