@@ -6,6 +6,7 @@
 #include "loom/platform/canopen/emcy.hpp"
 #include "loom/platform/canopen/sdo_sequence.hpp"
 #include "loom/platform/canopen/sync.hpp"
+#include "loom/platform/cia402/cyclic.hpp"
 #include "loom/platform/cia402/objects.hpp"
 
 namespace loom::sim {
@@ -91,6 +92,8 @@ void VirtualDrive::reset_communication() {
   tpdo_[0].cob_id &= ~canopen::pdo_cob_id_invalid_bit;
   if (tpdo_[1].mapping.count > 0) tpdo_[1].cob_id &= ~canopen::pdo_cob_id_invalid_bit;
   heartbeat_ms_ = 0;
+  sync_counter_overflow_ = 0;
+  last_sync_counter_ = latched_sync_counter_ = 0;
   mode_ = static_cast<std::int8_t>(config_.drive.mode);
 }
 
@@ -148,7 +151,9 @@ void VirtualDrive::on_frame(const can::Frame& f, std::uint64_t now_ns, can::Bus&
     return;
   }
   if (parts.function == canopen::CobFunction::sync) {
-    handle_sync(now_ns, bus, q, qd);
+    canopen::SyncMessage sync;
+    if (canopen::decode_sync(f, sync) != FrameStatus::ok) return;
+    handle_sync(sync.counter, now_ns, bus, q, qd);
     return;
   }
   if (parts.function == canopen::CobFunction::sdo_request && parts.node == node) {
@@ -169,9 +174,24 @@ void VirtualDrive::handle_rpdo(unsigned n, const can::Frame& f, std::uint64_t no
   if (canopen::decode_pdo(f, p.cob_id & 0x7FF, p.mapping, std::span<std::uint64_t>(values)) !=
       FrameStatus::ok)
     return;  // CiA 301 would send EMCY 0x8210 (PDO length); the master's frames are well formed here
+  // The SYNC counter the set-point is for, if mapped (0: not given).
+  const std::size_t counter_at =
+      p.mapping.find(cia402::object::setpoint_sync_counter.index, cia402::object::setpoint_sync_counter.sub);
+  const std::uint8_t counter = counter_at < p.mapping.count ? static_cast<std::uint8_t>(values[counter_at]) : 0;
+  const cia402::SetpointOrder order =
+      cia402::order_of_setpoint(counter, last_sync_counter_, sync_counter_overflow_);
+  // Overtaken: a newer set-point is latched already (an identical repeat is no news, not stale).
+  const bool overtaken = command_latched_ && latched_sync_counter_ != 0 && counter != latched_sync_counter_ &&
+                         cia402::order_of_setpoint(counter, latched_sync_counter_, sync_counter_overflow_) ==
+                             cia402::SetpointOrder::stale;
+  if (order == cia402::SetpointOrder::stale || overtaken) {
+    ++stale_setpoints_;  // late or out of order: bridged as a lost set-point (no watchdog credit)
+    return;
+  }
   for (std::size_t i = 0; i < p.mapping.count; ++i)
     write_mapped(canopen::pdo_entry_index(p.mapping.entries[i]), canopen::pdo_entry_sub(p.mapping.entries[i]),
                  values[i]);
+  latched_sync_counter_ = counter;
   command_latched_ = true;
   last_command_ns_ = now_ns;
 }
@@ -191,6 +211,8 @@ bool VirtualDrive::write_mapped(std::uint16_t index, std::uint8_t sub, std::uint
     case 0x6060:
       mode_ = static_cast<std::int8_t>(raw);
       return true;
+    case cia402::object::setpoint_sync_counter.index:
+      return true;  // (read in handle_rpdo: it decides whether the set-point is taken at all)
     default:
       return false;
   }
@@ -218,9 +240,25 @@ void VirtualDrive::apply_controlword(std::uint16_t cw, std::uint64_t now_ns, Sca
     hold_position_ = q;
 }
 
-void VirtualDrive::handle_sync(std::uint64_t now_ns, can::Bus& bus, Scalar q, Scalar qd) {
+void VirtualDrive::handle_sync(std::uint8_t counter, std::uint64_t now_ns, can::Bus& bus, Scalar q, Scalar qd) {
   ++syncs_;
   last_sync_ns_ = now_ns;
+  if (counter != 0 && command_latched_ && latched_sync_counter_ != 0 && latched_sync_counter_ != counter) {
+    // A set-point carrying another SYNC's counter: kept for a SYNC still to come (this one came
+    // late, after the set-point of the next), dropped for one that went (bridged as lost).
+    if (cia402::order_of_setpoint(latched_sync_counter_, counter, sync_counter_overflow_) ==
+        cia402::SetpointOrder::stale) {
+      command_latched_ = false;
+      ++stale_setpoints_;
+    }
+  }
+  // The last SYNC's counter moves on only forwards (a late SYNC does not move it back).
+  if (counter != 0 &&
+      (last_sync_counter_ == 0 || cia402::order_of_setpoint(counter, last_sync_counter_, sync_counter_overflow_) ==
+                                      cia402::SetpointOrder::upcoming))
+    last_sync_counter_ = counter;
+  const bool for_later = command_latched_ && counter != 0 && latched_sync_counter_ != 0 &&
+                         latched_sync_counter_ != counter;
   if (nmt_ != canopen::NmtState::operational) return;
   if (!frozen_ && now_ns >= injection_.freeze_at_ns) {  // the encoder value stops changing from here
     frozen_ = true;
@@ -231,8 +269,8 @@ void VirtualDrive::handle_sync(std::uint64_t now_ns, can::Bus& bus, Scalar q, Sc
   // the true position (holding at the frozen value would drag the joint back).
   const Scalar reported_q = frozen_ ? frozen_q_ : q;
   const Scalar reported_qd = frozen_ ? frozen_qd_ : qd;
-  // 1. Synchronous RPDO data takes effect now.
-  if (command_latched_) {
+  // 1. Synchronous RPDO data takes effect now (unless it is for a later SYNC).
+  if (command_latched_ && !for_later) {
     apply_controlword(latched_controlword_, now_ns, q);
     command_latched_ = false;
     target_torque_ = latched_target_torque_;
@@ -258,7 +296,8 @@ void VirtualDrive::handle_sync(std::uint64_t now_ns, can::Bus& bus, Scalar q, Sc
     }
     target_position_ = latched_target_position_;
   } else if (state_ == cia402::DriveState::operation_enabled && mode_ == 8 && reference_velocity_ != 0) {
-    // A SYNC without a new set-point (its RPDO was lost or is late): go on at
+    // A SYNC without a set-point for it (its RPDO was lost, is late, was dropped as stale, or
+    // only the next SYNC's has come): go on at
     // the last reference velocity for this period, as CSP drives extrapolate a
     // missing set-point. Holding instead would make the next set-point a double
     // step, followed at up to the velocity limit plus the loop's overshoot.
@@ -325,6 +364,10 @@ bool VirtualDrive::read_object(std::uint16_t index, std::uint8_t sub, Scalar q, 
       return ok(state_ == cia402::DriveState::fault ? 1 : 0, 1);
     case 0x1017:
       return ok(heartbeat_ms_, 2);
+    case 0x1019:
+      return ok(sync_counter_overflow_, 1);
+    case cia402::object::setpoint_sync_counter.index:
+      return ok(latched_sync_counter_, 1);
     case 0x603F:
       return ok(last_emcy_, 2);
     case 0x6040:
@@ -400,7 +443,8 @@ std::uint32_t VirtualDrive::write_object(std::uint16_t index, std::uint8_t sub, 
     const std::uint16_t mapped = canopen::pdo_entry_index(value);
     const bool mappable = mapped == 0x6040 || mapped == 0x6041 || mapped == 0x6064 || mapped == 0x606C ||
                           mapped == 0x6077 || mapped == 0x607A || mapped == 0x6071 || mapped == 0x6060 ||
-                          mapped == 0x6061 || mapped == 0x603F;
+                          mapped == 0x6061 || mapped == 0x603F ||
+                          mapped == cia402::object::setpoint_sync_counter.index;
     return mappable ? 0 : ab::object_cannot_be_mapped;
   }
   if (sub != 0 && index != 0x60C2) return ab::sub_index_does_not_exist;
@@ -408,6 +452,13 @@ std::uint32_t VirtualDrive::write_object(std::uint16_t index, std::uint8_t sub, 
     case 0x1017:
       heartbeat_ms_ = static_cast<std::uint16_t>(value);
       return 0;
+    case 0x1019:
+      // CiA 301: 0 (SYNC without counter) or 2..240.
+      if (value == 1 || value > canopen::sync_counter_overflow_max) return ab::invalid_value;
+      sync_counter_overflow_ = static_cast<std::uint8_t>(value);
+      return 0;
+    case cia402::object::setpoint_sync_counter.index:
+      return ab::unsupported_access;  // only meaningful beside a set-point, in an RPDO
     case 0x6040:
       controlword_ = static_cast<std::uint16_t>(value);
       return 0;

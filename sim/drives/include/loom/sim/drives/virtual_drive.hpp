@@ -12,6 +12,15 @@
 // reference goes on at its last velocity (for at most 3 periods, then the
 // watchdogs below act).
 //
+// Set-points that carry the SYNC counter (RPDO mapped with 0x2F00, SYNC counter
+// overflow 0x1019 written: cia402 DriveConfig::sync_counter_overflow): a
+// set-point is for one SYNC. One for a SYNC already gone (late) is dropped on
+// arrival, and so is one that arrives after the set-point for the coming SYNC
+// (overtaken on the way); a SYNC applies only the set-point carrying its own
+// counter. A dropped set-point is bridged as a lost one (counted:
+// stale_setpoints()). Without the counter the drive latches the last RPDO
+// received, whichever it is.
+//
 // Units (platform/cia402 DriveConfig): position counts = rad * counts_per_rad
 // (encoder resolution, the feedback is quantised to whole counts), velocity
 // counts/s, torque in 0.1 % of the rated torque 0x6076.
@@ -92,6 +101,8 @@ class VirtualDrive {
   std::int8_t mode() const { return mode_; }
   std::uint8_t node_id() const { return config_.drive.node_id; }
   std::uint32_t syncs() const { return syncs_; }
+  /// Set-points dropped as late or out of order (only where they carry the SYNC counter).
+  std::uint32_t stale_setpoints() const { return stale_setpoints_; }
   const VirtualDriveConfig& config() const { return config_; }
   Scalar last_torque_Nm() const { return last_torque_; }
 
@@ -104,7 +115,8 @@ class VirtualDrive {
   };
   void reset_communication();
   void handle_sdo(const can::Frame& f, std::uint64_t now_ns, can::Bus& bus, Scalar q, Scalar qd);
-  void handle_sync(std::uint64_t now_ns, can::Bus& bus, Scalar q, Scalar qd);
+  /// `counter`: the SYNC's counter byte (0: a SYNC without counter).
+  void handle_sync(std::uint8_t counter, std::uint64_t now_ns, can::Bus& bus, Scalar q, Scalar qd);
   void handle_rpdo(unsigned n, const can::Frame& f, std::uint64_t now_ns);
   void apply_controlword(std::uint16_t cw, std::uint64_t now_ns, Scalar q);
   void raise_fault(std::uint16_t code, std::uint64_t now_ns, can::Bus& bus);
@@ -131,6 +143,11 @@ class VirtualDrive {
   std::int32_t target_position_ = 0, latched_target_position_ = 0;
   std::int16_t target_torque_ = 0, latched_target_torque_ = 0;
   bool command_latched_ = false;
+  // The SYNC counter: 0x1019 as written, the last SYNC's counter, the latched set-point's.
+  std::uint8_t sync_counter_overflow_ = 0;
+  std::uint8_t last_sync_counter_ = 0;
+  std::uint8_t latched_sync_counter_ = 0;
+  std::uint32_t stale_setpoints_ = 0;
 
   // Position loop: linear interpolation of the target over one interpolation period.
   Scalar reference_from_ = 0, reference_to_ = 0, reference_velocity_ = 0;
