@@ -131,6 +131,14 @@ Target make_point_target(const panda::CubbyScene& scene, const Vec<3>& x) {
   return t;
 }
 
+std::uint8_t sync_counter_overflow_of(const BusConfig& config) {
+  // The drives' set-point counter (all drives the same, checked in the constructor), else the
+  // plan's SYNC counter, which the Panda plan always runs at CiA 301's maximum.
+  if (config.joint_count > 0 && cia402::mirrors_sync_counter(config.joints[0].drive))
+    return config.joints[0].drive.sync_counter_overflow;
+  return config.sync_counter ? busplan::panda_sync_counter_overflow : std::uint8_t{0};
+}
+
 supervisor::JointLimits<joint_count> panda_joint_limits() {
   using M = panda::PandaModel;
   supervisor::JointLimits<joint_count> l;
@@ -150,7 +158,7 @@ PandaController::PandaController(std::span<can::Bus* const> buses, const panda::
     : config_(config),
       options_(options),
       model_(&model),
-      sync_producer_(config.sync_counter ? std::uint8_t{16} : std::uint8_t{0}),
+      sync_producer_(sync_counter_overflow_of(config)),
       supervisor_(panda_joint_limits(),
                   [&] {
                     supervisor::SupervisorConfig s = options.supervisor;
@@ -181,6 +189,8 @@ PandaController::PandaController(std::span<can::Bus* const> buses, const panda::
     jt.bus = jc.bus;
     buses_valid_ = buses_valid_ && jc.protocol == busplan::Protocol::cia402 && jc.bus < bus_count_ &&
                    jt.cfg.node_id >= 1 && jt.cfg.node_id <= 127;
+    // Set-points that carry the SYNC counter need the same counter (0x1019) on every drive.
+    buses_valid_ = buses_valid_ && jt.cfg.sync_counter_overflow == joints_[0].cfg.sync_counter_overflow;
     if (jt.cfg.node_id <= 127) joint_of_node_[jt.cfg.node_id] = static_cast<std::int8_t>(j);
     jt.machine = cia402::DriveStateMachine(jt.cfg.timeouts);
     sdo_.add_node(jt.cfg.node_id);
@@ -796,10 +806,12 @@ void PandaController::transmit() {
     // A drive not (yet) under the supervisor's command holds where it is.
     const Scalar target = positioned ? output_.position[j] : q_(j);
     const std::uint16_t cw = jt.machine.controlword(now_ns_);
+    // The counter of the SYNC that applies it (sent at the end of this cycle): 0 without a counter.
+    const std::uint8_t for_sync = sync_producer_.upcoming();
     can::Frame f;
-    if (cia402::encode_command(jt.cfg, cw, target, f) != cia402::ScaleStatus::ok) {
+    if (cia402::encode_command(jt.cfg, cw, target, for_sync, f) != cia402::ScaleStatus::ok) {
       ++report_.encode_errors;
-      if (cia402::encode_command(jt.cfg, cia402::controlword::quick_stop, sent_position_[j], f) !=
+      if (cia402::encode_command(jt.cfg, cia402::controlword::quick_stop, sent_position_[j], for_sync, f) !=
           cia402::ScaleStatus::ok)
         continue;
     } else {

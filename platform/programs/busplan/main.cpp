@@ -36,14 +36,18 @@ const Named configs[] = {
 void usage(std::FILE* out) {
   std::fprintf(
       out,
-      "usage: loom-busplan [--json] [--config NAME] [--limit PERCENT] [--cycle-us US] [--sync-counter]\n"
+      "usage: loom-busplan [--json] [--config NAME] [--limit PERCENT] [--cycle-us US]\n"
+      "                    [--sync-counter | --no-sync-counter]\n"
       "Compute the worst-case CAN load of one control cycle (a command and the feedback of\n"
       "every joint, plus SYNC on CiA 402 buses) and check it against a utilisation limit.\n"
       "  --json          print the plan as one JSON object on the last line\n"
       "  --config NAME   joint/bus configuration (default: panda)\n"
       "  --limit PERCENT refuse a plan with a bus above this load (default 70)\n"
       "  --cycle-us US   control cycle in microseconds (default 1000)\n"
-      "  --sync-counter  SYNC frames carry the 1-byte counter\n"
+      "  --sync-counter  SYNC frames carry the 1-byte counter (the CiA 402 configurations do:\n"
+      "                  their set-points carry it too, RPDO1 one byte longer)\n"
+      "  --no-sync-counter  plain CiA 402 set-points and SYNC without counter (drives without\n"
+      "                  the set-point SYNC counter 0x2F00)\n"
       "  --help          this text\n"
       "exit status: 0 plan fits, 2 plan refused, 1 usage error\n"
       "configurations:\n");
@@ -60,7 +64,7 @@ bool parse_number(const char* s, double& out) {
 
 int main(int argc, char** argv) {
   bool json = false;
-  bool sync_counter = false;
+  bool sync_counter = false, no_sync_counter = false;
   const char* config_name = "panda";
   double limit_percent = 70.0;
   double cycle_us = 1000.0;
@@ -80,6 +84,8 @@ int main(int argc, char** argv) {
       json = true;
     } else if (a == "--sync-counter") {
       sync_counter = true;
+    } else if (a == "--no-sync-counter") {
+      no_sync_counter = true;
     } else if (a == "--config") {
       config_name = value("--config");
     } else if (a == "--limit") {
@@ -97,6 +103,10 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
+  if (sync_counter && no_sync_counter) {
+    std::fprintf(stderr, "loom-busplan: --sync-counter and --no-sync-counter exclude each other\n");
+    return 1;
+  }
   const Named* chosen = nullptr;
   for (const Named& c : configs)
     if (std::strcmp(c.name, config_name) == 0) chosen = &c;
@@ -108,7 +118,8 @@ int main(int argc, char** argv) {
   }
   PandaBusConfig cfg = chosen->make();
   cfg.cycle_ns = static_cast<std::uint64_t>(cycle_us * 1000.0 + 0.5);
-  cfg.sync_counter = sync_counter;
+  if (sync_counter) cfg.sync_counter = true;
+  if (no_sync_counter) cfg = without_setpoint_counter(cfg);
   const auto plan = compute_plan(cfg, static_cast<loom::Scalar>(limit_percent / 100.0));
   std::printf("configuration %s: %s\n", chosen->name, chosen->description);
   print_plan_table(stdout, cfg, plan);

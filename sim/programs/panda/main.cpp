@@ -46,7 +46,7 @@ void usage(std::FILE* out) {
                "                  [--base x,y,yaw] [--speed m/s] [--duration s] [--period-us 1000]\n"
                "                  [--dwell s] [--target-timeout s] [--priority P] [--cpu N] [--no-rt] "
                "[--json] [--help]\n"
-               "                  [--set NAME=VALUE]...\n"
+               "                  [--set NAME=VALUE]... [--no-sync-counter]\n"
                "\n"
                "Runs the Panda cubby fabric (paper: geometric fabrics, Franka arm experiments) as the\n"
                "controller of seven CiA 402 drives: brings them up (NMT, SDO start-up writes, CiA 402\n"
@@ -76,6 +76,10 @@ void usage(std::FILE* out) {
                "  --priority P       SCHED_FIFO priority (default 80; 0 = normal scheduler)\n"
                "  --cpu N            pin the control thread to CPU N\n"
                "  --no-rt            skip the real-time set-up (mlockall, SCHED_FIFO, ...)\n"
+               "  --no-sync-counter  plain CiA 402 set-points (RPDO1 controlword + target, SYNC without\n"
+               "                     counter), for drives without the set-point SYNC counter 0x2F00;\n"
+               "                     by default each set-point carries the counter of the SYNC that is to\n"
+               "                     apply it, so a drive can drop one overtaken or late on the way\n"
                "  --max-late N       late cycles in a row that trip the safe stop (default 3; 0 = never,\n"
                "                     for machines that cannot keep the period, e.g. user-mode Linux)\n"
                "  --json             print one JSON object with the summary as the last line\n"
@@ -105,6 +109,7 @@ struct Options {
   int max_late = 3;
   bool rt = true;
   bool json = false;
+  bool sync_counter = true;  ///< set-points carry the SYNC counter (--no-sync-counter: plain CiA 402)
 };
 
 std::vector<std::string> split(const std::string& s, char sep) {
@@ -265,6 +270,8 @@ int parse_args(int argc, char** argv, Options& o) {
       o.max_late = static_cast<int>(d);
     } else if (a == "--no-rt") {
       o.rt = false;
+    } else if (a == "--no-sync-counter") {
+      o.sync_counter = false;
     } else if (a == "--json") {
       o.json = true;
     } else {
@@ -592,6 +599,7 @@ int main(int argc, char** argv) {
 
   // The bus plan: the controller prints what it uses and refuses one that does not fit.
   BusConfig bus_config = busplan::panda_default_config();
+  if (!o.sync_counter) bus_config = busplan::without_setpoint_counter(bus_config);
   bus_config.cycle_ns = static_cast<std::uint64_t>(o.period_us) * 1000u;
   for (std::size_t j = 0; j < bus_config.joint_count; ++j)
     bus_config.joints[j].drive.cycle_us = static_cast<std::uint32_t>(o.period_us);

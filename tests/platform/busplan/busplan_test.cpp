@@ -51,18 +51,20 @@ TEST_CASE("the default Panda plan fits under 70 % on both buses and one or two c
   CHECK(p.buses[1].joints == 3);
   CHECK(p.buses[0].frames_per_cycle == 9);  // 4 x (RPDO + TPDO) + SYNC
   CHECK(p.buses[1].frames_per_cycle == 7);
-  // RPDO 6 bytes FD: 33 us + 94 bits at 5 Mbit/s; TPDO 12 bytes: 33 us + 154 bits; SYNC 55 us;
-  // each drive's heartbeat (classic, 1 byte: 65 us) every 20 ms: 3.25 us per 1 ms cycle.
-  CHECK(p.buses[0].busy_ns == 4 * (33'000 + 94 * 200 + 33'000 + 154 * 200) + 55'000 + 4 * 3'250);
-  CHECK(p.buses[0].utilization == doctest::Approx(0.5304).epsilon(scalar_tol));
-  CHECK(p.buses[1].utilization == doctest::Approx(0.411550).epsilon(scalar_tol));
+  // RPDO 7 bytes FD (with the SYNC counter): 33 us + 104 bits at 5 Mbit/s; TPDO 12 bytes: 33 us +
+  // 154 bits; SYNC with its counter 65 us; each drive's heartbeat (classic, 1 byte: 65 us) every
+  // 20 ms: 3.25 us per 1 ms cycle.
+  CHECK(p.buses[0].busy_ns == 4 * (33'000 + 104 * 200 + 33'000 + 154 * 200) + 65'000 + 4 * 3'250);
+  CHECK(p.buses[0].utilization == doctest::Approx(0.5484).epsilon(scalar_tol));
+  CHECK(p.buses[1].utilization == doctest::Approx(0.42755).epsilon(scalar_tol));
   CHECK_FALSE(compute_plan(make_panda_config(1, false)).fits());
   CHECK_FALSE(compute_plan(make_panda_config(2, false)).fits());
   CHECK_FALSE(compute_plan(make_panda_config(1, true)).fits());  // one FD bus: 86.4 %
   // Classic CiA 402 needs 3 frames per joint (RPDO + 2 TPDOs): even 2 joints per bus are 74.5 %.
   const auto classic4 = compute_plan(make_panda_config(4, false));
   CHECK_FALSE(classic4.fits());
-  CHECK(classic4.buses[0].busy_ns == 2 * 3 * 115'000 + 55'000 + 2 * 3'250);
+  // RPDO1 7 bytes classic: 125 us; the TPDOs 6 bytes: 115 us.
+  CHECK(classic4.buses[0].busy_ns == 2 * (125'000 + 2 * 115'000) + 65'000 + 2 * 3'250);
   // MIT mode (2 frames per joint, no SYNC) on four classic buses fits: 2 x 2 x 135 us = 54 %.
   CHECK(compute_plan(make_panda_config(4, false, Protocol::mit)).fits());
 }
@@ -87,13 +89,28 @@ TEST_CASE("the limit is configurable and plans with bad assignments are refused 
   CHECK(compute_plan(c).status == PlanStatus::no_buses);
 }
 
-TEST_CASE("the SYNC counter adds one byte to the SYNC frame") {
-  PandaBusConfig c = panda_default_config();
-  const auto base = compute_plan(c);
-  c.sync_counter = true;
+TEST_CASE("the SYNC counter adds one byte to the SYNC frame, and to each RPDO1 that mirrors it") {
+  const PandaBusConfig plain = without_setpoint_counter(panda_default_config());
+  CHECK_FALSE(plain.sync_counter);
+  const auto base = compute_plan(plain);
+  PandaBusConfig c = plain;
+  c.sync_counter = true;  // the SYNC counter alone
   const auto counted = compute_plan(c);
-  CHECK(counted.buses[0].busy_ns - base.buses[0].busy_ns ==
-        (classic_frame_bits_worst(1) - classic_frame_bits_worst(0)) * 1000);
+  const std::uint64_t sync_byte = (classic_frame_bits_worst(1) - classic_frame_bits_worst(0)) * 1000;
+  CHECK(counted.buses[0].busy_ns - base.buses[0].busy_ns == sync_byte);
+  // The default plan: set-points with the counter (RPDO1 FD 6 -> 7 bytes: 10 more data-phase bits,
+  // 2 us at 5 Mbit/s), and the SYNC with it even where the plan's flag says nothing.
+  PandaBusConfig mirrored = panda_default_config();
+  CHECK(mirrored.sync_counter);
+  CHECK(mirrored.joints[0].drive.sync_counter_overflow == panda_sync_counter_overflow);
+  mirrored.sync_counter = false;
+  const auto m = compute_plan(mirrored);
+  CHECK(m.buses[0].busy_ns - base.buses[0].busy_ns == sync_byte + 4 * 2'000);
+  CHECK(m.buses[1].busy_ns - base.buses[1].busy_ns == sync_byte + 3 * 2'000);
+  // MIT plans carry neither.
+  const PandaBusConfig mit = make_panda_config(2, false, Protocol::mit);
+  CHECK_FALSE(mit.sync_counter);
+  CHECK(mit.joints[0].drive.sync_counter_overflow == 0);
 }
 
 TEST_CASE("the drives' heartbeats (0x1017) count: 1.3 and 1.0 points on the default plan at 1 kHz") {

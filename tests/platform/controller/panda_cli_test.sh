@@ -7,7 +7,8 @@ set -u
 bin="$1"
 out=/tmp/loom-panda-cli.$$
 "$bin" --help >"$out" 2>&1 || { echo "FAIL: --help exited non-zero"; cat "$out"; exit 1; }
-for opt in --bus --virtual --targets --targets-file --base --speed --duration --period-us --json --set; do
+for opt in --bus --virtual --targets --targets-file --base --speed --duration --period-us --json --set \
+  --no-sync-counter; do
   grep -q -- "$opt" "$out" || { echo "FAIL: --help lacks $opt"; exit 1; }
 done
 "$bin" --no-rt --bus loomnosuch0,loomnosuch1 >"$out" 2>&1
@@ -16,6 +17,10 @@ rc=$?
 grep -q "cannot open CAN interface loomnosuch0" "$out" || { echo "FAIL: no interface name in the error"; cat "$out"; exit 1; }
 grep -q "scripts/vcan" "$out" || { echo "FAIL: no scripts/vcan hint"; cat "$out"; exit 1; }
 grep -q "plan fits" "$out" || { echo "FAIL: the bus plan was not printed first"; cat "$out"; exit 1; }
+grep -q "panda_joint1 .* frames: 7 B FD" "$out" || { echo "FAIL: set-points without the SYNC counter by default"; cat "$out"; exit 1; }
+# --no-sync-counter: plain CiA 402 set-points (6-byte RPDO1), for drives without object 0x2F00.
+"$bin" --no-rt --no-sync-counter --bus loomnosuch0,loomnosuch1 >"$out" 2>&1
+grep -q "panda_joint1 .* frames: 6 B FD" "$out" || { echo "FAIL: --no-sync-counter kept the counter"; cat "$out"; exit 1; }
 "$bin" --no-rt --targets no-such-cubby >"$out" 2>&1
 rc=$?
 [ $rc -eq 2 ] || { echo "FAIL: unknown cubby exited $rc, expected 2"; exit 1; }

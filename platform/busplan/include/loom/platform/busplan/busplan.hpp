@@ -162,8 +162,8 @@ constexpr std::uint64_t heartbeat_ns_per_cycle(std::uint16_t heartbeat_ms, std::
 }
 
 /// Load of every bus for one cycle of `cfg`: every joint's command and feedback
-/// frames plus one SYNC (classic, 0 or 1 byte) on each bus that has a CiA 402
-/// joint, plus the CiA 402 drives' heartbeats (0x1017) averaged over the cycle.
+/// frames plus one SYNC (classic; 1 byte with the counter: cfg.sync_counter, or a joint on
+/// that bus whose set-points carry it) on each bus that has a CiA 402 joint, plus the CiA 402 drives' heartbeats (0x1017) averaged over the cycle.
 /// Refuses (status over_limit) if any bus exceeds `limit`.
 template <std::size_t J, std::size_t B>
 constexpr Plan<B> compute_plan(const RobotBusConfig<J, B>& cfg, Scalar limit = default_utilization_limit) {
@@ -179,7 +179,7 @@ constexpr Plan<B> compute_plan(const RobotBusConfig<J, B>& cfg, Scalar limit = d
     p.status = PlanStatus::invalid_cycle;
     return p;
   }
-  std::array<bool, B> has_sync{};
+  std::array<bool, B> has_sync{}, sync_counted{};
   for (std::size_t b = 0; b < cfg.bus_count; ++b) {
     p.buses[b].bus = cfg.buses[b];
     if (cfg.buses[b].bitrate == 0 || (cfg.buses[b].fd && cfg.buses[b].data_bitrate == 0)) {
@@ -210,6 +210,7 @@ constexpr Plan<B> compute_plan(const RobotBusConfig<J, B>& cfg, Scalar limit = d
     ++load.joints;
     if (joint.protocol == Protocol::cia402) {
       has_sync[joint.bus] = true;
+      if (cia402::mirrors_sync_counter(joint.drive)) sync_counted[joint.bus] = true;
       if (joint.drive.heartbeat_ms > 0) {
         ++load.heartbeat_producers;
         load.heartbeat_ns += heartbeat_ns_per_cycle(joint.drive.heartbeat_ms, cfg.cycle_ns, load.bus);
@@ -221,7 +222,8 @@ constexpr Plan<B> compute_plan(const RobotBusConfig<J, B>& cfg, Scalar limit = d
     BusLoad& load = p.buses[b];
     if (has_sync[b]) {
       load.busy_ns += frame_time_ns(
-          FrameSpec{static_cast<std::uint8_t>(cfg.sync_counter ? 1 : 0), false, false}, load.bus);
+          FrameSpec{static_cast<std::uint8_t>(cfg.sync_counter || sync_counted[b] ? 1 : 0), false, false},
+          load.bus);
       ++load.frames_per_cycle;
     }
     load.peak_cycle_ns += load.busy_ns;  // (the heartbeat frames were added to it above)

@@ -306,6 +306,11 @@ class EventQueue {
 /// The Panda's limits (robots/panda model.hpp, Franka docs) for the supervisor.
 supervisor::JointLimits<joint_count> panda_joint_limits();
 
+/// The SYNC counter overflow (0x1019) the controller's SYNC runs with: the drives' set-point
+/// counter where their RPDO1 carries it (cia402::DriveConfig::sync_counter_overflow), else 240
+/// with the plan's sync_counter, else 0 (SYNC without counter).
+std::uint8_t sync_counter_overflow_of(const BusConfig& config);
+
 class PandaController {
  public:
   /// `buses[i]` carries the bus called config.buses[i]; the buses and `model`
