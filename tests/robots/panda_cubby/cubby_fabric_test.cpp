@@ -448,3 +448,26 @@ TEST_CASE("10,000 cubby fabric evaluations allocate nothing") {
   CHECK(window.allocations() == 0);
 }
 #endif
+
+TEST_CASE("the generator's margin covers the catch-up after missing set-points: 4 periods at 1 kHz, 1 at 100 Hz") {
+  // A drive bridging n missing set-points at its last velocity, then reaching the next one in one
+  // period: simulated on a joint accelerating at the generator's limit, the catch-up velocity is
+  // v + a T n (n + 1) / 2 (exact for a constant acceleration), the bound the margin is built on.
+  for (const double T : {1e-3, 1e-2}) {
+    for (int n = 1; n <= 5; ++n) {
+      const double a = 0.9 * panda::PandaModel::qdd_max_rad_s2[5];
+      auto p = [&](int k) { return 0.5 * a * (k * T) * (k * T); };  // targets, one per period
+      const int k = 100;                                              // the last set-point received
+      const double v_last = (p(k) - p(k - 1)) / T;
+      const double extrapolated = p(k) + n * v_last * T;
+      const double catch_up = (p(k + n + 1) - extrapolated) / T;
+      const double v_next = (p(k + n + 1) - p(k + n)) / T;
+      CHECK(catch_up == doctest::Approx(v_next + a * T * n * (n + 1) / 2).epsilon(1e-9));
+    }
+  }
+  CHECK(panda::bridged_periods_within_limits(panda::default_motion_limit_fraction, 1e-3) == 4);
+  CHECK(panda::bridged_periods_within_limits(panda::default_motion_limit_fraction, 1e-2) == 1);
+  CHECK(panda::bridged_periods_within_limits(1.0, 1e-3) == 0);  // no margin, no gap covered
+  // Joints 6 and 7 bind (20 rad/s^2 at 2.61 rad/s): at n = 4, 2.349 + 0.18 <= 2.61; at n = 5, 2.619.
+  CHECK(0.9 * 2.61 + 0.9 * 20 * 1e-3 * 15 > 2.61);
+}

@@ -74,7 +74,7 @@ struct ControllerOptions {
   std::uint64_t target_time_limit_ns = 20'000'000'000ull;
   /// Fraction of the Panda's velocity/acceleration/jerk limits the motion generator uses;
   /// the supervisor enforces the full limits, so this is the margin between them.
-  Scalar motion_limit_fraction = Scalar(0.9);
+  Scalar motion_limit_fraction = Scalar(panda::default_motion_limit_fraction);
   /// Each drive must send its boot-up message within this time after the NMT reset communication
   /// (the reasoning behind 300 ms is at canopen::boot_up_timeout_ns) ...
   std::uint64_t boot_timeout_ns = canopen::boot_up_timeout_ns;

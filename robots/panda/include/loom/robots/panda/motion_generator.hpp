@@ -30,6 +30,34 @@ struct MotionLimits {
   }
 };
 
+/// The room the generator's limits leave for missing set-points. A CSP drive bridges a
+/// set-point it lacks (lost, or dropped as late or out of order) by going on at its last
+/// set-point velocity; after n missing periods of T the next set-point is reached in one period
+/// at up to v + a T n (n + 1) / 2, v and a the trajectory's velocity and acceleration (the sum of
+/// the velocity changes over the n periods it went on unchanged). With the generator at a fraction
+/// f of the Panda's limits, that stays within the Panda's velocity limit while, for every joint,
+///   f qd_max + f qdd_max T n (n + 1) / 2 <= qd_max.
+/// Returns the largest such n, up to `most` (0: not even one missing set-point is covered).
+constexpr int bridged_periods_within_limits(double fraction, double period_s, int most = 100) {
+  int n = 0;
+  for (int k = 1; k <= most; ++k) {
+    bool within = true;
+    for (int j = 0; j < dof; ++j)
+      within = within && fraction * PandaModel::qd_max_rad_s[j] +
+                                 fraction * PandaModel::qdd_max_rad_s2[j] * period_s * k * (k + 1) / 2 <=
+                             PandaModel::qd_max_rad_s[j];
+    if (!within) break;
+    n = k;
+  }
+  return n;
+}
+/// The generator's default fraction of the Panda's limits.
+inline constexpr double default_motion_limit_fraction = 0.9;
+// At 1 kHz the default covers every gap a drive bridges before its RPDO watchdog stops it (3
+// periods; sim/drives): the worst joints (6, 7: 20 rad/s^2 at 2.61 rad/s) need 0.9 * 20 * 1e-3 * 6
+// = 0.108 rad/s of the 0.261 left. At 100 Hz (the period over user-mode Linux) it covers one.
+static_assert(bridged_periods_within_limits(default_motion_limit_fraction, 1e-3) >= 3);
+
 /// Why a step's output was limited (bit set), for the summary.
 enum LimitFlags : unsigned {
   limited_none = 0,
@@ -43,7 +71,8 @@ enum LimitFlags : unsigned {
 
 class CubbyMotionGenerator {
  public:
-  explicit CubbyMotionGenerator(const CubbyFabricModel& model, Scalar limit_fraction = Scalar(0.9))
+  explicit CubbyMotionGenerator(const CubbyFabricModel& model,
+                                Scalar limit_fraction = Scalar(default_motion_limit_fraction))
       : model_(&model), limits_(MotionLimits::panda(limit_fraction)) {}
   CubbyMotionGenerator(const CubbyFabricModel& model, const MotionLimits& limits)
       : model_(&model), limits_(limits) {}
