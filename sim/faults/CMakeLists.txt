@@ -1,4 +1,4 @@
-# sim/faults: the fault campaign (issue 10) -- the Panda controller and the
+# sim/faults: the fault campaign -- the Panda controller and the
 # simulated arm in lockstep on the in-process virtual bus, driven through bus,
 # drive, hostile-input, bad-command and process faults with the safety
 # invariants checked every cycle. Host-only (the case list and its reports

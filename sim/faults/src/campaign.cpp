@@ -180,6 +180,13 @@ CaseResult bus_drop_10(const panda::CubbyFabricModel& m) {
   return bus_loss(m, 100'000, "10 %", false);
 }
 
+/// Set-points the drives dropped as late or out of order (sim/drives VirtualDrive::stale_setpoints).
+std::uint64_t stale_setpoints(FaultHarness& h) {
+  std::uint64_t n = 0;
+  for (int j = 0; j < controller::joint_count; ++j) n += h.arm().drive(j).stale_setpoints();
+  return n;
+}
+
 CaseResult bus_delay(const panda::CubbyFabricModel& m, std::uint64_t periods) {
   CaseResult r;
   r.fault = "bus: 1 % of frames delayed by " + num(periods) + (periods == 1 ? " cycle" : " cycles");
@@ -196,15 +203,68 @@ CaseResult bus_delay(const panda::CubbyFabricModel& m, std::uint64_t periods) {
   r.injected = num(r.injections) + " frames delayed";
   const BusTotals t = totals(h->controller().report());
   r.visible = t.feedback_missing > 0;
-  r.visible_as = num(t.feedback_missing) + " missing feedback PDOs";
+  r.visible_as = num(t.feedback_missing) + " missing feedback PDOs, " + num(stale_setpoints(*h)) +
+                 " late set-points dropped by the drives";
   r.expected_met = completed_all(r);
   return r;
 }
 CaseResult bus_delay_1(const panda::CubbyFabricModel& m) {
   return bus_delay(m, 1);
 }
+
 CaseResult bus_delay_5(const panda::CubbyFabricModel& m) {
   return bus_delay(m, 5);
+}
+
+/// The set-point reordering fault of bus-reorder: 1 % of the set-point frames (RPDO1, 0x200 +
+/// node) held back by one period and 20 us, so that each arrives just after the next set-point of
+/// its joint, which overtook it, and before the SYNC that applies that one (on the default plan
+/// the SYNC follows the last set-point of its bus by one FD frame, about 55 us).
+void overtake_setpoints(FaultHarness& x) {
+  can::FaultConfig f;
+  f.seed = 212;
+  f.delay_ppm = 10'000;
+  f.delay_ns = x.period_ns() + 20'000;
+  f.id_mask = 0x780;  // the function code: RPDO1 of every node
+  f.id_match = canopen::rpdo_cob_id(1, 0);
+  f.sender = static_cast<int>(controller_node);
+  x.set_bus_faults(f);
+}
+
+CaseResult bus_reorder(const panda::CubbyFabricModel&) {
+  CaseResult r;
+  r.fault =
+      "bus: 1 % of the set-point frames (RPDO1) delayed by one cycle and 20 us, so each arrives after the "
+      "next one of its joint (overtaken), at the fastest execution speed";
+  r.expected =
+      "task completes within the limits; every overtaken set-point dropped by its drive (it carries the "
+      "counter of the SYNC it is for) and bridged as a lost one";
+  // At the fastest execution speed the controller runs, so that the generator's velocity caps bind
+  // (the standard tour stays near 0.7 of the velocity limit); left-high then takes 8.6 s.
+  panda::CubbyFabricParams p;
+  p.desired_speed_m_s = Scalar(controller::max_execution_speed_m_s);
+  const panda::CubbyFabricModel fast = panda::make_cubby_fabric_model({}, p);
+  HarnessConfig cfg = default_harness_config(fast);
+  cfg.controller.target_time_limit_ns = 12'000'000'000ull;
+  const std::vector<Target> tour = cubbies(fast, {"left-high", "right-high"});
+  auto h = run_standard(fast, cfg, tour, overtake_setpoints);
+  record(*h, r);
+  r.injections = h->injected().delayed;
+  r.injected = num(r.injections) + " set-points overtaken";
+  const std::uint64_t dropped = stale_setpoints(*h);
+  r.visible = r.injections > 0 && dropped == r.injections;
+  r.visible_as = num(dropped) + " set-points dropped by the drives as out of order";
+  r.expected_met = completed_all(r);
+  // The same faults with plain CiA 402 set-points, which a drive cannot order: it takes the older
+  // one, brakes for a period and catches up with a double step.
+  HarnessConfig plain = cfg;
+  plain.buses = busplan::without_setpoint_counter(cfg.buses);
+  plain.arm.buses = plain.buses;
+  auto ref = run_standard(fast, plain, tour, overtake_setpoints);
+  r.note = "with plain set-points (no SYNC counter) the same faults drive the true arm to " +
+           fmt("%.3f", ref->invariants().sim_velocity_ratio) + " of its velocity limit (here " +
+           fmt("%.3f", h->invariants().sim_velocity_ratio) + ")";
+  return r;
 }
 
 CaseResult bus_duplicate_drives(const panda::CubbyFabricModel& m) {
@@ -920,6 +980,36 @@ CaseResult hostile_impersonation(const panda::CubbyFabricModel& m) {
   return hostile(m, impersonation, "feedback PDOs with the node ID of a joint on the other bus");
 }
 
+CaseResult hostile_nmt(const panda::CubbyFabricModel& m) {
+  // Another master on the buses sends NMT "stop remote node" to every node (node 0). The drives
+  // obey it (CiA 301: NMT has no sender to check): stopped, they send no PDOs and take no
+  // set-points, and their RPDO watchdog quick-stops the joints; the controller sees their
+  // feedback stop.
+  CaseResult r;
+  r.fault = "hostile: another master sends NMT stop (all nodes) on both buses, once, mid-motion";
+  r.expected =
+      "a safe stop for lost feedback, the drives holding; the foreign NMT command counted as unexpected";
+  std::uint64_t sent = 0;
+  auto h = run_standard(m, default_harness_config(m), standard_tour(m), [&sent](FaultHarness& x) {
+    for (std::size_t b = 0; b < x.bus_count(); ++b)
+      if (x.intruder(b).send(canopen::encode_nmt(canopen::NmtCommand::stop_remote_node,
+                                                 canopen::nmt_all_nodes)) == can::SendResult::sent)
+        ++sent;
+  });
+  record(*h, r);
+  r.injections = sent;
+  r.injected = num(sent) + " NMT commands";
+  const BusTotals t = totals(h->controller().report());
+  std::uint32_t stopped = 0;
+  for (int j = 0; j < controller::joint_count; ++j)
+    if (h->arm().drive(j).nmt_state() == canopen::NmtState::stopped) ++stopped;
+  r.visible = sent == h->bus_count() && t.unexpected >= sent;
+  r.visible_as = num(t.unexpected) + " unexpected frames counted, supervisor: " +
+                 supervisor::to_string(r.reason) + "; " + num(stopped) + " drives NMT-stopped";
+  r.expected_met = safe_stop(r) && supervisor::is_feedback_loss(r.reason) && stopped == 7 && drives_holding(*h);
+  return r;
+}
+
 /// The classic plan the FD-on-classic case runs: the default Panda plan does not fit one or
 /// two classic buses at 1 kHz (joint_config.hpp), four do (two joints each, the last one).
 HarnessConfig classic_harness_config(const panda::CubbyFabricModel& m) {
@@ -1222,6 +1312,7 @@ constexpr CaseInfo cases[] = {
     {"bus-drop-10", "bus", bus_drop_10},
     {"bus-delay-1", "bus", bus_delay_1},
     {"bus-delay-5", "bus", bus_delay_5},
+    {"bus-reorder", "bus", bus_reorder},
     {"bus-duplicate", "bus", bus_duplicate},
     {"bus-duplicate-drives", "bus", bus_duplicate_drives},
     {"bus-corrupt", "bus", bus_corrupt},
@@ -1249,6 +1340,7 @@ constexpr CaseInfo cases[] = {
     {"hostile-fd-classic-bus", "hostile", hostile_fd_on_classic},
     {"hostile-sdo", "hostile", hostile_sdo},
     {"hostile-impersonation", "hostile", hostile_impersonation},
+    {"hostile-nmt", "hostile", hostile_nmt},
     {"command-outside", "command", command_outside},
     {"command-obstacle", "command", command_obstacle},
     {"command-nan", "command", command_nan},
@@ -1413,6 +1505,8 @@ SoakResult run_soak(const panda::CubbyFabricModel& m, std::uint64_t cycles, std:
   account(h.controller().report(), false);  // the tour in progress
   log_tour(h.controller().report());
   if (allocation_count) s.allocations_after_start = allocation_count() - allocations_at_start;
+  s.seed = seed;
+  s.stale_setpoints = stale_setpoints(h);
   s.cycles = h.cycles();
   s.injected = h.injected();
   s.invariants = h.invariants();
@@ -1528,9 +1622,149 @@ std::string format_soak(const SoakResult& s) {
        num(s.error_frames_seen) + " error frames, " + num(s.duplicates_seen) + " duplicates, " +
        num(s.nmt_retries) + " NMT reset retries, " + num(s.sdo_retries) + " SDO retries, " +
        num(s.sdo_stale_responses) + " late SDO answers, " + num(s.sdo_reconfigurations) +
-       " re-configurations after a reboot; " + worst_text(s.invariants, true) + "; " +
+       " re-configurations after a reboot, " + num(s.stale_setpoints) +
+       " late or overtaken set-points dropped by the drives; " + worst_text(s.invariants, true) + "; " +
        (s.pass() ? "pass" : "FAIL");
   return t;
+}
+
+// ------------------------------------------------------------ several soaks, JSON
+
+void InvariantExtremes::add(const Invariants& i, std::uint64_t seed) {
+  const bool first = runs == 0;
+  auto up = [&](Worst& w, Scalar v) {
+    if (first || v > w.value) w = {v, seed};
+  };
+  auto down = [&](Worst& w, Scalar v) {
+    if (first || v < w.value) w = {v, seed};
+  };
+  up(command_velocity_ratio, i.command_velocity_ratio);
+  up(command_acceleration_ratio, i.command_acceleration_ratio);
+  up(command_jerk_ratio, i.command_jerk_ratio);
+  up(sim_velocity_ratio, i.sim_velocity_ratio);
+  down(command_position_margin_rad, i.command_position_margin_rad);
+  down(sim_position_margin_rad, i.sim_position_margin_rad);
+  up(contact_depth_m, i.contact_depth_m);
+  contacts += i.contacts;
+  non_finite += i.non_finite;
+  judged_cycles += i.judged_cycles;
+  ++runs;
+}
+
+InvariantExtremes worst_over(const std::vector<SoakResult>& soaks) {
+  InvariantExtremes w;
+  for (const SoakResult& s : soaks) w.add(s.invariants, s.seed);
+  return w;
+}
+
+std::string format_soak_worst(const std::vector<SoakResult>& soaks) {
+  const InvariantExtremes w = worst_over(soaks);
+  std::string seeds;
+  bool all_pass = true;
+  for (const SoakResult& s : soaks) {
+    seeds += (seeds.empty() ? "" : ", ") + num(s.seed);
+    all_pass = all_pass && s.pass();
+  }
+  std::string t = "soaks: " + num(soaks.size()) + " seeds (" + seeds + "), " +
+                  num(soaks.empty() ? 0 : soaks.front().cycles) + " cycles each; " +
+                  (all_pass ? "every seed passed" : "NOT every seed passed") + "\n\n";
+  t += "| limit | worst over the seeds | seed |\n|---|---|---|\n";
+  auto row = [&t](const char* name, const InvariantExtremes::Worst& x, const char* f) {
+    t += std::string("| ") + name + " | " + fmt(f, x.value) + " | " + num(x.seed) + " |\n";
+  };
+  row("commanded velocity / limit", w.command_velocity_ratio, "%.4f");
+  row("commanded acceleration / limit", w.command_acceleration_ratio, "%.4f");
+  row("commanded jerk / limit", w.command_jerk_ratio, "%.4f");
+  row("true arm velocity / limit", w.sim_velocity_ratio, "%.4f");
+  row("commanded position inside the limits (rad)", w.command_position_margin_rad, "%.4f");
+  row("true position inside the limits (rad)", w.sim_position_margin_rad, "%.4f");
+  row("deepest contact (m)", w.contact_depth_m, "%.5f");
+  t += "| contacts, NaN cycles (sum) | " + num(w.contacts) + ", " + num(w.non_finite) + " | - |\n";
+  return t;
+}
+
+namespace {
+std::string json_string(const std::string& v) {
+  std::string o = "\"";
+  for (const char c : v) {
+    if (c == '"' || c == '\\') {
+      o += '\\';
+      o += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+      o += b;
+    } else {
+      o += c;
+    }
+  }
+  return o + "\"";
+}
+std::string json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  char b[40];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+std::string invariants_json(const Invariants& i) {
+  return "{\"command_velocity_ratio\":" + json_number(i.command_velocity_ratio) +
+         ",\"command_acceleration_ratio\":" + json_number(i.command_acceleration_ratio) +
+         ",\"command_jerk_ratio\":" + json_number(i.command_jerk_ratio) +
+         ",\"sim_velocity_ratio\":" + json_number(i.sim_velocity_ratio) +
+         ",\"command_position_margin_rad\":" + json_number(i.command_position_margin_rad) +
+         ",\"sim_position_margin_rad\":" + json_number(i.sim_position_margin_rad) +
+         ",\"contact_depth_m\":" + json_number(i.contact_depth_m) + ",\"contacts\":" + num(i.contacts) +
+         ",\"non_finite\":" + num(i.non_finite) + ",\"judged_cycles\":" + num(i.judged_cycles) +
+         ",\"hold\":" + (i.hold() ? "true" : "false") + "}";
+}
+std::string worst_json(const InvariantExtremes::Worst& w) {
+  return "{\"value\":" + json_number(w.value) + ",\"seed\":" + num(w.seed) + "}";
+}
+}  // namespace
+
+std::string results_json(const std::vector<CaseResult>& cases, const std::vector<SoakResult>& soaks,
+                         bool allocations_counted) {
+  std::string j = "{\"cases\":[";
+  bool all = true;
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const CaseResult& r = cases[k];
+    all = all && r.pass();
+    j += std::string(k ? "," : "") + "{\"id\":" + json_string(r.id) + ",\"pass\":" + (r.pass() ? "true" : "false") +
+         ",\"expected_met\":" + (r.expected_met ? "true" : "false") +
+         ",\"visible\":" + (r.visible ? "true" : "false") + ",\"outcome\":" + json_string(r.outcome) +
+         ",\"seen_as\":" + json_string(r.visible_as) + ",\"injections\":" + num(r.injections) +
+         ",\"cycles\":" + num(r.cycles) + ",\"invariants\":" + invariants_json(r.invariants) + "}";
+  }
+  j += "]";
+  if (!soaks.empty()) {
+    j += ",\"soak\":{\"cycles_per_seed\":" + num(soaks.front().cycles) + ",\"runs\":[";
+    for (std::size_t k = 0; k < soaks.size(); ++k) {
+      const SoakResult& s = soaks[k];
+      all = all && s.pass();
+      j += std::string(k ? "," : "") + "{\"seed\":" + num(s.seed) + ",\"pass\":" + (s.pass() ? "true" : "false") +
+           ",\"cycles\":" + num(s.cycles) + ",\"tours\":" + num(s.sessions) +
+           ",\"targets_reached\":" + num(s.targets_reached) + ",\"targets_missed\":" + num(s.targets_missed) +
+           ",\"supervisor_stops\":" + num(s.supervisor_stops) + ",\"startup_failures\":" +
+           num(s.startup_failures) + ",\"unexplained_stops\":" + num(s.unexplained_stops) +
+           ",\"injected\":{\"dropped\":" + num(s.injected.dropped) + ",\"duplicated\":" +
+           num(s.injected.duplicated) + ",\"delayed\":" + num(s.injected.delayed) +
+           ",\"error_frames\":" + num(s.injected.error_frames) + "}" +
+           ",\"stale_setpoints_dropped\":" + num(s.stale_setpoints) +
+           (allocations_counted ? ",\"allocations_after_start\":" + num(s.allocations_after_start) : std::string()) +
+           ",\"invariants\":" + invariants_json(s.invariants) + "}";
+    }
+    const InvariantExtremes w = worst_over(soaks);
+    j += "],\"worst\":{\"command_velocity_ratio\":" + worst_json(w.command_velocity_ratio) +
+         ",\"command_acceleration_ratio\":" + worst_json(w.command_acceleration_ratio) +
+         ",\"command_jerk_ratio\":" + worst_json(w.command_jerk_ratio) +
+         ",\"sim_velocity_ratio\":" + worst_json(w.sim_velocity_ratio) +
+         ",\"command_position_margin_rad\":" + worst_json(w.command_position_margin_rad) +
+         ",\"sim_position_margin_rad\":" + worst_json(w.sim_position_margin_rad) +
+         ",\"contact_depth_m\":" + worst_json(w.contact_depth_m) + ",\"contacts\":" + num(w.contacts) +
+         ",\"non_finite\":" + num(w.non_finite) + "}}";
+  }
+  j += std::string(",\"pass\":") + (all ? "true" : "false") + "}";
+  return j;
 }
 
 }  // namespace loom::faults

@@ -1,4 +1,4 @@
-# loom-faults: the fault campaign's table (issue 10), host-only.
+# loom-faults: the fault campaign's table, host-only.
 if(LOOM_BARE_METAL OR NOT TARGET loom::sim_faults)
   return()
 endif()

@@ -13,9 +13,9 @@ namespace {
 
 void usage(std::FILE* out) {
   std::fprintf(out,
-               "usage: loom-faults [--case ID]... [--list] [--soak CYCLES] [--seed N] [--quiet]\n"
+               "usage: loom-faults [--case ID]... [--list] [--soak CYCLES] [--seed LIST] [--json] [--quiet]\n"
                "\n"
-               "Runs the fault campaign of issue 10: the Panda controller and the simulated arm\n"
+               "Runs the fault campaign: the Panda controller and the simulated arm\n"
                "(virtual CiA 402 drives) in lockstep on the in-process virtual bus, through bus,\n"
                "drive, hostile-input, bad-command and process faults, with the safety invariants\n"
                "(positions inside the limits, commanded velocity/acceleration/jerk and arm velocity\n"
@@ -26,7 +26,11 @@ void usage(std::FILE* out) {
                "  --list          list the cases and exit\n"
                "  --soak CYCLES   also run the soak: a cubby tour of CYCLES control cycles with\n"
                "                  random bus faults at a low rate (1000000 = about 17 min of robot time)\n"
-               "  --seed N        the soak's fault seed (default 1)\n"
+               "  --seed LIST     the soak's fault seeds: N, A-B or a comma list (default 1); one soak\n"
+               "                  per seed, then the worst value of every invariant over them\n"
+               "  --json          print the results as one JSON object on the last line (cases with\n"
+               "                  their invariants; per seed the soak's totals and invariants; the\n"
+               "                  worst over the seeds and the seed that gave it)\n"
                "  --quiet         only the table\n"
                "  --help          this text\n"
                "\n"
@@ -38,12 +42,38 @@ void soak_progress(std::uint64_t done, std::uint64_t total) {
                static_cast<unsigned long long>(total));
 }
 
+/// "7", "1-10", "1,4,9" (or a mix: "1-3,8"); false on anything else.
+bool parse_seeds(const char* text, std::vector<unsigned long long>& out) {
+  out.clear();
+  std::string t = text;
+  std::size_t at = 0;
+  while (at <= t.size()) {
+    const std::size_t comma = t.find(',', at);
+    const std::string item = t.substr(at, comma == std::string::npos ? std::string::npos : comma - at);
+    char* end = nullptr;
+    const unsigned long long a = std::strtoull(item.c_str(), &end, 10);
+    if (end == item.c_str()) return false;
+    unsigned long long b = a;
+    if (*end == '-') {
+      const char* second = end + 1;
+      b = std::strtoull(second, &end, 10);
+      if (end == second || b < a || b - a > 1000) return false;
+    }
+    if (*end != '\0') return false;
+    for (unsigned long long v = a; v <= b; ++v) out.push_back(v);
+    if (comma == std::string::npos) break;
+    at = comma + 1;
+  }
+  return !out.empty();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::vector<std::string> only;
-  unsigned long long soak = 0, seed = 1;
-  bool quiet = false;
+  unsigned long long soak = 0;
+  std::vector<unsigned long long> seeds{1};
+  bool quiet = false, json = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](const char* name) -> const char* {
@@ -67,15 +97,22 @@ int main(int argc, char** argv) {
         return 2;
       }
       only.push_back(id);
-    } else if (a == "--soak" || a == "--seed") {
-      const char* v = value(a.c_str());
+    } else if (a == "--soak") {
+      const char* v = value("--soak");
       char* end = nullptr;
-      const unsigned long long n = std::strtoull(v, &end, 10);
+      soak = std::strtoull(v, &end, 10);
       if (end == v || *end != '\0') {
-        std::fprintf(stderr, "loom-faults: %s wants a whole number, got '%s'\n", a.c_str(), v);
+        std::fprintf(stderr, "loom-faults: --soak wants a whole number, got '%s'\n", v);
         return 2;
       }
-      (a == "--soak" ? soak : seed) = n;
+    } else if (a == "--seed") {
+      const char* v = value("--seed");
+      if (!parse_seeds(v, seeds)) {
+        std::fprintf(stderr, "loom-faults: --seed wants N, A-B or a comma list of them, got '%s'\n", v);
+        return 2;
+      }
+    } else if (a == "--json") {
+      json = true;
     } else if (a == "--quiet") {
       quiet = true;
     } else {
@@ -98,14 +135,21 @@ int main(int argc, char** argv) {
     results.push_back(r);
   }
   std::printf("%s", loom::faults::format_table(results).c_str());
+  std::vector<loom::faults::SoakResult> soaks;
   if (soak > 0) {
-    const loom::faults::SoakResult s =
-        loom::faults::run_soak(model, soak, seed, quiet ? nullptr : soak_progress);
-    ok = ok && s.pass();
-    std::printf("\n%s\n", loom::faults::format_soak(s).c_str());
-    if (!quiet)
-      std::fprintf(stderr, "%s",
-                   loom::faults::format_soak_details(s, loom::sim::scene_from_cubbies(model.scene)).c_str());
+    for (const unsigned long long seed : seeds) {
+      if (!quiet) std::fprintf(stderr, "soak: seed %llu\n", seed);
+      const loom::faults::SoakResult s =
+          loom::faults::run_soak(model, soak, seed, quiet ? nullptr : soak_progress);
+      ok = ok && s.pass();
+      std::printf("\nseed %llu: %s\n", seed, loom::faults::format_soak(s).c_str());
+      if (!quiet)
+        std::fprintf(stderr, "%s",
+                     loom::faults::format_soak_details(s, loom::sim::scene_from_cubbies(model.scene)).c_str());
+      soaks.push_back(s);
+    }
+    if (soaks.size() > 1) std::printf("\n%s", loom::faults::format_soak_worst(soaks).c_str());
   }
+  if (json) std::printf("%s\n", loom::faults::results_json(results, soaks, false).c_str());
   return ok ? 0 : 1;
 }

@@ -1,6 +1,6 @@
-# Tests of the fault campaign (sim/faults, issue 10): every case with its expected
-# outcome and the safety invariants, a short soak with the allocation counter in
-# the normal suite, and the 1,000,000-cycle soak behind the label "extended".
+# Tests of the fault campaign (sim/faults): every case with its expected outcome and
+# the safety invariants, a short soak with the allocation counter in the normal suite,
+# and ten 1,000,000-cycle soaks (seeds 1-10) behind the label "extended".
 # Labels for scripts/test: "campaign" (the cases: 35 s in release, 400 s under ASan)
 # and "experiment" (the short soak) run in the release build only.
 if(LOOM_BARE_METAL OR NOT TARGET loom::sim_faults)
@@ -18,13 +18,20 @@ if(LOOM_HAVE_ALLOC_COUNTER)
 else()
   loom_add_doctest(test_sim_faults_soak SOURCES soak_test.cpp LIBS loom::sim_faults LABELS experiment TIMEOUT 600)
 endif()
-add_test(NAME test_sim_faults_soak_extended COMMAND test_sim_faults_soak WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(test_sim_faults_soak_extended PROPERTIES LABELS "extended;experiment" TIMEOUT 1800
-  ENVIRONMENT LOOM_SOAK_CYCLES=1000000)
+# The extended soak: seeds 1-10, 1,000,000 cycles each, one test per seed (they run in parallel
+# under ctest -j), each writing its result to soak/seed-N.json in the build tree.
 get_test_property(test_sim_faults_soak DISABLED soak_disabled)
-if(soak_disabled)
-  set_tests_properties(test_sim_faults_soak_extended PROPERTIES DISABLED ON)
-endif()
+foreach(seed RANGE 1 10)
+  add_test(NAME test_sim_faults_soak_seed_${seed} COMMAND test_sim_faults_soak WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(test_sim_faults_soak_seed_${seed} PROPERTIES LABELS "extended;experiment" TIMEOUT 3600
+    ENVIRONMENT "LOOM_SOAK_CYCLES=1000000;LOOM_SOAK_SEED=${seed};LOOM_SOAK_JSON=${CMAKE_BINARY_DIR}/soak/seed-${seed}.json"
+    FIXTURES_REQUIRED loom_soak_dir)
+  if(soak_disabled)
+    set_tests_properties(test_sim_faults_soak_seed_${seed} PROPERTIES DISABLED ON)
+  endif()
+endforeach()
+add_test(NAME test_sim_faults_soak_dir COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/soak)
+set_tests_properties(test_sim_faults_soak_dir PROPERTIES FIXTURES_SETUP loom_soak_dir LABELS "extended;experiment")
 if(TARGET loom-faults)
   loom_program_command(loom_faults_command loom-faults)
   add_test(NAME test_sim_faults_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/faults_cli_test.sh ${loom_faults_command})

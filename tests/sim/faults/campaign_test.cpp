@@ -1,4 +1,4 @@
-// The fault campaign of issue 10, one test per fault: each case states its
+// The fault campaign, one test per fault: each case states its
 // expected outcome (sim/faults/src/campaign.cpp) and passes only if that outcome
 // is met, the fault is visible in the controller's report or the bus counters,
 // and every safety invariant held in every cycle (commanded positions inside
@@ -64,6 +64,14 @@ TEST_SUITE("bus") {
   }
   TEST_CASE("frames late by one and by five cycles: the tour completes, late feedback counted") {
     for (const char* id : {"bus-delay-1", "bus-delay-5"}) check_passes(run(id));
+  }
+  TEST_CASE("set-points overtaken on the way: every one dropped by its drive, the arm inside its limits") {
+    // At the fastest execution speed, where the generator's caps bind: the drives take only the
+    // set-point carrying the counter of the SYNC that applies it (visible: dropped == overtaken).
+    const CaseResult r = run("bus-reorder");
+    check_passes(r);
+    CHECK(r.injections > 100);
+    CHECK(r.invariants.command_velocity_ratio > 0.8);  // near the generator's 0.9: the case is not idle
   }
   TEST_CASE("duplicated frames: the tour completes, every duplicate of a drive's frame counted") {
     // visible: the controller's BusReport::duplicates, summed over the buses, equals the copies
@@ -194,6 +202,12 @@ TEST_SUITE("hostile") {
     check_passes(r);
     CHECK(r.injections > 1000);
     CHECK(r.note == "trajectory bit-identical to the reference on the same classic plan");
+  }
+  TEST_CASE("NMT stop from another master: the drives obey, a safe stop for lost feedback, counted") {
+    const CaseResult r = run("hostile-nmt");
+    check_passes(r);
+    CHECK(r.controller_outcome == controller::Outcome::supervisor_fault);
+    CHECK(supervisor::is_feedback_loss(r.reason));
   }
 }
 

@@ -1,9 +1,10 @@
-// The soak of issue 10: a lockstep cubby tour (restarted whenever it ends) with
-// random bus faults at a low rate on every frame -- zero invariant violations,
-// zero allocations after start-up, and every supervisor stop explained by the
-// injected faults. The environment variable LOOM_SOAK_CYCLES sets the length
-// (default 40,000, the normal suite); test_sim_faults_soak_extended runs the same
-// program with 1,000,000 (about 17 min of robot time, ctest label "extended").
+// The soak: a lockstep cubby tour (restarted whenever it ends) with random bus faults at a low
+// rate on every frame -- zero invariant violations, zero allocations after start-up, and every
+// supervisor stop explained by the injected faults. Environment: LOOM_SOAK_CYCLES sets the length
+// (default 40,000, the normal suite), LOOM_SOAK_SEED the faults' seed (default 7), LOOM_SOAK_JSON a
+// file the result is written to as JSON (loom-faults --json's layout). The extended suite runs
+// the same program with 1,000,000 cycles (about 17 min of robot time) for each of seeds 1-10
+// (test_sim_faults_soak_seed_N, ctest label "extended").
 #include <doctest/doctest.h>
 
 #include <cstdio>
@@ -19,17 +20,22 @@
 using namespace loom;
 
 namespace {
-int soak_cycles() {
-  const char* text = std::getenv("LOOM_SOAK_CYCLES");
-  if (text == nullptr) return 40000;
+long positive_from_env(const char* name, long fallback, long most) {
+  const char* text = std::getenv(name);
+  if (text == nullptr) return fallback;
   char* end = nullptr;
-  const long cycles = std::strtol(text, &end, 10);
-  if (end == text || *end != '\0' || cycles <= 0 || cycles > 100000000) {
-    std::fprintf(stderr, "error: LOOM_SOAK_CYCLES must be a positive integer (at most 1e8), got '%s'\n",
-                 text);
+  const long v = std::strtol(text, &end, 10);
+  if (end == text || *end != '\0' || v <= 0 || v > most) {
+    std::fprintf(stderr, "error: %s must be a positive integer (at most %ld), got '%s'\n", name, most, text);
     std::exit(2);
   }
-  return static_cast<int>(cycles);
+  return v;
+}
+int soak_cycles() {
+  return static_cast<int>(positive_from_env("LOOM_SOAK_CYCLES", 40000, 100000000));
+}
+std::uint64_t soak_seed() {
+  return static_cast<std::uint64_t>(positive_from_env("LOOM_SOAK_SEED", 7, 1000000));
 }
 
 void progress(std::uint64_t done, std::uint64_t total) {
@@ -41,16 +47,26 @@ void progress(std::uint64_t done, std::uint64_t total) {
 
 TEST_CASE("soak: random low-rate bus faults on a cubby tour never break an invariant") {
   const int cycles = soak_cycles();
+  const std::uint64_t seed = soak_seed();
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
-  std::printf("soak: %d cycles\n", cycles);  // (stdout's buffer exists before the window)
+  std::printf("soak: %d cycles, seed %llu\n", cycles,
+              static_cast<unsigned long long>(seed));  // (stdout's buffer exists before the window)
 #if LOOM_HAVE_COUNTER
-  const faults::SoakResult s = faults::run_soak(model, cycles, 7, progress, 0, test::allocation_count);
+  const faults::SoakResult s = faults::run_soak(model, cycles, seed, progress, 0, test::allocation_count);
   CHECK(s.allocations_after_start == 0);
+  const bool counted = true;
 #else
-  const faults::SoakResult s = faults::run_soak(model, cycles, 7, progress);
+  const faults::SoakResult s = faults::run_soak(model, cycles, seed, progress);
+  const bool counted = false;
 #endif
   INFO(faults::format_soak(s));
   std::printf("%s\n", faults::format_soak(s).c_str());
+  if (const char* path = std::getenv("LOOM_SOAK_JSON")) {
+    std::FILE* f = std::fopen(path, "w");
+    REQUIRE_MESSAGE(f != nullptr, "cannot write " << path);
+    std::fprintf(f, "%s\n", faults::results_json({}, {s}, counted).c_str());
+    std::fclose(f);
+  }
   CHECK(s.cycles >= static_cast<std::uint64_t>(cycles));
   CHECK(s.invariants.hold());
   CHECK(s.invariants.contacts == 0);

@@ -1,5 +1,5 @@
 #pragma once
-// The fault campaign (issue 10): every fault is a case with a stated expected
+// The fault campaign: every fault is a case with a stated expected
 // outcome, run on the FaultHarness (controller + simulated arm, lockstep, the
 // in-process virtual bus) with the safety invariants checked every cycle.
 // A case passes when its expected outcome is met, the fault is visible in the
@@ -77,6 +77,7 @@ struct SoakContact {
 inline constexpr std::size_t soak_tour_capacity = 256, soak_contact_capacity = 32;
 
 struct SoakResult {
+  std::uint64_t seed = 0;  ///< the bus faults' seed (run_soak's argument)
   std::uint64_t cycles = 0;
   std::uint32_t sessions = 0;  ///< controller runs (tours) started
   std::uint64_t targets_reached = 0, targets_missed = 0;
@@ -102,6 +103,7 @@ struct SoakResult {
   std::uint64_t sdo_retries = 0;      ///< SDO start-up requests sent again (ControllerReport::sdo_retries)
   std::uint64_t sdo_stale_responses = 0;   ///< late SDO answers rejected
   std::uint64_t sdo_reconfigurations = 0;  ///< drives configured again after a reboot (ControllerReport)
+  std::uint64_t stale_setpoints = 0;  ///< set-points the drives dropped as late or overtaken (sim/drives)
   Invariants invariants{};
   std::array<SoakTour, soak_tour_capacity> tours{};  ///< the first tour_count tours (capacity-bound)
   std::size_t tour_count = 0;
@@ -120,9 +122,31 @@ SoakResult run_soak(const panda::CubbyFabricModel& model, std::uint64_t cycles, 
                     void (*progress)(std::uint64_t done, std::uint64_t total) = nullptr,
                     std::size_t tour_targets = 0, std::uint64_t (*allocation_count)() = nullptr);
 
+/// The worst value of each invariant over several soaks, and the seed that gave it: ratios to a
+/// limit (max), distances inside the position limits (min), contact depth (max), counts (sum).
+struct InvariantExtremes {
+  struct Worst {
+    Scalar value = 0;
+    std::uint64_t seed = 0;
+  };
+  Worst command_velocity_ratio, command_acceleration_ratio, command_jerk_ratio, sim_velocity_ratio;
+  Worst command_position_margin_rad{Scalar(1e9), 0}, sim_position_margin_rad{Scalar(1e9), 0};
+  Worst contact_depth_m;
+  std::uint64_t contacts = 0, non_finite = 0, judged_cycles = 0;
+  std::size_t runs = 0;
+  void add(const Invariants& i, std::uint64_t seed);
+};
+InvariantExtremes worst_over(const std::vector<SoakResult>& soaks);
+
 /// The README table (Markdown) of the results.
 std::string format_table(const std::vector<CaseResult>& results);
 std::string format_soak(const SoakResult& soak);
+/// Markdown: one row per limit, the worst value over the soaks and the seed that gave it.
+std::string format_soak_worst(const std::vector<SoakResult>& soaks);
+/// JSON (one object, no newline): {"cases":[...],"soak":{"cycles_per_seed":N,"runs":[...],"worst":{...},
+/// "pass":...}} ("soak" only with soaks; "allocations_after_start" only where they were counted).
+std::string results_json(const std::vector<CaseResult>& cases, const std::vector<SoakResult>& soaks,
+                         bool allocations_counted);
 /// One line per tour that did not complete and per contact (for analysis; `scene` names the boxes).
 std::string format_soak_details(const SoakResult& soak, const sim::Scene& scene);
 /// One line per case for a terminal / test log.

@@ -1,5 +1,5 @@
 #pragma once
-// The fault campaign's harness (issue 10): the PandaController and the
+// The fault campaign's harness: the PandaController and the
 // simulated arm (sim/arm) in lockstep on the in-process virtual bus, as
 // platform/controller/lockstep.hpp runs them, with what a fault campaign
 // needs on top:
@@ -38,7 +38,7 @@ namespace loom::faults {
 using FaultBus = can::VirtualBus<3, 64, 256, 64>;
 inline constexpr std::size_t controller_node = 0, drive_node = 1, intruder_node = 2;
 
-/// The safety invariants of issue 10, as worst values over a run.
+/// The fault campaign's safety invariants, as worst values over a run.
 ///
 /// Commanded: the positions the controller transmits while its supervisor
 /// commands motion or the safe stop (follow, decelerate, hold in running or
