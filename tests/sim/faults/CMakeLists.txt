@@ -19,12 +19,17 @@ else()
   loom_add_doctest(test_sim_faults_soak SOURCES soak_test.cpp LIBS loom::sim_faults LABELS experiment TIMEOUT 600)
 endif()
 # The extended soak: seeds 1-10, 1,000,000 cycles each, one test per seed (they run in parallel
-# under ctest -j), each writing its result to soak/seed-N.json in the build tree.
+# under ctest -j), each writing its result to soak/seed-N.json in the build tree. Under the
+# sanitizers and emulation a tenth of the cycles (as tests/support effort.hpp scales long runs).
 get_test_property(test_sim_faults_soak DISABLED soak_disabled)
+set(extended_soak_cycles 1000000)
+if(LOOM_SANITIZE OR CMAKE_CROSSCOMPILING)
+  set(extended_soak_cycles 100000)
+endif()
 foreach(seed RANGE 1 10)
   add_test(NAME test_sim_faults_soak_seed_${seed} COMMAND test_sim_faults_soak WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(test_sim_faults_soak_seed_${seed} PROPERTIES LABELS "extended;experiment" TIMEOUT 3600
-    ENVIRONMENT "LOOM_SOAK_CYCLES=1000000;LOOM_SOAK_SEED=${seed};LOOM_SOAK_JSON=${CMAKE_BINARY_DIR}/soak/seed-${seed}.json"
+    ENVIRONMENT "LOOM_SOAK_CYCLES=${extended_soak_cycles};LOOM_SOAK_SEED=${seed};LOOM_SOAK_JSON=${CMAKE_BINARY_DIR}/soak/seed-${seed}.json"
     FIXTURES_REQUIRED loom_soak_dir)
   if(soak_disabled)
     set_tests_properties(test_sim_faults_soak_seed_${seed} PROPERTIES DISABLED ON)
