@@ -1624,21 +1624,41 @@ std::string format_soak(const SoakResult& s) {
 
 // ------------------------------------------------------------ several soaks, JSON
 
+namespace {
+/// Every bounded invariant once: its JSON key, its name in the table, where it is in Invariants and
+/// InvariantExtremes, and which way is worse.
+struct InvariantField {
+  const char* key;
+  const char* label;
+  const char* format;
+  Scalar Invariants::*value;
+  InvariantExtremes::Worst InvariantExtremes::*worst;
+  bool higher_is_worse;
+};
+constexpr InvariantField invariant_fields[] = {
+    {"command_velocity_ratio", "commanded velocity / limit", "%.4f", &Invariants::command_velocity_ratio,
+     &InvariantExtremes::command_velocity_ratio, true},
+    {"command_acceleration_ratio", "commanded acceleration / limit", "%.4f",
+     &Invariants::command_acceleration_ratio, &InvariantExtremes::command_acceleration_ratio, true},
+    {"command_jerk_ratio", "commanded jerk / limit", "%.4f", &Invariants::command_jerk_ratio,
+     &InvariantExtremes::command_jerk_ratio, true},
+    {"sim_velocity_ratio", "true arm velocity / limit", "%.4f", &Invariants::sim_velocity_ratio,
+     &InvariantExtremes::sim_velocity_ratio, true},
+    {"command_position_margin_rad", "commanded position inside the limits (rad)", "%.4f",
+     &Invariants::command_position_margin_rad, &InvariantExtremes::command_position_margin_rad, false},
+    {"sim_position_margin_rad", "true position inside the limits (rad)", "%.4f",
+     &Invariants::sim_position_margin_rad, &InvariantExtremes::sim_position_margin_rad, false},
+    {"contact_depth_m", "deepest contact (m)", "%.5f", &Invariants::contact_depth_m,
+     &InvariantExtremes::contact_depth_m, true},
+};
+}  // namespace
+
 void InvariantExtremes::add(const Invariants& i, std::uint64_t seed) {
-  const bool first = runs == 0;
-  auto up = [&](Worst& w, Scalar v) {
-    if (first || v > w.value) w = {v, seed};
-  };
-  auto down = [&](Worst& w, Scalar v) {
-    if (first || v < w.value) w = {v, seed};
-  };
-  up(command_velocity_ratio, i.command_velocity_ratio);
-  up(command_acceleration_ratio, i.command_acceleration_ratio);
-  up(command_jerk_ratio, i.command_jerk_ratio);
-  up(sim_velocity_ratio, i.sim_velocity_ratio);
-  down(command_position_margin_rad, i.command_position_margin_rad);
-  down(sim_position_margin_rad, i.sim_position_margin_rad);
-  up(contact_depth_m, i.contact_depth_m);
+  for (const InvariantField& f : invariant_fields) {
+    Worst& w = this->*f.worst;
+    const Scalar v = i.*f.value;
+    if (runs == 0 || (f.higher_is_worse ? v > w.value : v < w.value)) w = {v, seed};
+  }
   contacts += i.contacts;
   non_finite += i.non_finite;
   judged_cycles += i.judged_cycles;
@@ -1663,16 +1683,10 @@ std::string format_soak_worst(const std::vector<SoakResult>& soaks) {
                   num(soaks.empty() ? 0 : soaks.front().cycles) + " cycles each; " +
                   (all_pass ? "every seed passed" : "NOT every seed passed") + "\n\n";
   t += "| limit | worst over the seeds | seed |\n|---|---|---|\n";
-  auto row = [&t](const char* name, const InvariantExtremes::Worst& x, const char* f) {
-    t += std::string("| ") + name + " | " + fmt(f, x.value) + " | " + num(x.seed) + " |\n";
-  };
-  row("commanded velocity / limit", w.command_velocity_ratio, "%.4f");
-  row("commanded acceleration / limit", w.command_acceleration_ratio, "%.4f");
-  row("commanded jerk / limit", w.command_jerk_ratio, "%.4f");
-  row("true arm velocity / limit", w.sim_velocity_ratio, "%.4f");
-  row("commanded position inside the limits (rad)", w.command_position_margin_rad, "%.4f");
-  row("true position inside the limits (rad)", w.sim_position_margin_rad, "%.4f");
-  row("deepest contact (m)", w.contact_depth_m, "%.5f");
+  for (const InvariantField& f : invariant_fields) {
+    const InvariantExtremes::Worst& x = w.*f.worst;
+    t += std::string("| ") + f.label + " | " + fmt(f.format, x.value) + " | " + num(x.seed) + " |\n";
+  }
   t += "| contacts, NaN cycles (sum) | " + num(w.contacts) + ", " + num(w.non_finite) + " | - |\n";
   return t;
 }
@@ -1701,18 +1715,18 @@ std::string json_number(double v) {
   return b;
 }
 std::string invariants_json(const Invariants& i) {
-  return "{\"command_velocity_ratio\":" + json_number(i.command_velocity_ratio) +
-         ",\"command_acceleration_ratio\":" + json_number(i.command_acceleration_ratio) +
-         ",\"command_jerk_ratio\":" + json_number(i.command_jerk_ratio) +
-         ",\"sim_velocity_ratio\":" + json_number(i.sim_velocity_ratio) +
-         ",\"command_position_margin_rad\":" + json_number(i.command_position_margin_rad) +
-         ",\"sim_position_margin_rad\":" + json_number(i.sim_position_margin_rad) +
-         ",\"contact_depth_m\":" + json_number(i.contact_depth_m) + ",\"contacts\":" + num(i.contacts) +
-         ",\"non_finite\":" + num(i.non_finite) + ",\"judged_cycles\":" + num(i.judged_cycles) +
-         ",\"hold\":" + (i.hold() ? "true" : "false") + "}";
+  std::string j = "{";
+  for (const InvariantField& f : invariant_fields) j += std::string("\"") + f.key + "\":" + json_number(i.*f.value) + ",";
+  return j + "\"contacts\":" + num(i.contacts) + ",\"non_finite\":" + num(i.non_finite) +
+         ",\"judged_cycles\":" + num(i.judged_cycles) + ",\"hold\":" + (i.hold() ? "true" : "false") + "}";
 }
-std::string worst_json(const InvariantExtremes::Worst& w) {
-  return "{\"value\":" + json_number(w.value) + ",\"seed\":" + num(w.seed) + "}";
+std::string worst_json(const InvariantExtremes& w) {
+  std::string j = "{";
+  for (const InvariantField& f : invariant_fields) {
+    const InvariantExtremes::Worst& x = w.*f.worst;
+    j += std::string("\"") + f.key + "\":{\"value\":" + json_number(x.value) + ",\"seed\":" + num(x.seed) + "},";
+  }
+  return j + "\"contacts\":" + num(w.contacts) + ",\"non_finite\":" + num(w.non_finite) + "}";
 }
 }  // namespace
 
@@ -1747,15 +1761,7 @@ std::string results_json(const std::vector<CaseResult>& cases, const std::vector
            (allocations_counted ? ",\"allocations_after_start\":" + num(s.allocations_after_start) : std::string()) +
            ",\"invariants\":" + invariants_json(s.invariants) + "}";
     }
-    const InvariantExtremes w = worst_over(soaks);
-    j += "],\"worst\":{\"command_velocity_ratio\":" + worst_json(w.command_velocity_ratio) +
-         ",\"command_acceleration_ratio\":" + worst_json(w.command_acceleration_ratio) +
-         ",\"command_jerk_ratio\":" + worst_json(w.command_jerk_ratio) +
-         ",\"sim_velocity_ratio\":" + worst_json(w.sim_velocity_ratio) +
-         ",\"command_position_margin_rad\":" + worst_json(w.command_position_margin_rad) +
-         ",\"sim_position_margin_rad\":" + worst_json(w.sim_position_margin_rad) +
-         ",\"contact_depth_m\":" + worst_json(w.contact_depth_m) + ",\"contacts\":" + num(w.contacts) +
-         ",\"non_finite\":" + num(w.non_finite) + "}}";
+    j += "],\"worst\":" + worst_json(worst_over(soaks)) + "}";
   }
   j += std::string(",\"pass\":") + (all ? "true" : "false") + "}";
   return j;

@@ -173,8 +173,7 @@ TEST_CASE("the receive filter: another node, the wrong bus, an RTR, a malformed 
 TEST_CASE("a drive whose set-points carry a SYNC counter the group's SYNC does not run is refused") {
   static can::VirtualBus<2> bus;
   can::BusSet<4> buses;
-  const std::array<can::Bus*, 1> ports{&bus.node(0)};
-  REQUIRE(buses.assign(ports));
+  REQUIRE(buses.assign(std::array<can::Bus*, 1>{&bus.node(0)}));
   DriveConfig d;
   d.node_id = 1;
   d.sync_counter_overflow = 240;

@@ -7,7 +7,6 @@
 #include <doctest/doctest.h>
 
 #include <cstdint>
-#include <vector>
 
 #include "loom/platform/canopen/nmt.hpp"
 #include "loom/platform/canopen/sdo.hpp"
@@ -15,24 +14,11 @@
 #include "loom/platform/cia402/cyclic.hpp"
 #include "loom/platform/cia402/objects.hpp"
 #include "loom/sim/drives/virtual_drive.hpp"
+#include "loom/test/recording_bus.hpp"
 
 using namespace loom;
 
 namespace {
-
-/// A bus endpoint that keeps what the drive sends.
-class Capture final : public can::Bus {
- public:
-  can::SendResult send(const can::Frame& f) override {
-    sent.push_back(f);
-    return can::SendResult::sent;
-  }
-  std::size_t receive(std::span<can::Frame>) override { return 0; }
-  can::BusState state() const override { return can::BusState::error_active; }
-  can::BusCounters counters() const override { return {}; }
-  bool fd_enabled() const override { return true; }
-  std::vector<can::Frame> sent;
-};
 
 constexpr std::uint64_t period_ns = 1'000'000;
 constexpr Scalar counts_per_rad = 10000;
@@ -40,7 +26,7 @@ constexpr Scalar counts_per_rad = 10000;
 struct Rig {
   cia402::DriveConfig cfg{};
   sim::VirtualDrive drive;
-  Capture bus;
+  test::RecordingBus bus{true};  // what the drive answers
   std::uint64_t now = 0;
   canopen::SyncProducer sync{16};
 

@@ -12,6 +12,7 @@
 #include "loom/platform/mit/mit.hpp"
 #include "loom/sim/drives/virtual_mit_actuator.hpp"
 #include "loom/sim/simulated_arm.hpp"
+#include "loom/test/recording_bus.hpp"
 
 using namespace loom;
 using namespace loom::sim;
@@ -19,18 +20,7 @@ using namespace loom::sim;
 namespace {
 
 // A Bus that records what is sent (the actuator's replies).
-class RecordingBus final : public can::Bus {
- public:
-  can::SendResult send(const can::Frame& f) override {
-    sent.push_back(f);
-    return can::SendResult::sent;
-  }
-  std::size_t receive(std::span<can::Frame>) override { return 0; }
-  can::BusState state() const override { return can::BusState::error_active; }
-  can::BusCounters counters() const override { return {}; }
-  bool fd_enabled() const override { return false; }
-  std::vector<can::Frame> sent;
-};
+using test::RecordingBus;
 
 void check_same_frame(const can::Frame& got, const can::Frame& want) {
   CHECK(got.id == want.id);
