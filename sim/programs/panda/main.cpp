@@ -568,6 +568,8 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
   for (std::uint64_t k = 0; !h->controller().finished() && k < max_cycles + 10'000; ++k) {
     h->step();
     if (!stop_sent && (g_stop_signal != 0 || k >= max_cycles)) {
+      if (g_stop_signal != 0)
+        std::printf("\nloom-panda: %s received\n", g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM");
       h->controller().request_stop();
       stop_sent = true;
     }

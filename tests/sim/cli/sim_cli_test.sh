@@ -41,10 +41,11 @@ grep -q ' 080#' "$dir/trace.log" && fail "SYNC on an MIT bus"
 # SIGTERM and SIGINT end a run cleanly (between two cycles, exit 0, the CSV log complete), also
 # as a background job of this non-interactive shell, which starts with SIGINT ignored.
 for sig in TERM INT; do
+  rm -f "$dir/out"  # (so that the wait below sees this run's line, not the last one's)
   "$bin" --virtual --timing realtime --duration 600 --print-every 0 --log "$dir/log.csv" >"$dir/out" 2>&1 &
   pid=$!
   n=0
-  until grep -q "master ready" "$dir/out"; do  # (a hang guard, not a timing check)
+  until grep -q "master ready" "$dir/out" 2>/dev/null; do  # (a hang guard, not a timing check)
     n=$((n + 1))
     [ $n -le 600 ] || { kill -KILL $pid; cat "$dir/out"; fail "SIG$sig: the master never got ready"; }
     sleep 0.1
