@@ -402,6 +402,7 @@ int main(int argc, char** argv) {
   sim::SimulatedArm arm(config, endpoints);
   arm.power_on();
   if (!setup(arm)) return 1;
+  std::printf("loom-sim: drives powered on (boot-up sent), answering on %zu interface(s)\n", interfaces.size());
   std::size_t reported = 0;
   const auto cycle = std::chrono::nanoseconds(config.buses.cycle_ns);
   auto next = std::chrono::steady_clock::now();

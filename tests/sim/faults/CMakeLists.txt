@@ -42,12 +42,22 @@ if(TARGET loom-faults)
   add_test(NAME test_sim_faults_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/faults_cli_test.sh ${loom_faults_command})
   set_tests_properties(test_sim_faults_cli PROPERTIES TIMEOUT 120)
 endif()
-# The vcan subset: loom-sim and loom-panda as two processes on a real kernel CAN
-# stack (scripts/vcan, user-mode Linux here): a drive fault, the simulator killed and
-# 1 % of the drives' frames lost, mid-motion (faults_vcan_test.sh). Alone, as
-# test_platform_panda_vcan: a guest sharing the two cores misses its 10 ms deadlines
-# and stops on stale feedback.
+# Over a real kernel CAN stack (scripts/vcan, user-mode Linux here): loom-sim and loom-panda
+# as two processes, a fault injected mid-motion, the campaign's verdict for it
+# (faults_vcan_test.sh). test_sim_faults_vcan: a drive fault, the simulator killed, 1 % of
+# the drives' frames lost. test_sim_faults_vcan_hostile: a third node on the bus (can-utils):
+# unknown identifiers at a high rate, wrong lengths, FD frames on classic identifiers,
+# unsolicited SDO answers, an EMCY, another master's NMT stop. test_sim_faults_vcan_spoof: a
+# spoofed feedback PDO, skipped (with what happened) where the controller does not check for
+# two differing feedback frames from one node in one period. Each alone (RUN_SERIAL): a
+# guest sharing the two cores misses its 10 ms deadlines and stops on stale feedback.
 if(TARGET loom-panda AND TARGET loom-sim)
   loom_add_vcan_test_command(NAME test_sim_faults_vcan RUN_SERIAL
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/faults_vcan_test.sh $<TARGET_FILE:loom-sim> $<TARGET_FILE:loom-panda>)
+  loom_add_vcan_test_command(NAME test_sim_faults_vcan_hostile RUN_SERIAL
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/faults_vcan_test.sh $<TARGET_FILE:loom-sim> $<TARGET_FILE:loom-panda>
+      hostile-ids hostile-length hostile-fd hostile-sdo emcy hostile-nmt)
+  loom_add_vcan_test_command(NAME test_sim_faults_vcan_spoof RUN_SERIAL
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/faults_vcan_test.sh $<TARGET_FILE:loom-sim> $<TARGET_FILE:loom-panda>
+      spoof)
 endif()
