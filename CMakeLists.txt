@@ -7,7 +7,7 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-# Programs land in <build>/bin (issue 2: "Programs land in build/bin/").
+# Programs land in <build>/bin.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(LOOM_SCALAR_FLOAT "loom::Scalar is float instead of double" OFF)
@@ -22,6 +22,7 @@ set(LOOM_TEST_LABELS_NOT_BUILT "" CACHE STRING
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(LoomHelpers)
+include(LoomHostLibraries)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
@@ -31,15 +32,26 @@ if(LOOM_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# The loom_firmware_options interface target carries the flags every firmware
-# part (core, robots, freestanding platform) is built with.
-add_library(loom_firmware_options INTERFACE)
-target_compile_options(loom_firmware_options INTERFACE
+# loom::firmware_flags: the flags loom's firmware parts (core, robots, the
+# freestanding platform, the controller) are compiled with -- no exceptions, no
+# RTTI, and the warnings that catch lossy conversions. Each library links it
+# PRIVATE, so a program that uses loom keeps its own flags (exceptions, RTTI,
+# host libraries); a firmware target opts in by linking loom::firmware_flags,
+# and so do loom's own tests (loom_add_doctest), which compile the headers
+# under the same flags. LOOM_SCALAR_FLOAT is not a flag but the definition of
+# loom::Scalar: it stays on the libraries' public interface
+# (loom_firmware_library), so every user of the headers sees the same Scalar.
+add_library(loom_firmware_flags INTERFACE)
+add_library(loom::firmware_flags ALIAS loom_firmware_flags)
+set_target_properties(loom_firmware_flags PROPERTIES EXPORT_NAME firmware_flags)
+target_compile_options(loom_firmware_flags INTERFACE
   $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti>
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
-target_compile_definitions(loom_firmware_options INTERFACE
-  $<$<BOOL:${LOOM_SCALAR_FLOAT}>:LOOM_SCALAR_FLOAT=1>)
-install(TARGETS loom_firmware_options EXPORT loomTargets)
+install(TARGETS loom_firmware_flags EXPORT loomTargets)
+
+if(NOT LOOM_BARE_METAL AND NOT LOOM_CORE_ONLY)
+  loom_host_libraries()  # loom::cli11, loom::json: the host programs' command lines and JSON
+endif()
 
 loom_add_layer(core)
 loom_add_layer(robots)
@@ -55,7 +67,9 @@ if(LOOM_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# Package config: find_package(loom) gives loom::core, loom::panda, ...
+# Package config: find_package(loom) gives loom::core, loom::panda, ... and
+# loom::firmware_flags (opt-in); a bare-metal build's package adds
+# loom::no_heap and loom::mps2_an500 (toolchains/cortex-m7). examples/ shows each.
 include(CMakePackageConfigHelpers)
 install(EXPORT loomTargets NAMESPACE loom:: DESTINATION lib/cmake/loom)
 configure_package_config_file(cmake/loomConfig.cmake.in

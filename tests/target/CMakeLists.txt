@@ -7,7 +7,7 @@
 # One library holds the (template-heavy) control cycle; everything else calls it.
 if(TARGET loom::panda)
   add_library(loom_firmware_cycle STATIC fabric/control_cycle.cpp)
-  target_link_libraries(loom_firmware_cycle PUBLIC loom::panda loom_firmware_options)
+  target_link_libraries(loom_firmware_cycle PUBLIC loom::panda loom_firmware_flags)
   target_include_directories(loom_firmware_cycle PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fabric)
 endif()
 
@@ -54,8 +54,8 @@ set_tests_properties(test_target_poison_clean_image_runs PROPERTIES LABELS "targ
 # The Panda fabrics on the target (needs robots/panda), each as a replay of
 # the host-recorded run compared with the host's accelerations, and a
 # closed-loop image that scripts/measure-target sizes and counts:
-#   fabric_*  the layer-1 fabric (kept: cheap, and the issue's goal of 10 %
-#             of a cycle is stated for it),
+#   fabric_*  the layer-1 fabric (kept: cheap, and the goal of 10 % of a
+#             cycle is stated for it),
 #   cubby_*   the full three-layer cubby fabric the controller runs.
 if(TARGET loom::panda)
   # loom_fabric_images(prefix reference.bin test_suffix [definitions...])

@@ -3,17 +3,20 @@
 // on the last line. Exit status 0 if the plan fits, 2 if it is refused, 1 on usage errors.
 // Host program: may allocate.
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <string>
 
 #include "loom/platform/busplan/busplan.hpp"
 #include "loom/platform/busplan/joint_config.hpp"
 #include "loom/platform/busplan/report.hpp"
+#include "loom/platform/controller/panda_bus_plan.hpp"
+#include "loom/platform/programs/command_line.hpp"
 
 namespace {
 
 using namespace loom::busplan;
+using loom::controller::make_panda_config;
+using loom::controller::panda_default_config;
+using loom::controller::PandaBusConfig;
 
 struct Named {
   const char* name;
@@ -54,54 +57,31 @@ void usage(std::FILE* out) {
   for (const Named& c : configs) std::fprintf(out, "  %-16s %s\n", c.name, c.description);
 }
 
-bool parse_number(const char* s, double& out) {
-  char* end = nullptr;
-  out = std::strtod(s, &end);
-  return end != s && *end == '\0' && out == out;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   bool json = false;
   bool sync_counter = false, no_sync_counter = false;
-  const char* config_name = "panda";
+  std::string config_name = "panda";
   double limit_percent = 70.0;
   double cycle_us = 1000.0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* what) -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "loom-busplan: %s needs a value (see --help)\n", what);
-        std::exit(1);
-      }
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      usage(stdout);
-      return 0;
-    } else if (a == "--json") {
-      json = true;
-    } else if (a == "--sync-counter") {
-      sync_counter = true;
-    } else if (a == "--no-sync-counter") {
-      no_sync_counter = true;
-    } else if (a == "--config") {
-      config_name = value("--config");
-    } else if (a == "--limit") {
-      if (!parse_number(value("--limit"), limit_percent) || limit_percent <= 0 || limit_percent > 100) {
-        std::fprintf(stderr, "loom-busplan: --limit must be a percentage in (0, 100]\n");
-        return 1;
-      }
-    } else if (a == "--cycle-us") {
-      if (!parse_number(value("--cycle-us"), cycle_us) || cycle_us < 1 || cycle_us > 1e6) {
-        std::fprintf(stderr, "loom-busplan: --cycle-us must be between 1 and 1000000\n");
-        return 1;
-      }
-    } else {
-      std::fprintf(stderr, "loom-busplan: unknown argument '%s' (see --help)\n", argv[i]);
-      return 1;
-    }
+  CLI::App app{"loom-busplan"};
+  loom::programs::configure(app);
+  app.add_flag("--json", json);
+  app.add_flag("--sync-counter", sync_counter);
+  app.add_flag("--no-sync-counter", no_sync_counter);
+  app.add_option("--config", config_name);
+  CLI::Option* limit = app.add_option("--limit", limit_percent);
+  CLI::Option* cycle = app.add_option("--cycle-us", cycle_us);
+  if (const int status = loom::programs::parse(app, argc, argv, [] { usage(stdout); }, 1); status >= 0)
+    return status;
+  if (limit->count() > 0 && !(limit_percent > 0 && limit_percent <= 100)) {
+    std::fprintf(stderr, "loom-busplan: --limit must be a percentage in (0, 100]\n");
+    return 1;
+  }
+  if (cycle->count() > 0 && !(cycle_us >= 1 && cycle_us <= 1e6)) {
+    std::fprintf(stderr, "loom-busplan: --cycle-us must be between 1 and 1000000\n");
+    return 1;
   }
   if (sync_counter && no_sync_counter) {
     std::fprintf(stderr, "loom-busplan: --sync-counter and --no-sync-counter exclude each other\n");
@@ -109,9 +89,9 @@ int main(int argc, char** argv) {
   }
   const Named* chosen = nullptr;
   for (const Named& c : configs)
-    if (std::strcmp(c.name, config_name) == 0) chosen = &c;
+    if (config_name == c.name) chosen = &c;
   if (chosen == nullptr) {
-    std::fprintf(stderr, "loom-busplan: unknown configuration '%s'; known:", config_name);
+    std::fprintf(stderr, "loom-busplan: unknown configuration '%s'; known:", config_name.c_str());
     for (const Named& c : configs) std::fprintf(stderr, " %s", c.name);
     std::fprintf(stderr, "\n");
     return 1;

@@ -77,6 +77,11 @@ std::string outcome_text(const ControllerReport& r) {
       s += " (joint " + num(static_cast<std::uint64_t>(r.supervisor_joint + 1)) + ")";
   } else if (r.outcome == Outcome::startup_failed) {
     s += std::string(": ") + controller::to_string(r.startup.error);
+    if (r.startup.error == controller::StartupError::supervisor_refused) {
+      s += std::string(" (") + supervisor::to_string(r.startup.supervisor_reason);
+      if (r.startup.joint >= 0) s += ", joint " + num(static_cast<std::uint64_t>(r.startup.joint + 1));
+      s += ")";
+    }
   }
   s += ", " + num(r.targets_reached) + "/" + num(r.target_count) + " reached";
   return s;
@@ -420,7 +425,7 @@ CaseResult bus_lost(const panda::CubbyFabricModel& m) {
   const BusTotals t = totals(h->controller().report());
   r.visible = t.feedback_missing > 0;
   r.visible_as = num(t.feedback_missing) + " missing feedback PDOs";
-  const busplan::PandaBusConfig& bc = h->config().buses;
+  const controller::PandaBusConfig& bc = h->config().buses;
   const bool joint_on_bus2 = r.joint >= 0 && bc.joints[static_cast<std::size_t>(r.joint)].bus == 1;
   r.expected_met = safe_stop(r) && r.reason == Reason::feedback_stale && joint_on_bus2 && drives_holding(*h);
   return r;
@@ -707,7 +712,8 @@ struct RebootDuringConfiguration {
 };
 
 /// The standard tour with `w` rebooting a drive in the start-up; passes if the start-up configured it
-/// again once, without an SDO or NMT retry, and the tour completed.
+/// again once, without an SDO or NMT retry (at most the answer in flight rejected), and the tour
+/// completed.
 CaseResult reboot_during_startup(const panda::CubbyFabricModel& m, RebootDuringConfiguration& w) {
   CaseResult r;
   auto h = std::make_unique<FaultHarness>(m, default_harness_config(m), standard_tour(m));
@@ -724,8 +730,10 @@ CaseResult reboot_during_startup(const panda::CubbyFabricModel& m, RebootDuringC
       num(rep.sdo_reconfigurations) +
       (rep.sdo_reconfigurations == 1 ? " drive configured again, " : " drives configured again, ") +
       sdo_counts(rep);
+  // At most one late answer: the rebooted drive may still answer the request the master sent
+  // before its boot-up reached it; the master, begun again from the first write, rejects it.
   r.expected_met = completed_all(r) && r.injections == 1 && rep.sdo_reconfigurations == 1 &&
-                   rep.sdo_retries == 0 && rep.sdo_stale_responses == 0 && rep.nmt_retries == 0;
+                   rep.sdo_retries == 0 && rep.sdo_stale_responses <= 1 && rep.nmt_retries == 0;
   return r;
 }
 
@@ -873,7 +881,7 @@ enum HostileKind { unexpected_ids, wrong_lengths, rtr, fd_where_classic, unsolic
 void send_hostile(FaultHarness& h, FaultHarness::HookPoint where, std::uint64_t cycle, void* user) {
   auto* s = static_cast<Hostile*>(user);
   if (where != FaultHarness::HookPoint::cycle_start || !s->armed) return;
-  const busplan::PandaBusConfig& bc = h.config().buses;
+  const controller::PandaBusConfig& bc = h.config().buses;
   const auto j = static_cast<std::size_t>(cycle % controller::joint_count);
   const busplan::JointBusConfig& jc = bc.joints[j];
   const std::uint8_t node = jc.drive.node_id;
@@ -1012,10 +1020,10 @@ CaseResult hostile_nmt(const panda::CubbyFabricModel& m) {
 }
 
 /// The classic plan the FD-on-classic case runs: the default Panda plan does not fit one or
-/// two classic buses at 1 kHz (joint_config.hpp), four do (two joints each, the last one).
+/// two classic buses at 1 kHz (panda_bus_plan.hpp), four do (two joints each, the last one).
 HarnessConfig classic_harness_config(const panda::CubbyFabricModel& m) {
   HarnessConfig c = default_harness_config(m);
-  c.buses = busplan::make_panda_config(4, false);
+  c.buses = controller::make_panda_config(4, false);
   c.arm.buses = c.buses;
   c.fd_capable_buses = true;
   return c;
@@ -1026,7 +1034,7 @@ HarnessConfig classic_harness_config(const panda::CubbyFabricModel& m) {
 void send_fd_on_classic(FaultHarness& h, FaultHarness::HookPoint where, std::uint64_t cycle, void* user) {
   auto* s = static_cast<Hostile*>(user);
   if (where != FaultHarness::HookPoint::cycle_start || !s->armed) return;
-  const busplan::PandaBusConfig& bc = h.config().buses;
+  const controller::PandaBusConfig& bc = h.config().buses;
   const busplan::JointBusConfig& jc = bc.joints[static_cast<std::size_t>(cycle % controller::joint_count)];
   const std::uint8_t node = jc.drive.node_id;
   can::Frame f;
@@ -1518,14 +1526,14 @@ std::string describe(const CaseResult& r) {
        fmt(" | margin cmd %.3f", i.command_position_margin_rad) +
        fmt(" sim %.3f rad", i.sim_position_margin_rad) + fmt(" | contact %.4f m", i.contact_depth_m) +
        " | NaN " + num(i.non_finite);
+  if (!i.hold()) s += " | VIOLATED: " + describe(i.violated());
   if (!r.expected_met) s += " | EXPECTED: " + r.expected;
   if (!r.visible) s += " | NOT VISIBLE";
   if (!r.note.empty()) s += " | " + r.note;
   return s;
 }
 
-namespace {
-std::string worst_text(const Invariants& i, bool judged) {
+std::string worst_invariant_text(const Invariants& i, bool judged) {
   if (!judged) return "-";
   struct Item {
     const char* name;
@@ -1543,9 +1551,9 @@ std::string worst_text(const Invariants& i, bool judged) {
            std::fmin(i.command_position_margin_rad, i.sim_position_margin_rad));
   if (i.contacts > 0) s += fmt("; CONTACT %.4f m", i.contact_depth_m);
   if (i.non_finite > 0) s += "; NaN in " + num(i.non_finite) + " cycles";
+  if (!i.hold()) s += "; VIOLATED: " + describe(i.violated());
   return s;
 }
-}  // namespace
 
 std::string format_table(const std::vector<CaseResult>& results) {
   std::string t =
@@ -1555,7 +1563,7 @@ std::string format_table(const std::vector<CaseResult>& results) {
     std::string outcome = r.outcome;
     if (!r.note.empty()) outcome += " (" + r.note + ")";
     t += "| " + r.fault + " | " + r.injected + " | " + r.expected + " | " + outcome +
-         "; seen as: " + r.visible_as + " | " + worst_text(r.invariants, judged) + " | " +
+         "; seen as: " + r.visible_as + " | " + worst_invariant_text(r.invariants, judged) + " | " +
          (r.pass() ? "pass" : "**FAIL**") + " |\n";
   }
   return t;
@@ -1617,7 +1625,7 @@ std::string format_soak(const SoakResult& s) {
        num(s.nmt_retries) + " NMT reset retries, " + num(s.sdo_retries) + " SDO retries, " +
        num(s.sdo_stale_responses) + " late SDO answers, " + num(s.sdo_reconfigurations) +
        " re-configurations after a reboot, " + num(s.stale_setpoints) +
-       " late or overtaken set-points dropped by the drives; " + worst_text(s.invariants, true) + "; " +
+       " late or overtaken set-points dropped by the drives; " + worst_invariant_text(s.invariants, true) + "; " +
        (s.pass() ? "pass" : "FAIL");
   return t;
 }
@@ -1711,14 +1719,41 @@ std::string json_string(const std::string& v) {
 std::string json_number(double v) {
   if (!std::isfinite(v)) return "null";
   char b[40];
-  std::snprintf(b, sizeof b, "%.6g", v);
+  std::snprintf(b, sizeof b, "%.17g", v);
   return b;
+}
+const char* json_bool(bool b) {
+  return b ? "true" : "false";
 }
 std::string invariants_json(const Invariants& i) {
   std::string j = "{";
   for (const InvariantField& f : invariant_fields) j += std::string("\"") + f.key + "\":" + json_number(i.*f.value) + ",";
   return j + "\"contacts\":" + num(i.contacts) + ",\"non_finite\":" + num(i.non_finite) +
-         ",\"judged_cycles\":" + num(i.judged_cycles) + ",\"hold\":" + (i.hold() ? "true" : "false") + "}";
+         ",\"judged_cycles\":" + num(i.judged_cycles) + ",\"tracking_gap_rad\":" + json_number(i.tracking_gap_rad) +
+         ",\"violated\":" + json_string(describe(i.violated())) + "}";
+}
+std::string case_json(const CaseResult& r) {
+  const CaseInfo* info = find_case(r.id.c_str());
+  return "{\"id\":" + json_string(r.id) + ",\"group\":" + json_string(info != nullptr ? info->group : "") +
+         ",\"fault\":" + json_string(r.fault) + ",\"injected\":" + json_string(r.injected) +
+         ",\"expected\":" + json_string(r.expected) + ",\"outcome\":" + json_string(r.outcome) +
+         ",\"note\":" + json_string(r.note) + ",\"seen_as\":" + json_string(r.visible_as) +
+         ",\"worst\":" + json_string(worst_invariant_text(r.invariants, r.invariants.judged_cycles > 0)) +
+         ",\"expected_met\":" + json_bool(r.expected_met) + ",\"visible\":" + json_bool(r.visible) +
+         ",\"pass\":" + json_bool(r.pass()) + ",\"cycles\":" + num(r.cycles) +
+         ",\"invariants\":" + invariants_json(r.invariants) + "}";
+}
+std::string soak_json(const SoakResult& s, bool allocations_counted) {
+  return "{\"cycles\":" + num(s.cycles) + ",\"seed\":" + num(s.seed) + ",\"pass\":" + json_bool(s.pass()) +
+         ",\"summary\":" + json_string(format_soak(s)) + ",\"tours\":" + num(s.sessions) +
+         ",\"targets_reached\":" + num(s.targets_reached) + ",\"targets_missed\":" + num(s.targets_missed) +
+         ",\"supervisor_stops\":" + num(s.supervisor_stops) + ",\"startup_failures\":" + num(s.startup_failures) +
+         ",\"unexplained_stops\":" + num(s.unexplained_stops) + ",\"injected\":{\"dropped\":" +
+         num(s.injected.dropped) + ",\"duplicated\":" + num(s.injected.duplicated) +
+         ",\"delayed\":" + num(s.injected.delayed) + ",\"error_frames\":" + num(s.injected.error_frames) + "}" +
+         ",\"stale_setpoints_dropped\":" + num(s.stale_setpoints) +
+         (allocations_counted ? ",\"allocations_after_start\":" + num(s.allocations_after_start) : std::string()) +
+         ",\"invariants\":" + invariants_json(s.invariants) + "}";
 }
 std::string worst_json(const InvariantExtremes& w) {
   std::string j = "{";
@@ -1733,37 +1768,22 @@ std::string worst_json(const InvariantExtremes& w) {
 std::string results_json(const std::vector<CaseResult>& cases, const std::vector<SoakResult>& soaks,
                          bool allocations_counted) {
   std::string j = "{\"cases\":[";
-  bool all = true;
+  std::size_t passed = 0;
   for (std::size_t k = 0; k < cases.size(); ++k) {
-    const CaseResult& r = cases[k];
-    all = all && r.pass();
-    j += std::string(k ? "," : "") + "{\"id\":" + json_string(r.id) + ",\"pass\":" + (r.pass() ? "true" : "false") +
-         ",\"expected_met\":" + (r.expected_met ? "true" : "false") +
-         ",\"visible\":" + (r.visible ? "true" : "false") + ",\"outcome\":" + json_string(r.outcome) +
-         ",\"seen_as\":" + json_string(r.visible_as) + ",\"injections\":" + num(r.injections) +
-         ",\"cycles\":" + num(r.cycles) + ",\"invariants\":" + invariants_json(r.invariants) + "}";
+    passed += cases[k].pass() ? 1 : 0;
+    j += std::string(k ? "," : "") + case_json(cases[k]);
   }
-  j += "]";
-  if (!soaks.empty()) {
-    j += ",\"soak\":{\"cycles_per_seed\":" + num(soaks.front().cycles) + ",\"runs\":[";
-    for (std::size_t k = 0; k < soaks.size(); ++k) {
-      const SoakResult& s = soaks[k];
-      all = all && s.pass();
-      j += std::string(k ? "," : "") + "{\"seed\":" + num(s.seed) + ",\"pass\":" + (s.pass() ? "true" : "false") +
-           ",\"cycles\":" + num(s.cycles) + ",\"tours\":" + num(s.sessions) +
-           ",\"targets_reached\":" + num(s.targets_reached) + ",\"targets_missed\":" + num(s.targets_missed) +
-           ",\"supervisor_stops\":" + num(s.supervisor_stops) + ",\"startup_failures\":" +
-           num(s.startup_failures) + ",\"unexplained_stops\":" + num(s.unexplained_stops) +
-           ",\"injected\":{\"dropped\":" + num(s.injected.dropped) + ",\"duplicated\":" +
-           num(s.injected.duplicated) + ",\"delayed\":" + num(s.injected.delayed) +
-           ",\"error_frames\":" + num(s.injected.error_frames) + "}" +
-           ",\"stale_setpoints_dropped\":" + num(s.stale_setpoints) +
-           (allocations_counted ? ",\"allocations_after_start\":" + num(s.allocations_after_start) : std::string()) +
-           ",\"invariants\":" + invariants_json(s.invariants) + "}";
-    }
-    j += "],\"worst\":" + worst_json(worst_over(soaks)) + "}";
+  j += "],\"passed\":" + num(passed) + ",\"failed\":" + num(cases.size() - passed);
+  bool all = passed == cases.size();
+  std::string runs;
+  for (const SoakResult& s : soaks) {
+    all = all && s.pass();
+    if (!runs.empty()) runs += ',';
+    runs += soak_json(s, allocations_counted);
   }
-  j += std::string(",\"pass\":") + (all ? "true" : "false") + "}";
+  j += ",\"soak\":" + (soaks.size() == 1 ? soak_json(soaks.front(), allocations_counted) : std::string("null"));
+  if (!soaks.empty()) j += ",\"soaks\":[" + runs + "],\"soak_worst\":" + worst_json(worst_over(soaks));
+  j += std::string(",\"pass\":") + json_bool(all) + "}";
   return j;
 }
 

@@ -10,11 +10,12 @@
 
 #include "loom/platform/canopen/nmt.hpp"
 #include "loom/platform/canopen/sdo.hpp"
+#include "loom/platform/canopen/sdo_sequence.hpp"
 #include "loom/platform/canopen/sync.hpp"
 #include "loom/platform/cia402/cyclic.hpp"
 #include "loom/platform/cia402/objects.hpp"
 #include "loom/sim/drives/virtual_drive.hpp"
-#include "loom/test/recording_bus.hpp"
+#include "recording_bus.hpp"
 
 using namespace loom;
 
@@ -26,7 +27,7 @@ constexpr Scalar counts_per_rad = 10000;
 struct Rig {
   cia402::DriveConfig cfg{};
   sim::VirtualDrive drive;
-  test::RecordingBus bus{true};  // what the drive answers
+  simtest::RecordingBus bus{true};  // what the drive answers
   std::uint64_t now = 0;
   canopen::SyncProducer sync{16};
 
@@ -37,8 +38,14 @@ struct Rig {
     cfg.sync_counter_overflow = overflow;
     sim::VirtualDriveConfig vc;
     vc.drive = cfg;
-    drive.configure(vc);  // default mappings: cia402::command_mapping(cfg), with 0x2F00 if overflow set
+    drive.configure(vc);
     drive.power_on(now, bus, 0);
+    // RPDO1 as the master maps it (its default is controlword + target): with 0x2F00 if overflow set.
+    canopen::SdoWriteList<16> mapping;
+    REQUIRE(canopen::append_pdo_mapping_writes(mapping, canopen::PdoKind::rpdo, 1,
+                                               canopen::rpdo_cob_id(1, cfg.node_id), cia402::command_mapping(cfg)));
+    for (std::size_t i = 0; i < mapping.count; ++i)
+      sdo_write(mapping.writes[i].address, mapping.writes[i].value, mapping.writes[i].size);
     if (write_overflow && overflow != 0) sdo_write(cia402::object::sync_counter_overflow, overflow, 1);
     deliver(canopen::encode_nmt(canopen::NmtCommand::start_remote_node, 0));
     for (const std::uint16_t cw : {std::uint16_t{0x06}, std::uint16_t{0x07}, std::uint16_t{0x0F}}) {
@@ -157,6 +164,8 @@ TEST_CASE("a late SYNC does not apply the next SYNC's set-point, nor move the co
 
 TEST_CASE("0x1019 not written: only a set-point for the SYNC just gone is known to be stale") {
   Rig r(16, false);
+  // A SYNC with a counter byte where 0x1019 is 0 has the wrong length (CiA 301): EMCY 0x8240.
+  CHECK(r.drive.last_emcy() == sim::emcy_code::sync_length);
   r.setpoint(0x0F, 100, r.sync.upcoming());
   r.tick();
   const can::Frame late = r.rpdo(0x0F, 200, r.sync.upcoming());

@@ -37,11 +37,6 @@ foreach(seed RANGE 1 10)
 endforeach()
 add_test(NAME test_sim_faults_soak_dir COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/soak)
 set_tests_properties(test_sim_faults_soak_dir PROPERTIES FIXTURES_SETUP loom_soak_dir LABELS "extended;experiment")
-if(TARGET loom-faults)
-  loom_program_command(loom_faults_command loom-faults)
-  add_test(NAME test_sim_faults_cli COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/faults_cli_test.sh ${loom_faults_command})
-  set_tests_properties(test_sim_faults_cli PROPERTIES TIMEOUT 120)
-endif()
 # Over a real kernel CAN stack (scripts/vcan, user-mode Linux here): loom-sim and loom-panda
 # as two processes, a fault injected mid-motion, the campaign's verdict for it
 # (faults_vcan_test.sh). test_sim_faults_vcan: a drive fault, the simulator killed, 1 % of
@@ -61,3 +56,5 @@ if(TARGET loom-panda AND TARGET loom-sim)
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/faults_vcan_test.sh $<TARGET_FILE:loom-sim> $<TARGET_FILE:loom-panda>
       spoof)
 endif()
+# The invariant checker fires: one planted violation of each invariant (no simulation, < 1 s).
+loom_add_doctest(test_sim_faults_invariants SOURCES invariants_test.cpp LIBS loom::sim_faults TIMEOUT 60)

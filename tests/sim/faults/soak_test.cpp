@@ -1,4 +1,4 @@
-// The soak: a lockstep cubby tour (restarted whenever it ends) with random bus faults at a low
+// The fault campaign's soak: a lockstep cubby tour (restarted whenever it ends) with random bus faults at a low
 // rate on every frame -- zero invariant violations, zero allocations after start-up, and every
 // supervisor stop explained by the injected faults. Environment: LOOM_SOAK_CYCLES sets the length
 // (default 40,000, the normal suite), LOOM_SOAK_SEED the faults' seed (default 7), LOOM_SOAK_JSON a

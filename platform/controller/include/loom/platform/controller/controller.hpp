@@ -26,7 +26,6 @@
 #include <cstdint>
 #include <span>
 
-#include "loom/platform/busplan/joint_config.hpp"
 #include "loom/platform/can/bus.hpp"
 #include "loom/platform/can/bus_set.hpp"
 #include "loom/platform/canopen/nmt.hpp"
@@ -35,6 +34,7 @@
 #include "loom/platform/cia402/drive_group.hpp"
 #include "loom/platform/cia402/drive_state_machine.hpp"
 #include "loom/platform/cia402/startup.hpp"
+#include "loom/platform/controller/panda_bus_plan.hpp"
 #include "loom/platform/controller/target_sequencer.hpp"
 #include "loom/platform/supervisor/supervisor.hpp"
 #include "loom/platform/supervisor/trajectory_meter.hpp"
@@ -43,7 +43,7 @@
 namespace loom::controller {
 
 inline constexpr int joint_count = panda::dof;
-inline constexpr std::size_t max_buses = busplan::panda_max_buses;
+inline constexpr std::size_t max_buses = controller::panda_max_buses;
 inline constexpr std::size_t max_targets = 64;
 inline constexpr std::size_t target_name_capacity = 40;
 inline constexpr std::size_t event_capacity = 64;
@@ -56,7 +56,7 @@ inline constexpr std::size_t event_capacity = 64;
 /// StartupError::invalid_execution_speed before anything is sent.
 inline constexpr double max_execution_speed_m_s = 2.5;
 
-using BusConfig = busplan::PandaBusConfig;
+using BusConfig = controller::PandaBusConfig;
 
 /// One goal of the tour: a point for the end effector and its cubby (-1: free space).
 struct Target {
@@ -107,8 +107,9 @@ struct ControllerOptions {
   ControllerOptions() {
     supervisor.enable_timeout_ns = 2'000'000'000;  // the drives are enabled before the supervisor is asked
     // Frozen or jumping position values: 0.05 rad beyond the feedback's age at
-    // full speed. Measured in lockstep against the simulated arm: at most
-    // 2.4 mrad between a command and its feedback over a ten-cubby tour.
+    // full speed, over 20x the largest gap between a command and the measured
+    // position on the fault campaign's reference run against the simulated arm
+    // (loom-faults --case bus-clean --json: tracking_gap_rad).
     supervisor.max_tracking_error_rad = Scalar(0.05);
   }
 };
@@ -152,6 +153,14 @@ enum class StartupError : std::uint8_t {
   /// the model's execution speed is not in (0, max_execution_speed_m_s] (or not a number): nothing
   /// is sent
   invalid_execution_speed,
+  /// the device type 0x1000 read is not the expected one (DriveConfig::identity): `value`, `read_value`
+  wrong_device_type,
+  /// an identity field 0x1018:01..04 read is not the expected one: `object`, `value`, `read_value`
+  wrong_identity,
+  /// the drive aborted the read of 0x1000 or 0x1018 (a device without them is no CiA 301 device)
+  identity_unreadable,
+  /// the drive's identity checks and start-up writes do not fit cia402::startup_write_capacity
+  invalid_configuration,
 };
 const char* to_string(StartupError e);
 
@@ -160,8 +169,14 @@ struct StartupFailure {
   int joint = -1;  ///< 0-based
   std::uint8_t node = 0;
   std::uint8_t bus = 0;
-  canopen::ObjectAddress object{};  ///< sdo_write_failed / _unanswered: the object written
-  std::uint32_t abort_code = 0;     ///< sdo_write_failed: the drive's abort code; _unanswered: 0x05040000
+  canopen::ObjectAddress object{};  ///< sdo_write_failed / _unanswered, wrong_*: the object written or read
+  /// sdo_write_failed / _unanswered of a PDO mapping entry (0x1600:01 = 0x60400010): the object it
+  /// maps (0x6040:00), what a user looks for
+  bool maps_object = false;
+  canopen::ObjectAddress mapped_object{};
+  std::uint32_t value = 0;       ///< the value written; wrong_*: the value expected
+  std::uint32_t read_value = 0;  ///< wrong_*: the value read
+  std::uint32_t abort_code = 0;  ///< sdo_write_failed: the drive's abort code; _unanswered: 0x05040000
   /// sdo_write_unanswered: requests sent for that write; no_boot_up: resets sent;
   /// rebooted_while_configuring: boot-up messages during the configuration (1 + sdo_max_reconfigurations)
   std::uint8_t attempts = 0;
@@ -206,10 +221,24 @@ struct BusReport : can::BusTraffic {
 
 /// The tour's results (TourReport: target_count, targets_reached, targets_missed, targets_refused,
 /// targets, min_clearance_m over the whole motion) and the rest of the run.
+/// An EMCY received before the drives ran (its phase: the drive group's booting, configuring, enabling).
+using StartupEmcy = cia402::StartupEmcy;
+inline constexpr std::size_t startup_emcy_capacity = cia402::startup_emcy_capacity;
+
 struct ControllerReport : TourReport {
   Outcome outcome = Outcome::none;
   Phase phase = Phase::idle;
-  StartupFailure startup{};
+  StartupFailure startup{};  ///< the first failure (also startup_failures[0])
+  /// Every drive whose start-up failed (each drive's SDO configuration runs to its end or failure
+  /// before the start-up fails, so that all are named), in the order they failed.
+  std::array<StartupFailure, joint_count> startup_failures{};
+  std::size_t startup_failure_count = 0;
+  /// After a failed start-up NMT enter pre-operational went to every drive (after that cycle's
+  /// quick-stop RPDOs and SYNC when they had been started): none is left operational.
+  bool nodes_sent_to_pre_operational = false;
+  /// EMCYs received during the start-up (before running), the first startup_emcy_capacity.
+  std::array<StartupEmcy, startup_emcy_capacity> startup_emcys{};
+  std::size_t startup_emcy_count = 0;  ///< all of them (may exceed the capacity)
   std::uint64_t cycles = 0;
   std::uint64_t motion_cycles = 0;    ///< cycles in which the fabric was stepped
   std::uint64_t fabric_errors = 0;    ///< steps whose fabric status was not usable (generator braked)
@@ -242,7 +271,8 @@ struct ControllerReport : TourReport {
   std::size_t bus_count = 0;
   std::array<BusReport, max_buses> buses{};
   std::array<cia402::DriveState, joint_count> drive_states{};
-  bool drives_quick_stopped = false;  ///< every drive reported quick stop active (or was never enabled)
+  bool drives_quick_stopped = false;  ///< every drive reports quick stop active
+  bool drives_enabled = false;        ///< some drive reached operation enabled (false: none ever did)
   std::uint64_t start_ns = 0, running_ns = 0, end_ns = 0;
 };
 
@@ -254,6 +284,7 @@ enum class EventKind : std::uint8_t {
   stop_requested,
   supervisor_stop,  ///< the supervisor began a safe stop on its own (reason)
   startup_failed,
+  startup_emcy,  ///< an EMCY before running: `joint`, `emcy_code`
   finished,
 };
 
@@ -264,6 +295,8 @@ struct ControllerEvent {
   int target = -1;
   Scalar time_s = 0, clearance_m = 0, error_m = 0;
   supervisor::Reason reason = supervisor::Reason::none;
+  int joint = -1;               ///< startup_emcy
+  std::uint16_t emcy_code = 0;  ///< startup_emcy
 };
 
 /// A fixed ring of progress events, polled by the caller outside the cycle;
@@ -310,7 +343,7 @@ class PandaController {
   /// must outlive the controller.
   PandaController(std::span<can::Bus* const> buses, const panda::CubbyFabricModel& model,
                   const ControllerOptions& options = {},
-                  const BusConfig& config = busplan::panda_default_config());
+                  const BusConfig& config = controller::panda_default_config());
   PandaController(const PandaController&) = delete;
   PandaController& operator=(const PandaController&) = delete;
 
@@ -372,6 +405,8 @@ class PandaController {
   int current_target() const { return tour_.current(); }
   /// The position targets sent this cycle (rad).
   const std::array<Scalar, joint_count>& sent_position() const { return sent_position_; }
+  /// The limit ratios of what was transmitted: last() is this cycle's (zero while not judged).
+  const supervisor::TrajectoryMeter<joint_count>& trajectory_meter() const { return meter_; }
 
  private:
   using Buses = can::BusSet<max_buses>;
@@ -381,6 +416,7 @@ class PandaController {
 
   void set_phase(Phase p);
   void fail_startup(const StartupFailure& failure);
+  void note_startup_emcys();
   /// The drive group's bring-up failure as the controller's start-up failure.
   void fail_bring_up(const cia402::BringUpFailure& failure);
   void begin_quick_stop();

@@ -42,7 +42,7 @@ struct CaseInfo {
   CaseResult (*run)(const panda::CubbyFabricModel& model);
 };
 
-/// Every case of the campaign, in the order of the issue.
+/// Every case of the campaign, grouped: bus, drive, hostile, command, process.
 std::span<const CaseInfo> campaign_cases();
 const CaseInfo* find_case(const char* id);
 
@@ -138,13 +138,19 @@ struct InvariantExtremes {
 };
 InvariantExtremes worst_over(const std::vector<SoakResult>& soaks);
 
-/// The README table (Markdown) of the results.
+/// The table (Markdown) of the results: fault, injected, expected, outcome, worst invariant, result.
 std::string format_table(const std::vector<CaseResult>& results);
+/// The "worst invariant" cell: the largest ratio to a limit, the smallest distance to a position
+/// limit, contacts, NaN, and the invariants violated ("-" if no command was judged).
+std::string worst_invariant_text(const Invariants& invariants, bool judged);
 std::string format_soak(const SoakResult& soak);
 /// Markdown: one row per limit, the worst value over the soaks and the seed that gave it.
 std::string format_soak_worst(const std::vector<SoakResult>& soaks);
-/// JSON (one object, no newline): {"cases":[...],"soak":{"cycles_per_seed":N,"runs":[...],"worst":{...},
-/// "pass":...}} ("soak" only with soaks; "allocations_after_start" only where they were counted).
+/// JSON (one object, no newline): {"cases":[...],"passed":N,"failed":N,"soak":{...}|null,"soaks":[...],
+/// "soak_worst":{...},"pass":...}: each case's columns and invariants; each soak's totals and
+/// invariants ("soak": the one soak when exactly one ran; "soaks" and "soak_worst", the worst of
+/// every invariant over them with its seed, only with soaks; "allocations_after_start" only where
+/// they were counted).
 std::string results_json(const std::vector<CaseResult>& cases, const std::vector<SoakResult>& soaks,
                          bool allocations_counted);
 /// One line per tour that did not complete and per contact (for analysis; `scene` names the boxes).

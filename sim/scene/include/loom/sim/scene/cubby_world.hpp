@@ -1,7 +1,6 @@
 #pragma once
 // The bridge from the fabric's cubby scene (robots/panda) to a simulator scene.
-// Its own header: scene.hpp stays free of robots/panda, whose namespace
-// loom::panda would clash with loom::sim::panda where both are used.
+// Its own header: scene.hpp stays free of robots/panda.
 #include "loom/robots/panda/cubby_scene.hpp"
 #include "loom/sim/scene/scene.hpp"
 

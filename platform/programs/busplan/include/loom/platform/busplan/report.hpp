@@ -1,9 +1,12 @@
 #pragma once
 // Host-only: the bus plan as a human-readable table and as one JSON object.
 // Used by loom-busplan and by the controller program to print the plan it uses.
-// Allocates (std::string): host code, never linked into firmware.
+// Allocates (std::string, nlohmann-json): host code, never linked into firmware.
+#include <cmath>
 #include <cstdio>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "loom/platform/busplan/busplan.hpp"
 
@@ -14,28 +17,30 @@ inline double cycle_share(std::uint64_t ns, std::uint64_t cycle_ns) {
   return cycle_ns == 0 ? 0.0 : static_cast<double>(ns) / static_cast<double>(cycle_ns);
 }
 
+/// A share rounded to 4 decimals, as the JSON gives it.
+inline double round4(double x) {
+  return std::round(x * 1e4) / 1e4;
+}
+
 /// {"buses":[{"name":...,"bitrate":...,"fd":...,"frames_per_cycle":...,"heartbeats":...,
 ///  "heartbeat_utilization":...,"utilization":...,"peak_cycle_utilization":...}],"fits":...}
-/// (utilization includes heartbeat_utilization; peak_cycle_utilization: a cycle with every heartbeat in it)
+/// (fields in this order; shares rounded to 4 decimals; utilization includes
+/// heartbeat_utilization; peak_cycle_utilization: a cycle with every heartbeat in it).
 template <std::size_t B>
 std::string plan_json(const Plan<B>& p) {
-  std::string s = "{\"buses\":[";
-  char buf[384];
+  nlohmann::ordered_json buses = nlohmann::ordered_json::array();
   for (std::size_t b = 0; b < p.bus_count; ++b) {
     const BusLoad& l = p.buses[b];
-    std::snprintf(buf, sizeof buf,
-                  "%s{\"name\":\"%s\",\"bitrate\":%u,\"fd\":%s,\"frames_per_cycle\":%u,\"heartbeats\":%u,"
-                  "\"heartbeat_utilization\":%.4f,\"utilization\":%.4f,\"peak_cycle_utilization\":%.4f}",
-                  b == 0 ? "" : ",", l.bus.name, static_cast<unsigned>(l.bus.bitrate),
-                  l.bus.fd ? "true" : "false", static_cast<unsigned>(l.frames_per_cycle),
-                  static_cast<unsigned>(l.heartbeat_producers), cycle_share(l.heartbeat_ns, p.cycle_ns),
-                  static_cast<double>(l.utilization), cycle_share(l.peak_cycle_ns, p.cycle_ns));
-    s += buf;
+    buses.push_back({{"name", l.bus.name},
+                     {"bitrate", static_cast<unsigned>(l.bus.bitrate)},
+                     {"fd", l.bus.fd},
+                     {"frames_per_cycle", static_cast<unsigned>(l.frames_per_cycle)},
+                     {"heartbeats", static_cast<unsigned>(l.heartbeat_producers)},
+                     {"heartbeat_utilization", round4(cycle_share(l.heartbeat_ns, p.cycle_ns))},
+                     {"utilization", round4(static_cast<double>(l.utilization))},
+                     {"peak_cycle_utilization", round4(cycle_share(l.peak_cycle_ns, p.cycle_ns))}});
   }
-  s += "],\"fits\":";
-  s += p.fits() ? "true" : "false";
-  s += "}";
-  return s;
+  return nlohmann::ordered_json{{"buses", buses}, {"fits", p.fits()}}.dump();
 }
 
 /// A table, one row per bus, and a verdict line naming the reason if the plan is refused.
