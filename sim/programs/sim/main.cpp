@@ -223,8 +223,9 @@ int main(int argc, char** argv) {
   app.add_option("--timing", timing);
   app.add_option("--integrator", integrator);
   app.add_option("--substeps", substeps);
-  app.add_option("--fault", fault_args)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  app.add_option("--freeze", freeze_args)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  // Repeatable, one value per occurrence: the interfaces after them stay positional.
+  app.add_option("--fault", fault_args)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)->allow_extra_args(false);
+  app.add_option("--freeze", freeze_args)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)->allow_extra_args(false);
   app.add_option("--lose-frames", lose_frames);
   app.add_option("--scene", scene_path);
   app.add_option("--log", log_path);
