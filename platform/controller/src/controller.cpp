@@ -136,6 +136,14 @@ Target make_point_target(const panda::CubbyScene& scene, const Vec<3>& x) {
   return t;
 }
 
+std::uint8_t sync_counter_overflow_of(const BusConfig& config) {
+  // The drives' set-point counter (all drives the same, checked in the constructor), else the
+  // plan's SYNC counter, which the Panda plan always runs at CiA 301's maximum.
+  if (config.joint_count > 0 && cia402::mirrors_sync_counter(config.joints[0].drive))
+    return config.joints[0].drive.sync_counter_overflow;
+  return config.sync_counter ? panda_sync_counter_overflow : std::uint8_t{0};
+}
+
 supervisor::JointLimits<joint_count> panda_joint_limits() {
   using M = panda::PandaModel;
   supervisor::JointLimits<joint_count> l;
@@ -181,7 +189,7 @@ PandaController::PandaController(std::span<can::Bus* const> buses, const panda::
   group.sdo_timeout_ns = options_.sdo_timeout_ns;
   group.sdo_max_retries = options_.sdo_max_retries;
   group.sdo_max_reconfigurations = options_.sdo_max_reconfigurations;
-  group.sync_counter_overflow = config_.sync_counter ? std::uint8_t{16} : std::uint8_t{0};
+  group.sync_counter_overflow = sync_counter_overflow_of(config_);
   drives_.attach(buses_, group);
   for (int j = 0; j < joint_count && buses_valid_; ++j) {
     const busplan::JointBusConfig& jc = config_.joints[static_cast<std::size_t>(j)];

@@ -39,14 +39,18 @@ const Named configs[] = {
 void usage(std::FILE* out) {
   std::fprintf(
       out,
-      "usage: loom-busplan [--json] [--config NAME] [--limit PERCENT] [--cycle-us US] [--sync-counter]\n"
+      "usage: loom-busplan [--json] [--config NAME] [--limit PERCENT] [--cycle-us US]\n"
+      "                    [--sync-counter | --no-sync-counter]\n"
       "Compute the worst-case CAN load of one control cycle (a command and the feedback of\n"
       "every joint, plus SYNC on CiA 402 buses) and check it against a utilisation limit.\n"
       "  --json          print the plan as one JSON object on the last line\n"
       "  --config NAME   joint/bus configuration (default: panda)\n"
       "  --limit PERCENT refuse a plan with a bus above this load (default 70)\n"
       "  --cycle-us US   control cycle in microseconds (default 1000)\n"
-      "  --sync-counter  SYNC frames carry the 1-byte counter\n"
+      "  --sync-counter  SYNC frames carry the 1-byte counter (the CiA 402 configurations do:\n"
+      "                  their set-points carry it too, RPDO1 one byte longer)\n"
+      "  --no-sync-counter  plain CiA 402 set-points and SYNC without counter (drives without\n"
+      "                  the set-point SYNC counter 0x2F00)\n"
       "  --help          this text\n"
       "exit status: 0 plan fits, 2 plan refused, 1 usage error\n"
       "configurations:\n");
@@ -57,7 +61,7 @@ void usage(std::FILE* out) {
 
 int main(int argc, char** argv) {
   bool json = false;
-  bool sync_counter = false;
+  bool sync_counter = false, no_sync_counter = false;
   std::string config_name = "panda";
   double limit_percent = 70.0;
   double cycle_us = 1000.0;
@@ -65,6 +69,7 @@ int main(int argc, char** argv) {
   loom::programs::configure(app);
   app.add_flag("--json", json);
   app.add_flag("--sync-counter", sync_counter);
+  app.add_flag("--no-sync-counter", no_sync_counter);
   app.add_option("--config", config_name);
   CLI::Option* limit = app.add_option("--limit", limit_percent);
   CLI::Option* cycle = app.add_option("--cycle-us", cycle_us);
@@ -78,6 +83,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "loom-busplan: --cycle-us must be between 1 and 1000000\n");
     return 1;
   }
+  if (sync_counter && no_sync_counter) {
+    std::fprintf(stderr, "loom-busplan: --sync-counter and --no-sync-counter exclude each other\n");
+    return 1;
+  }
   const Named* chosen = nullptr;
   for (const Named& c : configs)
     if (config_name == c.name) chosen = &c;
@@ -89,7 +98,8 @@ int main(int argc, char** argv) {
   }
   PandaBusConfig cfg = chosen->make();
   cfg.cycle_ns = static_cast<std::uint64_t>(cycle_us * 1000.0 + 0.5);
-  cfg.sync_counter = sync_counter;
+  if (sync_counter) cfg.sync_counter = true;
+  if (no_sync_counter) cfg = without_setpoint_counter(cfg);
   const auto plan = compute_plan(cfg, static_cast<loom::Scalar>(limit_percent / 100.0));
   std::printf("configuration %s: %s\n", chosen->name, chosen->description);
   print_plan_table(stdout, cfg, plan);

@@ -186,6 +186,13 @@ CaseResult bus_drop_10(const panda::CubbyFabricModel& m) {
   return bus_loss(m, 100'000, "10 %", false);
 }
 
+/// Set-points the drives dropped as late or out of order (sim/drives VirtualDrive::stale_setpoints).
+std::uint64_t stale_setpoints(FaultHarness& h) {
+  std::uint64_t n = 0;
+  for (int j = 0; j < controller::joint_count; ++j) n += h.arm().drive(j).stale_setpoints();
+  return n;
+}
+
 CaseResult bus_delay(const panda::CubbyFabricModel& m, std::uint64_t periods) {
   CaseResult r;
   r.fault = "bus: 1 % of frames delayed by " + num(periods) + (periods == 1 ? " cycle" : " cycles");
@@ -202,15 +209,68 @@ CaseResult bus_delay(const panda::CubbyFabricModel& m, std::uint64_t periods) {
   r.injected = num(r.injections) + " frames delayed";
   const BusTotals t = totals(h->controller().report());
   r.visible = t.feedback_missing > 0;
-  r.visible_as = num(t.feedback_missing) + " missing feedback PDOs";
+  r.visible_as = num(t.feedback_missing) + " missing feedback PDOs, " + num(stale_setpoints(*h)) +
+                 " late set-points dropped by the drives";
   r.expected_met = completed_all(r);
   return r;
 }
 CaseResult bus_delay_1(const panda::CubbyFabricModel& m) {
   return bus_delay(m, 1);
 }
+
 CaseResult bus_delay_5(const panda::CubbyFabricModel& m) {
   return bus_delay(m, 5);
+}
+
+/// The set-point reordering fault of bus-reorder: 1 % of the set-point frames (RPDO1, 0x200 +
+/// node) held back by one period and 20 us, so that each arrives just after the next set-point of
+/// its joint, which overtook it, and before the SYNC that applies that one (on the default plan
+/// the SYNC follows the last set-point of its bus by one FD frame, about 55 us).
+void overtake_setpoints(FaultHarness& x) {
+  can::FaultConfig f;
+  f.seed = 212;
+  f.delay_ppm = 10'000;
+  f.delay_ns = x.period_ns() + 20'000;
+  f.id_mask = 0x780;  // the function code: RPDO1 of every node
+  f.id_match = canopen::rpdo_cob_id(1, 0);
+  f.sender = static_cast<int>(controller_node);
+  x.set_bus_faults(f);
+}
+
+CaseResult bus_reorder(const panda::CubbyFabricModel&) {
+  CaseResult r;
+  r.fault =
+      "bus: 1 % of the set-point frames (RPDO1) delayed by one cycle and 20 us, so each arrives after the "
+      "next one of its joint (overtaken), at the fastest execution speed";
+  r.expected =
+      "task completes within the limits; every overtaken set-point dropped by its drive (it carries the "
+      "counter of the SYNC it is for) and bridged as a lost one";
+  // At the fastest execution speed the controller runs, so that the generator's velocity caps bind
+  // (the standard tour stays near 0.7 of the velocity limit); left-high then takes 8.6 s.
+  panda::CubbyFabricParams p;
+  p.desired_speed_m_s = Scalar(controller::max_execution_speed_m_s);
+  const panda::CubbyFabricModel fast = panda::make_cubby_fabric_model({}, p);
+  HarnessConfig cfg = default_harness_config(fast);
+  cfg.controller.target_time_limit_ns = 12'000'000'000ull;
+  const std::vector<Target> tour = cubbies(fast, {"left-high", "right-high"});
+  auto h = run_standard(fast, cfg, tour, overtake_setpoints);
+  record(*h, r);
+  r.injections = h->injected().delayed;
+  r.injected = num(r.injections) + " set-points overtaken";
+  const std::uint64_t dropped = stale_setpoints(*h);
+  r.visible = r.injections > 0 && dropped == r.injections;
+  r.visible_as = num(dropped) + " set-points dropped by the drives as out of order";
+  r.expected_met = completed_all(r);
+  // The same faults with plain CiA 402 set-points, which a drive cannot order: it takes the older
+  // one, brakes for a period and catches up with a double step.
+  HarnessConfig plain = cfg;
+  plain.buses = busplan::without_setpoint_counter(cfg.buses);
+  plain.arm.buses = plain.buses;
+  auto ref = run_standard(fast, plain, tour, overtake_setpoints);
+  r.note = "with plain set-points (no SYNC counter) the same faults drive the true arm to " +
+           fmt("%.3f", ref->invariants().sim_velocity_ratio) + " of its velocity limit (here " +
+           fmt("%.3f", h->invariants().sim_velocity_ratio) + ")";
+  return r;
 }
 
 CaseResult bus_duplicate_drives(const panda::CubbyFabricModel& m) {
@@ -652,7 +712,8 @@ struct RebootDuringConfiguration {
 };
 
 /// The standard tour with `w` rebooting a drive in the start-up; passes if the start-up configured it
-/// again once, without an SDO or NMT retry, and the tour completed.
+/// again once, without an SDO or NMT retry (at most the answer in flight rejected), and the tour
+/// completed.
 CaseResult reboot_during_startup(const panda::CubbyFabricModel& m, RebootDuringConfiguration& w) {
   CaseResult r;
   auto h = std::make_unique<FaultHarness>(m, default_harness_config(m), standard_tour(m));
@@ -669,8 +730,10 @@ CaseResult reboot_during_startup(const panda::CubbyFabricModel& m, RebootDuringC
       num(rep.sdo_reconfigurations) +
       (rep.sdo_reconfigurations == 1 ? " drive configured again, " : " drives configured again, ") +
       sdo_counts(rep);
+  // At most one late answer: the rebooted drive may still answer the request the master sent
+  // before its boot-up reached it; the master, begun again from the first write, rejects it.
   r.expected_met = completed_all(r) && r.injections == 1 && rep.sdo_reconfigurations == 1 &&
-                   rep.sdo_retries == 0 && rep.sdo_stale_responses == 0 && rep.nmt_retries == 0;
+                   rep.sdo_retries == 0 && rep.sdo_stale_responses <= 1 && rep.nmt_retries == 0;
   return r;
 }
 
@@ -924,6 +987,36 @@ CaseResult hostile_sdo(const panda::CubbyFabricModel& m) {
 }
 CaseResult hostile_impersonation(const panda::CubbyFabricModel& m) {
   return hostile(m, impersonation, "feedback PDOs with the node ID of a joint on the other bus");
+}
+
+CaseResult hostile_nmt(const panda::CubbyFabricModel& m) {
+  // Another master on the buses sends NMT "stop remote node" to every node (node 0). The drives
+  // obey it (CiA 301: NMT has no sender to check): stopped, they send no PDOs and take no
+  // set-points, and their RPDO watchdog quick-stops the joints; the controller sees their
+  // feedback stop.
+  CaseResult r;
+  r.fault = "hostile: another master sends NMT stop (all nodes) on both buses, once, mid-motion";
+  r.expected =
+      "a safe stop for lost feedback, the drives holding; the foreign NMT command counted as unexpected";
+  std::uint64_t sent = 0;
+  auto h = run_standard(m, default_harness_config(m), standard_tour(m), [&sent](FaultHarness& x) {
+    for (std::size_t b = 0; b < x.bus_count(); ++b)
+      if (x.intruder(b).send(canopen::encode_nmt(canopen::NmtCommand::stop_remote_node,
+                                                 canopen::nmt_all_nodes)) == can::SendResult::sent)
+        ++sent;
+  });
+  record(*h, r);
+  r.injections = sent;
+  r.injected = num(sent) + " NMT commands";
+  const BusTotals t = totals(h->controller().report());
+  std::uint32_t stopped = 0;
+  for (int j = 0; j < controller::joint_count; ++j)
+    if (h->arm().drive(j).nmt_state() == canopen::NmtState::stopped) ++stopped;
+  r.visible = sent == h->bus_count() && t.unexpected >= sent;
+  r.visible_as = num(t.unexpected) + " unexpected frames counted, supervisor: " +
+                 supervisor::to_string(r.reason) + "; " + num(stopped) + " drives NMT-stopped";
+  r.expected_met = safe_stop(r) && supervisor::is_feedback_loss(r.reason) && stopped == 7 && drives_holding(*h);
+  return r;
 }
 
 /// The classic plan the FD-on-classic case runs: the default Panda plan does not fit one or
@@ -1221,6 +1314,7 @@ constexpr CaseInfo cases[] = {
     {"bus-drop-10", "bus", bus_drop_10},
     {"bus-delay-1", "bus", bus_delay_1},
     {"bus-delay-5", "bus", bus_delay_5},
+    {"bus-reorder", "bus", bus_reorder},
     {"bus-duplicate", "bus", bus_duplicate},
     {"bus-duplicate-drives", "bus", bus_duplicate_drives},
     {"bus-corrupt", "bus", bus_corrupt},
@@ -1248,6 +1342,7 @@ constexpr CaseInfo cases[] = {
     {"hostile-fd-classic-bus", "hostile", hostile_fd_on_classic},
     {"hostile-sdo", "hostile", hostile_sdo},
     {"hostile-impersonation", "hostile", hostile_impersonation},
+    {"hostile-nmt", "hostile", hostile_nmt},
     {"command-outside", "command", command_outside},
     {"command-obstacle", "command", command_obstacle},
     {"command-nan", "command", command_nan},
@@ -1412,6 +1507,8 @@ SoakResult run_soak(const panda::CubbyFabricModel& m, std::uint64_t cycles, std:
   account(h.controller().report(), false);  // the tour in progress
   log_tour(h.controller().report());
   if (allocation_count) s.allocations_after_start = allocation_count() - allocations_at_start;
+  s.seed = seed;
+  s.stale_setpoints = stale_setpoints(h);
   s.cycles = h.cycles();
   s.injected = h.injected();
   s.invariants = h.invariants();
@@ -1527,9 +1624,167 @@ std::string format_soak(const SoakResult& s) {
        num(s.error_frames_seen) + " error frames, " + num(s.duplicates_seen) + " duplicates, " +
        num(s.nmt_retries) + " NMT reset retries, " + num(s.sdo_retries) + " SDO retries, " +
        num(s.sdo_stale_responses) + " late SDO answers, " + num(s.sdo_reconfigurations) +
-       " re-configurations after a reboot; " + worst_invariant_text(s.invariants, true) + "; " +
+       " re-configurations after a reboot, " + num(s.stale_setpoints) +
+       " late or overtaken set-points dropped by the drives; " + worst_invariant_text(s.invariants, true) + "; " +
        (s.pass() ? "pass" : "FAIL");
   return t;
+}
+
+// ------------------------------------------------------------ several soaks, JSON
+
+namespace {
+/// Every bounded invariant once: its JSON key, its name in the table, where it is in Invariants and
+/// InvariantExtremes, and which way is worse.
+struct InvariantField {
+  const char* key;
+  const char* label;
+  const char* format;
+  Scalar Invariants::*value;
+  InvariantExtremes::Worst InvariantExtremes::*worst;
+  bool higher_is_worse;
+};
+constexpr InvariantField invariant_fields[] = {
+    {"command_velocity_ratio", "commanded velocity / limit", "%.4f", &Invariants::command_velocity_ratio,
+     &InvariantExtremes::command_velocity_ratio, true},
+    {"command_acceleration_ratio", "commanded acceleration / limit", "%.4f",
+     &Invariants::command_acceleration_ratio, &InvariantExtremes::command_acceleration_ratio, true},
+    {"command_jerk_ratio", "commanded jerk / limit", "%.4f", &Invariants::command_jerk_ratio,
+     &InvariantExtremes::command_jerk_ratio, true},
+    {"sim_velocity_ratio", "true arm velocity / limit", "%.4f", &Invariants::sim_velocity_ratio,
+     &InvariantExtremes::sim_velocity_ratio, true},
+    {"command_position_margin_rad", "commanded position inside the limits (rad)", "%.4f",
+     &Invariants::command_position_margin_rad, &InvariantExtremes::command_position_margin_rad, false},
+    {"sim_position_margin_rad", "true position inside the limits (rad)", "%.4f",
+     &Invariants::sim_position_margin_rad, &InvariantExtremes::sim_position_margin_rad, false},
+    {"contact_depth_m", "deepest contact (m)", "%.5f", &Invariants::contact_depth_m,
+     &InvariantExtremes::contact_depth_m, true},
+};
+}  // namespace
+
+void InvariantExtremes::add(const Invariants& i, std::uint64_t seed) {
+  for (const InvariantField& f : invariant_fields) {
+    Worst& w = this->*f.worst;
+    const Scalar v = i.*f.value;
+    if (runs == 0 || (f.higher_is_worse ? v > w.value : v < w.value)) w = {v, seed};
+  }
+  contacts += i.contacts;
+  non_finite += i.non_finite;
+  judged_cycles += i.judged_cycles;
+  ++runs;
+}
+
+InvariantExtremes worst_over(const std::vector<SoakResult>& soaks) {
+  InvariantExtremes w;
+  for (const SoakResult& s : soaks) w.add(s.invariants, s.seed);
+  return w;
+}
+
+std::string format_soak_worst(const std::vector<SoakResult>& soaks) {
+  const InvariantExtremes w = worst_over(soaks);
+  std::string seeds;
+  bool all_pass = true;
+  for (const SoakResult& s : soaks) {
+    seeds += (seeds.empty() ? "" : ", ") + num(s.seed);
+    all_pass = all_pass && s.pass();
+  }
+  std::string t = "soaks: " + num(soaks.size()) + " seeds (" + seeds + "), " +
+                  num(soaks.empty() ? 0 : soaks.front().cycles) + " cycles each; " +
+                  (all_pass ? "every seed passed" : "NOT every seed passed") + "\n\n";
+  t += "| limit | worst over the seeds | seed |\n|---|---|---|\n";
+  for (const InvariantField& f : invariant_fields) {
+    const InvariantExtremes::Worst& x = w.*f.worst;
+    t += std::string("| ") + f.label + " | " + fmt(f.format, x.value) + " | " + num(x.seed) + " |\n";
+  }
+  t += "| contacts, NaN cycles (sum) | " + num(w.contacts) + ", " + num(w.non_finite) + " | - |\n";
+  return t;
+}
+
+namespace {
+std::string json_string(const std::string& v) {
+  std::string o = "\"";
+  for (const char c : v) {
+    if (c == '"' || c == '\\') {
+      o += '\\';
+      o += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+      o += b;
+    } else {
+      o += c;
+    }
+  }
+  return o + "\"";
+}
+std::string json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+const char* json_bool(bool b) {
+  return b ? "true" : "false";
+}
+std::string invariants_json(const Invariants& i) {
+  std::string j = "{";
+  for (const InvariantField& f : invariant_fields) j += std::string("\"") + f.key + "\":" + json_number(i.*f.value) + ",";
+  return j + "\"contacts\":" + num(i.contacts) + ",\"non_finite\":" + num(i.non_finite) +
+         ",\"judged_cycles\":" + num(i.judged_cycles) + ",\"tracking_gap_rad\":" + json_number(i.tracking_gap_rad) +
+         ",\"violated\":" + json_string(describe(i.violated())) + "}";
+}
+std::string case_json(const CaseResult& r) {
+  const CaseInfo* info = find_case(r.id.c_str());
+  return "{\"id\":" + json_string(r.id) + ",\"group\":" + json_string(info != nullptr ? info->group : "") +
+         ",\"fault\":" + json_string(r.fault) + ",\"injected\":" + json_string(r.injected) +
+         ",\"expected\":" + json_string(r.expected) + ",\"outcome\":" + json_string(r.outcome) +
+         ",\"note\":" + json_string(r.note) + ",\"seen_as\":" + json_string(r.visible_as) +
+         ",\"worst\":" + json_string(worst_invariant_text(r.invariants, r.invariants.judged_cycles > 0)) +
+         ",\"expected_met\":" + json_bool(r.expected_met) + ",\"visible\":" + json_bool(r.visible) +
+         ",\"pass\":" + json_bool(r.pass()) + ",\"cycles\":" + num(r.cycles) +
+         ",\"invariants\":" + invariants_json(r.invariants) + "}";
+}
+std::string soak_json(const SoakResult& s, bool allocations_counted) {
+  return "{\"cycles\":" + num(s.cycles) + ",\"seed\":" + num(s.seed) + ",\"pass\":" + json_bool(s.pass()) +
+         ",\"summary\":" + json_string(format_soak(s)) + ",\"tours\":" + num(s.sessions) +
+         ",\"targets_reached\":" + num(s.targets_reached) + ",\"targets_missed\":" + num(s.targets_missed) +
+         ",\"supervisor_stops\":" + num(s.supervisor_stops) + ",\"startup_failures\":" + num(s.startup_failures) +
+         ",\"unexplained_stops\":" + num(s.unexplained_stops) + ",\"injected\":{\"dropped\":" +
+         num(s.injected.dropped) + ",\"duplicated\":" + num(s.injected.duplicated) +
+         ",\"delayed\":" + num(s.injected.delayed) + ",\"error_frames\":" + num(s.injected.error_frames) + "}" +
+         ",\"stale_setpoints_dropped\":" + num(s.stale_setpoints) +
+         (allocations_counted ? ",\"allocations_after_start\":" + num(s.allocations_after_start) : std::string()) +
+         ",\"invariants\":" + invariants_json(s.invariants) + "}";
+}
+std::string worst_json(const InvariantExtremes& w) {
+  std::string j = "{";
+  for (const InvariantField& f : invariant_fields) {
+    const InvariantExtremes::Worst& x = w.*f.worst;
+    j += std::string("\"") + f.key + "\":{\"value\":" + json_number(x.value) + ",\"seed\":" + num(x.seed) + "},";
+  }
+  return j + "\"contacts\":" + num(w.contacts) + ",\"non_finite\":" + num(w.non_finite) + "}";
+}
+}  // namespace
+
+std::string results_json(const std::vector<CaseResult>& cases, const std::vector<SoakResult>& soaks,
+                         bool allocations_counted) {
+  std::string j = "{\"cases\":[";
+  std::size_t passed = 0;
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    passed += cases[k].pass() ? 1 : 0;
+    j += std::string(k ? "," : "") + case_json(cases[k]);
+  }
+  j += "],\"passed\":" + num(passed) + ",\"failed\":" + num(cases.size() - passed);
+  bool all = passed == cases.size();
+  std::string runs;
+  for (const SoakResult& s : soaks) {
+    all = all && s.pass();
+    if (!runs.empty()) runs += ',';
+    runs += soak_json(s, allocations_counted);
+  }
+  j += ",\"soak\":" + (soaks.size() == 1 ? soak_json(soaks.front(), allocations_counted) : std::string("null"));
+  if (!soaks.empty()) j += ",\"soaks\":[" + runs + "],\"soak_worst\":" + worst_json(worst_over(soaks));
+  j += std::string(",\"pass\":") + json_bool(all) + "}";
+  return j;
 }
 
 }  // namespace loom::faults

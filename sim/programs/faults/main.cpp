@@ -2,8 +2,8 @@
 // the simulated arm in lockstep on the in-process virtual bus through every
 // fault case -- and prints the table of outcomes (or one JSON line), optionally the soak. Host program:
 // its command line is parsed by CLI11.
-#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -15,58 +15,9 @@
 
 namespace {
 
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') {
-      o += '\\';
-      o += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
-      o += b;
-    } else {
-      o += c;
-    }
-  }
-  return o + "\"";
-}
-
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
-
-std::string json_invariants(const loom::faults::Invariants& i) {
-  return "{\"command_position_margin_rad\":" + json_number(i.command_position_margin_rad) +
-         ",\"command_velocity_ratio\":" + json_number(i.command_velocity_ratio) +
-         ",\"command_acceleration_ratio\":" + json_number(i.command_acceleration_ratio) +
-         ",\"command_jerk_ratio\":" + json_number(i.command_jerk_ratio) +
-         ",\"sim_position_margin_rad\":" + json_number(i.sim_position_margin_rad) +
-         ",\"sim_velocity_ratio\":" + json_number(i.sim_velocity_ratio) +
-         ",\"contact_depth_m\":" + json_number(i.contact_depth_m) + ",\"contacts\":" +
-         std::to_string(i.contacts) + ",\"non_finite\":" + std::to_string(i.non_finite) +
-         ",\"judged_cycles\":" + std::to_string(i.judged_cycles) +
-         ",\"tracking_gap_rad\":" + json_number(i.tracking_gap_rad) +
-         ",\"violated\":" + json_string(loom::faults::describe(i.violated())) + "}";
-}
-
-std::string json_case(const loom::faults::CaseResult& r, const char* group) {
-  return "{\"id\":" + json_string(r.id) + ",\"group\":" + json_string(group) +
-         ",\"fault\":" + json_string(r.fault) + ",\"injected\":" + json_string(r.injected) +
-         ",\"expected\":" + json_string(r.expected) + ",\"outcome\":" + json_string(r.outcome) +
-         ",\"note\":" + json_string(r.note) + ",\"seen_as\":" + json_string(r.visible_as) +
-         ",\"worst\":" + json_string(loom::faults::worst_invariant_text(r.invariants, r.invariants.judged_cycles > 0)) +
-         ",\"expected_met\":" + (r.expected_met ? "true" : "false") +
-         ",\"visible\":" + (r.visible ? "true" : "false") + ",\"pass\":" + (r.pass() ? "true" : "false") +
-         ",\"cycles\":" + std::to_string(r.cycles) + ",\"invariants\":" + json_invariants(r.invariants) + "}";
-}
-
 void usage(std::FILE* out) {
   std::fprintf(out,
-               "usage: loom-faults [--case ID]... [--list] [--soak CYCLES] [--seed N] [--out DIR] [--quiet] [--json]\n"
+               "usage: loom-faults [--case ID]... [--list] [--soak CYCLES] [--seed LIST] [--out DIR] [--quiet] [--json]\n"
                "\n"
                "Runs the fault campaign: the Panda controller and the simulated arm\n"
                "(virtual CiA 402 drives) in lockstep on the in-process virtual bus, through bus,\n"
@@ -79,13 +30,16 @@ void usage(std::FILE* out) {
                "  --list          list the cases and exit\n"
                "  --soak CYCLES   also run the soak: a cubby tour of CYCLES control cycles with\n"
                "                  random bus faults at a low rate (1000000 = about 17 min of robot time)\n"
-               "  --seed N        the soak's fault seed (default 1)\n"
+               "  --seed LIST     the soak's fault seeds: N, A-B or a comma list (default 1); one soak\n"
+               "                  per seed, then the worst value of every invariant over them\n"
                "  --out DIR       write each case's run: case_<ID>.csv (t_s, q1..q7: the simulated arm's\n"
                "                  true state per cycle) and case_<ID>.replay.json, its replay page's data\n"
                "                  (scripts/replay DIR/case_<ID>.replay.json writes the page; not the soak)\n"
                "  --quiet         only the table\n"
-               "  --json          one JSON line instead of the table: every case's columns and\n"
-               "                  invariants (docs/results/faults.md is made from it by scripts/report)\n"
+               "  --json          one JSON line instead of the tables: every case's columns and\n"
+               "                  invariants (docs/results/faults.md is made from it by scripts/report);\n"
+               "                  per seed the soak's totals and invariants, the worst over the seeds\n"
+               "                  and the seed that gave it\n"
                "  --help          this text\n"
                "\n"
                "Exit status: 0 if every case (and the soak) passed, 1 otherwise, 2 on bad arguments.\n");
@@ -96,11 +50,37 @@ void soak_progress(std::uint64_t done, std::uint64_t total) {
                static_cast<unsigned long long>(total));
 }
 
+/// "7", "1-10", "1,4,9" (or a mix: "1-3,8"); false on anything else.
+bool parse_seeds(const std::string& t, std::vector<unsigned long long>& out) {
+  out.clear();
+  std::size_t at = 0;
+  while (at <= t.size()) {
+    const std::size_t comma = t.find(',', at);
+    const std::string item = t.substr(at, comma == std::string::npos ? std::string::npos : comma - at);
+    char* end = nullptr;
+    const unsigned long long a = std::strtoull(item.c_str(), &end, 10);
+    if (end == item.c_str()) return false;
+    unsigned long long b = a;
+    if (*end == '-') {
+      const char* second = end + 1;
+      b = std::strtoull(second, &end, 10);
+      if (end == second || b < a || b - a > 1000) return false;
+    }
+    if (*end != '\0') return false;
+    for (unsigned long long v = a; v <= b; ++v) out.push_back(v);
+    if (comma == std::string::npos) break;
+    at = comma + 1;
+  }
+  return !out.empty();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::vector<std::string> only;
-  unsigned long long soak = 0, seed = 1;
+  unsigned long long soak = 0;
+  std::string seed_list = "1";
+  std::vector<unsigned long long> seeds;
   bool quiet = false, list = false, json = false;
   std::string out_dir;
   CLI::App app{"loom-faults"};
@@ -108,12 +88,16 @@ int main(int argc, char** argv) {
   app.add_flag("--list", list);
   app.add_option("--case", only)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   app.add_option("--soak", soak);
-  app.add_option("--seed", seed);
+  app.add_option("--seed", seed_list);
   app.add_flag("--quiet", quiet);
   app.add_flag("--json", json);
   app.add_option("--out", out_dir);
   if (const int status = loom::programs::parse(app, argc, argv, [] { usage(stdout); }, 2); status >= 0)
     return status;
+  if (!parse_seeds(seed_list, seeds)) {
+    std::fprintf(stderr, "loom-faults: --seed wants N, A-B or a comma list of them, got '%s'\n", seed_list.c_str());
+    return 2;
+  }
   if (list) {
     for (const loom::faults::CaseInfo& c : loom::faults::campaign_cases()) std::printf("%-26s %s\n", c.id, c.group);
     return 0;
@@ -135,7 +119,6 @@ int main(int argc, char** argv) {
   }
   const loom::panda::CubbyFabricModel model = loom::panda::make_cubby_fabric_model();
   std::vector<loom::faults::CaseResult> results;
-  std::string cases_json;
   bool ok = true;
   for (const loom::faults::CaseInfo& c : loom::faults::campaign_cases()) {
     bool wanted = only.empty();
@@ -156,29 +139,24 @@ int main(int argc, char** argv) {
     }
     ok = ok && r.pass();
     if (!quiet) std::fprintf(stderr, "%s\n", loom::faults::describe(r).c_str());
-    cases_json += (cases_json.empty() ? "" : ",") + json_case(r, c.group);
     results.push_back(r);
   }
   if (!json) std::printf("%s", loom::faults::format_table(results).c_str());
-  std::string soak_json = "null";
+  std::vector<loom::faults::SoakResult> soaks;
   if (soak > 0) {
-    const loom::faults::SoakResult s =
-        loom::faults::run_soak(model, soak, seed, quiet ? nullptr : soak_progress);
-    ok = ok && s.pass();
-    soak_json = "{\"cycles\":" + std::to_string(s.cycles) + ",\"seed\":" + std::to_string(seed) +
-                ",\"pass\":" + (s.pass() ? "true" : "false") +
-                ",\"summary\":" + json_string(loom::faults::format_soak(s)) +
-                ",\"invariants\":" + json_invariants(s.invariants) + "}";
-    if (!json) std::printf("\n%s\n", loom::faults::format_soak(s).c_str());
-    if (!quiet)
-      std::fprintf(stderr, "%s",
-                   loom::faults::format_soak_details(s, loom::sim::scene_from_cubbies(model.scene)).c_str());
+    for (const unsigned long long seed : seeds) {
+      if (!quiet) std::fprintf(stderr, "soak: seed %llu\n", seed);
+      const loom::faults::SoakResult s =
+          loom::faults::run_soak(model, soak, seed, quiet ? nullptr : soak_progress);
+      ok = ok && s.pass();
+      if (!json) std::printf("\nseed %llu: %s\n", seed, loom::faults::format_soak(s).c_str());
+      if (!quiet)
+        std::fprintf(stderr, "%s",
+                     loom::faults::format_soak_details(s, loom::sim::scene_from_cubbies(model.scene)).c_str());
+      soaks.push_back(s);
+    }
+    if (!json && soaks.size() > 1) std::printf("\n%s", loom::faults::format_soak_worst(soaks).c_str());
   }
-  if (json) {
-    std::size_t passed = 0;
-    for (const loom::faults::CaseResult& r : results) passed += r.pass() ? 1 : 0;
-    std::printf("{\"cases\":[%s],\"passed\":%zu,\"failed\":%zu,\"soak\":%s}\n", cases_json.c_str(), passed,
-                results.size() - passed, soak_json.c_str());
-  }
+  if (json) std::printf("%s\n", loom::faults::results_json(results, soaks, false).c_str());
   return ok ? 0 : 1;
 }

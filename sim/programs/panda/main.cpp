@@ -50,7 +50,7 @@ void usage(std::FILE* out) {
                "                  [--base x,y,yaw] [--speed m/s] [--duration s] [--period-us 1000]\n"
                "                  [--dwell s] [--target-timeout s] [--priority P] [--cpu N] [--no-rt] "
                "[--json] [--help]\n"
-               "                  [--set NAME=VALUE]... [--dcf [JOINT=]FILE]...\n"
+               "                  [--set NAME=VALUE]... [--dcf [JOINT=]FILE]... [--no-sync-counter]\n"
                "\n"
                "Runs the Panda cubby fabric (paper: geometric fabrics, Franka arm experiments) as the\n"
                "controller of seven CiA 402 drives: brings them up (NMT, SDO start-up writes, CiA 402\n"
@@ -82,13 +82,18 @@ void usage(std::FILE* out) {
                "  --priority P       SCHED_FIFO priority (default 80; 0 = normal scheduler)\n"
                "  --cpu N            pin the control thread to CPU N\n"
                "  --no-rt            skip the real-time set-up (mlockall, SCHED_FIFO, ...)\n"
+               "  --no-sync-counter  plain CiA 402 set-points (RPDO1 controlword + target, SYNC without\n"
+               "                     counter), for drives without the set-point SYNC counter 0x2F00;\n"
+               "                     by default each set-point carries the counter of the SYNC that is to\n"
+               "                     apply it, so a drive can drop one overtaken or late on the way\n"
                "  --max-late N       late cycles in a row that trip the safe stop (default 3; 0 = never,\n"
                "                     for machines that cannot keep the period, e.g. user-mode Linux)\n"
                "  --dcf [JOINT=]FILE a DCF (CiA 306) for the drive of joint JOINT (1..7; without it,\n"
                "                     every joint's, $NODEID taken as each one's node ID): its 0x1000 /\n"
                "                     0x1018 values are the device checked before the configuration, its\n"
                "                     writable objects with a ParameterValue replace the built-in start-up\n"
-               "                     writes (keep the PDO layout: RPDO1 0x6040 + 0x607A, TPDO1 0x6041 +\n"
+               "                     writes (keep the PDO layout: RPDO1 0x6040 + 0x607A [+ 0x2F00 without\n"
+               "                     --no-sync-counter], TPDO1 0x6041 +\n"
                "                     0x6064 ...; sim/drives/loom_virtual_drive.eds describes the simulated drive)\n"
                "  --json             print one JSON object with the summary as the last line\n"
                "\n"
@@ -117,6 +122,7 @@ struct Options {
   int max_late = 3;
   bool rt = true;
   bool json = false;
+  bool sync_counter = true;  ///< set-points carry the SYNC counter (--no-sync-counter: plain CiA 402)
   std::vector<std::pair<int, std::string>> dcf_files;  ///< --dcf [JOINT=]FILE (joint 0: all)
 };
 
@@ -278,6 +284,8 @@ int parse_args(int argc, char** argv, Options& o) {
       o.max_late = static_cast<int>(d);
     } else if (a == "--no-rt") {
       o.rt = false;
+    } else if (a == "--no-sync-counter") {
+      o.sync_counter = false;
     } else if (a == "--dcf") {
       const std::string v = value("--dcf");
       const std::size_t eq = v.find('=');
@@ -668,6 +676,8 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
     h->step();
     if (replay) replay->on_cycle(double(h->now_ns()) * 1e-9, h->drives().state().q, h->controller());
     if (!stop_sent && (g_stop_signal != 0 || k >= max_cycles)) {
+      if (g_stop_signal != 0)
+        std::printf("\nloom-panda: %s received\n", g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM");
       h->controller().request_stop();
       stop_sent = true;
     }
@@ -704,6 +714,7 @@ int main(int argc, char** argv) {
 
   // The bus plan: the controller prints what it uses and refuses one that does not fit.
   BusConfig bus_config = controller::panda_default_config();
+  if (!o.sync_counter) bus_config = busplan::without_setpoint_counter(bus_config);
   bus_config.cycle_ns = static_cast<std::uint64_t>(o.period_us) * 1000u;
   for (std::size_t j = 0; j < bus_config.joint_count; ++j)
     bus_config.joints[j].drive.cycle_us = static_cast<std::uint32_t>(o.period_us);

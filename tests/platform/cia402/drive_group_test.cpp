@@ -42,7 +42,9 @@ struct Rig {
       : drives(dc, std::array<can::Bus*, 2>{&bus0.node(1), &bus1.node(1)}) {
     const std::array<can::Bus*, 2> ports{&bus0.node(0), &bus1.node(0)};
     REQUIRE(buses.assign(ports));
-    group.attach(buses);
+    DriveGroupOptions options;
+    options.sync_counter_overflow = controller::panda_sync_counter_overflow;  // the plan's set-points carry it
+    group.attach(buses, options);
     for (int j = 0; j < 7; ++j) {
       const auto& jc = plan.joints[static_cast<std::size_t>(j)];
       REQUIRE(group.add(GroupMember{jc.drive, jc.bus, j}));
@@ -215,4 +217,29 @@ TEST_CASE("the receive filter: another node, the wrong bus, an RTR, a malformed 
   group.estimate(1'000'010, q, qd, true);
   CHECK(q[3] == doctest::Approx(1.5));  // 1500 counts at 1000 counts/rad, written at its joint
   CHECK(buses.traffic(0).feedback_missing == 0);
+}
+
+TEST_CASE("a drive whose set-points carry a SYNC counter the group's SYNC does not run is refused") {
+  static can::VirtualBus<2> bus;
+  can::BusSet<4> buses;
+  REQUIRE(buses.assign(std::array<can::Bus*, 1>{&bus.node(0)}));
+  DriveConfig d;
+  d.node_id = 1;
+  d.sync_counter_overflow = 240;
+  Group plain;
+  plain.attach(buses);  // SYNC without counter
+  CHECK_FALSE(plain.add(GroupMember{d, 0, 0}));
+  DriveGroupOptions other;
+  other.sync_counter_overflow = 16;
+  Group mismatched;
+  mismatched.attach(buses, other);
+  CHECK_FALSE(mismatched.add(GroupMember{d, 0, 0}));
+  DriveGroupOptions same;
+  same.sync_counter_overflow = 240;
+  Group matching;
+  matching.attach(buses, same);
+  CHECK(matching.add(GroupMember{d, 0, 0}));
+  // Plain set-points go with any SYNC.
+  d.sync_counter_overflow = 0;
+  CHECK(mismatched.add(GroupMember{d, 0, 0}));
 }

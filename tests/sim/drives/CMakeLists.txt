@@ -9,5 +9,8 @@ if(TARGET loom-sim)
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/python_master_vcan_test.sh $<TARGET_FILE:loom-sim>
             ${CMAKE_CURRENT_SOURCE_DIR}/cia402_master.py)
 endif()
+# Set-points that carry the SYNC counter (cia402 DriveConfig::sync_counter_overflow): applied by
+# their own SYNC only, stale ones dropped and bridged.
+loom_add_doctest(test_sim_drives_setpoint_order SOURCES setpoint_order_test.cpp LIBS loom::sim_drives)
 # The virtual MIT-mode actuators, and the arm driven by an MIT master (sim/arm).
 loom_add_doctest(test_sim_mit SOURCES mit_actuator_test.cpp LIBS loom::sim loom::mit loom::can)

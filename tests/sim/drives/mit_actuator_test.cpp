@@ -8,11 +8,11 @@
 #include <memory>
 #include <vector>
 
-#include "../drives/recording_bus.hpp"
 #include "loom/platform/can/virtual_bus.hpp"
 #include "loom/platform/mit/mit.hpp"
 #include "loom/sim/drives/virtual_mit_actuator.hpp"
 #include "loom/sim/simulated_arm.hpp"
+#include "recording_bus.hpp"
 
 using namespace loom;
 using namespace loom::sim;

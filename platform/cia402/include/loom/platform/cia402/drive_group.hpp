@@ -6,7 +6,8 @@
 // re-configuration after a reboot, NMT start, the CiA 402 enable; after a failed
 // start-up every drive is sent to NMT pre-operational), and the cyclic exchange (feedback TPDOs
 // decoded, statuswords into each drive's state machine, RPDOs with the
-// controlword and the CSP target, SYNC), with duplicate filtering.
+// controlword and the CSP target -- and, where the drive's set-points carry it,
+// the counter of the SYNC that applies them --, SYNC), with duplicate filtering.
 //
 // A firmware composes it with a supervisor and a trajectory source (the Panda
 // controller in platform/controller does). It owns no bus: it sends and receives
@@ -165,11 +166,14 @@ class DriveGroup {
   }
 
   /// Add a drive; false if the group is full or started, the node ID is not 1..127 or
-  /// already in the group, or the bus is not one of the attached set.
+  /// already in the group, the bus is not one of the attached set, or its set-points carry a
+  /// SYNC counter (DriveConfig::sync_counter_overflow) other than the one the group's SYNC runs.
   [[nodiscard]] bool add(const GroupMember& m) {
     if (count_ == Capacity || phase_ != GroupPhase::idle || buses_ == nullptr) return false;
     if (!canopen::is_valid_node_id(m.drive.node_id) || member_of_node_[m.drive.node_id] >= 0) return false;
     if (m.bus >= buses_->count() || m.bus >= MaxBuses) return false;
+    // Set-points that carry the SYNC counter need the group's SYNC to run that counter (0x1019).
+    if (mirrors_sync_counter(m.drive) && m.drive.sync_counter_overflow != sync_producer_.overflow()) return false;
     Member& x = members_[count_];
     x = Member{};
     x.cfg = m.drive;
@@ -488,14 +492,16 @@ class DriveGroup {
     }
     // Before NMT start the drives are pre-operational: they would ignore RPDOs.
     if (!nmt_started_) return 0;
+    // The counter of the SYNC that applies these set-points (the next sync()): 0 without a counter.
+    const std::uint8_t for_sync = sync_producer_.upcoming();
     for (std::size_t i = 0; i < count_; ++i) {
       Member& m = members_[i];
       const auto j = static_cast<std::size_t>(m.joint);
       const std::uint16_t cw = m.machine.controlword(now_ns);
       can::Frame f;
-      if (encode_command(m.cfg, cw, target[j], f) != ScaleStatus::ok) {
+      if (encode_command(m.cfg, cw, target[j], for_sync, f) != ScaleStatus::ok) {
         ++encode_errors;
-        if (encode_command(m.cfg, controlword::quick_stop, sent[j], f) != ScaleStatus::ok) continue;
+        if (encode_command(m.cfg, controlword::quick_stop, sent[j], for_sync, f) != ScaleStatus::ok) continue;
       } else {
         sent[j] = target[j];
       }
@@ -506,10 +512,18 @@ class DriveGroup {
 
   /// SYNC on every bus of the group (CiA 301 synchronous PDOs: the drives apply the RPDOs that
   /// arrived before it and sample the feedback the next receive window reads).
+  /// A SYNC with a counter goes out only once the drives are configured for it (from the NMT
+  /// start on): a drive whose 0x1019 is still 0 (not started, booting, being configured) takes a
+  /// 1-byte SYNC for one of the wrong length (CiA 301, EMCY 0x8240). A SYNC without counter always.
   void sync() {
-    const can::Frame s = sync_producer_.next();
-    for (std::size_t b = 0; b < MaxBuses; ++b)
-      if (uses_bus_[b]) buses_->send(b, s);
+    const bool counted = sync_producer_.overflow() != 0;
+    const bool configured = phase_ != GroupPhase::idle && phase_ != GroupPhase::booting &&
+                            phase_ != GroupPhase::configuring;
+    if (!counted || configured) {
+      const can::Frame s = sync_producer_.next();
+      for (std::size_t b = 0; b < MaxBuses; ++b)
+        if (uses_bus_[b]) buses_->send(b, s);
+    }
     if (pre_operational_pending_) {  // after abandon_start: see there
       pre_operational_pending_ = false;
       for (std::size_t i = 0; i < count_; ++i)

@@ -9,8 +9,12 @@ using canopen::ObjectAddress;
 inline constexpr ObjectAddress device_type{0x1000, 0};                    ///< u32
 inline constexpr ObjectAddress communication_cycle_period{0x1006, 0};     ///< u32, us
 inline constexpr ObjectAddress producer_heartbeat_time{0x1017, 0};        ///< u16, ms
-inline constexpr ObjectAddress sync_counter_overflow{0x1019, 0};          ///< u8, 0 or 2..240
+inline constexpr ObjectAddress sync_counter_overflow{0x1019, 0};          ///< u8, CiA 301: 0 none, 2..240
 inline constexpr ObjectAddress rpdo1_event_timer{0x1400, 5};              ///< u16, ms (deadline)
+/// u8, manufacturer-specific (CiA 301 area 0x2000-0x5FFF), loom's simulated drives: the SYNC
+/// counter (1..0x1019) of the SYNC that is to apply the set-point of the same RPDO; 0 = not given.
+/// A real drive needs firmware that implements this object with this meaning.
+inline constexpr ObjectAddress setpoint_sync_counter{0x2F00, 0};
 inline constexpr ObjectAddress abort_connection_option_code{0x6007, 0};   ///< i16
 inline constexpr ObjectAddress controlword{0x6040, 0};                    ///< u16
 inline constexpr ObjectAddress statusword{0x6041, 0};                     ///< u16

@@ -2,7 +2,8 @@
 // The SDO writes that configure a CiA 402 drive for cyclic operation, run at
 // start-up (NMT pre-operational) through canopen::SdoSequence: PDO mappings, the
 // RPDO deadline 0x1400:05, mode of operation 0x6060, interpolation period 0x60C2,
-// quick stop option 0x605A, SYNC counter 0x1019 (when SYNC carries one),
+// quick stop option 0x605A, SYNC counter 0x1019 (when SYNC carries one; RPDO1
+// then maps 0x2F00 where the set-points carry it: DriveConfig::sync_counter_overflow),
 // communication cycle period 0x1006; the producer heartbeat time 0x1017 first.
 #include <cstdint>
 

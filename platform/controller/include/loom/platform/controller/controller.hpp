@@ -82,7 +82,7 @@ struct ControllerOptions {
   std::uint64_t target_time_limit_ns = 20'000'000'000ull;
   /// Fraction of the Panda's velocity/acceleration/jerk limits the motion generator uses;
   /// the supervisor enforces the full limits, so this is the margin between them.
-  Scalar motion_limit_fraction = Scalar(0.9);
+  Scalar motion_limit_fraction = Scalar(panda::default_motion_limit_fraction);
   /// Each drive must send its boot-up message within this time after the NMT reset communication
   /// (the reasoning behind 300 ms is at canopen::boot_up_timeout_ns) ...
   std::uint64_t boot_timeout_ns = canopen::boot_up_timeout_ns;
@@ -329,6 +329,11 @@ class EventQueue {
 
 /// The Panda's limits (robots/panda model.hpp, Franka docs) for the supervisor.
 supervisor::JointLimits<joint_count> panda_joint_limits();
+
+/// The SYNC counter overflow (0x1019) the controller's SYNC runs with: the drives' set-point
+/// counter where their RPDO1 carries it (cia402::DriveConfig::sync_counter_overflow), else 240
+/// with the plan's sync_counter, else 0 (SYNC without counter).
+std::uint8_t sync_counter_overflow_of(const BusConfig& config);
 
 class PandaController {
  public:
