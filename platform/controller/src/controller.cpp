@@ -1,11 +1,11 @@
 // PandaController: the composition of the drive group, the supervisor, the
 // motion generator, the tour and the meter (see controller.hpp).
-// Nothing here allocates; the only stdio use is snprintf into fixed names at
-// set-up (make_point_target).
+// Nothing here allocates, and nothing uses stdio (newlib's printf of a double
+// allocates): point target names are written by write_point_name.
 #include "loom/platform/controller/controller.hpp"
 
 #include <cmath>
-#include <cstdio>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 
@@ -19,6 +19,70 @@ void copy_name(std::array<char, target_name_capacity>& out, const char* name) {
   std::size_t i = 0;
   for (; name[i] != '\0' && i + 1 < out.size(); ++i) out[i] = name[i];
   out[i] = '\0';
+}
+
+/// Characters into a fixed buffer, truncated (and always terminated) as snprintf truncates.
+struct NameWriter {
+  char* p;
+  char* end;  // one past the last byte, which stays for the terminator
+  void put(char c) {
+    if (p + 1 < end) *p++ = c;
+  }
+  void put(const char* s) {
+    while (*s != '\0') put(*s++);
+  }
+  void put_unsigned(std::uint64_t v, int min_digits) {
+    char digits[20];
+    int n = 0;
+    do {
+      digits[n++] = static_cast<char>('0' + v % 10);
+      v /= 10;
+    } while (v != 0 || n < min_digits);
+    while (n > 0) put(digits[--n]);
+  }
+  /// x with three decimals, the digits printf's "%.3f" writes: the exact binary value rounded to
+  /// nearest, ties to even, in integer arithmetic (x = m 2^e with a 53-bit m, so x 1000 = 1000 m 2^e
+  /// is exact in 64 bits); "-" for any negative value (also -0.000), "nan", "-nan", "inf", "-inf".
+  /// Beyond 2^64 (1.8e19 m) the integer digits are not written: "huge".
+  void put_fixed3(double x) {
+    if (std::signbit(x)) put('-');
+    if (std::isnan(x)) return put("nan");
+    x = std::fabs(x);
+    if (std::isinf(x)) return put("inf");
+    if (x >= 18446744073709551616.0) return put("huge");
+    if (x >= 9007199254740992.0) {  // 2^53 and beyond: an integer, exact in 64 bits
+      put_unsigned(static_cast<std::uint64_t>(x), 1);
+      return put(".000");
+    }
+    int exponent = 0;
+    const double fraction = std::frexp(x, &exponent);  // x = fraction 2^exponent, fraction in [0.5, 1)
+    const auto m = static_cast<std::uint64_t>(std::ldexp(fraction, 53));
+    const int shift = 53 - exponent;  // x = m 2^-shift, shift >= 1 here (x < 2^53)
+    const std::uint64_t scaled = m * 1000u;  // < 2^63
+    std::uint64_t n = 0;
+    if (shift < 64) {
+      n = scaled >> shift;
+      const std::uint64_t rest = scaled & ((std::uint64_t{1} << shift) - 1);
+      const std::uint64_t half = std::uint64_t{1} << (shift - 1);
+      if (rest > half || (rest == half && (n & 1u) != 0)) ++n;
+    }  // (shift >= 64: x 1000 < 2^63 2^-64 < 1/2, rounds to 0)
+    put_unsigned(n / 1000, 1);
+    put('.');
+    put_unsigned(n % 1000, 3);
+  }
+};
+
+/// "(x,y,z)" with three decimals each, as snprintf(out, size, "(%.3f,%.3f,%.3f)", x, y, z) writes it.
+void write_point_name(std::array<char, target_name_capacity>& out, double x, double y, double z) {
+  NameWriter w{out.data(), out.data() + out.size()};
+  w.put('(');
+  w.put_fixed3(x);
+  w.put(',');
+  w.put_fixed3(y);
+  w.put(',');
+  w.put_fixed3(z);
+  w.put(')');
+  *w.p = '\0';
 }
 }  // namespace
 
@@ -123,8 +187,7 @@ TargetRefusal refusal_of(const panda::CubbyScene& scene, const panda::CubbyGoal&
 Target make_point_target(const panda::CubbyScene& scene, const Vec<3>& x) {
   Target t;  // free space: no cubby heuristics (layer 2) for a bare point
   t.goal = panda::CubbyGoal{panda::to_robot_frame(scene, x), -1};
-  std::snprintf(t.name.data(), t.name.size(), "(%.3f,%.3f,%.3f)", static_cast<double>(x(0)),
-                static_cast<double>(x(1)), static_cast<double>(x(2)));
+  write_point_name(t.name, static_cast<double>(x(0)), static_cast<double>(x(1)), static_cast<double>(x(2)));
   return t;
 }
 

@@ -6,7 +6,7 @@ if(NOT TARGET loom::controller)
 endif()
 loom_add_doctest(test_platform_controller_sequencer SOURCES target_sequencer_test.cpp LIBS loom::controller)
 target_compile_definitions(test_platform_controller_sequencer PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
-loom_add_doctest(test_platform_controller SOURCES controller_test.cpp LIBS loom::controller TIMEOUT 600)
+loom_add_doctest(test_platform_controller SOURCES controller_test.cpp point_name_test.cpp LIBS loom::controller TIMEOUT 600)
 target_compile_definitions(test_platform_controller PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
 if(LOOM_HAVE_ALLOC_COUNTER)
   loom_add_doctest(test_platform_controller_alloc SOURCES alloc_test.cpp
