@@ -39,6 +39,14 @@ target_compile_options(loom_firmware_options INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
 target_compile_definitions(loom_firmware_options INTERFACE
   $<$<BOOL:${LOOM_SCALAR_FLOAT}>:LOOM_SCALAR_FLOAT=1>)
+# aarch64: no fused multiply-add contraction (GCC fuses a*b+c into one rounding by default
+# where the CPU has FMA; x86-64's baseline has none). With it the controller's whole-cycle run
+# (tests/target/controller) left the x86-64 host's by up to 312 encoder counts and ended a
+# cycle earlier; without it the run is bit-identical, for about 5 % more instructions per cycle.
+# (The Cortex-M7 image is bit-identical with its default contraction: its test guards that.)
+if(CMAKE_SYSTEM_PROCESSOR STREQUAL "aarch64")
+  target_compile_options(loom_firmware_options INTERFACE -ffp-contract=off)
+endif()
 install(TARGETS loom_firmware_options EXPORT loomTargets)
 
 loom_add_layer(core)

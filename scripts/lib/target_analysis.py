@@ -8,6 +8,11 @@
       to the first instruction back in CALLER_SYMBOL ("auto": the function that
       ran just before the first call, whatever the compiler inlined the call
       into). Prints per-call counts and the functions that used most of them.
+  flash MAP
+      Flash (.text, .rodata, .data and the other loaded sections) and static
+      RAM (.data, .bss) of an image by where the bytes come from, from its GNU
+      ld link map: each loom library, the image's own objects, the C/C++
+      runtime (libc, libm, libgcc, libstdc++).
   stack BUILD_DIR ROOT_SYMBOL OBJDUMP ELF
       Worst-case stack of ROOT_SYMBOL: per-function frames and call edges from
       GCC's -fcallgraph-info=su files (*.ci) in BUILD_DIR; functions without
@@ -185,9 +190,61 @@ def worst_stack(build_dir, root, objdump, elf):
         print("not bounded by the analysis:", ", ".join(sorted(unknown | notes)))
 
 
+def owner_of(path):
+    """The archive (libloom_panda.a, libm.a) or, for a loose object, its file name."""
+    m = re.search(r"([^/]+\.a)\(", path)
+    if m:
+        return m.group(1)
+    return path.rsplit("/", 1)[-1]
+
+
+def flash_by_owner(map_file):
+    """Sums the input sections of the loaded output sections by owner."""
+    flash, ram = collections.Counter(), collections.Counter()
+    output, in_map, pending = None, False, None
+    ram_sections = (".data", ".bss")
+    flash_sections = (".isr_vector", ".text", ".rodata", ".data", ".init_array", ".fini_array", ".ARM.exidx")
+    with open(map_file, errors="replace") as f:
+        for line in f:
+            if line.startswith("Linker script and memory map"):
+                in_map = True
+                continue
+            if not in_map:
+                continue
+            if line and not line[0].isspace():
+                output = line.split()[0] if line.strip() else output
+                pending = None
+                continue
+            fields = line.split()
+            # " .text.name  0xADDR  0xSIZE  file" or " .text.name" then "  0xADDR 0xSIZE file"
+            if len(fields) == 1 and fields[0].startswith("."):
+                pending = fields[0]
+                continue
+            if len(fields) >= 4 and fields[0].startswith(".") and fields[1].startswith("0x"):
+                size, path = int(fields[2], 16), " ".join(fields[3:])
+            elif pending and len(fields) >= 3 and fields[0].startswith("0x") and fields[1].startswith("0x"):
+                size, path = int(fields[1], 16), " ".join(fields[2:])
+            else:
+                continue
+            pending = None
+            if "load address" in path:
+                continue
+            owner = owner_of(path)
+            if output in flash_sections:
+                flash[owner] += size
+            if output in ram_sections:
+                ram[owner] += size
+    print("owner flash_bytes static_ram_bytes")
+    for owner in sorted(set(flash) | set(ram), key=lambda o: -(flash[o] + ram[o])):
+        print(owner, flash[owner], ram[owner])
+    print("total", sum(flash.values()), sum(ram.values()))
+
+
 if __name__ == "__main__":
     if len(sys.argv) >= 5 and sys.argv[1] == "trace-count":
         trace_count(sys.argv[2], sys.argv[3], sys.argv[4])
+    elif len(sys.argv) == 3 and sys.argv[1] == "flash":
+        flash_by_owner(sys.argv[2])
     elif len(sys.argv) == 6 and sys.argv[1] == "stack":
         worst_stack(*sys.argv[2:])
     else:

@@ -11,6 +11,39 @@ if(TARGET loom::panda)
   target_include_directories(loom_firmware_cycle PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fabric)
 endif()
 
+# The whole control cycle (tests/target/controller): the composed controller,
+# the virtual buses and ideal drives, the same run on every target. One library
+# holds the run; the host records its reference and checks it still reproduces
+# it (under qemu-aarch64 in the aarch64 preset, within the stated tolerance),
+# the Cortex-M7 image compares with it and measures the cycle.
+if(TARGET loom::controller)
+  add_library(loom_target_whole_cycle STATIC controller/whole_cycle.cpp)
+  target_link_libraries(loom_target_whole_cycle PUBLIC loom::controller loom::can loom_firmware_options)
+  target_include_directories(loom_target_whole_cycle PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/controller
+                             ${PROJECT_SOURCE_DIR}/tests/platform/controller)
+  set(LOOM_CONTROLLER_REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/controller/controller_reference.bin)
+  if(NOT LOOM_BARE_METAL)
+    add_executable(record_controller_reference EXCLUDE_FROM_ALL controller/record_reference.cpp)
+    target_link_libraries(record_controller_reference PRIVATE loom_target_whole_cycle)
+    # The cycle for instruction counting under qemu-aarch64 (scripts/measure-target).
+    add_executable(controller_cycle_count EXCLUDE_FROM_ALL controller/cycle_count_main.cpp)
+    target_link_libraries(controller_cycle_count PRIVATE loom_target_whole_cycle)
+    if(NOT LOOM_SCALAR_FLOAT)
+      loom_add_doctest(test_target_controller_reference_on_host SOURCES controller/reference_host_test.cpp
+                       LIBS loom_target_whole_cycle TIMEOUT 300)
+    endif()
+  else()
+    loom_target_image(controller_cycle_image SOURCES controller/cycle_image.cpp LIBS loom_target_whole_cycle)
+    target_compile_definitions(controller_cycle_image PRIVATE LOOM_CONTROLLER_REFERENCE_FILE="${LOOM_CONTROLLER_REFERENCE}")
+    set_property(TARGET controller_cycle_image APPEND PROPERTY LINK_DEPENDS ${LOOM_CONTROLLER_REFERENCE})
+    set_property(SOURCE controller/cycle_image.cpp APPEND PROPERTY OBJECT_DEPENDS ${LOOM_CONTROLLER_REFERENCE})
+    add_test(NAME test_target_controller_whole_cycle_matches_host
+             COMMAND ${LOOM_TARGET_RUNNER} --icount $<TARGET_FILE:controller_cycle_image>)
+    set_tests_properties(test_target_controller_whole_cycle_matches_host PROPERTIES LABELS "target" TIMEOUT 600
+                         PASS_REGULAR_EXPRESSION "icount_mode 1.*PASS" FAIL_REGULAR_EXPRESSION "FAIL|fault")
+  endif()
+endif()
+
 if(NOT LOOM_BARE_METAL)
   if(TARGET loom::panda)
     if(NOT LOOM_SCALAR_FLOAT)

@@ -109,7 +109,10 @@ class DriveGroup {
  public:
   using Buses = can::BusSet<MaxBuses>;
   using StartupSequence = canopen::SdoSequence<startup_write_capacity>;
-  static constexpr std::size_t tx_queue_capacity = 32;  ///< NMT/SDO frames per bus per period
+  /// NMT/SDO frames per bus per period. At most 2 per drive and 2 more: an SDO request (or its
+  /// retry or abort) and an addressed NMT start of a re-configured drive each, or an addressed
+  /// reset each, plus the broadcast reset or start. A frame beyond it is counted as a send failure.
+  static constexpr std::size_t tx_queue_capacity = 2 * Capacity + 2;
 
   DriveGroup() { member_of_node_.fill(-1); }
   DriveGroup(const DriveGroup&) = delete;
