@@ -151,6 +151,8 @@ const char* to_string(StartupError e) {
       return "device type 0x1000 / identity 0x1018 not readable";
     case StartupError::invalid_configuration:
       return "start-up configuration does not fit";
+    case StartupError::actuator_no_reply:
+      return "MIT actuator did not answer enter motor mode after every retry";
   }
   return "unknown";
 }
@@ -246,14 +248,31 @@ PandaController::PandaController(std::span<can::Bus* const> buses, const panda::
   group.sdo_max_reconfigurations = options_.sdo_max_reconfigurations;
   group.sync_counter_overflow = config_.sync_counter ? std::uint8_t{16} : std::uint8_t{0};
   drives_.attach(buses_, group);
+  actuators_.attach(buses_, mit::ActuatorGroupOptions{options_.mit_reply_timeout_ns, options_.mit_max_retries});
+  // Each joint to the group of its protocol.
   for (int j = 0; j < joint_count && buses_valid_; ++j) {
-    const busplan::JointBusConfig& jc = config_.joints[static_cast<std::size_t>(j)];
-    cia402::GroupMember m;
-    m.drive = jc.drive;
-    m.drive.cycle_us = static_cast<std::uint32_t>(options_.period_ns / 1000);
-    m.bus = jc.bus;
-    m.joint = j;
-    buses_valid_ = jc.protocol == busplan::Protocol::cia402 && jc.bus < bus_count_ && drives_.add(m);
+    const auto jj = static_cast<std::size_t>(j);
+    const busplan::JointBusConfig& jc = config_.joints[jj];
+    if (jc.bus >= bus_count_) {
+      buses_valid_ = false;
+    } else if (jc.protocol == busplan::Protocol::mit) {
+      mit::ActuatorMember m;
+      m.motor_id = jc.mit_motor_id;
+      m.reply_can_id = jc.mit_reply_can_id;
+      m.model = jc.mit_model;
+      m.bus = jc.bus;
+      m.joint = j;
+      m.kp_Nm_per_rad = options_.mit_kp_Nm_per_rad[jj];
+      m.kd_Nms_per_rad = options_.mit_kd_Nms_per_rad[jj];
+      buses_valid_ = actuators_.add(m);
+    } else {
+      cia402::GroupMember m;
+      m.drive = jc.drive;
+      m.drive.cycle_us = static_cast<std::uint32_t>(options_.period_ns / 1000);
+      m.bus = jc.bus;
+      m.joint = j;
+      buses_valid_ = drives_.add(m);
+    }
   }
   report_.bus_count = bus_count_;
 }
@@ -281,8 +300,10 @@ void PandaController::start(std::uint64_t now_ns) {
     fail_startup(f);
     return;
   }
-  // The NMT reset communication goes out with the first cycle (compute, Phase::booting).
+  // The NMT reset communication (and "enter motor mode" to MIT actuators) go out with the
+  // first cycle (compute, Phase::booting).
   drives_.start();
+  actuators_.start();
   set_phase(Phase::booting);
 }
 
@@ -317,8 +338,13 @@ void PandaController::receive(std::uint64_t now_ns) {
   now_ns_ = now_ns;
   ++report_.cycles;
   drives_.begin_period();
+  actuators_.begin_period();
   if (phase_ == Phase::idle || !buses_valid_) return;
-  buses_.receive([this](std::size_t bus, const can::Frame& f) { return drives_.on_frame(bus, f, now_ns_); });
+  // Each frame to the drive group, then (if not its) to the actuator group.
+  buses_.receive([this](std::size_t bus, const can::Frame& f) {
+    const can::FrameUse use = drives_.on_frame(bus, f, now_ns_);
+    return use != can::FrameUse::not_ours ? use : actuators_.on_frame(bus, f, now_ns_);
+  });
   if (drives_.startup_emcy_count() != report_.startup_emcy_count) note_startup_emcys();
 }
 
@@ -327,8 +353,12 @@ void PandaController::receive(std::uint64_t now_ns) {
 void PandaController::estimate() {
   drives_.estimate(now_ns_, std::span<Scalar>(q_.data(), joint_count), std::span<Scalar>(qd_.data(), joint_count),
                    phase_ == Phase::running);
+  actuators_.estimate(std::span<Scalar>(q_.data(), joint_count), std::span<Scalar>(qd_.data(), joint_count),
+                      phase_ == Phase::running);
   for (std::size_t i = 0; i < drives_.size() && !report_.drives_enabled; ++i)
     report_.drives_enabled = drives_.machine(i).drive_state() == cia402::DriveState::operation_enabled;
+  for (std::size_t i = 0; i < actuators_.size() && !report_.drives_enabled; ++i)
+    report_.drives_enabled = actuators_.in_motor_mode(i);
 }
 
 // --------------------------------------------------------------- supervise
@@ -342,6 +372,7 @@ void PandaController::supervise_pre() {
     inputs_.velocity[j] = qd_(j);
   }
   drives_.report_to(inputs_);
+  actuators_.report_to(inputs_);
   supervisor_.check_feedback(inputs_);
   note_supervisor_stop();
 }
@@ -377,6 +408,7 @@ void PandaController::fail_startup(const StartupFailure& failure) {
   // drives may already hold the arm: quick stop them, never drop their power stage while they
   // carry the arm (cia402::DriveGroup::abandon_start).
   drives_.abandon_start(now_ns_);
+  actuators_.abandon_start();  // (those in motor mode hold where they are)
   supervisor_.request_stop();
   report_.end_ns = now_ns_;
   set_phase(Phase::finished);
@@ -462,6 +494,7 @@ void PandaController::note_startup_emcys() {
 
 void PandaController::begin_quick_stop() {
   drives_.request_quick_stop(now_ns_);
+  actuators_.request_stop();  // MIT has no quick stop: hold the last position
   set_phase(Phase::quick_stopping);
 }
 
@@ -510,6 +543,7 @@ void PandaController::compute() {
       case Phase::configuring:
         // Nothing enabled yet: keep it so, and finish.
         drives_.request_disable(now_ns_);
+        actuators_.request_stop();
         report_.end_ns = now_ns_;
         set_phase(Phase::finished);
         emit(EventKind::finished);
@@ -533,13 +567,26 @@ void PandaController::compute() {
       fail_bring_up(drives_.failure());
       return;
     }
+    const mit::EnableStatus ms = actuators_.step_bring_up(now_ns_);
+    if (ms == mit::EnableStatus::failed) {
+      const mit::ActuatorFailure& a = actuators_.failure();
+      StartupFailure f;
+      f.error = StartupError::actuator_no_reply;
+      f.joint = a.joint;
+      f.node = a.motor_id;
+      f.bus = a.bus;
+      f.attempts = a.attempts;
+      fail_startup(f);
+      return;
+    }
+    const bool all_enabled = s == cia402::BringUpStatus::enabled && ms == mit::EnableStatus::enabled;
     // The controller's phase follows the group's (booting -> configuring happens within one
     // period: the first start-up writes go out in the same cycle).
     if (phase_ == Phase::booting && drives_.phase() != cia402::GroupPhase::booting) set_phase(Phase::configuring);
     if (phase_ == Phase::configuring && drives_.phase() != cia402::GroupPhase::configuring)
       set_phase(Phase::enabling);
     else if (phase_ == Phase::enabling) {
-      if (s == cia402::BringUpStatus::enabled && !supervisor_enable_requested_) {
+      if (all_enabled && !supervisor_enable_requested_) {
         // The supervisor is asked only now: until every drive is enabled its checks (stale
         // feedback, drive fault during a start-up fault reset) would rightly fault the enabling.
         const supervisor::Verdict v = supervisor_.request_enable();
@@ -553,6 +600,7 @@ void PandaController::compute() {
         }
         supervisor_enable_requested_ = true;
         drives_.hand_over();
+        actuators_.hand_over();
       }
       if (supervisor_.state() == supervisor::State::running) {
         report_.running_ns = now_ns_;
@@ -607,7 +655,7 @@ void PandaController::compute() {
     if (s == supervisor::State::stopped || s == supervisor::State::fault || supervisor_.quick_stopped())
       begin_quick_stop();
   }
-  if (phase_ == Phase::quick_stopping && drives_.settled()) {
+  if (phase_ == Phase::quick_stopping && drives_.settled() && actuators_.settled()) {
     report_.end_ns = now_ns_;
     set_phase(Phase::finished);
     emit(EventKind::finished);
@@ -634,9 +682,20 @@ void PandaController::transmit() {
                           output_.mode == supervisor::DriveMode::follow ||
                           output_.mode == supervisor::DriveMode::decelerate;
   // A drive not (yet) under the supervisor's command holds where it is.
-  for (int j = 0; j < joint_count; ++j) target_position_[j] = positioned ? output_.position[j] : q_(j);
+  for (int j = 0; j < joint_count; ++j) {
+    target_position_[j] = positioned ? output_.position[j] : q_(j);
+    target_velocity_[j] = positioned ? output_.velocity[j] : Scalar(0);
+  }
   report_.encode_errors += drives_.transmit(now_ns_, target_position_, sent_position_);
-  if (!drives_.started()) return;
+  if (actuators_.size() > 0) {
+    // MIT: the arm's gravity at the target as the impedance law's feed-forward.
+    Vec<joint_count> q, tau = Vec<joint_count>::Zero();
+    for (int j = 0; j < joint_count; ++j) q(j) = target_position_[j];
+    if (panda::gravity_torque(panda::PandaModel{}, gravity_data_, q, tau) != Status::ok) tau.setZero();
+    for (int j = 0; j < joint_count; ++j) torque_ff_[j] = tau(j);
+    report_.encode_errors += actuators_.transmit(target_position_, target_velocity_, torque_ff_, sent_position_);
+  }
+  if (!drives_.started() && actuators_.size() == 0) return;
   // Limit ratios of what went out, while the supervisor commands motion or its stop (in the
   // drives' quick stop the position target is ignored: not judged).
   const supervisor::State ss = supervisor_.state();
@@ -682,8 +741,17 @@ const ControllerReport& PandaController::report() {
   bool all_quick = true;
   for (int j = 0; j < joint_count; ++j) {
     const int m = drives_.member_of_joint(j);
-    const cia402::DriveState s =
-        m >= 0 ? drives_.machine(static_cast<std::size_t>(m)).drive_state() : cia402::DriveState::not_ready_to_switch_on;
+    cia402::DriveState s = cia402::DriveState::not_ready_to_switch_on;
+    if (m >= 0) {
+      s = drives_.machine(static_cast<std::size_t>(m)).drive_state();
+    } else if (const int a = actuators_.member_of_joint(j); a >= 0) {
+      // An MIT actuator in the CiA 402 terms of the report: in motor mode = operation enabled,
+      // holding after the stop = quick stop active (its only stop), else switch-on disabled.
+      const bool motor_mode = actuators_.in_motor_mode(static_cast<std::size_t>(a));
+      s = !motor_mode ? cia402::DriveState::switch_on_disabled
+          : actuators_.phase() == mit::ActuatorPhase::stopped ? cia402::DriveState::quick_stop_active
+                                                              : cia402::DriveState::operation_enabled;
+    }
     report_.drive_states[j] = s;
     all_quick = all_quick && s == cia402::DriveState::quick_stop_active;
   }

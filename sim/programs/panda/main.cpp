@@ -49,13 +49,22 @@ void usage(std::FILE* out) {
                "                  [--base x,y,yaw] [--speed m/s] [--duration s] [--period-us 1000]\n"
                "                  [--dwell s] [--target-timeout s] [--priority P] [--cpu N] [--no-rt] "
                "[--json] [--help]\n"
-               "                  [--set NAME=VALUE]... [--dcf [JOINT=]FILE]...\n"
+               "                  [--set NAME=VALUE]... [--dcf [JOINT=]FILE]... [--actuators cia402|mit]\n"
+               "                  [--buses N]\n"
                "\n"
                "Runs the Panda cubby fabric (paper: geometric fabrics, Franka arm experiments) as the\n"
                "controller of seven CiA 402 drives: brings them up (NMT, SDO start-up writes, CiA 402\n"
                "enable), drives the arm through the targets at 1 kHz with every command checked by the\n"
                "supervisor, and quick-stops the drives at the end, on SIGINT/SIGTERM or on a fault.\n"
+               "With --actuators mit the joints are MIT-mode actuators instead: enter motor mode, impedance\n"
+               "commands, and at the end a hold at the last position (the protocol has no quick stop).\n"
                "\n"
+               "  --actuators KIND   cia402 (default): CiA 402 drives, two CAN FD buses; mit: MIT-mode\n"
+               "                     actuators (AK10-9 on joints 1-4, AK80-9 on 5-7, classic CAN, motor IDs\n"
+               "                     1..7) driven by impedance commands with the arm's gravity as\n"
+               "                     feed-forward, on as many buses as --bus names (with --virtual: 4,\n"
+               "                     what one command and one reply per joint need at 1 kHz)\n"
+               "  --buses N          the joints spread over N buses (1..4) in order, as loom-sim does\n"
                "  --bus IF0,IF1      SocketCAN interfaces, one per bus of the plan (default vcan0,vcan1);\n"
                "                     without CAN hardware run under scripts/vcan next to loom-sim:\n"
                "                       scripts/vcan -- sh -c 'loom-sim vcan0 vcan1 & loom-panda'\n"
@@ -99,6 +108,8 @@ void usage(std::FILE* out) {
 struct Options {
   std::vector<std::string> interfaces{"vcan0", "vcan1"};
   bool virtual_bus = false;
+  bool mit = false;  ///< --actuators mit
+  int buses = 0;     ///< --buses N (0: the default plan)
   std::string log_path;  ///< --log: the simulated arm's true state (--virtual only)
   std::string targets = default_tour;
   std::string targets_file;
@@ -287,6 +298,16 @@ int parse_args(int argc, char** argv, Options& o) {
         }
       }
       o.dcf_files.emplace_back(joint, joint > 0 ? v.substr(eq + 1) : v);
+    } else if (a == "--actuators") {
+      const std::string v = value("--actuators");
+      if (v != "cia402" && v != "mit") {
+        std::fprintf(stderr, "loom-panda: --actuators is cia402 or mit, got '%s'\n", v.c_str());
+        return 2;
+      }
+      o.mit = v == "mit";
+    } else if (a == "--buses") {
+      number("--buses", d, 1, static_cast<double>(busplan::panda_max_buses));
+      o.buses = static_cast<int>(d);
     } else if (a == "--json") {
       o.json = true;
     } else {
@@ -346,6 +367,12 @@ std::string describe_startup(const StartupFailure& f, const BusConfig& cfg,
       std::snprintf(buf, sizeof buf, "drive %s (node %u on %s) refused the read of 0x%04X:%02X: %s (0x%08X)",
                     joint, f.node, bus.c_str(), f.object.index, f.object.sub,
                     canopen::sdo_abort_description(f.abort_code), static_cast<unsigned>(f.abort_code));
+      break;
+    case StartupError::actuator_no_reply:
+      std::snprintf(buf, sizeof buf,
+                    "MIT actuator %s (motor id %u on %s) did not answer enter motor mode after %u frames: "
+                    "check that the actuator (or loom-sim --actuators mit) runs on %s, its motor id and its power",
+                    joint, f.node, bus.c_str(), static_cast<unsigned>(f.attempts), bus.c_str());
       break;
     case StartupError::invalid_configuration:
       std::snprintf(buf, sizeof buf, "drive %s (node %u): %s", joint, f.node, to_string(f.error));
@@ -668,6 +695,13 @@ int main(int argc, char** argv) {
 
   // The bus plan: the controller prints what it uses and refuses one that does not fit.
   BusConfig bus_config = busplan::panda_default_config();
+  if (o.mit || o.buses > 0) {
+    // MIT actuators are classic CAN; the joints in order over the buses, as loom-sim spreads them.
+    const std::size_t n = o.buses > 0        ? static_cast<std::size_t>(o.buses)
+                          : o.virtual_bus ? busplan::panda_max_buses
+                                          : std::max<std::size_t>(o.interfaces.size(), 1);
+    bus_config = busplan::make_panda_config(n, !o.mit, o.mit ? busplan::Protocol::mit : busplan::Protocol::cia402);
+  }
   bus_config.cycle_ns = static_cast<std::uint64_t>(o.period_us) * 1000u;
   for (std::size_t j = 0; j < bus_config.joint_count; ++j)
     bus_config.joints[j].drive.cycle_us = static_cast<std::uint32_t>(o.period_us);

@@ -21,7 +21,7 @@ if(TARGET loom-panda)
 endif()
 # Against sim's simulated arm (virtual drives + dynamics), when sim is built.
 if(TARGET loom::sim)
-  loom_add_doctest(test_platform_controller_sim SOURCES sim_lockstep_test.cpp
+  loom_add_doctest(test_platform_controller_sim SOURCES sim_lockstep_test.cpp sim_mit_test.cpp
     LIBS loom::controller loom::sim TIMEOUT 600)
   target_compile_definitions(test_platform_controller_sim PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
   # Six whole tours (42 s in release, past the 600 s timeout under ASan): release only.
@@ -34,4 +34,7 @@ if(TARGET loom-panda AND TARGET loom-sim)
   # The two processes keep a 10 ms period under user-mode Linux only with the cores to themselves.
   loom_add_vcan_test_command(NAME test_platform_panda_vcan RUN_SERIAL
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/panda_vcan_test.sh $<TARGET_FILE:loom-sim> $<TARGET_FILE:loom-panda>)
+  # The same with MIT-mode actuators on both sides.
+  loom_add_vcan_test_command(NAME test_platform_panda_mit_vcan RUN_SERIAL
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/panda_mit_vcan_test.sh $<TARGET_FILE:loom-sim> $<TARGET_FILE:loom-panda>)
 endif()

@@ -1,5 +1,6 @@
 #!/bin/sh
-# loom-panda: --help names the options; a missing CAN interface gives exit
+# loom-panda: --help names the options; an MIT plan that does not fit is refused (exit 2);
+# a missing CAN interface gives exit
 # status 3 and a message that names the interface and suggests scripts/vcan;
 # bad arguments (a point beyond the arm's reach among them) give exit status 2
 # with a reason; a DCF (--dcf) naming another vendor fails the start-up with both
@@ -9,7 +10,7 @@ set -u
 bin="$1"
 out=/tmp/loom-panda-cli.$$
 "$bin" --help >"$out" 2>&1 || { echo "FAIL: --help exited non-zero"; cat "$out"; exit 1; }
-for opt in --bus --virtual --targets --targets-file --base --speed --duration --period-us --json --set --dcf; do
+for opt in --bus --virtual --targets --targets-file --base --speed --duration --period-us --json --set --dcf --actuators --buses; do
   grep -q -- "$opt" "$out" || { echo "FAIL: --help lacks $opt"; exit 1; }
 done
 "$bin" --no-rt --bus loomnosuch0,loomnosuch1 >"$out" 2>&1
@@ -27,6 +28,13 @@ rc=$?
 [ $rc -eq 2 ] || { echo "FAIL: a point beyond the reach exited $rc, expected 2"; cat "$out"; exit 1; }
 grep -q "target 1.5,0,0.5 is 1.509 m from the shoulder (robot frame); the Panda's TCP reaches at most 1.019 m" "$out" ||
   { echo "FAIL: no reason for the point beyond the reach"; cat "$out"; exit 1; }
+"$bin" --no-rt --actuators stepper >"$out" 2>&1
+[ $? -eq 2 ] || { echo "FAIL: --actuators stepper accepted"; cat "$out"; exit 1; }
+# MIT actuators are classic CAN: seven commands and replies do not fit two buses at 1 kHz (the plan says so).
+"$bin" --no-rt --actuators mit --bus loomnosuch0,loomnosuch1 >"$out" 2>&1
+rc=$?
+[ $rc -eq 2 ] || { echo "FAIL: an MIT plan on two buses at 1 kHz exited $rc, expected 2"; cat "$out"; exit 1; }
+grep -q "does not fit" "$out" || { echo "FAIL: no reason for the MIT plan that does not fit"; cat "$out"; exit 1; }
 "$bin" --no-rt --speed fast >"$out" 2>&1
 [ $? -eq 2 ] || { echo "FAIL: bad --speed accepted"; exit 1; }
 "$bin" --no-rt --set no_such_parameter=1 >"$out" 2>&1

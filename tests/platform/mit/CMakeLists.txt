@@ -4,4 +4,6 @@ target_compile_definitions(test_platform_mit PRIVATE DOCTEST_CONFIG_NO_EXCEPTION
 if(TARGET loom::can)
   loom_add_doctest(test_platform_mit_virtual_bus SOURCES mit_virtual_bus_test.cpp LIBS loom::mit loom::can)
   target_compile_definitions(test_platform_mit_virtual_bus PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
+  loom_add_doctest(test_platform_mit_actuator_group SOURCES actuator_group_test.cpp LIBS loom::mit loom::can)
+  target_compile_definitions(test_platform_mit_actuator_group PRIVATE DOCTEST_CONFIG_NO_EXCEPTIONS_BUT_WITH_ALL_ASSERTS)
 endif()

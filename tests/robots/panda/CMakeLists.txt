@@ -12,6 +12,7 @@ endfunction()
 
 loom_panda_test(test_panda_derivatives SOURCES derivatives_test.cpp LIBS loom::panda LABELS portable)
 loom_panda_test(test_panda_task_maps SOURCES task_maps_test.cpp LIBS loom::panda LABELS portable)
+loom_panda_test(test_panda_gravity SOURCES gravity_test.cpp LIBS loom::panda LABELS portable)
 if(LOOM_BARE_METAL)
   return()
 endif()

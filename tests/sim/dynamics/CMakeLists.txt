@@ -28,3 +28,5 @@ if(mujoco_FOUND)
 else()
   message(STATUS "sim: mujoco not found, test_sim_dynamics_vs_mujoco not built (apt-get install libmujoco-dev libqhull-dev)")
 endif()
+# The controller's gravity model (robots/panda) against this simulator's dynamics.
+loom_add_doctest(test_sim_dynamics_gravity_vs_rnea SOURCES gravity_vs_rnea_test.cpp LIBS loom::sim_dynamics loom::panda)

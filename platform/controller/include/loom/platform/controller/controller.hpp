@@ -8,6 +8,7 @@
 // It composes reusable parts, each usable alone in another firmware:
 //   can::BusSet               the buses, their traffic counters, the receive drain
 //   cia402::DriveGroup        bring-up, cyclic exchange, duplicate filtering
+//   mit::ActuatorGroup        the same for MIT-mode actuators (the joints the plan gives them)
 //   supervisor::Supervisor    the safety checks and the safe stop
 //   panda::CubbyMotionGenerator  the fabric as trajectory generator
 //   TargetSequencer           the tour of targets (target_sequencer.hpp)
@@ -36,8 +37,10 @@
 #include "loom/platform/cia402/drive_state_machine.hpp"
 #include "loom/platform/cia402/startup.hpp"
 #include "loom/platform/controller/target_sequencer.hpp"
+#include "loom/platform/mit/actuator_group.hpp"
 #include "loom/platform/supervisor/supervisor.hpp"
 #include "loom/platform/supervisor/trajectory_meter.hpp"
+#include "loom/robots/panda/gravity.hpp"
 #include "loom/robots/panda/motion_generator.hpp"
 
 namespace loom::controller {
@@ -72,6 +75,16 @@ Target make_point_target(const panda::CubbyScene& scene, const Vec<3>& x);
 
 struct ControllerOptions {
   std::uint64_t period_ns = 1'000'000;  ///< control period (1 kHz)
+  /// MIT-mode joints (the bus plan's Protocol::mit): the impedance law's stiffness and damping per
+  /// joint, within the AK series' ranges (kp 0..500 Nm/rad, kd 0..5 Nm s/rad; platform/mit), stiff
+  /// on the arm and softer on the wrist; the feed-forward is the arm's gravity torque at the target
+  /// (robots/panda gravity.hpp).
+  std::array<Scalar, joint_count> mit_kp_Nm_per_rad{400, 400, 400, 400, 60, 60, 30};
+  std::array<Scalar, joint_count> mit_kd_Nms_per_rad{5, 5, 5, 5, 1, 1, Scalar(0.5)};
+  /// An MIT actuator's reply to "enter motor mode" not here within this time is taken as lost
+  /// (the firmware answers at once) and the frame sent again, up to mit_max_retries times.
+  std::uint64_t mit_reply_timeout_ns = 20'000'000;
+  std::uint8_t mit_max_retries = 5;
   /// A target is reached when the end effector is this close (paper: success within 1 cm) ...
   Scalar reached_distance_m = Scalar(0.01);
   /// ... and moves slower than this.
@@ -160,6 +173,9 @@ enum class StartupError : std::uint8_t {
   identity_unreadable,
   /// the drive's identity checks and start-up writes do not fit cia402::startup_write_capacity
   invalid_configuration,
+  /// an MIT-mode actuator did not answer "enter motor mode" after 1 + mit_max_retries frames
+  /// (`attempts`): it is not on the bus, or not powered
+  actuator_no_reply,
 };
 const char* to_string(StartupError e);
 
@@ -332,6 +348,7 @@ supervisor::JointLimits<joint_count> panda_joint_limits();
 class PandaController {
  public:
   using Cia402Group = cia402::DriveGroup<static_cast<std::size_t>(joint_count), max_buses>;
+  using MitGroup = mit::ActuatorGroup<static_cast<std::size_t>(joint_count), max_buses>;
 
   /// `buses[i]` carries the bus called config.buses[i]; the buses and `model`
   /// must outlive the controller.
@@ -395,6 +412,8 @@ class PandaController {
   }
   /// The CiA 402 drive group (bring-up progress, per-drive state, EMCY records).
   const Cia402Group& drive_group() const { return drives_; }
+  /// The MIT-mode actuator group (empty unless the bus plan gives joints Protocol::mit).
+  const MitGroup& actuator_group() const { return actuators_; }
   const BusConfig& bus_config() const { return config_; }
   int current_target() const { return tour_.current(); }
   /// The position targets sent this cycle (rad).
@@ -425,6 +444,9 @@ class PandaController {
   std::size_t bus_count_ = 0;
   bool buses_valid_ = false;
   Cia402Group drives_{};
+  MitGroup actuators_{};
+  panda::PandaKinematicsData<Scalar> gravity_data_{};
+  std::array<Scalar, joint_count> target_velocity_{}, torque_ff_{};
   supervisor::Supervisor<joint_count> supervisor_;
   supervisor::SupervisorInputs<joint_count> inputs_{};
   supervisor::DriveOutput<joint_count> output_{};

@@ -1,0 +1,175 @@
+// The MIT-mode actuator group alone: a master built from it brings two actuators
+// (written with the motor-side codec: answer every frame with the state, enter
+// motor mode, take commands) on a virtual bus into motor mode and commands them;
+// a silent one is retried and named; the receive filter; the hold after stop.
+#include "loom/platform/mit/actuator_group.hpp"
+
+#include <doctest/doctest.h>
+
+#include <array>
+#include <cstdint>
+
+#include "loom/platform/can/virtual_bus.hpp"
+
+using namespace loom;
+using namespace loom::mit;
+
+namespace {
+constexpr std::uint64_t period_ns = 1'000'000;
+
+/// A motor that answers as Katz's firmware does: every frame to its ID gets a reply with its
+/// state before the frame is acted on; in motor mode its position follows p_des exactly.
+struct MiniMotor {
+  std::uint8_t id = 1;
+  Model model = Model::ak80_9;
+  bool silent = false;
+  bool motor_mode = false;
+  Scalar q = Scalar(0.25);
+  Command last{};
+  int commands = 0;
+  void handle(const can::Frame& f, can::Bus& bus) {
+    {
+      CommandKind kind{};
+      Command c;
+      if (silent || decode_command(f, id, ranges(model), kind, c) != FrameStatus::ok) return;
+      Reply r;
+      r.motor_id = id;
+      r.position_rad = q;
+      can::Frame out;
+      (void)encode_reply(0, id, ranges(model), r, out);
+      (void)bus.send(out);
+      if (kind == CommandKind::enter_motor_mode) motor_mode = true;
+      if (kind == CommandKind::command && motor_mode) {
+        last = c;
+        q = c.position_rad;
+        ++commands;
+      }
+    }
+  }
+};
+
+struct Rig {
+  static can::VirtualBusConfig classic() {
+    can::VirtualBusConfig c;
+    c.fd = false;  // MIT-mode actuators are classic CAN
+    return c;
+  }
+  can::VirtualBus<2> bus{classic()};
+  can::BusSet<1> buses;
+  ActuatorGroup<2, 1> group;
+  std::array<MiniMotor, 2> motors{};
+  std::array<Scalar, 2> q{}, qd{}, target{}, velocity{}, torque{}, sent{};
+  std::uint64_t now = 0;
+  Rig() {
+    const std::array<can::Bus*, 1> ports{&bus.node(0)};
+    REQUIRE(buses.assign(ports));
+    group.attach(buses, ActuatorGroupOptions{5 * period_ns, 2, 3});
+    motors[1].id = 2;
+    motors[1].q = Scalar(-0.5);
+    REQUIRE(group.add(ActuatorMember{1, 0, Model::ak80_9, 0, 0, 50, 1}));
+    REQUIRE(group.add(ActuatorMember{2, 0, Model::ak80_9, 0, 1, 50, 1}));
+  }
+  EnableStatus cycle() {
+    group.begin_period();
+    buses.receive([this](std::size_t b, const can::Frame& f) { return group.on_frame(b, f, now); });
+    group.estimate(q, qd, false);
+    const EnableStatus s = group.step_bring_up(now);
+    (void)group.transmit(target, velocity, torque, sent);
+    bus.run_until_idle(now + period_ns);
+    std::array<can::Frame, 16> rx{};
+    const std::size_t n = bus.node(1).receive(rx);
+    for (std::size_t i = 0; i < n; ++i)
+      for (MiniMotor& m : motors) m.handle(rx[i], bus.node(1));
+    now += period_ns;
+    bus.advance_to(now);
+    return s;
+  }
+};
+}  // namespace
+
+TEST_CASE("an actuator group enters motor mode on each actuator, then commands it every period") {
+  static Rig rig;
+  rig.group.start();
+  EnableStatus s = EnableStatus::in_progress;
+  int k = 0;
+  for (; k < 50 && s != EnableStatus::enabled; ++k) {
+    rig.target = rig.q;  // hold where they are
+    s = rig.cycle();
+    REQUIRE(s != EnableStatus::failed);
+  }
+  REQUIRE(s == EnableStatus::enabled);
+  // Enter, its reply, then settle_replies (3) commands answered in a row.
+  CHECK(k <= 6);
+  CHECK(rig.motors[0].motor_mode);
+  CHECK(rig.motors[1].motor_mode);
+  CHECK(rig.q[0] == doctest::Approx(0.25).epsilon(1e-3));
+  CHECK(rig.q[1] == doctest::Approx(-0.5).epsilon(1e-3));
+  CHECK(rig.group.retries() == 0);
+  rig.group.hand_over();
+  rig.target = {Scalar(0.3), Scalar(-0.4)};
+  rig.torque = {Scalar(1.5), Scalar(-2)};
+  (void)rig.cycle();
+  // The command as the motor decoded it: the target (16-bit position over +-12.5 rad: 0.4 mrad
+  // steps), the gains, the feed-forward (12-bit torque over +-18 Nm: 9 mNm steps).
+  CHECK(rig.motors[0].last.position_rad == doctest::Approx(0.3).epsilon(2e-3));
+  CHECK(rig.motors[0].last.kp == doctest::Approx(50).epsilon(3e-3));  // 12 bits over 0..500: 0.12 steps
+  CHECK(rig.motors[1].last.torque_Nm == doctest::Approx(-2).epsilon(1e-2));
+  CHECK(rig.sent[1] == Scalar(-0.4));
+  // The stop: from now on each holds the last position sent, whatever the targets say.
+  rig.group.request_stop();
+  rig.target = {Scalar(1), Scalar(1)};
+  (void)rig.cycle();
+  CHECK(rig.motors[0].last.position_rad == doctest::Approx(0.3).epsilon(2e-3));
+  CHECK(rig.motors[0].last.velocity_rad_s == doctest::Approx(0).epsilon(0.05));
+  CHECK(rig.group.settled());
+}
+
+TEST_CASE("a silent actuator is sent enter motor mode 1 + max_retries times, then named") {
+  static Rig rig;
+  rig.motors[1].silent = true;
+  rig.group.start();
+  EnableStatus s = EnableStatus::in_progress;
+  for (int k = 0; k < 100 && s != EnableStatus::failed; ++k) s = rig.cycle();
+  REQUIRE(s == EnableStatus::failed);
+  const ActuatorFailure& f = rig.group.failure();
+  CHECK(f.error == ActuatorError::no_reply);
+  CHECK(f.member == 1);
+  CHECK(f.joint == 1);
+  CHECK(f.motor_id == 2);
+  CHECK(f.attempts == 3);  // 1 + max_retries (2)
+  CHECK(rig.group.retries() == 2);
+  CHECK(rig.motors[0].motor_mode);  // the other one answered and is held
+}
+
+TEST_CASE("the receive filter: another motor's reply, a wrong ID, an FD frame and a repeat are told apart") {
+  static can::VirtualBus<2> bus;
+  can::BusSet<2> buses;
+  const std::array<can::Bus*, 2> ports{&bus.node(0), &bus.node(1)};
+  REQUIRE(buses.assign(ports));
+  ActuatorGroup<2, 2> group;
+  group.attach(buses);
+  REQUIRE(group.add(ActuatorMember{3, 0, Model::ak10_9, 0, 5, 100, 2}));
+  CHECK_FALSE(group.add(ActuatorMember{3, 0, Model::ak10_9, 0, 6, 100, 2}));  // motor 3 is taken on bus 0
+  CHECK(group.add(ActuatorMember{3, 0, Model::ak10_9, 1, 6, 100, 2}));        // ... not on bus 1
+  Reply r;
+  r.motor_id = 3;
+  r.position_rad = Scalar(1.25);
+  can::Frame reply;
+  REQUIRE(encode_reply(0, 3, ranges(Model::ak10_9), r, reply) == EncodeStatus::ok);
+  group.begin_period();
+  CHECK(group.on_frame(0, reply, 10) == can::FrameUse::taken);
+  CHECK(group.on_frame(0, reply, 11) == can::FrameUse::duplicate);
+  can::Frame other = reply;
+  other.data[0] = 4;  // motor 4: not in the group
+  CHECK(group.on_frame(0, other, 11) == can::FrameUse::not_ours);
+  can::Frame wrong_id = reply;
+  wrong_id.id = 0x7;
+  CHECK(group.on_frame(0, wrong_id, 11) == can::FrameUse::not_ours);
+  can::Frame fd = reply;
+  fd.fd = true;
+  CHECK(group.on_frame(0, fd, 11) == can::FrameUse::not_ours);
+  std::array<Scalar, 7> q{}, qd{};
+  group.estimate(q, qd, false);
+  CHECK(q[5] == doctest::Approx(1.25).epsilon(1e-3));
+  CHECK(q[6] == 0);  // the bus-1 motor 3 sent nothing
+}
