@@ -5,5 +5,8 @@
 # OS, built in every preset (bare metal included). The lockstep harness
 # (lockstep.hpp: header-only, allocates its buses, for host tests and tools)
 # runs it on the in-process virtual bus.
+# The Panda's bus plan (panda_bus_plan.hpp, header-only and freestanding) is
+# built everywhere too: the plan's tests run on the target.
+loom_firmware_library(loom_panda_bus_plan panda_bus_plan DEPS loom::panda loom::busplan)
 loom_firmware_library(loom_controller controller SOURCES src/controller.cpp
-  DEPS loom::panda loom::cia402 loom::canopen loom::busplan loom::supervisor loom::can)
+  DEPS loom::panda_bus_plan loom::panda loom::cia402 loom::canopen loom::busplan loom::supervisor loom::can)

@@ -7,18 +7,18 @@
 # One library holds the (template-heavy) control cycle; everything else calls it.
 if(TARGET loom::panda)
   add_library(loom_firmware_cycle STATIC fabric/control_cycle.cpp)
-  target_link_libraries(loom_firmware_cycle PUBLIC loom::panda loom_firmware_options)
+  target_link_libraries(loom_firmware_cycle PUBLIC loom::panda loom_firmware_flags)
   target_include_directories(loom_firmware_cycle PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/fabric)
 endif()
 
 # The whole control cycle (tests/target/controller): the composed controller,
 # the virtual buses and ideal drives, the same run on every target. One library
 # holds the run; the host records its reference and checks it still reproduces
-# it (under qemu-aarch64 in the aarch64 preset, within the stated tolerance),
+# it (under qemu-aarch64 in the aarch64 preset, bit for bit),
 # the Cortex-M7 image compares with it and measures the cycle.
 if(TARGET loom::controller)
   add_library(loom_target_whole_cycle STATIC controller/whole_cycle.cpp)
-  target_link_libraries(loom_target_whole_cycle PUBLIC loom::controller loom::can loom_firmware_options)
+  target_link_libraries(loom_target_whole_cycle PUBLIC loom::controller loom::can loom_firmware_flags)
   target_include_directories(loom_target_whole_cycle PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/controller
                              ${PROJECT_SOURCE_DIR}/tests/platform/controller)
   set(LOOM_CONTROLLER_REFERENCE ${CMAKE_CURRENT_SOURCE_DIR}/controller/controller_reference.bin)

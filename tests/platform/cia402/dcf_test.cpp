@@ -5,13 +5,13 @@
 #include <doctest/doctest.h>
 
 #include "loom/dcf/panda_joint1.hpp"
-#include "loom/platform/busplan/joint_config.hpp"
 #include "loom/platform/cia402/startup.hpp"
+#include "loom/platform/controller/panda_bus_plan.hpp"
 
 using namespace loom;
 
 TEST_CASE("a DCF of loom's own configuration gives the built-in start-up writes, byte for byte") {
-  const cia402::DriveConfig joint1 = busplan::make_panda_config(2, false, busplan::Protocol::cia402).joints[0].drive;
+  const cia402::DriveConfig joint1 = controller::make_panda_config(2, false, busplan::Protocol::cia402).joints[0].drive;
   const cia402::StartupWrites built_in = cia402::make_startup_writes(joint1);
   const canopen::SdoWriteList<43>& from_dcf = dcf::panda_joint1.writes;
   REQUIRE(from_dcf.count == built_in.count);
@@ -28,7 +28,7 @@ TEST_CASE("a DCF of loom's own configuration gives the built-in start-up writes,
 }
 
 TEST_CASE("the start-up sequence: identity reads first, then the configuration given (or the built-in one)") {
-  cia402::DriveConfig c = busplan::make_panda_config(2, false, busplan::Protocol::cia402).joints[0].drive;
+  cia402::DriveConfig c = controller::make_panda_config(2, false, busplan::Protocol::cia402).joints[0].drive;
   c.identity = dcf::panda_joint1.identity;
   c.configuration = std::span<const canopen::SdoWrite>(dcf::panda_joint1.writes.writes.data(),
                                                        dcf::panda_joint1.writes.count);

@@ -11,7 +11,7 @@
 #include <cstdint>
 
 #include "ideal_drives.hpp"
-#include "loom/platform/busplan/joint_config.hpp"
+#include "loom/platform/controller/panda_bus_plan.hpp"
 #include "loom/platform/can/virtual_bus.hpp"
 
 using namespace loom;
@@ -22,10 +22,10 @@ namespace {
 constexpr std::uint64_t period_ns = 1'000'000;
 using Group = DriveGroup<7, 4>;
 /// Positions travel as whole encoder counts: a measured value is within half a count of the truth.
-const Scalar half_count_rad = Scalar(0.5) / busplan::panda_counts_per_rad * Scalar(1.000001);
+const Scalar half_count_rad = Scalar(0.5) / controller::panda_counts_per_rad * Scalar(1.000001);
 
 struct Rig {
-  busplan::PandaBusConfig plan = busplan::panda_default_config();
+  controller::PandaBusConfig plan = controller::panda_default_config();
   can::VirtualBus<2> bus0, bus1;
   can::BusSet<4> buses;
   Group group;

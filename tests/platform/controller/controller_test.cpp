@@ -48,7 +48,7 @@ TEST_CASE(
   const auto& model = shared_model();
   ControllerOptions opt;
   opt.stop_after_last_target = false;
-  Harness h(model, opt, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, opt, controller::panda_default_config(), drives_at_front(model));
   h.start();
   int cycles = 0;
   while (h.controller().phase() != Phase::running && !h.controller().finished() && cycles < 3000) {
@@ -61,7 +61,7 @@ TEST_CASE(
     CHECK(h.drives().drive(j).nmt == canopen::NmtState::operational);
     CHECK(
         h.drives().drive(j).sdo_writes ==
-        cia402::make_startup_writes(busplan::panda_default_config().joints[static_cast<std::size_t>(j)].drive)
+        cia402::make_startup_writes(controller::panda_default_config().joints[static_cast<std::size_t>(j)].drive)
             .count);
     CHECK(h.controller().drive(j).status() == cia402::DriveMachineStatus::reached);
     // The controller measures what the drive holds (one encoder count: 6e-6 rad).
@@ -86,7 +86,7 @@ struct TourResult {
 TourResult run_tour(std::initializer_list<const char*> names, std::uint64_t max_cycles) {
   const auto& model = shared_model();
   ControllerOptions opt;
-  Harness h(model, opt, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, opt, controller::panda_default_config(), drives_at_front(model));
   const std::vector<Target> targets = tour(model, names);
   REQUIRE(h.controller().set_targets(targets));
   h.start();
@@ -152,7 +152,7 @@ TEST_CASE("a drive that never answers gives a clear start-up failure naming it, 
   dc.silent_joint = 4;  // panda_joint5, node 5 on bus 1
   ControllerOptions opt;
   opt.boot_timeout_ns = 200'000'000;
-  Harness h(model, opt, busplan::panda_default_config(), dc);
+  Harness h(model, opt, controller::panda_default_config(), dc);
   h.start();
   const std::uint64_t cycles = h.run(5'000);
   const ControllerReport& r = h.controller().report();
@@ -179,7 +179,7 @@ TEST_CASE(
     panda::CubbyFabricParams params;
     params.desired_speed_m_s = Scalar(speed);
     const panda::CubbyFabricModel model = panda::make_cubby_fabric_model({}, params);
-    Harness h(model, ControllerOptions{}, busplan::panda_default_config(), drives_at_front(model));
+    Harness h(model, ControllerOptions{}, controller::panda_default_config(), drives_at_front(model));
     REQUIRE(h.controller().set_targets(tour(model, {"left-high"})));
     h.start();
     h.run(100);
@@ -194,7 +194,7 @@ TEST_CASE(
   panda::CubbyFabricParams params;
   params.desired_speed_m_s = Scalar(max_execution_speed_m_s);
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model({}, params);
-  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, ControllerOptions{}, controller::panda_default_config(), drives_at_front(model));
   REQUIRE(h.controller().set_targets(tour(model, {"left-high"})));
   h.start();
   h.run(10);
@@ -206,7 +206,7 @@ TEST_CASE("a drive that aborts its start-up writes gives a start-up failure with
   const auto& model = shared_model();
   test::IdealDrivesConfig dc = drives_at_front(model);
   dc.refuse_sdo_joint = 2;
-  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), dc);
+  Harness h(model, ControllerOptions{}, controller::panda_default_config(), dc);
   h.start();
   h.run(5'000);
   const ControllerReport& r = h.controller().report();
@@ -254,7 +254,7 @@ TEST_CASE("a lost NMT reset is sent again to each drive that missed it after the
   const auto& model = shared_model();
   ControllerOptions opt;
   opt.stop_after_last_target = false;
-  Harness h(model, opt, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, opt, controller::panda_default_config(), drives_at_front(model));
   h.start();
   lose_first_frame(h, 1, canopen::cob::nmt, 0);
   run_to_running(h);
@@ -271,7 +271,7 @@ TEST_CASE("a lost boot-up message gets its drive a second NMT reset: start-up su
   const auto& model = shared_model();
   ControllerOptions opt;
   opt.stop_after_last_target = false;
-  Harness h(model, opt, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, opt, controller::panda_default_config(), drives_at_front(model));
   h.start();
   // The power-on boot-ups were delivered in start(); the next one of node 3 answers the reset.
   lose_first_frame(h, 0, canopen::heartbeat_cob_id(3), 1);
@@ -289,7 +289,7 @@ namespace {
 /// lockstep bus): every one, or only the first (`once`).
 template <class H>
 void lose_sdo_responses(H& h, std::uint8_t node, bool once) {
-  const std::size_t b = busplan::panda_default_config().joints[node - 1u].bus;
+  const std::size_t b = controller::panda_default_config().joints[node - 1u].bus;
   can::FaultConfig f;
   f.drop_ppm = 1'000'000;
   f.id_mask = 0x7FF;
@@ -307,7 +307,7 @@ TEST_CASE("a lost SDO start-up response is retried after the timeout: start-up s
   const auto& model = shared_model();
   ControllerOptions opt;
   opt.stop_after_last_target = false;
-  Harness h(model, opt, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, opt, controller::panda_default_config(), drives_at_front(model));
   h.start();
   lose_sdo_responses(h, 3, true);
   int cycles = 0;
@@ -333,7 +333,7 @@ TEST_CASE("a lost SDO start-up response is retried after the timeout: start-up s
 TEST_CASE("a drive whose SDO answers are all lost fails the start-up after 1 + sdo_max_retries attempts") {
   const auto& model = shared_model();
   ControllerOptions opt;
-  Harness h(model, opt, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, opt, controller::panda_default_config(), drives_at_front(model));
   h.start();
   lose_sdo_responses(h, 3, false);
   const std::uint64_t cycles = h.run(5'000);
@@ -361,7 +361,7 @@ TEST_CASE(
     "re-configuration counted") {
   const auto& model = shared_model();
   const auto writes = static_cast<std::uint32_t>(
-      cia402::make_startup_writes(busplan::panda_default_config().joints[3].drive).count);
+      cia402::make_startup_writes(controller::panda_default_config().joints[3].drive).count);
   for (const std::uint32_t k : {1u, 7u, writes - 1, writes}) {
     CAPTURE(k);
     test::IdealDrivesConfig dc = drives_at_front(model);
@@ -369,7 +369,7 @@ TEST_CASE(
     dc.reboot_after_writes = k;
     ControllerOptions opt;
     opt.stop_after_last_target = false;
-    Harness h(model, opt, busplan::panda_default_config(), dc);
+    Harness h(model, opt, controller::panda_default_config(), dc);
     h.start();
     run_to_running(h);
     const ControllerReport& r = h.controller().report();
@@ -399,7 +399,7 @@ TEST_CASE("a drive that keeps rebooting during its SDO configuration fails the s
   dc.reboot_after_writes = 2;
   dc.reboots = 100;
   ControllerOptions opt;
-  Harness h(model, opt, busplan::panda_default_config(), dc);
+  Harness h(model, opt, controller::panda_default_config(), dc);
   h.start();
   h.run(5'000);
   const ControllerReport& r = h.controller().report();
@@ -422,13 +422,13 @@ TEST_CASE("a drive that keeps rebooting during its SDO configuration fails the s
 TEST_CASE("a drive that reboots on its NMT start, while the drives enable, is configured and started again") {
   const auto& model = shared_model();
   const auto writes = static_cast<std::uint32_t>(
-      cia402::make_startup_writes(busplan::panda_default_config().joints[1].drive).count);
+      cia402::make_startup_writes(controller::panda_default_config().joints[1].drive).count);
   test::IdealDrivesConfig dc = drives_at_front(model);
   dc.reboot_joint = 1;  // panda_joint2, node 2 on bus 0
   dc.reboot_at_nmt_start = true;
   ControllerOptions opt;
   opt.stop_after_last_target = false;
-  Harness h(model, opt, busplan::panda_default_config(), dc);
+  Harness h(model, opt, controller::panda_default_config(), dc);
   h.start();
   run_to_running(h);
   const ControllerReport& r = h.controller().report();
@@ -447,7 +447,7 @@ TEST_CASE("a drive that reboots on its NMT start, while the drives enable, is co
 
   // Rebooting on every start: named failure after sdo_max_reconfigurations, the others quick-stopped.
   dc.reboots = 100;
-  Harness g(model, opt, busplan::panda_default_config(), dc);
+  Harness g(model, opt, controller::panda_default_config(), dc);
   g.start();
   g.run(5'000);
   const ControllerReport& f = g.controller().report();
@@ -462,7 +462,7 @@ TEST_CASE("a drive that reboots on its NMT start, while the drives enable, is co
 
 TEST_CASE("a stop request while moving decelerates within the limits and quick-stops every drive") {
   const auto& model = shared_model();
-  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, ControllerOptions{}, controller::panda_default_config(), drives_at_front(model));
   const std::vector<Target> targets = tour(model, {"left-high"});
   REQUIRE(h.controller().set_targets(targets));
   h.start();
@@ -499,7 +499,7 @@ TEST_CASE("a stop request while moving decelerates within the limits and quick-s
 
 TEST_CASE("a stop request during bring-up finishes without enabling any drive") {
   const auto& model = shared_model();
-  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, ControllerOptions{}, controller::panda_default_config(), drives_at_front(model));
   h.start();
   for (int k = 0; k < 5; ++k) h.step();
   REQUIRE(h.controller().phase() == Phase::configuring);
@@ -512,7 +512,7 @@ TEST_CASE("a stop request during bring-up finishes without enabling any drive") 
 
 TEST_CASE("unexpected frames are counted per bus and change nothing: the tour completes as without them") {
   const auto& model = shared_model();
-  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, ControllerOptions{}, controller::panda_default_config(), drives_at_front(model));
   const std::vector<Target> targets = tour(model, {"front-mid-left"});
   REQUIRE(h.controller().set_targets(targets));
   h.start();
@@ -550,7 +550,7 @@ TEST_CASE("duplicated frames of a drive are counted as duplicates, dropped, and 
   const auto& model = shared_model();
   const std::vector<Target> targets = tour(model, {"front-mid-left"});
   auto run = [&](bool duplicate, std::uint64_t& injected, std::array<Scalar, 7>& q_end) {
-    Harness h(model, ControllerOptions{}, busplan::panda_default_config(), drives_at_front(model));
+    Harness h(model, ControllerOptions{}, controller::panda_default_config(), drives_at_front(model));
     REQUIRE(h.controller().set_targets(targets));
     if (duplicate) {
       can::FaultConfig f;
@@ -590,7 +590,7 @@ TEST_CASE(
   const auto& model = shared_model();
   test::IdealDrivesConfig dc = drives_at_front(model);
   dc.stuck_joint = 6;  // panda_joint7 ignores its controlwords
-  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), dc);
+  Harness h(model, ControllerOptions{}, controller::panda_default_config(), dc);
   h.start();
   h.run(5'000);
   const ControllerReport& r = h.controller().report();
@@ -609,7 +609,7 @@ TEST_CASE(
     "holds, and the next target is reached") {
   const auto& model = shared_model();
   ControllerOptions opt;
-  Harness h(model, opt, busplan::panda_default_config(), drives_at_front(model));
+  Harness h(model, opt, controller::panda_default_config(), drives_at_front(model));
   const Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
   std::vector<Target> targets;
   targets.push_back(make_point_target(model.scene, Vec<3>(1.5, 0, 0.5)));  // 1.51 m from the shoulder
@@ -694,7 +694,7 @@ TEST_CASE("0x1000 is read first; another device type is a named start-up error b
   const auto& model = shared_model();
   test::IdealDrivesConfig dc = drives_at_front(model);
   dc.other_device_joint = 3;  // reports 0x00000191: a CiA 401 I/O device
-  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), dc);
+  Harness h(model, ControllerOptions{}, controller::panda_default_config(), dc);
   const ControllerReport& r = failed_startup(h);
   CHECK(r.outcome == Outcome::startup_failed);
   CHECK(r.startup.error == StartupError::wrong_device_type);
@@ -712,12 +712,12 @@ TEST_CASE("another vendor-ID in 0x1018 is a named start-up error naming the fiel
   const auto& model = shared_model();
   test::IdealDrivesConfig dc = drives_at_front(model);
   dc.other_vendor_joint = -2;  // all seven
-  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), dc);
+  Harness h(model, ControllerOptions{}, controller::panda_default_config(), dc);
   const ControllerReport& r = failed_startup(h);
   CHECK(r.startup.error == StartupError::wrong_identity);
   CHECK(r.startup.object == canopen::ObjectAddress{0x1018, 1});
   CHECK(std::string(canopen::identity_field_name(r.startup.object)) == "vendor-ID");
-  CHECK(r.startup.value == busplan::panda_drive_identity.vendor_id);
+  CHECK(r.startup.value == controller::panda_drive_identity.vendor_id);
   CHECK(r.startup.read_value == 0x9A);
   REQUIRE(r.startup_failure_count == 7);
   std::vector<int> nodes;  // in the order they failed
@@ -731,7 +731,7 @@ TEST_CASE("drives lacking 0x6040: every one is named, by the object its mapping 
   test::IdealDrivesConfig dc = drives_at_front(model);
   dc.lacking_joint = -2;
   dc.lacking_object = 0x6040;
-  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), dc);
+  Harness h(model, ControllerOptions{}, controller::panda_default_config(), dc);
   const ControllerReport& r = failed_startup(h);
   REQUIRE(r.startup_failure_count == 7);
   std::vector<int> nodes;
@@ -752,7 +752,7 @@ TEST_CASE("drives lacking 0x6040: every one is named, by the object its mapping 
   test::IdealDrivesConfig dl = drives_at_front(model);
   dl.lacking_joint = 6;
   dl.lacking_object = 0x1018;
-  Harness g(model, ControllerOptions{}, busplan::panda_default_config(), dl);
+  Harness g(model, ControllerOptions{}, controller::panda_default_config(), dl);
   const ControllerReport& q = failed_startup(g);
   CHECK(q.startup.error == StartupError::identity_unreadable);
   CHECK(q.startup.node == 7);
@@ -764,7 +764,7 @@ TEST_CASE("after a failed start-up every node is sent to pre-operational, and th
   test::IdealDrivesConfig dc = drives_at_front(model);
   dc.lacking_joint = 5;
   dc.lacking_object = 0x607A;
-  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), dc);
+  Harness h(model, ControllerOptions{}, controller::panda_default_config(), dc);
   const ControllerReport& r = failed_startup(h);
   REQUIRE(r.outcome == Outcome::startup_failed);
   CHECK(r.startup.mapped_object == canopen::ObjectAddress{0x607A, 0});
@@ -780,7 +780,7 @@ TEST_CASE("a failure while the drives enable: they are quick-stopped first, then
   const auto& model = shared_model();
   test::IdealDrivesConfig dc = drives_at_front(model);
   dc.stuck_joint = 2;  // ignores its controlwords: the enable times out
-  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), dc);
+  Harness h(model, ControllerOptions{}, controller::panda_default_config(), dc);
   h.start();
   h.run(20'000);
   REQUIRE(h.controller().finished());
@@ -802,7 +802,7 @@ TEST_CASE("an EMCY during the start-up is in the report and announced, and the e
   dc.emcy_joint = 1;
   dc.emcy_code = 0x5000;  // device hardware
   dc.emcy_after_writes = 3;
-  Harness h(model, ControllerOptions{}, busplan::panda_default_config(), dc);
+  Harness h(model, ControllerOptions{}, controller::panda_default_config(), dc);
   h.start();
   h.run(5'000);
   REQUIRE(h.controller().finished());

@@ -17,7 +17,7 @@ using loom::controller::test::SimHarness;
 
 namespace {
 BusConfig mit_plan() {
-  return busplan::make_panda_config(4, false, busplan::Protocol::mit);
+  return make_panda_config(4, false, busplan::Protocol::mit);
 }
 sim::SimulatedArmConfig mit_arm(const panda::CubbyFabricModel& model) {
   sim::SimulatedArmConfig c = loom::controller::test::arm_config(model);

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "loom/platform/busplan/joint_config.hpp"
+#include "loom/platform/controller/panda_bus_plan.hpp"
 #include "recording_bus.hpp"
 #include "loom/platform/canopen/emcy.hpp"
 #include "loom/platform/canopen/nmt.hpp"
@@ -50,7 +50,7 @@ struct Rig {
   Scalar q = Scalar(0.25), qd = 0;
   explicit Rig(bool fd = false) {
     sim::VirtualDriveConfig c;
-    c.drive = busplan::make_panda_config(2, fd, busplan::Protocol::cia402).joints[0].drive;
+    c.drive = controller::make_panda_config(2, fd, busplan::Protocol::cia402).joints[0].drive;
     drive.configure(c);
     drive.power_on(now, bus, q);
     bus.take();

@@ -35,7 +35,7 @@ const char* WholeCycleRun::phase_name(int phase) {
 }
 
 const controller::BusConfig& WholeCycleRun::plan() {
-  static const controller::BusConfig config = busplan::panda_default_config();
+  static const controller::BusConfig config = controller::panda_default_config();
   return config;
 }
 

@@ -74,7 +74,7 @@ struct Invariants {
 
 struct HarnessConfig {
   controller::ControllerOptions controller{};
-  controller::BusConfig buses = busplan::panda_default_config();
+  controller::BusConfig buses = controller::panda_default_config();
   sim::SimulatedArmConfig arm{};
   can::VirtualBusConfig virtual_bus{};
   /// The virtual buses carry CAN FD frames even where the plan runs a bus classic: a controller
@@ -89,6 +89,23 @@ HarnessConfig default_harness_config(const panda::CubbyFabricModel& model);
 
 /// The cubby walls of the fabric's scene as a simulator scene (for the contact check).
 using sim::scene_from_cubbies;
+
+class FaultHarness;
+
+/// Sees the harnesses built while it is installed (observe_harnesses), cycle by
+/// cycle: loom-faults --out records a case's run with one. It must not change
+/// what it sees.
+class HarnessObserver {
+ public:
+  virtual ~HarnessObserver() = default;
+  /// At the end of the harness's construction.
+  virtual void on_created(FaultHarness& h) = 0;
+  /// At the end of every step() (invariants checked; the time is h.now_ns()).
+  virtual void on_step(FaultHarness& h) = 0;
+};
+/// Installs `observer` for the harnesses constructed from now on (nullptr: none);
+/// returns the one installed before.
+HarnessObserver* observe_harnesses(HarnessObserver* observer);
 
 class FaultHarness {
  public:
@@ -138,6 +155,8 @@ class FaultHarness {
   std::uint64_t period_ns() const { return config_.controller.period_ns; }
   const HarnessConfig& config() const { return config_; }
   const Invariants& invariants() const { return invariants_; }
+  const panda::CubbyFabricModel& model() const { return *model_; }
+  std::span<const controller::Target> targets() const { return {targets_.data(), target_count_}; }
   /// FNV-1a hash of every judged commanded position (bit patterns) and its cycle: two runs
   /// with the same hash transmitted the same trajectory.
   std::uint64_t command_hash() const { return command_hash_; }
@@ -173,6 +192,7 @@ class FaultHarness {
   /// The judged commanded trajectory (over every controller run: restarts begin at rest).
   supervisor::TrajectoryMeter<controller::joint_count> meter_;
   bool judging_ = false;
+  HarnessObserver* observer_ = nullptr;
   Invariants invariants_{};
   std::uint64_t command_hash_ = 1469598103934665603ull;
 };
