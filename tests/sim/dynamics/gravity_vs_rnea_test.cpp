@@ -11,15 +11,15 @@
 using namespace loom;
 
 TEST_CASE("robots/panda gravity_torque equals the simulator's RNEA g(q) (with the hand) within 1e-9 Nm") {
-  const sim::panda::Model sim_model = sim::panda::make_model();  // with the hand, no friction
-  sim::panda::Data sim_data;
+  const sim::dynamics::Model sim_model = sim::dynamics::make_model();  // with the hand, no friction
+  sim::dynamics::Data sim_data;
   const panda::PandaModel model;
   panda::PandaKinematicsData<Scalar> kin;
   sim::simtest::JointStateSampler sampler(11);
   double worst = 0;
   for (int k = 0; k < 1000; ++k) {
     const auto s = sampler.next();
-    sim::rnea(sim_model, sim_data, s.q, sim::panda::JointVector::Zero(), sim::panda::JointVector::Zero());
+    sim::dynamics::rnea(sim_model, sim_data, s.q, sim::dynamics::JointVector::Zero(), sim::dynamics::JointVector::Zero());
     Vec<panda::dof> tau;
     REQUIRE(panda::gravity_torque(model, kin, s.q, tau) == Status::ok);
     for (int j = 0; j < panda::dof; ++j) worst = std::max(worst, std::abs(double(tau(j) - sim_data.tau(j))));
