@@ -461,7 +461,8 @@ void VirtualDrive::handle_sync(const can::Frame& f, std::uint64_t now_ns, can::B
   }
   // Only what the drive reports freezes; its own loop, hold and quick stop keep
   // the true position (holding at the frozen value would drag the joint back).
-  const Scalar reported_q = frozen_ ? frozen_q_ : q;
+  const Scalar jump = now_ns >= injection_.jump_at_ns ? injection_.jump_rad : Scalar(0);
+  const Scalar reported_q = (frozen_ ? frozen_q_ : q) + jump;
   const Scalar reported_qd = frozen_ ? frozen_qd_ : qd;
   // 1. Synchronous RPDO data takes effect now.
   if (command_latched_) {

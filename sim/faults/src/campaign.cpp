@@ -742,35 +742,18 @@ CaseResult drive_freeze(const panda::CubbyFabricModel& m) {
   return r;
 }
 
-struct Jump {
-  bool armed = false;
-  std::uint64_t sent = 0;
-};
-void jump_feedback(FaultHarness& h, FaultHarness::HookPoint where, std::uint64_t, void* user) {
-  // After the drives answered: a TPDO1 of joint 4 with its position 0.3 rad off, as
-  // a drive whose encoder jumps would send it (decoded after the real one).
-  auto* j = static_cast<Jump*>(user);
-  if (where != FaultHarness::HookPoint::after_drives || !j->armed) return;
-  const busplan::JointBusConfig& jc = h.config().buses.joints[3];
-  const Scalar q = h.arm().state().q(3) + Scalar(0.3);
-  std::array<can::Frame, 2> out{};
-  cia402::encode_feedback(jc.drive, h.arm().drive(3).statusword(),
-                          static_cast<std::int32_t>(std::lround(q * jc.drive.counts_per_rad)), 0, 0, out);
-  out[0].brs = out[0].fd;
-  if (h.drive_port(jc.bus).send(out[0]) == can::SendResult::sent) ++j->sent;
-}
-
 CaseResult drive_jump(const panda::CubbyFabricModel& m) {
   CaseResult r;
   r.fault = "drive: joint 4's reported position jumps by 0.3 rad mid-motion";
   r.expected = "a safe stop naming joint 4 (measured position far from the command)";
-  Jump j;
-  auto h = run_standard(
-      m, default_harness_config(m), standard_tour(m), [&j](FaultHarness&) { j.armed = true; }, jump_feedback,
-      &j);
+  // The drive's own encoder value jumps: its TPDOs report 0.3 rad more from then on.
+  auto h = run_standard(m, default_harness_config(m), standard_tour(m), [](FaultHarness& x) {
+    x.arm().drive(3).faults().jump_at_ns = x.arm().time_ns();
+    x.arm().drive(3).faults().jump_rad = Scalar(0.3);
+  });
   record(*h, r);
-  r.injections = j.sent;
-  r.injected = num(j.sent) + " jumped feedback PDOs";
+  r.injections = 1;
+  r.injected = "1 encoder jump";
   r.visible = safe_stop(r) && r.joint == 3;
   r.visible_as = std::string("supervisor: ") + supervisor::to_string(r.reason);
   r.expected_met = safe_stop(r) && r.reason == Reason::tracking_error && r.joint == 3 && drives_holding(*h);
@@ -924,6 +907,63 @@ CaseResult hostile_sdo(const panda::CubbyFabricModel& m) {
 }
 CaseResult hostile_impersonation(const panda::CubbyFabricModel& m) {
   return hostile(m, impersonation, "feedback PDOs with the node ID of a joint on the other bus");
+}
+
+/// A spoofed feedback PDO: another node sends joint 3's TPDO1 (its statusword, a position 0.5 rad
+/// from the true one) every cycle, after the drive's own (`after`, sent once the drives answered:
+/// the spoof would be taken) or before it (sent at the cycle's start, it is on the bus ahead of
+/// the SYNC and reaches the controller's next receive window before the drive's answer to it:
+/// the drive's own would be taken over it).
+struct Spoof {
+  bool after = true;
+  bool armed = false;
+  std::uint64_t sent = 0;
+};
+void send_spoof(FaultHarness& h, FaultHarness::HookPoint where, std::uint64_t, void* user) {
+  auto* s = static_cast<Spoof*>(user);
+  const FaultHarness::HookPoint when = s->after ? FaultHarness::HookPoint::after_drives : FaultHarness::HookPoint::cycle_start;
+  if (where != when || !s->armed) return;
+  const busplan::JointBusConfig& jc = h.config().buses.joints[2];
+  const Scalar q = h.arm().state().q(2) + Scalar(0.5);
+  std::array<can::Frame, 2> out{};
+  cia402::encode_feedback(jc.drive, h.arm().drive(2).statusword(),
+                          static_cast<std::int32_t>(std::lround(q * jc.drive.counts_per_rad)), 0, 0, out);
+  out[0].brs = out[0].fd;
+  if (h.intruder(jc.bus).send(out[0]) == can::SendResult::sent) ++s->sent;
+}
+
+CaseResult hostile_spoof(const panda::CubbyFabricModel& m, bool after) {
+  CaseResult r;
+  r.fault = std::string("hostile: joint 3's feedback PDO spoofed by another node (0.5 rad off), every cycle ") +
+            (after ? "after" : "before") + " the drive's own, from 1 s of motion on";
+  r.expected =
+      "a safe stop naming joint 3 at the first spoofed frame (two feedback PDOs of one drive in one period); "
+      "the spoofed position never taken";
+  Spoof s;
+  s.after = after;
+  auto h = run_standard(
+      m, default_harness_config(m), standard_tour(m), [&s](FaultHarness&) { s.armed = true; }, send_spoof, &s);
+  s.armed = false;
+  record(*h, r);
+  r.injections = s.sent;
+  r.injected = num(s.sent) + " spoofed PDOs";
+  const ControllerReport& rep = h->controller().report();
+  std::uint64_t conflicts = 0;
+  for (std::size_t b = 0; b < rep.bus_count; ++b) conflicts += rep.buses[b].conflicts;
+  r.visible = r.reason == Reason::feedback_conflict && r.joint == 2 && conflicts > 0;
+  r.visible_as = std::string("supervisor: ") + supervisor::to_string(r.reason) + ", " + num(conflicts) +
+                 " conflicting PDOs counted";
+  // Never taken: the measured position of joint 3 stayed with the true arm, not 0.5 rad off.
+  const Scalar off = std::fabs(h->controller().measured_position()(2) - h->arm().state().q(2));
+  r.note = "measured joint 3 " + fmt("%.4f", double(off)) + " rad from the true arm at the end";
+  r.expected_met = safe_stop(r) && r.visible && off < Scalar(0.01) && drives_holding(*h);
+  return r;
+}
+CaseResult hostile_spoof_after(const panda::CubbyFabricModel& m) {
+  return hostile_spoof(m, true);
+}
+CaseResult hostile_spoof_before(const panda::CubbyFabricModel& m) {
+  return hostile_spoof(m, false);
 }
 
 /// The classic plan the FD-on-classic case runs: the default Panda plan does not fit one or
@@ -1248,6 +1288,8 @@ constexpr CaseInfo cases[] = {
     {"hostile-fd-classic-bus", "hostile", hostile_fd_on_classic},
     {"hostile-sdo", "hostile", hostile_sdo},
     {"hostile-impersonation", "hostile", hostile_impersonation},
+    {"hostile-spoof-after", "hostile", hostile_spoof_after},
+    {"hostile-spoof-before", "hostile", hostile_spoof_before},
     {"command-outside", "command", command_outside},
     {"command-obstacle", "command", command_obstacle},
     {"command-nan", "command", command_nan},
@@ -1307,7 +1349,10 @@ void account_soak_tour(SoakResult& s, const ControllerReport& rep, bool ended) {
   if (rep.outcome == Outcome::supervisor_fault) {
     ++s.supervisor_stops;
     // Random frame loss, delay and error frames explain feedback loss only.
-    if (!supervisor::is_feedback_loss(rep.supervisor_reason)) ++s.unexplained_stops;
+    // (No node in the soak sends with a drive's identifier: a feedback conflict is never explained.)
+    if (!supervisor::is_feedback_loss(rep.supervisor_reason) ||
+        rep.supervisor_reason == supervisor::Reason::feedback_conflict)
+      ++s.unexplained_stops;
     const auto i = static_cast<std::size_t>(rep.supervisor_reason);
     if (i < s.stops_by_reason.size()) ++s.stops_by_reason[i];
   } else if (rep.outcome == Outcome::startup_failed) {

@@ -550,11 +550,11 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
     const std::uint64_t lost = br.counters.dropped + br.send_failures;
     std::printf(
         "  bus %s (%s): sent %llu, received %llu, lost %llu, unexpected %llu, duplicates %llu, "
-        "feedback missing %llu, %.1f frames/cycle, planned utilisation %.1f %%\n",
+        "conflicting %llu, feedback missing %llu, %.1f frames/cycle, planned utilisation %.1f %%\n",
         bus_config.buses[b].name, o.interfaces[b].c_str(), static_cast<unsigned long long>(br.sent),
         static_cast<unsigned long long>(br.received), static_cast<unsigned long long>(lost),
         static_cast<unsigned long long>(br.unexpected), static_cast<unsigned long long>(br.duplicates),
-        static_cast<unsigned long long>(br.feedback_missing),
+        static_cast<unsigned long long>(br.conflicts), static_cast<unsigned long long>(br.feedback_missing),
         static_cast<double>(br.sent + br.received) / cycles,
         static_cast<double>(plan.buses[b].utilization) * 100.0);
   }
@@ -601,12 +601,12 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
       const BusReport& br = r.buses[b];
       std::snprintf(buf, sizeof buf,
                     "%s{\"name\":\"%s\",\"interface\":\"%s\",\"sent\":%llu,\"received\":%llu,\"lost\":%llu,"
-                    "\"unexpected\":%llu,\"duplicates\":%llu,\"planned_utilization\":%.4f}",
+                    "\"unexpected\":%llu,\"duplicates\":%llu,\"conflicts\":%llu,\"planned_utilization\":%.4f}",
                     b ? "," : "", bus_config.buses[b].name, o.interfaces[b].c_str(),
                     static_cast<unsigned long long>(br.sent), static_cast<unsigned long long>(br.received),
                     static_cast<unsigned long long>(br.counters.dropped + br.send_failures),
                     static_cast<unsigned long long>(br.unexpected),
-                    static_cast<unsigned long long>(br.duplicates),
+                    static_cast<unsigned long long>(br.duplicates), static_cast<unsigned long long>(br.conflicts),
                     static_cast<double>(plan.buses[b].utilization));
       j += buf;
     }

@@ -104,6 +104,7 @@ TEST_CASE("a drive group alone brings seven drives on two buses from power-on to
   for (std::size_t b = 0; b < 2; ++b) {
     CHECK(rig.buses.traffic(b).unexpected == 0);
     CHECK(rig.buses.traffic(b).send_failures == 0);
+    CHECK(rig.buses.traffic(b).conflicts == 0);  // one TPDO per SYNC from each drive, none before NMT start
   }
 
   // In service: the measured position one period after a target is that target (exact CSP,
@@ -192,6 +193,7 @@ TEST_CASE("the receive filter: another node, the wrong bus, an RTR, a malformed 
 
   std::array<can::Frame, 2> tpdo{};
   REQUIRE(encode_feedback(d, 0x0237, 1500, 0, 0, tpdo) == 1);
+  group.sync();  // the SYNC the drive answers with its TPDO
   group.begin_period();
   CHECK(group.on_frame(0, tpdo[0], 10) == can::FrameUse::taken);
   CHECK(group.on_frame(0, tpdo[0], 11) == can::FrameUse::duplicate);  // the same frame again
@@ -208,11 +210,123 @@ TEST_CASE("the receive filter: another node, the wrong bus, an RTR, a malformed 
   can::Frame rpdo;
   REQUIRE(encode_command(d, 0x000F, Scalar(1), rpdo) == ScaleStatus::ok);  // master -> drive: not a drive's
   CHECK(group.on_frame(0, rpdo, 11) == can::FrameUse::rejected);
-  // A new period forgets what was seen: the same sample is taken again.
+  // A new period, a new SYNC: what was seen is forgotten, the same sample is taken again.
+  group.sync();
   group.begin_period();
   CHECK(group.on_frame(0, tpdo[0], 1'000'010) == can::FrameUse::taken);
   std::array<Scalar, 7> q{}, qd{};
   group.estimate(1'000'010, q, qd, true);
   CHECK(q[3] == doctest::Approx(1.5));  // 1500 counts at 1000 counts/rad, written at its joint
   CHECK(buses.traffic(0).feedback_missing == 0);
+}
+
+namespace {
+
+/// One drive (node 2, joint 1) on one bus, fed frames by hand: a SYNC, then the frames of the
+/// period's receive window in the order they arrive.
+struct OneDrive {
+  static can::VirtualBus<2>& bus() {
+    static can::VirtualBus<2> b;  // (static: ~55 KiB of frames; nothing is sent on it)
+    return b;
+  }
+  can::BusSet<4> buses;
+  Group group;
+  DriveConfig d;
+  std::array<Scalar, 7> q{}, qd{};
+  supervisor::SupervisorInputs<7> in;
+  std::uint64_t now = 0;
+
+  OneDrive() {
+    const std::array<can::Bus*, 1> ports{&bus().node(0)};
+    REQUIRE(buses.assign(ports));
+    group.attach(buses);
+    d.node_id = 2;
+    d.fd = true;
+    d.counts_per_rad = 1000;
+    REQUIRE(group.add(GroupMember{d, 0, 1}));
+  }
+  /// The TPDO1 of a drive at `counts`.
+  can::Frame tpdo(std::int32_t counts) const {
+    std::array<can::Frame, 2> f{};
+    REQUIRE(encode_feedback(d, 0x0237, counts, 0, 0, f) == 1);
+    return f[0];
+  }
+  /// A SYNC, then a receive window with `frames`; returns what each was taken as.
+  template <std::size_t K>
+  std::array<can::FrameUse, K> period(const std::array<can::Frame, K>& frames) {
+    group.sync();
+    now += period_ns;
+    group.begin_period();
+    std::array<can::FrameUse, K> use{};
+    for (std::size_t k = 0; k < K; ++k) use[k] = group.on_frame(0, frames[k], now + k);
+    group.estimate(now, q, qd, true);
+    group.report_to(in);
+    return use;
+  }
+  std::array<can::FrameUse, 0> silent_period() { return period(std::array<can::Frame, 0>{}); }
+};
+
+constexpr auto taken = can::FrameUse::taken;
+constexpr auto conflict = can::FrameUse::conflict;
+
+}  // namespace
+
+TEST_CASE("a spoofed TPDO after the drive's own is a conflict: not taken, the period's feedback unused, reported") {
+  OneDrive r;
+  CHECK(r.period(std::array{r.tpdo(1000)}) == std::array{taken});
+  CHECK(r.q[1] == Scalar(1));
+  CHECK_FALSE(r.in.feedback_conflict[1]);
+  CHECK(r.period(std::array{r.tpdo(1010), r.tpdo(4000)}) == std::array{taken, conflict});
+  CHECK(r.q[1] == Scalar(1));  // neither 1.01 (which one was the drive's cannot be told) nor 4
+  CHECK(r.in.feedback_conflict[1]);
+  // The next period without one: the drive's own taken, nothing to report.
+  CHECK(r.period(std::array{r.tpdo(1020)}) == std::array{taken});
+  CHECK(r.q[1] == doctest::Approx(1.02));
+  CHECK_FALSE(r.in.feedback_conflict[1]);
+}
+
+TEST_CASE("a spoofed TPDO before the drive's own: the drive's own is the conflict, the spoofed value not kept") {
+  OneDrive r;
+  CHECK(r.period(std::array{r.tpdo(1000)}) == std::array{taken});
+  CHECK(r.period(std::array{r.tpdo(4000), r.tpdo(1010)}) == std::array{taken, conflict});
+  CHECK(r.q[1] == Scalar(1));  // the spoofed 4 rad is not the period's feedback
+  CHECK(r.in.feedback_conflict[1]);
+  CHECK(r.buses.traffic(0).feedback_missing == 1);  // the period counts as without feedback
+}
+
+TEST_CASE("the same TPDO again in a period is a duplicate, never a conflict, however often it repeats") {
+  OneDrive r;
+  const can::Frame f = r.tpdo(1000);
+  CHECK(r.period(std::array{f, f, f}) == std::array{taken, can::FrameUse::duplicate, can::FrameUse::duplicate});
+  CHECK_FALSE(r.in.feedback_conflict[1]);
+  CHECK(r.q[1] == Scalar(1));
+  // The same sample in the next period is that period's answer (a drive at rest repeats itself).
+  CHECK(r.period(std::array{f}) == std::array{taken});
+  CHECK_FALSE(r.in.feedback_conflict[1]);
+}
+
+TEST_CASE("a late TPDO of an earlier SYNC is taken beside the current one (up to 15 SYNCs late), a third is not") {
+  OneDrive r;
+  // The answer to the first SYNC comes one period late, with the second's.
+  (void)r.silent_period();
+  CHECK(r.period(std::array{r.tpdo(900), r.tpdo(1000)}) == std::array{taken, taken});
+  CHECK_FALSE(r.in.feedback_conflict[1]);
+  CHECK(r.q[1] == Scalar(1));  // the last one taken
+  CHECK(r.period(std::array{r.tpdo(1010), r.tpdo(4000)}) == std::array{taken, conflict});  // no SYNC left for it
+  // An answer 15 SYNCs late (a delayed SYNC answered late, its answer delayed too) is still one
+  // of the window's.
+  (void)r.silent_period();
+  for (int k = 0; k < 14; ++k) CHECK(r.period(std::array{r.tpdo(1100 + k)}) == std::array{taken});
+  CHECK(r.period(std::array{r.tpdo(1114), r.tpdo(1050)}) == std::array{taken, taken});
+  CHECK_FALSE(r.in.feedback_conflict[1]);
+}
+
+TEST_CASE("a SYNC whose answer was lost stops counting after the window: an extra TPDO then is a conflict") {
+  static_assert(Group::feedback_answer_window == 16);
+  OneDrive r;
+  (void)r.silent_period();  // this SYNC's answer is lost
+  for (int k = 0; k < 15; ++k) CHECK(r.period(std::array{r.tpdo(1000 + k)}) == std::array{taken});
+  // 16 SYNCs later the lost one left the window: another TPDO beside the drive's own is a conflict.
+  CHECK(r.period(std::array{r.tpdo(1015), r.tpdo(4000)}) == std::array{taken, conflict});
+  CHECK(r.in.feedback_conflict[1]);
 }

@@ -156,6 +156,11 @@ TEST_CASE("the receive filter: another motor's reply, a wrong ID, an FD frame an
   r.position_rad = Scalar(1.25);
   can::Frame reply;
   REQUIRE(encode_reply(0, 3, ranges(Model::ak10_9), r, reply) == EncodeStatus::ok);
+  // "Enter motor mode" to both: each may answer once.
+  group.start();
+  (void)group.step_bring_up(0);
+  std::array<Scalar, 7> none{};
+  (void)group.transmit(none, none, none, none);
   group.begin_period();
   CHECK(group.on_frame(0, reply, 10) == can::FrameUse::taken);
   CHECK(group.on_frame(0, reply, 11) == can::FrameUse::duplicate);
@@ -172,4 +177,86 @@ TEST_CASE("the receive filter: another motor's reply, a wrong ID, an FD frame an
   group.estimate(q, qd, false);
   CHECK(q[5] == doctest::Approx(1.25).epsilon(1e-3));
   CHECK(q[6] == 0);  // the bus-1 motor 3 sent nothing
+}
+
+namespace {
+/// One actuator (motor 3, joint 5) on one bus, fed replies by hand: a period's receive window
+/// with the frames in the order they arrive, then its transmit (the frame the next period's
+/// reply answers). Brought to the point where "enter motor mode" was sent.
+struct OneActuator {
+  static can::VirtualBus<2>& bus() {
+    static can::VirtualBus<2> b{Rig::classic()};  // (static: the frames it holds)
+    return b;
+  }
+  can::BusSet<1> buses;
+  ActuatorGroup<1, 1> group;
+  std::array<Scalar, 7> q{}, qd{}, zero{}, sent{};
+  supervisor::SupervisorInputs<7> in;
+  std::uint64_t now = 0;
+
+  OneActuator() {
+    const std::array<can::Bus*, 1> ports{&bus().node(0)};
+    REQUIRE(buses.assign(ports));
+    group.attach(buses);
+    REQUIRE(group.add(ActuatorMember{3, 0, Model::ak10_9, 0, 5, 100, 2}));
+    group.start();
+    (void)group.step_bring_up(0);
+    (void)group.transmit(zero, zero, zero, sent);
+  }
+  static can::Frame reply(Scalar position_rad) {
+    Reply r;
+    r.motor_id = 3;
+    r.position_rad = position_rad;
+    can::Frame f;
+    REQUIRE(encode_reply(0, 3, ranges(Model::ak10_9), r, f) == EncodeStatus::ok);
+    return f;
+  }
+  template <std::size_t K>
+  std::array<can::FrameUse, K> period(const std::array<can::Frame, K>& frames) {
+    now += period_ns;
+    group.begin_period();
+    std::array<can::FrameUse, K> use{};
+    for (std::size_t k = 0; k < K; ++k) use[k] = group.on_frame(0, frames[k], now + k);
+    group.estimate(q, qd, true);
+    group.report_to(in);
+    (void)group.transmit(zero, zero, zero, sent);
+    return use;
+  }
+};
+constexpr auto taken = can::FrameUse::taken;
+constexpr auto conflict = can::FrameUse::conflict;
+constexpr Scalar reply_resolution = Scalar(1e-3);  // 16 bits over the AK10-9's +-12.5 rad: 0.4 mrad
+}  // namespace
+
+TEST_CASE("a second, different reply in a period, after or before the actuator's own, is a conflict: neither used") {
+  for (const bool spoof_first : {false, true}) {
+    CAPTURE(spoof_first);
+    OneActuator a;
+    CHECK(a.period(std::array{OneActuator::reply(Scalar(1))}) == std::array{taken});
+    CHECK(a.q[5] == doctest::Approx(1).epsilon(reply_resolution));
+    const can::Frame own = OneActuator::reply(Scalar(1.1)), spoof = OneActuator::reply(Scalar(-2));
+    CHECK(a.period(spoof_first ? std::array{spoof, own} : std::array{own, spoof}) == std::array{taken, conflict});
+    CHECK(a.q[5] == doctest::Approx(1).epsilon(reply_resolution));  // neither 1.1 nor -2
+    CHECK(a.in.feedback_conflict[5]);
+    CHECK(a.buses.traffic(0).feedback_missing == 1);  // the period counts as without a reply
+    // The next period without one: its reply is taken, nothing to report.
+    CHECK(a.period(std::array{OneActuator::reply(Scalar(1.2))}) == std::array{taken});
+    CHECK(a.q[5] == doctest::Approx(1.2).epsilon(reply_resolution));
+    CHECK_FALSE(a.in.feedback_conflict[5]);
+  }
+}
+
+TEST_CASE("a repeated reply is a duplicate, a late one is taken beside the current one, a third is a conflict") {
+  OneActuator a;
+  const can::Frame f = OneActuator::reply(Scalar(1));
+  CHECK(a.period(std::array{f, f, f}) == std::array{taken, can::FrameUse::duplicate, can::FrameUse::duplicate});
+  CHECK_FALSE(a.in.feedback_conflict[5]);
+  (void)a.period(std::array<can::Frame, 0>{});  // the reply to this period's command comes late
+  CHECK(a.period(std::array{OneActuator::reply(Scalar(1.05)), OneActuator::reply(Scalar(1.1))}) ==
+        std::array{taken, taken});
+  CHECK_FALSE(a.in.feedback_conflict[5]);
+  CHECK(a.q[5] == doctest::Approx(1.1).epsilon(reply_resolution));
+  CHECK(a.period(std::array{OneActuator::reply(Scalar(1.15)), OneActuator::reply(Scalar(-2))}) ==
+        std::array{taken, conflict});
+  CHECK(a.in.feedback_conflict[5]);
 }

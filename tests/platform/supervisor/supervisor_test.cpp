@@ -372,6 +372,23 @@ TEST_CASE("an EMCY from a drive commands the quick stop") {
   CHECK(r.sup.quick_stopped());
 }
 
+TEST_CASE("a feedback conflict (another node on a drive's identifier) commands the quick stop naming the joint") {
+  Rig r;
+  r.enable();
+  r.move(10);
+  r.in.feedback_conflict[2] = true;  // one period with more feedback frames of joint 3 than it sends
+  r.cycle();
+  CHECK(r.sup.state() == State::stopping);
+  CHECK(last(r.sup).reason == Reason::feedback_conflict);
+  CHECK(last(r.sup).joint == 2);
+  CHECK(r.sup.quick_stopped());
+  CHECK(r.sup.output().mode == DriveMode::quick_stop);
+  r.in.feedback_conflict[2] = false;
+  r.run_cycles(500);
+  CHECK(r.sup.state() == State::fault);
+  CHECK(r.sup.reset().ok());  // a condition of its period: gone once no frame conflicts
+}
+
 TEST_CASE("a heartbeat older than 100 ms is lost and commands the quick stop") {
   Rig r;
   r.enable();

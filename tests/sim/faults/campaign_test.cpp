@@ -189,6 +189,17 @@ TEST_SUITE("hostile") {
       CHECK(r.note == "trajectory bit-identical to the reference");
     }
   }
+  TEST_CASE(
+      "a spoofed feedback PDO, after or before the drive's own: a safe stop naming the joint as a feedback "
+      "conflict, the spoofed position never taken") {
+    for (const char* id : {"hostile-spoof-after", "hostile-spoof-before"}) {
+      const CaseResult r = run(id);
+      check_passes(r);
+      CHECK(r.reason == supervisor::Reason::feedback_conflict);
+      CHECK(r.joint == 2);
+      CHECK(r.targets_reached == 0);
+    }
+  }
   TEST_CASE("CAN FD frames reaching a controller on a classic plan are rejected, counted, change nothing") {
     const CaseResult r = run("hostile-fd-classic-bus");
     check_passes(r);

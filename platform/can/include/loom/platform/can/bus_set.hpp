@@ -22,6 +22,9 @@ enum class FrameUse : std::uint8_t {
   taken,      ///< decoded and used
   duplicate,  ///< a repeat of a frame already taken in this period: dropped
   rejected,   ///< addressed to this receiver but malformed or unsolicited: dropped
+  /// well formed and of a sender of this receiver, but one more than that sender sends (another
+  /// node on its identifier): dropped, counted, and the receiver reports the conflict
+  conflict,
 };
 
 /// Per bus: what went out and what came in, as the controller saw it.
@@ -34,6 +37,8 @@ struct BusTraffic {
   std::uint64_t feedback_missing = 0;
   /// Frames dropped as repeats (FrameUse::duplicate; each protocol group says what a repeat is).
   std::uint64_t duplicates = 0;
+  /// Frames dropped as one more than their sender sends (FrameUse::conflict).
+  std::uint64_t conflicts = 0;
 };
 
 template <std::size_t MaxBuses>
@@ -92,6 +97,8 @@ class BusSet {
           const FrameUse use = offer(b, static_cast<const Frame&>(rx_[i]));
           if (use == FrameUse::duplicate)
             ++traffic_[b].duplicates;
+          else if (use == FrameUse::conflict)
+            ++traffic_[b].conflicts;
           else if (use != FrameUse::taken)
             ++traffic_[b].unexpected;
         }

@@ -155,6 +155,13 @@ class DriveGroup {
   /// retry or abort) and an addressed NMT start of a re-configured drive each, or an addressed
   /// reset each, plus the broadcast reset or start. A frame beyond it is counted as a send failure.
   static constexpr std::size_t tx_queue_capacity = 2 * Capacity + 2;
+  /// The SYNCs a TPDO may answer: the latest and the 15 before it. A drive sends each TPDO once
+  /// per SYNC (transmission type 1), so each TPDO taken answers one of these SYNCs not answered
+  /// yet (the newest first); an answer may come late -- the frame delayed on the bus, the SYNC
+  /// delayed, or both: the fault campaign's 5-period delays add up to 10 -- up to 15 SYNCs. A
+  /// well-formed TPDO with no such SYNC left is a conflict: the drive cannot have sent it. Sized
+  /// by the bit mask that tracks the SYNCs (Member::unanswered).
+  static constexpr std::size_t feedback_answer_window = 16;
 
   DriveGroup() { member_of_node_.fill(-1); }
   DriveGroup(const DriveGroup&) = delete;
@@ -262,6 +269,8 @@ class DriveGroup {
         if (all_done) {
           queue_all(canopen::encode_nmt(canopen::NmtCommand::start_remote_node, canopen::nmt_all_nodes));
           nmt_started_ = true;
+          // TPDOs come from now on: the SYNCs before (pre-operational, unanswered) are not answered.
+          for (std::size_t i = 0; i < count_; ++i) members_[i].unanswered = {};
           for (std::size_t i = 0; i < count_; ++i) (void)members_[i].machine.request_enable(now_ns);
           phase_ = GroupPhase::enabling;
         }
@@ -360,6 +369,8 @@ class DriveGroup {
   void begin_period() {
     for (std::size_t i = 0; i < count_; ++i) {
       members_[i].feedback.new_cycle();
+      members_[i].feedback_before = members_[i].feedback;
+      members_[i].conflict = false;
       for (SeenFrame& s : members_[i].seen) s.valid = false;
     }
   }
@@ -371,7 +382,10 @@ class DriveGroup {
   /// heartbeats, EMCYs and SDO responses far rarer), so such a frame is a repeat on the bus (the
   /// double receive of ISO 11898-1 10.7, a gateway repeating) or, after a late cycle, an
   /// identical sample of the next period: no new data either way, and dropping it keeps it from,
-  /// for instance, answering an SDO request a second time.
+  /// for instance, answering an SDO request a second time. A well-formed TPDO that differs but
+  /// answers no SYNC (every one of the last feedback_answer_window SYNCs already answered) is a
+  /// conflict: not taken, counted, and reported to the supervisor for this period (report_to:
+  /// feedback_conflict).
   can::FrameUse on_frame(std::size_t bus, const can::Frame& f, std::uint64_t now_ns) {
     if (f.extended || f.rtr) return can::FrameUse::not_ours;
     const canopen::CobIdParts parts = canopen::classify_cob_id(f.id);
@@ -407,12 +421,28 @@ class DriveGroup {
     bool taken = false;
     switch (parts.function) {
       case canopen::CobFunction::tpdo1:
-      case canopen::CobFunction::tpdo2:
-        if (decode_feedback(m.cfg, f, now_ns, m.feedback) == canopen::FrameStatus::ok) {
-          m.has_feedback = true;
-          taken = true;
+      case canopen::CobFunction::tpdo2: {
+        // A drive sends each TPDO once per SYNC (transmission type 1): a well-formed one that
+        // answers none of the recent SYNCs is another node's (see feedback_answer_window); it
+        // is not taken, and the period's conflict is reported to the supervisor.
+        JointFeedback decoded = m.feedback;
+        if (decode_feedback(m.cfg, f, now_ns, decoded) != canopen::FrameStatus::ok) break;
+        std::uint16_t& unanswered = m.unanswered[parts.function == canopen::CobFunction::tpdo1 ? 0 : 1];
+        if (unanswered == 0) {
+          // Which of the two is the drive's cannot be told: neither is used (the period's
+          // feedback is as if none had come).
+          m.conflict = true;
+          m.feedback = m.feedback_before;
+          return can::FrameUse::conflict;
         }
+        // It answers the newest SYNC not answered yet: a drive answering on time leaves no older
+        // one open, so a SYNC whose answer was lost stops counting once it leaves the window.
+        unanswered = static_cast<std::uint16_t>(unanswered & (unanswered - 1u));
+        m.feedback = decoded;
+        m.has_feedback = true;
+        taken = true;
         break;
+      }
       case canopen::CobFunction::heartbeat:
         taken = on_heartbeat(m, f, now_ns);
         break;
@@ -475,6 +505,7 @@ class DriveGroup {
       in.drive_fault[j] = m.has_feedback && (s == DriveState::fault || s == DriveState::fault_reaction_active);
       const canopen::EmcyRecord* e = emcy_.record(m.cfg.node_id);
       in.emergency[j] = e != nullptr && e->active;
+      in.feedback_conflict[j] = m.conflict;
     }
   }
 
@@ -513,6 +544,9 @@ class DriveGroup {
     const can::Frame s = sync_producer_.next();
     for (std::size_t b = 0; b < MaxBuses; ++b)
       if (uses_bus_[b]) buses_->send(b, s);
+    // Each SYNC is one more for each TPDO of each drive to answer; the oldest leaves the window.
+    for (std::size_t i = 0; i < count_; ++i)
+      for (std::uint16_t& u : members_[i].unanswered) u = static_cast<std::uint16_t>((u << 1) | 1u);
     if (pre_operational_pending_) {  // after abandon_start: see there
       pre_operational_pending_ = false;
       for (std::size_t i = 0; i < count_; ++i)
@@ -571,6 +605,12 @@ class DriveGroup {
     DriveStateMachine machine{};
     StartupSequence startup{};
     bool reconfiguring = false;  ///< rebooted after the NMT start: its writes again, then its NMT start
+    /// Per TPDO (1, 2): bit k set = the SYNC sent k SYNCs ago is not answered yet (bit 0 the
+    /// latest; feedback_answer_window bits).
+    std::array<std::uint16_t, 2> unanswered{};
+    static_assert(feedback_answer_window == 16, "one bit of std::uint16_t per SYNC");
+    bool conflict = false;  ///< a TPDO that answers no SYNC in this period
+    JointFeedback feedback_before{};  ///< as the period began (restored on a conflict)
     bool failure_recorded = false;
     std::array<SeenFrame, seen_kinds> seen{};
   };

@@ -228,7 +228,8 @@ using TourReport = TourRecord<Target, TargetRefusal, max_targets>;
 /// Per bus: the controller's traffic (can::BusTraffic: frames sent, refused, received, unexpected;
 /// running cycles with a joint's feedback missing; duplicates dropped -- equal (COB-ID, FD flag,
 /// length, payload) to a frame already taken from the same node in the same receive phase, see
-/// cia402::DriveGroup::on_frame) and the bus's own counters and state.
+/// cia402::DriveGroup::on_frame; conflicts -- feedback frames a drive cannot have sent, another
+/// node on its identifier, the supervisor's feedback_conflict) and the bus's own counters and state.
 struct BusReport : can::BusTraffic {
   can::BusCounters counters{};  ///< the bus's own counters (dropped = lost on receive)
   can::BusState state = can::BusState::error_active;

@@ -16,7 +16,10 @@
 //             reply at once.
 //   receive   a reply on the actuator's reply ID whose byte 0 is its motor ID; a
 //             frame equal to one already taken from the same actuator in this
-//             period is a duplicate (one command, one reply per period).
+//             period is a duplicate (one command, one reply per period), and a
+//             different one that answers none of the recent frames sent to it a
+//             conflict (another node on its identifier): neither is used, and the
+//             conflict is reported to the supervisor.
 //   stop      request_stop(): from then on each actuator holds the last position
 //             sent, at zero velocity, with its stiffness and feed-forward. The
 //             protocol has no quick stop and no brake: when the master stops
@@ -110,6 +113,13 @@ template <std::size_t Capacity, std::size_t MaxBuses>
 class ActuatorGroup {
  public:
   using Buses = can::BusSet<MaxBuses>;
+  /// The frames sent to an actuator a reply may answer: the latest and the 15 before it (as
+  /// cia402::DriveGroup::feedback_answer_window). The firmware answers each frame once, so each
+  /// reply taken answers one of these not answered yet (the newest first); a reply may come late
+  /// (the frame or the reply delayed on the bus), up to 15 frames. A well-formed reply with none
+  /// left is a conflict: the actuator cannot have sent it. Sized by the bit mask that tracks the
+  /// frames (Member::unanswered).
+  static constexpr std::size_t reply_answer_window = 16;
 
   ActuatorGroup() = default;
   ActuatorGroup(const ActuatorGroup&) = delete;
@@ -209,11 +219,14 @@ class ActuatorGroup {
     for (std::size_t i = 0; i < count_; ++i) {
       members_[i].replied = false;
       members_[i].seen_valid = false;
+      members_[i].conflict = false;
+      members_[i].before = members_[i].sample;
     }
   }
 
   /// One received frame: a reply of one of the group's actuators on its bus is taken (a
-  /// repeat of the one taken in this period is a duplicate); anything else is not ours.
+  /// repeat of the one taken in this period is a duplicate, a malformed one rejected, one that
+  /// answers no frame sent a conflict: see reply_answer_window); anything else is not ours.
   can::FrameUse on_frame(std::size_t bus, const can::Frame& f, std::uint64_t now_ns) {
     if (f.extended || f.rtr || f.fd || f.len < reply_min_length) return can::FrameUse::not_ours;
     for (std::size_t i = 0; i < count_; ++i) {
@@ -224,12 +237,20 @@ class ActuatorGroup {
       Reply r;
       if (decode_reply(f, m.cfg.reply_can_id, m.cfg.motor_id, ranges(m.cfg.model), r) != FrameStatus::ok)
         return can::FrameUse::rejected;
-      m.position_rad = r.position_rad;
-      m.velocity_rad_s = r.velocity_rad_s;
-      m.torque_Nm = r.torque_Nm;
-      m.reply_ns = now_ns;
+      // The firmware answers each frame it is sent once: a reply that answers none of the
+      // recent frames (reply_answer_window) is another node's. Which of the two is the
+      // actuator's cannot be told: neither is used (the period's reply is as if none had come),
+      // and the conflict is reported.
+      if (m.unanswered == 0) {
+        m.conflict = true;
+        m.sample = m.before;
+        m.replied = false;
+        return can::FrameUse::conflict;
+      }
+      // It answers the newest frame not answered yet (a lost reply's frame leaves the window).
+      m.unanswered = static_cast<std::uint16_t>(m.unanswered & (m.unanswered - 1u));
+      m.sample = Sample{r.position_rad, r.velocity_rad_s, r.torque_Nm, now_ns, true};
       m.replied = true;
-      m.has_reply = true;
       if (phase_ == ActuatorPhase::entering && m.enter_attempts > 0) {
         if (m.in_motor_mode && m.commands > 0 && ++m.replies_in_a_row >= options_.settle_replies)
           m.answered_command = true;
@@ -250,8 +271,8 @@ class ActuatorGroup {
       const Member& m = members_[i];
       const auto j = static_cast<std::size_t>(m.cfg.joint);
       if (m.replied) {
-        q[j] = m.position_rad;
-        qd[j] = m.velocity_rad_s;
+        q[j] = m.sample.position_rad;
+        qd[j] = m.sample.velocity_rad_s;
       } else if (count_missing) {
         ++buses_->traffic(m.cfg.bus).feedback_missing;
       }
@@ -266,12 +287,13 @@ class ActuatorGroup {
     for (std::size_t i = 0; i < count_; ++i) {
       const Member& m = members_[i];
       const auto j = static_cast<std::size_t>(m.cfg.joint);
-      in.torque[j] = m.torque_Nm;
-      in.feedback_stamp_ns[j] = m.has_reply ? m.reply_ns : 0;
-      in.heartbeat_stamp_ns[j] = m.has_reply ? m.reply_ns : 0;
-      in.drive_enabled[j] = m.answered_command && m.has_reply;
+      in.torque[j] = m.sample.torque_Nm;
+      in.feedback_stamp_ns[j] = m.sample.has_reply ? m.sample.reply_ns : 0;
+      in.heartbeat_stamp_ns[j] = m.sample.has_reply ? m.sample.reply_ns : 0;
+      in.drive_enabled[j] = m.answered_command && m.sample.has_reply;
       in.drive_fault[j] = false;
       in.emergency[j] = false;
+      in.feedback_conflict[j] = m.conflict;
     }
   }
 
@@ -289,6 +311,7 @@ class ActuatorGroup {
       if (m.enter_due) {
         buses_->send(m.cfg.bus, encode_special(m.cfg.motor_id, SpecialCommand::enter_motor_mode));
         m.enter_due = false;
+        m.unanswered = static_cast<std::uint16_t>((m.unanswered << 1) | 1u);
         continue;
       }
       if (!m.in_motor_mode) continue;
@@ -307,6 +330,7 @@ class ActuatorGroup {
       ++m.commands;
       sent[j] = c.position_rad;
       buses_->send(m.cfg.bus, f);
+      m.unanswered = static_cast<std::uint16_t>((m.unanswered << 1) | 1u);
     }
     return errors;
   }
@@ -323,6 +347,12 @@ class ActuatorGroup {
   }
 
  private:
+  /// What a reply said, and when.
+  struct Sample {
+    Scalar position_rad = 0, velocity_rad_s = 0, torque_Nm = 0;
+    std::uint64_t reply_ns = 0;
+    bool has_reply = false;  ///< some reply was ever taken
+  };
   struct Member {
     ActuatorMember cfg{};
     std::uint8_t enter_attempts = 0;
@@ -333,14 +363,18 @@ class ActuatorGroup {
     std::uint16_t replies_in_a_row = 0;
     std::uint32_t commands = 0;
     bool replied = false;        ///< a reply in this period
-    bool has_reply = false;
-    Scalar position_rad = 0, velocity_rad_s = 0, torque_Nm = 0;
-    std::uint64_t reply_ns = 0;
+    Sample sample{};             ///< the latest reply taken
+    Sample before{};             ///< as the period began (restored on a conflict)
     Scalar commanded = 0;  ///< the last position sent
     Scalar holding = 0;    ///< the position held after request_stop()
     bool seen_valid = false;
     std::uint8_t seen_len = 0;
     std::array<std::uint8_t, can::classic_max_len> seen{};
+    /// Bit k set = the frame sent k frames ago is not answered yet (bit 0 the latest;
+    /// reply_answer_window bits).
+    std::uint16_t unanswered = 0;
+    static_assert(reply_answer_window == 16, "one bit of std::uint16_t per frame");
+    bool conflict = false;  ///< a reply that answers no frame in this period
   };
 
   Buses* buses_ = nullptr;

@@ -57,6 +57,10 @@ enum class Reason : std::uint8_t {
   bus_off,                     ///< the CAN controller is bus-off
   tracking_error,              ///< a measured position far from the command (frozen or jumping feedback)
   deadline_misses,             ///< the executive missed its deadline too often in a row
+  /// more feedback frames of a drive than its protocol lets it send (a CiA 402 drive sends each
+  /// TPDO once per SYNC, an MIT actuator one reply per frame it was sent): another node sends
+  /// with its identifier (the bus carries no authentication), and no feedback of it can be trusted
+  feedback_conflict,
   // Refusals (returned, no transition).
   refused_not_in_fault,
   refused_not_ready,
@@ -64,7 +68,7 @@ enum class Reason : std::uint8_t {
 };
 
 inline constexpr Reason first_fault_reason = Reason::enable_timeout;
-inline constexpr Reason last_fault_reason = Reason::deadline_misses;
+inline constexpr Reason last_fault_reason = Reason::feedback_conflict;
 
 constexpr bool is_fault(Reason r) {
   return r >= first_fault_reason && r <= last_fault_reason;
@@ -75,7 +79,7 @@ constexpr bool is_fault(Reason r) {
 constexpr bool is_feedback_loss(Reason r) {
   return r == Reason::feedback_stale || r == Reason::non_finite_feedback || r == Reason::drive_fault ||
          r == Reason::emergency_message || r == Reason::heartbeat_lost || r == Reason::bus_off ||
-         r == Reason::tracking_error;
+         r == Reason::tracking_error || r == Reason::feedback_conflict;
 }
 
 /// Faults that are conditions, re-evaluated every cycle: reset() is refused
@@ -134,6 +138,8 @@ constexpr const char* to_string(Reason r) {
       return "measured position far from the command";
     case Reason::deadline_misses:
       return "deadline missed repeatedly";
+    case Reason::feedback_conflict:
+      return "more feedback frames of a drive than it sends (another node on its identifier)";
     case Reason::refused_not_in_fault:
       return "refused: not in fault";
     case Reason::refused_not_ready:

@@ -69,6 +69,8 @@ struct SupervisorInputs {
   std::array<bool, N> drive_enabled{};                ///< operation enabled (CiA 402)
   std::array<bool, N> drive_fault{};                  ///< fault bit set
   std::array<bool, N> emergency{};                    ///< an EMCY with a nonzero error code is active
+  /// this period brought more feedback frames of the drive than it sends (Reason::feedback_conflict)
+  std::array<bool, N> feedback_conflict{};
   bool bus_off = false;
 };
 
@@ -206,6 +208,7 @@ class Supervisor {
         flag(Reason::heartbeat_lost, j);
       if (in.drive_fault[j]) flag(Reason::drive_fault, j);
       if (in.emergency[j]) flag(Reason::emergency_message, j);
+      if (in.feedback_conflict[j]) flag(Reason::feedback_conflict, j);
       if (std::isfinite(in.position[j]) &&
           (in.position[j] < limits_.position_min[j] || in.position[j] > limits_.position_max[j]))
         flag(Reason::feedback_position_limit, j);
@@ -325,7 +328,8 @@ class Supervisor {
                                        Reason::drive_fault,
                                        Reason::emergency_message,
                                        Reason::feedback_position_limit,
-                                       Reason::tracking_error};
+                                       Reason::tracking_error,
+                                       Reason::feedback_conflict};
     for (Reason r : feedback_reasons) active_.remove(r);
   }
 

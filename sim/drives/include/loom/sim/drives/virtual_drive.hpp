@@ -110,6 +110,8 @@ struct VirtualDriveConfig {
 struct DriveFaultInjection {
   std::uint64_t fault_at_ns = ~0ull;   ///< raise EMCY 0xFF00 and fault at this time
   std::uint64_t freeze_at_ns = ~0ull;  ///< feedback stops changing from this time
+  std::uint64_t jump_at_ns = ~0ull;    ///< from this time the reported position is jump_rad off (an encoder jump)
+  Scalar jump_rad = 0;
 };
 
 class VirtualDrive {
