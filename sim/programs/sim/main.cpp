@@ -200,8 +200,9 @@ int main(int argc, char** argv) {
   app.add_option("--timing", timing);
   app.add_option("--integrator", integrator);
   app.add_option("--substeps", substeps);
-  app.add_option("--fault", fault_args)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  app.add_option("--freeze", freeze_args)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  // One JOINT@T per --fault / --freeze (repeatable): a vector option would also take the interface names after it.
+  app.add_option("--fault", fault_args)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)->allow_extra_args(false);
+  app.add_option("--freeze", freeze_args)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)->allow_extra_args(false);
   app.add_option("--lose-frames", lose_frames);
   app.add_option("--scene", scene_path);
   app.add_option("--log", log_path);
