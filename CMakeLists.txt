@@ -47,6 +47,14 @@ set_target_properties(loom_firmware_flags PROPERTIES EXPORT_NAME firmware_flags)
 target_compile_options(loom_firmware_flags INTERFACE
   $<$<COMPILE_LANGUAGE:CXX>:-fno-exceptions -fno-rtti>
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+# aarch64: no fused multiply-add contraction (GCC fuses a*b+c into one rounding by default
+# where the CPU has FMA; x86-64's baseline has none). With it the controller's whole-cycle run
+# (tests/target/controller) left the x86-64 host's by up to 312 encoder counts and ended a
+# cycle earlier; without it the run is bit-identical, for about 5 % more instructions per cycle.
+# (The Cortex-M7 image is bit-identical with its default contraction: its test guards that.)
+if(CMAKE_SYSTEM_PROCESSOR STREQUAL "aarch64")
+  target_compile_options(loom_firmware_flags INTERFACE -ffp-contract=off)
+endif()
 install(TARGETS loom_firmware_flags EXPORT loomTargets)
 
 if(NOT LOOM_BARE_METAL AND NOT LOOM_CORE_ONLY)

@@ -1,11 +1,11 @@
 // PandaController: the composition of the drive group, the supervisor, the
 // motion generator, the tour and the meter (see controller.hpp).
-// Nothing here allocates; the only stdio use is snprintf into fixed names at
-// set-up (make_point_target).
+// Nothing here allocates, and nothing uses stdio (newlib's printf of a double
+// allocates): point target names are written by write_point_name.
 #include "loom/platform/controller/controller.hpp"
 
 #include <cmath>
-#include <cstdio>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 
@@ -19,6 +19,70 @@ void copy_name(std::array<char, target_name_capacity>& out, const char* name) {
   std::size_t i = 0;
   for (; name[i] != '\0' && i + 1 < out.size(); ++i) out[i] = name[i];
   out[i] = '\0';
+}
+
+/// Characters into a fixed buffer, truncated (and always terminated) as snprintf truncates.
+struct NameWriter {
+  char* p;
+  char* end;  // one past the last byte, which stays for the terminator
+  void put(char c) {
+    if (p + 1 < end) *p++ = c;
+  }
+  void put(const char* s) {
+    while (*s != '\0') put(*s++);
+  }
+  void put_unsigned(std::uint64_t v, int min_digits) {
+    char digits[20];
+    int n = 0;
+    do {
+      digits[n++] = static_cast<char>('0' + v % 10);
+      v /= 10;
+    } while (v != 0 || n < min_digits);
+    while (n > 0) put(digits[--n]);
+  }
+  /// x with three decimals, the digits printf's "%.3f" writes: the exact binary value rounded to
+  /// nearest, ties to even, in integer arithmetic (x = m 2^e with a 53-bit m, so x 1000 = 1000 m 2^e
+  /// is exact in 64 bits); "-" for any negative value (also -0.000), "nan", "-nan", "inf", "-inf".
+  /// Beyond 2^64 (1.8e19 m) the integer digits are not written: "huge".
+  void put_fixed3(double x) {
+    if (std::signbit(x)) put('-');
+    if (std::isnan(x)) return put("nan");
+    x = std::fabs(x);
+    if (std::isinf(x)) return put("inf");
+    if (x >= 18446744073709551616.0) return put("huge");
+    if (x >= 9007199254740992.0) {  // 2^53 and beyond: an integer, exact in 64 bits
+      put_unsigned(static_cast<std::uint64_t>(x), 1);
+      return put(".000");
+    }
+    int exponent = 0;
+    const double fraction = std::frexp(x, &exponent);  // x = fraction 2^exponent, fraction in [0.5, 1)
+    const auto m = static_cast<std::uint64_t>(std::ldexp(fraction, 53));
+    const int shift = 53 - exponent;  // x = m 2^-shift, shift >= 1 here (x < 2^53)
+    const std::uint64_t scaled = m * 1000u;  // < 2^63
+    std::uint64_t n = 0;
+    if (shift < 64) {
+      n = scaled >> shift;
+      const std::uint64_t rest = scaled & ((std::uint64_t{1} << shift) - 1);
+      const std::uint64_t half = std::uint64_t{1} << (shift - 1);
+      if (rest > half || (rest == half && (n & 1u) != 0)) ++n;
+    }  // (shift >= 64: x 1000 < 2^63 2^-64 < 1/2, rounds to 0)
+    put_unsigned(n / 1000, 1);
+    put('.');
+    put_unsigned(n % 1000, 3);
+  }
+};
+
+/// "(x,y,z)" with three decimals each, as snprintf(out, size, "(%.3f,%.3f,%.3f)", x, y, z) writes it.
+void write_point_name(std::array<char, target_name_capacity>& out, double x, double y, double z) {
+  NameWriter w{out.data(), out.data() + out.size()};
+  w.put('(');
+  w.put_fixed3(x);
+  w.put(',');
+  w.put_fixed3(y);
+  w.put(',');
+  w.put_fixed3(z);
+  w.put(')');
+  *w.p = '\0';
 }
 }  // namespace
 
@@ -87,6 +151,8 @@ const char* to_string(StartupError e) {
       return "device type 0x1000 / identity 0x1018 not readable";
     case StartupError::invalid_configuration:
       return "start-up configuration does not fit";
+    case StartupError::actuator_no_reply:
+      return "MIT actuator did not answer enter motor mode after every retry";
   }
   return "unknown";
 }
@@ -131,9 +197,16 @@ TargetRefusal refusal_of(const panda::CubbyScene& scene, const panda::CubbyGoal&
 Target make_point_target(const panda::CubbyScene& scene, const Vec<3>& x) {
   Target t;  // free space: no cubby heuristics (layer 2) for a bare point
   t.goal = panda::CubbyGoal{panda::to_robot_frame(scene, x), -1};
-  std::snprintf(t.name.data(), t.name.size(), "(%.3f,%.3f,%.3f)", static_cast<double>(x(0)),
-                static_cast<double>(x(1)), static_cast<double>(x(2)));
+  write_point_name(t.name, static_cast<double>(x(0)), static_cast<double>(x(1)), static_cast<double>(x(2)));
   return t;
+}
+
+std::uint8_t sync_counter_overflow_of(const BusConfig& config) {
+  // The drives' set-point counter (all drives the same, checked in the constructor), else the
+  // plan's SYNC counter, which the Panda plan always runs at CiA 301's maximum.
+  if (config.joint_count > 0 && cia402::mirrors_sync_counter(config.joints[0].drive))
+    return config.joints[0].drive.sync_counter_overflow;
+  return config.sync_counter ? panda_sync_counter_overflow : std::uint8_t{0};
 }
 
 supervisor::JointLimits<joint_count> panda_joint_limits() {
@@ -181,16 +254,33 @@ PandaController::PandaController(std::span<can::Bus* const> buses, const panda::
   group.sdo_timeout_ns = options_.sdo_timeout_ns;
   group.sdo_max_retries = options_.sdo_max_retries;
   group.sdo_max_reconfigurations = options_.sdo_max_reconfigurations;
-  group.sync_counter_overflow = config_.sync_counter ? std::uint8_t{16} : std::uint8_t{0};
+  group.sync_counter_overflow = sync_counter_overflow_of(config_);
   drives_.attach(buses_, group);
+  actuators_.attach(buses_, mit::ActuatorGroupOptions{options_.mit_reply_timeout_ns, options_.mit_max_retries});
+  // Each joint to the group of its protocol.
   for (int j = 0; j < joint_count && buses_valid_; ++j) {
-    const busplan::JointBusConfig& jc = config_.joints[static_cast<std::size_t>(j)];
-    cia402::GroupMember m;
-    m.drive = jc.drive;
-    m.drive.cycle_us = static_cast<std::uint32_t>(options_.period_ns / 1000);
-    m.bus = jc.bus;
-    m.joint = j;
-    buses_valid_ = jc.protocol == busplan::Protocol::cia402 && jc.bus < bus_count_ && drives_.add(m);
+    const auto jj = static_cast<std::size_t>(j);
+    const busplan::JointBusConfig& jc = config_.joints[jj];
+    if (jc.bus >= bus_count_) {
+      buses_valid_ = false;
+    } else if (jc.protocol == busplan::Protocol::mit) {
+      mit::ActuatorMember m;
+      m.motor_id = jc.mit_motor_id;
+      m.reply_can_id = jc.mit_reply_can_id;
+      m.model = jc.mit_model;
+      m.bus = jc.bus;
+      m.joint = j;
+      m.kp_Nm_per_rad = options_.mit_kp_Nm_per_rad[jj];
+      m.kd_Nms_per_rad = options_.mit_kd_Nms_per_rad[jj];
+      buses_valid_ = actuators_.add(m);
+    } else {
+      cia402::GroupMember m;
+      m.drive = jc.drive;
+      m.drive.cycle_us = static_cast<std::uint32_t>(options_.period_ns / 1000);
+      m.bus = jc.bus;
+      m.joint = j;
+      buses_valid_ = drives_.add(m);
+    }
   }
   report_.bus_count = bus_count_;
 }
@@ -218,8 +308,10 @@ void PandaController::start(std::uint64_t now_ns) {
     fail_startup(f);
     return;
   }
-  // The NMT reset communication goes out with the first cycle (compute, Phase::booting).
+  // The NMT reset communication (and "enter motor mode" to MIT actuators) go out with the
+  // first cycle (compute, Phase::booting).
   drives_.start();
+  actuators_.start();
   set_phase(Phase::booting);
 }
 
@@ -254,8 +346,13 @@ void PandaController::receive(std::uint64_t now_ns) {
   now_ns_ = now_ns;
   ++report_.cycles;
   drives_.begin_period();
+  actuators_.begin_period();
   if (phase_ == Phase::idle || !buses_valid_) return;
-  buses_.receive([this](std::size_t bus, const can::Frame& f) { return drives_.on_frame(bus, f, now_ns_); });
+  // Each frame to the drive group, then (if not its) to the actuator group.
+  buses_.receive([this](std::size_t bus, const can::Frame& f) {
+    const can::FrameUse use = drives_.on_frame(bus, f, now_ns_);
+    return use != can::FrameUse::not_ours ? use : actuators_.on_frame(bus, f, now_ns_);
+  });
   if (drives_.startup_emcy_count() != report_.startup_emcy_count) note_startup_emcys();
 }
 
@@ -264,8 +361,12 @@ void PandaController::receive(std::uint64_t now_ns) {
 void PandaController::estimate() {
   drives_.estimate(now_ns_, std::span<Scalar>(q_.data(), joint_count), std::span<Scalar>(qd_.data(), joint_count),
                    phase_ == Phase::running);
+  actuators_.estimate(std::span<Scalar>(q_.data(), joint_count), std::span<Scalar>(qd_.data(), joint_count),
+                      phase_ == Phase::running);
   for (std::size_t i = 0; i < drives_.size() && !report_.drives_enabled; ++i)
     report_.drives_enabled = drives_.machine(i).drive_state() == cia402::DriveState::operation_enabled;
+  for (std::size_t i = 0; i < actuators_.size() && !report_.drives_enabled; ++i)
+    report_.drives_enabled = actuators_.in_motor_mode(i);
 }
 
 // --------------------------------------------------------------- supervise
@@ -279,6 +380,7 @@ void PandaController::supervise_pre() {
     inputs_.velocity[j] = qd_(j);
   }
   drives_.report_to(inputs_);
+  actuators_.report_to(inputs_);
   supervisor_.check_feedback(inputs_);
   note_supervisor_stop();
 }
@@ -314,6 +416,7 @@ void PandaController::fail_startup(const StartupFailure& failure) {
   // drives may already hold the arm: quick stop them, never drop their power stage while they
   // carry the arm (cia402::DriveGroup::abandon_start).
   drives_.abandon_start(now_ns_);
+  actuators_.abandon_start();  // (those in motor mode hold where they are)
   supervisor_.request_stop();
   report_.end_ns = now_ns_;
   set_phase(Phase::finished);
@@ -399,6 +502,7 @@ void PandaController::note_startup_emcys() {
 
 void PandaController::begin_quick_stop() {
   drives_.request_quick_stop(now_ns_);
+  actuators_.request_stop();  // MIT has no quick stop: hold the last position
   set_phase(Phase::quick_stopping);
 }
 
@@ -447,6 +551,7 @@ void PandaController::compute() {
       case Phase::configuring:
         // Nothing enabled yet: keep it so, and finish.
         drives_.request_disable(now_ns_);
+        actuators_.request_stop();
         report_.end_ns = now_ns_;
         set_phase(Phase::finished);
         emit(EventKind::finished);
@@ -470,13 +575,26 @@ void PandaController::compute() {
       fail_bring_up(drives_.failure());
       return;
     }
+    const mit::EnableStatus ms = actuators_.step_bring_up(now_ns_);
+    if (ms == mit::EnableStatus::failed) {
+      const mit::ActuatorFailure& a = actuators_.failure();
+      StartupFailure f;
+      f.error = StartupError::actuator_no_reply;
+      f.joint = a.joint;
+      f.node = a.motor_id;
+      f.bus = a.bus;
+      f.attempts = a.attempts;
+      fail_startup(f);
+      return;
+    }
+    const bool all_enabled = s == cia402::BringUpStatus::enabled && ms == mit::EnableStatus::enabled;
     // The controller's phase follows the group's (booting -> configuring happens within one
     // period: the first start-up writes go out in the same cycle).
     if (phase_ == Phase::booting && drives_.phase() != cia402::GroupPhase::booting) set_phase(Phase::configuring);
     if (phase_ == Phase::configuring && drives_.phase() != cia402::GroupPhase::configuring)
       set_phase(Phase::enabling);
     else if (phase_ == Phase::enabling) {
-      if (s == cia402::BringUpStatus::enabled && !supervisor_enable_requested_) {
+      if (all_enabled && !supervisor_enable_requested_) {
         // The supervisor is asked only now: until every drive is enabled its checks (stale
         // feedback, drive fault during a start-up fault reset) would rightly fault the enabling.
         const supervisor::Verdict v = supervisor_.request_enable();
@@ -490,6 +608,7 @@ void PandaController::compute() {
         }
         supervisor_enable_requested_ = true;
         drives_.hand_over();
+        actuators_.hand_over();
       }
       if (supervisor_.state() == supervisor::State::running) {
         report_.running_ns = now_ns_;
@@ -544,7 +663,7 @@ void PandaController::compute() {
     if (s == supervisor::State::stopped || s == supervisor::State::fault || supervisor_.quick_stopped())
       begin_quick_stop();
   }
-  if (phase_ == Phase::quick_stopping && drives_.settled()) {
+  if (phase_ == Phase::quick_stopping && drives_.settled() && actuators_.settled()) {
     report_.end_ns = now_ns_;
     set_phase(Phase::finished);
     emit(EventKind::finished);
@@ -571,9 +690,20 @@ void PandaController::transmit() {
                           output_.mode == supervisor::DriveMode::follow ||
                           output_.mode == supervisor::DriveMode::decelerate;
   // A drive not (yet) under the supervisor's command holds where it is.
-  for (int j = 0; j < joint_count; ++j) target_position_[j] = positioned ? output_.position[j] : q_(j);
+  for (int j = 0; j < joint_count; ++j) {
+    target_position_[j] = positioned ? output_.position[j] : q_(j);
+    target_velocity_[j] = positioned ? output_.velocity[j] : Scalar(0);
+  }
   report_.encode_errors += drives_.transmit(now_ns_, target_position_, sent_position_);
-  if (!drives_.started()) return;
+  if (actuators_.size() > 0) {
+    // MIT: the arm's gravity at the target as the impedance law's feed-forward.
+    Vec<joint_count> q, tau = Vec<joint_count>::Zero();
+    for (int j = 0; j < joint_count; ++j) q(j) = target_position_[j];
+    if (panda::gravity_torque(panda::PandaModel{}, gravity_data_, q, tau) != Status::ok) tau.setZero();
+    for (int j = 0; j < joint_count; ++j) torque_ff_[j] = tau(j);
+    report_.encode_errors += actuators_.transmit(target_position_, target_velocity_, torque_ff_, sent_position_);
+  }
+  if (!drives_.started() && actuators_.size() == 0) return;
   // Limit ratios of what went out, while the supervisor commands motion or its stop (in the
   // drives' quick stop the position target is ignored: not judged).
   const supervisor::State ss = supervisor_.state();
@@ -619,8 +749,17 @@ const ControllerReport& PandaController::report() {
   bool all_quick = true;
   for (int j = 0; j < joint_count; ++j) {
     const int m = drives_.member_of_joint(j);
-    const cia402::DriveState s =
-        m >= 0 ? drives_.machine(static_cast<std::size_t>(m)).drive_state() : cia402::DriveState::not_ready_to_switch_on;
+    cia402::DriveState s = cia402::DriveState::not_ready_to_switch_on;
+    if (m >= 0) {
+      s = drives_.machine(static_cast<std::size_t>(m)).drive_state();
+    } else if (const int a = actuators_.member_of_joint(j); a >= 0) {
+      // An MIT actuator in the CiA 402 terms of the report: in motor mode = operation enabled,
+      // holding after the stop = quick stop active (its only stop), else switch-on disabled.
+      const bool motor_mode = actuators_.in_motor_mode(static_cast<std::size_t>(a));
+      s = !motor_mode ? cia402::DriveState::switch_on_disabled
+          : actuators_.phase() == mit::ActuatorPhase::stopped ? cia402::DriveState::quick_stop_active
+                                                              : cia402::DriveState::operation_enabled;
+    }
     report_.drive_states[j] = s;
     all_quick = all_quick && s == cia402::DriveState::quick_stop_active;
   }

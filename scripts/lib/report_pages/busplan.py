@@ -4,7 +4,8 @@ from loom_report import Command, table
 TITLE = "Bus plan"
 ABOUT = """
 `loom-busplan` computes, from the bit timing of every frame (stuff bits included), how much of each
-1 ms cycle the controller's frames take on each bus. The default plan puts the Panda's seven CiA
+1 ms cycle the cyclic frames (set-points carrying the SYNC counter, feedback, SYNC) and the drives'
+heartbeats, averaged over the cycle, take on each bus. The default plan puts the Panda's seven CiA
 402 drives on two CAN FD buses (1 Mbit/s arbitration, 5 Mbit/s data); a plan above 70 % is refused.
 The reference is the same traffic on one classic CAN bus.
 """

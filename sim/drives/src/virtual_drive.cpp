@@ -6,6 +6,7 @@
 #include "loom/platform/canopen/emcy.hpp"
 #include "loom/platform/canopen/sdo_sequence.hpp"
 #include "loom/platform/canopen/sync.hpp"
+#include "loom/platform/cia402/cyclic.hpp"
 #include "loom/platform/cia402/objects.hpp"
 
 namespace loom::sim {
@@ -18,7 +19,7 @@ using canopen::FrameStatus;
 constexpr std::uint16_t i8 = 0x02, i16 = 0x03, i32 = 0x04, u8 = 0x05, u16 = 0x06, u32 = 0x07;
 constexpr ObjectAccess ro = ObjectAccess::ro, rw = ObjectAccess::rw, cst = ObjectAccess::constant;
 
-constexpr std::size_t object_count = 142;
+constexpr std::size_t object_count = 143;
 constexpr std::array<ObjectEntry, object_count> make_object_dictionary() {
   std::array<ObjectEntry, object_count> t{};
   std::size_t n = 0;
@@ -50,6 +51,9 @@ constexpr std::array<ObjectEntry, object_count> make_object_dictionary() {
   }
   for (std::uint16_t k = 0; k < 4; ++k)
     for (std::uint8_t s = 0; s <= 8; ++s) add(static_cast<std::uint16_t>(0x1A00 + k), s, s == 0 ? u8 : u32, rw);
+  // Manufacturer-specific: the counter of the SYNC that is to apply the set-point of the same
+  // RPDO (cia402::object::setpoint_sync_counter); mapped into RPDO1, not written by SDO.
+  add(0x2F00, 0, u8, rw, true);
   add(0x6007, 0, i16, rw);        // abort connection option code
   add(0x603F, 0, u16, ro, true);  // error code
   add(0x6040, 0, u16, rw, true);  // controlword
@@ -207,7 +211,11 @@ void VirtualDrive::reset_communication() {
     to.fd = from.fd;
     for (std::size_t i = 0; i < from.count; ++i) to.add(from.entries[i]);
   };
-  copy(cia402::command_mapping(config_.drive), rpdo_[0].mapping);
+  // RPDO1 without the set-point SYNC counter 0x2F00, as 0x1019 is 0: a master that wants it maps
+  // it (cia402::make_startup_writes does where DriveConfig::sync_counter_overflow is set).
+  cia402::DriveConfig plain = config_.drive;
+  plain.sync_counter_overflow = 0;
+  copy(cia402::command_mapping(plain), rpdo_[0].mapping);
   copy(cia402::feedback_mapping(config_.drive), tpdo_[0].mapping);
   copy(cia402::feedback2_mapping(config_.drive), tpdo_[1].mapping);
   for (unsigned i = 1; i < 4; ++i) {  // the unused PDOs: classic or FD as the first ones
@@ -222,6 +230,7 @@ void VirtualDrive::reset_communication() {
   cycle_period_us_ = 0;
   emcy_cob_id_ = canopen::emcy_cob_id(node);
   sync_counter_overflow_ = 0;
+  last_sync_counter_ = latched_sync_counter_ = 0;
   comm_errors_ = 0;
 }
 
@@ -345,10 +354,24 @@ void VirtualDrive::handle_rpdo(unsigned n, const can::Frame& f, std::uint64_t no
     return;
   set_comm_error(emcy_code::pdo_length_short, false, bus);
   set_comm_error(emcy_code::pdo_length_exceeded, f.len > expected, bus);
+  // The SYNC counter the set-point is for, if mapped (0: not given).
+  const std::size_t counter_at =
+      p.mapping.find(cia402::object::setpoint_sync_counter.index, cia402::object::setpoint_sync_counter.sub);
+  const std::uint8_t counter = counter_at < p.mapping.count ? static_cast<std::uint8_t>(values[counter_at]) : 0;
+  const cia402::SetpointOrder order = cia402::order_of_setpoint(counter, last_sync_counter_, sync_counter_overflow_);
+  // Overtaken: a newer set-point is latched already (an identical repeat is no news, not stale).
+  const bool overtaken = command_latched_ && latched_sync_counter_ != 0 && counter != latched_sync_counter_ &&
+                         cia402::order_of_setpoint(counter, latched_sync_counter_, sync_counter_overflow_) ==
+                             cia402::SetpointOrder::stale;
+  if (order == cia402::SetpointOrder::stale || overtaken) {
+    ++stale_setpoints_;  // late or out of order: bridged as a lost set-point (no deadline credit)
+    return;
+  }
   set_comm_error(emcy_code::rpdo_timeout, false, bus);
   for (std::size_t i = 0; i < p.mapping.count; ++i)
     write_mapped(canopen::pdo_entry_index(p.mapping.entries[i]), canopen::pdo_entry_sub(p.mapping.entries[i]),
                  values[i]);
+  latched_sync_counter_ = counter;
   command_latched_ = true;
   p.received = true;
   p.last_ns = now_ns;
@@ -376,6 +399,8 @@ bool VirtualDrive::write_mapped(std::uint16_t index, std::uint8_t sub, std::uint
       if (m == 8 || m == 10) mode_ = m;  // anything else is not a mode this drive has: ignored
       return true;
     }
+    case cia402::object::setpoint_sync_counter.index:
+      return true;  // (read in handle_rpdo: it decides whether the set-point is taken at all)
     default:
       return false;
   }
@@ -453,6 +478,25 @@ void VirtualDrive::handle_sync(const can::Frame& f, std::uint64_t now_ns, can::B
   ++syncs_;
   last_sync_ns_ = now_ns;
   set_comm_error(emcy_code::sync_lost, false, bus);
+  // The SYNC's counter byte (0: a SYNC without counter). Taken also where 0x1019 was left 0 (then
+  // the length error above is signalled): the set-point just gone is still known to be stale.
+  const std::uint8_t counter = f.len == 1 ? f.data[0] : 0;
+  if (counter != 0 && command_latched_ && latched_sync_counter_ != 0 && latched_sync_counter_ != counter) {
+    // A set-point carrying another SYNC's counter: kept for a SYNC still to come (this one came
+    // late, after the set-point of the next), dropped for one that went (bridged as lost).
+    if (cia402::order_of_setpoint(latched_sync_counter_, counter, sync_counter_overflow_) ==
+        cia402::SetpointOrder::stale) {
+      command_latched_ = false;
+      ++stale_setpoints_;
+    }
+  }
+  // The last SYNC's counter moves on only forwards (a late SYNC does not move it back).
+  if (counter != 0 &&
+      (last_sync_counter_ == 0 || cia402::order_of_setpoint(counter, last_sync_counter_, sync_counter_overflow_) ==
+                                      cia402::SetpointOrder::upcoming))
+    last_sync_counter_ = counter;
+  const bool for_later =
+      command_latched_ && counter != 0 && latched_sync_counter_ != 0 && latched_sync_counter_ != counter;
   if (nmt_ != canopen::NmtState::operational) return;
   if (!frozen_ && now_ns >= injection_.freeze_at_ns) {  // the encoder value stops changing from here
     frozen_ = true;
@@ -461,15 +505,17 @@ void VirtualDrive::handle_sync(const can::Frame& f, std::uint64_t now_ns, can::B
   }
   // Only what the drive reports freezes; its own loop, hold and quick stop keep
   // the true position (holding at the frozen value would drag the joint back).
-  const Scalar reported_q = frozen_ ? frozen_q_ : q;
+  const Scalar jump = now_ns >= injection_.jump_at_ns ? injection_.jump_rad : Scalar(0);
+  const Scalar reported_q = (frozen_ ? frozen_q_ : q) + jump;
   const Scalar reported_qd = frozen_ ? frozen_qd_ : qd;
-  // 1. Synchronous RPDO data takes effect now.
-  if (command_latched_) {
+  // 1. Synchronous RPDO data takes effect now (unless it is for a later SYNC).
+  if (command_latched_ && !for_later) {
     apply_latched(now_ns, q);
     if (fault_reset_pending_) send_emcy(emcy_code::error_reset, bus);
     fault_reset_pending_ = false;
   } else if (state_ == cia402::DriveState::operation_enabled && mode_ == 8 && reference_velocity_ != 0) {
-    // A SYNC without a new set-point (its RPDO was lost or is late): go on at
+    // A SYNC without a set-point for it (its RPDO was lost, is late, was dropped as stale, or
+    // only the next SYNC's has come): go on at
     // the last reference velocity for this period, as CSP drives extrapolate a
     // missing set-point. Holding instead would make the next set-point a double
     // step, followed at up to the velocity limit plus the loop's overshoot.
@@ -569,6 +615,8 @@ bool VirtualDrive::read_object(std::uint16_t index, std::uint8_t sub, Scalar q, 
       }
     case 0x1019:
       return ok(sync_counter_overflow_);
+    case cia402::object::setpoint_sync_counter.index:
+      return ok(latched_sync_counter_);
     case 0x6007:
       return ok(static_cast<std::uint16_t>(abort_connection_option_));
     case 0x603F:
@@ -692,6 +740,8 @@ std::uint32_t VirtualDrive::write_object(std::uint16_t index, std::uint8_t sub, 
       if (value == 1 || value > canopen::sync_counter_overflow_max) return ab::invalid_value;
       sync_counter_overflow_ = static_cast<std::uint8_t>(value);
       return 0;
+    case cia402::object::setpoint_sync_counter.index:
+      return ab::unsupported_access;  // only meaningful beside a set-point, in an RPDO
     case 0x6007: {
       const auto v = static_cast<std::int16_t>(value);
       if (v < 0 || v > 3) return ab::invalid_value;

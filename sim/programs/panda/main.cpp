@@ -50,13 +50,22 @@ void usage(std::FILE* out) {
                "                  [--base x,y,yaw] [--speed m/s] [--duration s] [--period-us 1000]\n"
                "                  [--dwell s] [--target-timeout s] [--priority P] [--cpu N] [--no-rt] "
                "[--json] [--help]\n"
-               "                  [--set NAME=VALUE]... [--dcf [JOINT=]FILE]...\n"
+               "                  [--set NAME=VALUE]... [--dcf [JOINT=]FILE]... [--no-sync-counter]\n"
+               "                  [--actuators cia402|mit] [--buses N]\n"
                "\n"
                "Runs the Panda cubby fabric (paper: geometric fabrics, Franka arm experiments) as the\n"
                "controller of seven CiA 402 drives: brings them up (NMT, SDO start-up writes, CiA 402\n"
                "enable), drives the arm through the targets at 1 kHz with every command checked by the\n"
                "supervisor, and quick-stops the drives at the end, on SIGINT/SIGTERM or on a fault.\n"
+               "With --actuators mit the joints are MIT-mode actuators instead: enter motor mode, impedance\n"
+               "commands, and at the end a hold at the last position (the protocol has no quick stop).\n"
                "\n"
+               "  --actuators KIND   cia402 (default): CiA 402 drives, two CAN FD buses; mit: MIT-mode\n"
+               "                     actuators (AK10-9 on joints 1-4, AK80-9 on 5-7, classic CAN, motor IDs\n"
+               "                     1..7) driven by impedance commands with the arm's gravity as\n"
+               "                     feed-forward, on as many buses as --bus names (with --virtual: 4,\n"
+               "                     what one command and one reply per joint need at 1 kHz)\n"
+               "  --buses N          the joints spread over N buses (1..4) in order, as loom-sim does\n"
                "  --bus IF0,IF1      SocketCAN interfaces, one per bus of the plan (default vcan0,vcan1);\n"
                "                     without CAN hardware run under scripts/vcan next to loom-sim:\n"
                "                       scripts/vcan -- sh -c 'loom-sim vcan0 vcan1 & loom-panda'\n"
@@ -82,13 +91,18 @@ void usage(std::FILE* out) {
                "  --priority P       SCHED_FIFO priority (default 80; 0 = normal scheduler)\n"
                "  --cpu N            pin the control thread to CPU N\n"
                "  --no-rt            skip the real-time set-up (mlockall, SCHED_FIFO, ...)\n"
+               "  --no-sync-counter  plain CiA 402 set-points (RPDO1 controlword + target, SYNC without\n"
+               "                     counter), for drives without the set-point SYNC counter 0x2F00;\n"
+               "                     by default each set-point carries the counter of the SYNC that is to\n"
+               "                     apply it, so a drive can drop one overtaken or late on the way\n"
                "  --max-late N       late cycles in a row that trip the safe stop (default 3; 0 = never,\n"
                "                     for machines that cannot keep the period, e.g. user-mode Linux)\n"
                "  --dcf [JOINT=]FILE a DCF (CiA 306) for the drive of joint JOINT (1..7; without it,\n"
                "                     every joint's, $NODEID taken as each one's node ID): its 0x1000 /\n"
                "                     0x1018 values are the device checked before the configuration, its\n"
                "                     writable objects with a ParameterValue replace the built-in start-up\n"
-               "                     writes (keep the PDO layout: RPDO1 0x6040 + 0x607A, TPDO1 0x6041 +\n"
+               "                     writes (keep the PDO layout: RPDO1 0x6040 + 0x607A [+ 0x2F00 without\n"
+               "                     --no-sync-counter], TPDO1 0x6041 +\n"
                "                     0x6064 ...; sim/drives/loom_virtual_drive.eds describes the simulated drive)\n"
                "  --json             print one JSON object with the summary as the last line\n"
                "\n"
@@ -102,6 +116,8 @@ void usage(std::FILE* out) {
 struct Options {
   std::vector<std::string> interfaces{"vcan0", "vcan1"};
   bool virtual_bus = false;
+  bool mit = false;  ///< --actuators mit
+  int buses = 0;     ///< --buses N (0: the default plan)
   std::string log_path;  ///< --log: the simulated arm's true state (--virtual only)
   std::string targets = default_tour;
   std::string targets_file;
@@ -117,6 +133,7 @@ struct Options {
   int max_late = 3;
   bool rt = true;
   bool json = false;
+  bool sync_counter = true;  ///< set-points carry the SYNC counter (--no-sync-counter: plain CiA 402)
   std::vector<std::pair<int, std::string>> dcf_files;  ///< --dcf [JOINT=]FILE (joint 0: all)
 };
 
@@ -278,6 +295,8 @@ int parse_args(int argc, char** argv, Options& o) {
       o.max_late = static_cast<int>(d);
     } else if (a == "--no-rt") {
       o.rt = false;
+    } else if (a == "--no-sync-counter") {
+      o.sync_counter = false;
     } else if (a == "--dcf") {
       const std::string v = value("--dcf");
       const std::size_t eq = v.find('=');
@@ -290,6 +309,16 @@ int parse_args(int argc, char** argv, Options& o) {
         }
       }
       o.dcf_files.emplace_back(joint, joint > 0 ? v.substr(eq + 1) : v);
+    } else if (a == "--actuators") {
+      const std::string v = value("--actuators");
+      if (v != "cia402" && v != "mit") {
+        std::fprintf(stderr, "loom-panda: --actuators is cia402 or mit, got '%s'\n", v.c_str());
+        return 2;
+      }
+      o.mit = v == "mit";
+    } else if (a == "--buses") {
+      number("--buses", d, 1, static_cast<double>(controller::panda_max_buses));
+      o.buses = static_cast<int>(d);
     } else if (a == "--json") {
       o.json = true;
     } else {
@@ -349,6 +378,12 @@ std::string describe_startup(const StartupFailure& f, const BusConfig& cfg,
       std::snprintf(buf, sizeof buf, "drive %s (node %u on %s) refused the read of 0x%04X:%02X: %s (0x%08X)",
                     joint, f.node, bus.c_str(), f.object.index, f.object.sub,
                     canopen::sdo_abort_description(f.abort_code), static_cast<unsigned>(f.abort_code));
+      break;
+    case StartupError::actuator_no_reply:
+      std::snprintf(buf, sizeof buf,
+                    "MIT actuator %s (motor id %u on %s) did not answer enter motor mode after %u frames: "
+                    "check that the actuator (or loom-sim --actuators mit) runs on %s, its motor id and its power",
+                    joint, f.node, bus.c_str(), static_cast<unsigned>(f.attempts), bus.c_str());
       break;
     case StartupError::invalid_configuration:
       std::snprintf(buf, sizeof buf, "drive %s (node %u): %s", joint, f.node, to_string(f.error));
@@ -523,11 +558,11 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
     const std::uint64_t lost = br.counters.dropped + br.send_failures;
     std::printf(
         "  bus %s (%s): sent %llu, received %llu, lost %llu, unexpected %llu, duplicates %llu, "
-        "feedback missing %llu, %.1f frames/cycle, planned utilisation %.1f %%\n",
+        "conflicting %llu, feedback missing %llu, %.1f frames/cycle, planned utilisation %.1f %%\n",
         bus_config.buses[b].name, o.interfaces[b].c_str(), static_cast<unsigned long long>(br.sent),
         static_cast<unsigned long long>(br.received), static_cast<unsigned long long>(lost),
         static_cast<unsigned long long>(br.unexpected), static_cast<unsigned long long>(br.duplicates),
-        static_cast<unsigned long long>(br.feedback_missing),
+        static_cast<unsigned long long>(br.conflicts), static_cast<unsigned long long>(br.feedback_missing),
         static_cast<double>(br.sent + br.received) / cycles,
         static_cast<double>(plan.buses[b].utilization) * 100.0);
   }
@@ -574,12 +609,12 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
       const BusReport& br = r.buses[b];
       std::snprintf(buf, sizeof buf,
                     "%s{\"name\":\"%s\",\"interface\":\"%s\",\"sent\":%llu,\"received\":%llu,\"lost\":%llu,"
-                    "\"unexpected\":%llu,\"duplicates\":%llu,\"planned_utilization\":%.4f}",
+                    "\"unexpected\":%llu,\"duplicates\":%llu,\"conflicts\":%llu,\"planned_utilization\":%.4f}",
                     b ? "," : "", bus_config.buses[b].name, o.interfaces[b].c_str(),
                     static_cast<unsigned long long>(br.sent), static_cast<unsigned long long>(br.received),
                     static_cast<unsigned long long>(br.counters.dropped + br.send_failures),
                     static_cast<unsigned long long>(br.unexpected),
-                    static_cast<unsigned long long>(br.duplicates),
+                    static_cast<unsigned long long>(br.duplicates), static_cast<unsigned long long>(br.conflicts),
                     static_cast<double>(plan.buses[b].utilization));
       j += buf;
     }
@@ -668,6 +703,8 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
     h->step();
     if (replay) replay->on_cycle(double(h->now_ns()) * 1e-9, h->drives().state().q, h->controller());
     if (!stop_sent && (g_stop_signal != 0 || k >= max_cycles)) {
+      if (g_stop_signal != 0)
+        std::printf("\nloom-panda: %s received\n", g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM");
       h->controller().request_stop();
       stop_sent = true;
     }
@@ -704,6 +741,14 @@ int main(int argc, char** argv) {
 
   // The bus plan: the controller prints what it uses and refuses one that does not fit.
   BusConfig bus_config = controller::panda_default_config();
+  if (o.mit || o.buses > 0) {
+    // MIT actuators are classic CAN; the joints in order over the buses, as loom-sim spreads them.
+    const std::size_t n = o.buses > 0        ? static_cast<std::size_t>(o.buses)
+                          : o.virtual_bus ? controller::panda_max_buses
+                                          : std::max<std::size_t>(o.interfaces.size(), 1);
+    bus_config = controller::make_panda_config(n, !o.mit, o.mit ? busplan::Protocol::mit : busplan::Protocol::cia402);
+  }
+  if (!o.sync_counter) bus_config = busplan::without_setpoint_counter(bus_config);
   bus_config.cycle_ns = static_cast<std::uint64_t>(o.period_us) * 1000u;
   for (std::size_t j = 0; j < bus_config.joint_count; ++j)
     bus_config.joints[j].drive.cycle_us = static_cast<std::uint32_t>(o.period_us);

@@ -29,7 +29,8 @@ TEST_CASE("FD frame bits: nominal and data phase, CRC-17 up to 16 bytes and CRC-
   CHECK(frame_time_ns(FrameSpec{8, false, false}, fd) == 135'000);
 }
 
-// A robot of this test's own: four CiA 402 FD joints, two on each of two FD buses.
+// A robot of this test's own: four CiA 402 FD joints, two on each of two FD buses, each drive with
+// the default producer heartbeat (20 ms).
 static RobotBusConfig<4, 2> two_bus_robot() {
   RobotBusConfig<4, 2> c;
   c.bus_count = 2;
@@ -44,12 +45,13 @@ static RobotBusConfig<4, 2> two_bus_robot() {
   return c;
 }
 
-TEST_CASE("a plan's load per bus: two FD joints and SYNC take 28.6 % of a 1 ms cycle") {
+TEST_CASE("a plan's load per bus: two FD joints, SYNC and their heartbeats take 29.3 % of a 1 ms cycle") {
   const auto p = compute_plan(two_bus_robot());
   REQUIRE(p.fits());
   CHECK(p.buses[0].frames_per_cycle == 5);  // 2 x (RPDO + TPDO) + SYNC
-  // RPDO 6 bytes FD: 33 us + 94 bits at 5 Mbit/s; TPDO 12 bytes: 33 us + 154 bits; SYNC 55 us.
-  CHECK(p.buses[0].busy_ns == 2 * (33'000 + 94 * 200 + 33'000 + 154 * 200) + 55'000);
+  // RPDO 6 bytes FD: 33 us + 94 bits at 5 Mbit/s; TPDO 12 bytes: 33 us + 154 bits; SYNC 55 us;
+  // each drive's heartbeat (classic, 1 byte: 65 us) every 20 ms: 3.25 us per 1 ms cycle.
+  CHECK(p.buses[0].busy_ns == 2 * (33'000 + 94 * 200 + 33'000 + 154 * 200) + 55'000 + 2 * 3'250);
   CHECK(p.buses[1].busy_ns == p.buses[0].busy_ns);
 }
 
@@ -73,11 +75,56 @@ TEST_CASE("the limit is configurable and plans with bad assignments are refused 
   CHECK(compute_plan(c).status == PlanStatus::no_buses);
 }
 
-TEST_CASE("the SYNC counter adds one byte to the SYNC frame") {
+TEST_CASE("the SYNC counter adds one byte to the SYNC frame, and to each RPDO1 that mirrors it") {
   auto c = two_bus_robot();
   const auto base = compute_plan(c);
-  c.sync_counter = true;
+  c.sync_counter = true;  // the SYNC counter alone
   const auto counted = compute_plan(c);
-  CHECK(counted.buses[0].busy_ns - base.buses[0].busy_ns ==
-        (classic_frame_bits_worst(1) - classic_frame_bits_worst(0)) * 1000);
+  const std::uint64_t sync_byte = (classic_frame_bits_worst(1) - classic_frame_bits_worst(0)) * 1000;
+  CHECK(counted.buses[0].busy_ns - base.buses[0].busy_ns == sync_byte);
+  // Set-points with the counter (RPDO1 FD 6 -> 7 bytes: 10 more data-phase bits, 2 us at
+  // 5 Mbit/s), and the SYNC with it even where the plan's flag says nothing.
+  auto mirrored = two_bus_robot();
+  for (std::size_t j = 0; j < mirrored.joint_count; ++j) mirrored.joints[j].drive.sync_counter_overflow = 240;
+  const auto m = compute_plan(mirrored);
+  CHECK(m.buses[0].busy_ns - base.buses[0].busy_ns == sync_byte + 2 * 2'000);
+  CHECK(m.buses[1].busy_ns - base.buses[1].busy_ns == sync_byte + 2 * 2'000);
+  // without_setpoint_counter() takes both away again.
+  const auto plain = without_setpoint_counter(mirrored);
+  CHECK_FALSE(plain.sync_counter);
+  CHECK(plain.joints[0].drive.sync_counter_overflow == 0);
+  CHECK(compute_plan(plain).buses[0].busy_ns == base.buses[0].busy_ns);
+}
+
+TEST_CASE("the drives' heartbeats (0x1017) count, averaged over the cycle, and all at once in the peak cycle") {
+  // Heartbeat: a classic frame with 1 data byte, 65 bits worst case at the nominal 1 Mbit/s.
+  CHECK(classic_frame_bits_worst(1) == 65);
+  const BusConfig fd{"x", 1'000'000, 5'000'000, true};
+  CHECK(heartbeat_ns_per_cycle(20, 1'000'000, fd) == 3'250);
+  CHECK(heartbeat_ns_per_cycle(0, 1'000'000, fd) == 0);
+  CHECK(heartbeat_ns_per_cycle(20, 10'000'000, fd) == 32'500);  // 10 ms cycle: half a beat per cycle
+  CHECK(heartbeat_ns_per_cycle(3, 1'000'000, fd) == 21'667);    // rounded up
+  auto c = two_bus_robot();
+  const auto with = compute_plan(c);
+  for (std::size_t j = 0; j < c.joint_count; ++j) c.joints[j].drive.heartbeat_ms = 0;
+  const auto without = compute_plan(c);
+  REQUIRE(with.fits());
+  CHECK(with.buses[0].heartbeat_producers == 2);
+  CHECK(without.buses[0].heartbeat_producers == 0);
+  CHECK(without.buses[0].heartbeat_ns == 0);
+  CHECK(with.buses[0].heartbeat_ns == 6'500);
+  CHECK(with.buses[0].busy_ns - without.buses[0].busy_ns == 6'500);
+  // Heartbeats are not cyclic frames; a cycle with all of them adds one 65 us frame per drive.
+  CHECK(with.buses[0].frames_per_cycle == without.buses[0].frames_per_cycle);
+  CHECK(with.buses[0].peak_cycle_ns == without.buses[0].busy_ns + 2 * 65'000);
+  CHECK(without.buses[0].peak_cycle_ns == without.buses[0].busy_ns);
+  // MIT actuators send no heartbeat.
+  auto mit = two_bus_robot();
+  for (std::size_t j = 0; j < mit.joint_count; ++j) {
+    mit.joints[j].protocol = Protocol::mit;
+    mit.joints[j].drive.fd = false;
+  }
+  const auto pm = compute_plan(mit);
+  CHECK(pm.buses[0].heartbeat_producers == 0);
+  CHECK(pm.buses[0].heartbeat_ns == 0);
 }

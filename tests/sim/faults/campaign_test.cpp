@@ -72,6 +72,14 @@ TEST_SUITE("bus") {
   TEST_CASE("frames late by one and by five cycles: the tour completes, late feedback counted") {
     for (const char* id : {"bus-delay-1", "bus-delay-5"}) check_passes(run(id));
   }
+  TEST_CASE("set-points overtaken on the way: every one dropped by its drive, the arm inside its limits") {
+    // At the fastest execution speed, where the generator's caps bind: the drives take only the
+    // set-point carrying the counter of the SYNC that applies it (visible: dropped == overtaken).
+    const CaseResult r = run("bus-reorder");
+    check_passes(r);
+    CHECK(r.injections > 100);
+    CHECK(r.invariants.command_velocity_ratio > 0.8);  // near the generator's 0.9: the case is not idle
+  }
   TEST_CASE("duplicated frames: the tour completes, every duplicate of a drive's frame counted") {
     // visible: the controller's BusReport::duplicates, summed over the buses, equals the copies
     // the virtual buses made of the drives' frames (only theirs are faulted) ...
@@ -196,11 +204,28 @@ TEST_SUITE("hostile") {
       CHECK(r.note == "trajectory bit-identical to the reference");
     }
   }
+  TEST_CASE(
+      "a spoofed feedback PDO, after or before the drive's own: a safe stop naming the joint as a feedback "
+      "conflict, the spoofed position never taken") {
+    for (const char* id : {"hostile-spoof-after", "hostile-spoof-before"}) {
+      const CaseResult r = run(id);
+      check_passes(r);
+      CHECK(r.reason == supervisor::Reason::feedback_conflict);
+      CHECK(r.joint == 2);
+      CHECK(r.targets_reached == 0);
+    }
+  }
   TEST_CASE("CAN FD frames reaching a controller on a classic plan are rejected, counted, change nothing") {
     const CaseResult r = run("hostile-fd-classic-bus");
     check_passes(r);
     CHECK(r.injections > 1000);
     CHECK(r.note == "trajectory bit-identical to the reference on the same classic plan");
+  }
+  TEST_CASE("NMT stop from another master: the drives obey, a safe stop for lost feedback, counted") {
+    const CaseResult r = run("hostile-nmt");
+    check_passes(r);
+    CHECK(r.controller_outcome == controller::Outcome::supervisor_fault);
+    CHECK(supervisor::is_feedback_loss(r.reason));
   }
 }
 

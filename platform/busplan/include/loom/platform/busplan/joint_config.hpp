@@ -44,7 +44,18 @@ struct RobotBusConfig {
   std::array<BusConfig, MaxBuses> buses{};
   std::size_t bus_count = 0;
   std::uint64_t cycle_ns = 1'000'000;  ///< control cycle: one command and one feedback per joint
-  bool sync_counter = false;           ///< SYNC with the 1-byte counter
+  /// SYNC with the 1-byte counter (implied where a joint's set-points carry it:
+  /// cia402::DriveConfig::sync_counter_overflow).
+  bool sync_counter = false;
 };
+
+/// The same plan with plain CiA 402 set-points (RPDO1 controlword + target, SYNC without
+/// counter), for drives that do not implement the set-point SYNC counter 0x2F00.
+template <std::size_t J, std::size_t B>
+constexpr RobotBusConfig<J, B> without_setpoint_counter(RobotBusConfig<J, B> c) {
+  c.sync_counter = false;
+  for (std::size_t j = 0; j < c.joint_count && j < J; ++j) c.joints[j].drive.sync_counter_overflow = 0;
+  return c;
+}
 
 }  // namespace loom::busplan

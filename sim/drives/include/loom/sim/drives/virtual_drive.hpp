@@ -23,6 +23,16 @@
 // error answered with the abort connection option 0x6007: 0 EMCY only,
 // 1 fault (default), 2 disable voltage, 3 quick stop.
 //
+// Set-points that carry the SYNC counter (RPDO mapped with 0x2F00, SYNC counter
+// overflow 0x1019 written: cia402 DriveConfig::sync_counter_overflow, both by the
+// master's start-up writes; the default RPDO1 mapping is controlword + target): a
+// set-point is for one SYNC. One for a SYNC already gone (late) is dropped on
+// arrival, and so is one that arrives after the set-point for the coming SYNC
+// (overtaken on the way); a SYNC applies only the set-point carrying its own
+// counter. A dropped set-point is bridged as a lost one (counted:
+// stale_setpoints()). Without the counter the drive latches the last RPDO
+// received, whichever it is.
+//
 // Units (platform/cia402 DriveConfig): position counts = rad * counts_per_rad
 // (the Panda plan: 2^20 counts per joint revolution, 0x608F; the feedback is
 // quantised to whole counts), velocity counts/s, torque 0x6071/0x6077/0x6072 in
@@ -110,6 +120,8 @@ struct VirtualDriveConfig {
 struct DriveFaultInjection {
   std::uint64_t fault_at_ns = ~0ull;   ///< raise EMCY 0xFF00 and fault at this time
   std::uint64_t freeze_at_ns = ~0ull;  ///< feedback stops changing from this time
+  std::uint64_t jump_at_ns = ~0ull;    ///< from this time the reported position is jump_rad off (an encoder jump)
+  Scalar jump_rad = 0;
 };
 
 class VirtualDrive {
@@ -148,6 +160,8 @@ class VirtualDrive {
   std::int8_t mode() const { return mode_; }
   std::uint8_t node_id() const { return config_.drive.node_id; }
   std::uint32_t syncs() const { return syncs_; }
+  /// Set-points dropped as late or out of order (only where they carry the SYNC counter).
+  std::uint32_t stale_setpoints() const { return stale_setpoints_; }
   const VirtualDriveConfig& config() const { return config_; }
   Scalar last_torque_Nm() const { return last_torque_; }
 
@@ -212,6 +226,10 @@ class VirtualDrive {
   std::int32_t target_position_ = 0, latched_target_position_ = 0;
   std::int16_t target_torque_ = 0, latched_target_torque_ = 0;
   bool command_latched_ = false;
+  // The SYNC counter: the last SYNC's, the latched set-point's (0x2F00; 0: not given).
+  std::uint8_t last_sync_counter_ = 0;
+  std::uint8_t latched_sync_counter_ = 0;
+  std::uint32_t stale_setpoints_ = 0;
 
   // Position loop: linear interpolation of the target over one interpolation period.
   Scalar reference_from_ = 0, reference_to_ = 0, reference_velocity_ = 0;
