@@ -128,6 +128,12 @@ TEST_CASE(
   check_policy_is_potential_gradient(narrow, rng, S(-1), S(1));
   check_policy_is_potential_gradient(CircleRepulsionTerm{}, rng, S(0.5), S(2));
   check_policy_is_potential_gradient(JointLimitTerm{}, rng, S(0.2), S(1.5));
+  JointLimitTerm logarithmic;  // the logarithmic barrier alone, and beside the paper's parts
+  logarithmic.params.alpha_0 = S(0.1);
+  check_policy_is_potential_gradient(logarithmic, rng, S(0.2), S(1.5));
+  logarithmic.params.alpha_1 = S(0);
+  logarithmic.params.alpha_2 = S(0);
+  check_policy_is_potential_gradient(logarithmic, rng, S(0.2), S(1.5));
   check_policy_is_potential_gradient(DefaultConfigTerm<3>{}, rng, S(-2), S(2));
 }
 
@@ -143,6 +149,8 @@ TEST_CASE("every geometric term is HD2: pi(x, l xd) = l^2 pi(x, xd), with an HD0
   JointLimitTerm limit;
   check_hd2(limit, rng, S(0.05), S(2));
   limit.params.velocity_gated = false;
+  check_hd2(limit, rng, S(0.05), S(2));
+  limit.params.alpha_0 = S(0.1);
   check_hd2(limit, rng, S(0.05), S(2));
   DefaultConfigTerm<3> dc;
   check_hd2(dc, rng, S(-2), S(2));

@@ -12,8 +12,15 @@ endfunction()
 
 loom_panda_test(test_panda_derivatives SOURCES derivatives_test.cpp LIBS loom::panda LABELS portable)
 loom_panda_test(test_panda_task_maps SOURCES task_maps_test.cpp LIBS loom::panda LABELS portable)
+# The benchmark fabric of the generated-code comparison against its recorded evaluations
+# (comparison_fabric_reference.hpp, written by record_comparison_reference, built by name).
+loom_panda_test(test_panda_comparison_fabric SOURCES comparison_fabric_test.cpp LIBS loom::panda LABELS portable)
 if(LOOM_BARE_METAL)
   return()
+endif()
+if(NOT LOOM_SCALAR_FLOAT)
+  add_executable(record_comparison_reference EXCLUDE_FROM_ALL record_comparison_reference.cpp)
+  target_link_libraries(record_comparison_reference PRIVATE loom::panda)
 endif()
 loom_panda_test(test_panda_model SOURCES model_test.cpp LIBS loom::panda)
 loom_panda_test(test_panda_fk_vectors SOURCES fk_vectors_test.cpp LIBS loom::panda)

@@ -5,14 +5,18 @@
 //   metric      G_l(x, xd) = s(xd) lambda / x     (s = 1 iff xd < 0; or lambda/x ungated)
 //   potential   psi_1l(x) = alpha_1 / x^2 + alpha_2 log(exp(-alpha_3 (x - alpha_4)) + 1)
 //                                                                      (eq. limit_potential)
-//   policy      pi_l = -d psi_1l/dx = 2 alpha_1/x^3 + alpha_2 alpha_3 sigma(-alpha_3 (x - alpha_4))
+//                           - alpha_0 log x
+//   policy      pi_l = -d psi_1l/dx = alpha_0/x + 2 alpha_1/x^3 + alpha_2 alpha_3 sigma(-alpha_3 (x - alpha_4))
 //               pi_g = xd^2 pi_l
-// (sigma the logistic function). Energy L_e = 1/2 G_l xd^2: M_e = G_l,
+// (sigma the logistic function). The logarithmic part (alpha_0, zero by
+// default) is not the paper's: its geometry xdd = alpha_0 xd^2 / x is the limit
+// geometry of tud-amr/fabrics, for side-by-side comparisons (robots/panda
+// comparison_fabric.hpp). Energy L_e = 1/2 G_l xd^2: M_e = G_l,
 // f_e = 1/2 dG_l/dx xd^2 = -lambda xd^2 / (2 x^2) (times s(xd) when gated; the
 // piecewise definition is in term.hpp).
 // Forcing potential (ungated metric): -dpsi_l/dx = (lambda/x) pi_l, so
-//   psi_l(x) = 2 lambda alpha_1 / (3 x^3) + lambda alpha_2 alpha_3 int_x^inf sigma(-alpha_3 (s - alpha_4))/s
-//   ds
+//   psi_l(x) = lambda alpha_0 / x + 2 lambda alpha_1 / (3 x^3)
+//              + lambda alpha_2 alpha_3 int_x^inf sigma(-alpha_3 (s - alpha_4))/s ds
 // (the integral by quadrature in log s; alpha_3 > 0 required).
 // Guard: x <= 0 (at or beyond the limit) is outside the domain: Status::out_of_range.
 #include <cmath>
@@ -32,6 +36,7 @@ struct JointLimitTerm {
     Scalar alpha_4 = Scalar(0);    ///< offset of the SmoothReLU [rad]
     bool velocity_gated = true;
     PolicyForm form = PolicyForm::geometric;
+    Scalar alpha_0 = Scalar(0);  ///< gain of the logarithmic part -alpha_0 log x
   };
   Params params{};
 
@@ -45,8 +50,8 @@ struct JointLimitTerm {
     return Scalar(0.5) * gate(xd(0)) * params.lambda / x(0) * xd(0) * xd(0);
   }
   Scalar acceleration_potential(const Vec<1>& x) const {
-    return params.alpha_1 / (x(0) * x(0)) +
-           params.alpha_2 * softplus(-params.alpha_3 * (x(0) - params.alpha_4));
+    return params.alpha_1 / (x(0) * x(0)) + params.alpha_2 * softplus(-params.alpha_3 * (x(0) - params.alpha_4)) -
+           params.alpha_0 * std::log(x(0));
   }
   Scalar potential(const Vec<1>& x) const {
     const Scalar x0 = x(0);
@@ -56,7 +61,7 @@ struct JointLimitTerm {
     const Scalar upper = std::fmax(x0, params.alpha_4) + Scalar(40) / params.alpha_3;
     auto integrand = [&](Scalar u) { return logistic(-params.alpha_3 * (std::exp(u) - params.alpha_4)); };
     const Scalar tail = integrate_gauss_legendre(integrand, std::log(x0), std::log(upper), 64);
-    return barrier + params.lambda * params.alpha_2 * params.alpha_3 * tail;
+    return params.lambda * params.alpha_0 / x0 + barrier + params.lambda * params.alpha_2 * params.alpha_3 * tail;
   }
 
   TermEval<1> evaluate(const Vec<1>& x_in, const Vec<1>& xd_in) const {
@@ -68,8 +73,11 @@ struct JointLimitTerm {
     e.L = Scalar(0.5) * s * metric * xd * xd;
     e.M(0, 0) = s * metric;
     e.f(0) = -s * params.lambda * xd * xd / (Scalar(2) * x * x);
-    const Scalar pi_l = Scalar(2) * params.alpha_1 / (x * x * x) +
-                        params.alpha_2 * params.alpha_3 * logistic(-params.alpha_3 * (x - params.alpha_4));
+    // The logistic and logarithmic parts are exactly zero when their gain is: skipped then.
+    Scalar pi_l = Scalar(2) * params.alpha_1 / (x * x * x);
+    if (params.alpha_2 != Scalar(0))
+      pi_l += params.alpha_2 * params.alpha_3 * logistic(-params.alpha_3 * (x - params.alpha_4));
+    if (params.alpha_0 != Scalar(0)) pi_l += params.alpha_0 / x;
     finish_barrier(e, metric, xd, pi_l, params.form);
     return e;
   }
