@@ -202,7 +202,7 @@ TEST_CASE("root geometry of a fabric is the metric-weighted least-squares fit of
     accumulate(ch, s_ee, straight);
     accumulate(ch, s_dc, dc);
     Vec<3> a;
-    CHECK(is_usable(ch.geometry.policy(a)));
+    CHECK(is_usable(solve_metric(ch.energy.M, ch.geometry.Mpi, a)));  // geometric terms only: M = M_e
     const TermEval<2> e1 = straight.evaluate(s_ee.x, s_ee.xd);
     const TermEval<3> e2 = dc.evaluate(s_dc.x, s_dc.xd);
     const Vec<3> gradient = s_ee.J.transpose() * e1.M * (s_ee.J * a + s_ee.Jdot_qd - e1.pi) +

@@ -3,10 +3,12 @@
 // fabric" (section "Execution and algorithms"): every term is evaluated in its
 // task space and pulled back to the root in four channels,
 //   energy     (M_e, f_e)     the energy specs of all geometric and forcing terms,
-//   geometry   [M_e, pi]      the geometric terms' policy specs,
-//   forcing    [M_f, pi_f]    the forcing terms' policy specs (pulled back as forces),
+//   geometry   M_e pi         the geometric terms' policies, as sum M pi,
+//   forcing    M_e pi_f       the forcing terms' policies (pulled back as forces),
 //   execution  (M_ex, f_ex)   the execution-energy specs,
 // whose root results the speed-control solve (speed_control.hpp) combines.
+// Both policy channels are prioritised by the energy metric M_e (the root
+// solve takes pi = M_e^-1 sum M pi), so they keep only their sums M pi.
 //
 // Two ways to use it:
 //  - accumulate(channels, state, term) for one term at a task state computed
@@ -32,8 +34,8 @@ namespace loom {
 template <int D>
 struct RootChannels {
   NaturalSpec<D> energy;
-  PolicySpec<D> geometry;
-  PolicySpec<D> forcing;
+  PolicyChannel<D> geometry;
+  PolicyChannel<D> forcing;
   NaturalSpec<D> execution;
   Scalar execution_energy = Scalar(0);  ///< L_ex at the root
   Scalar fabric_energy = Scalar(0);     ///< L_e of the energy channel at the root
@@ -52,10 +54,10 @@ struct RootChannels {
 
 /// Evaluate `term` at (state.x, state.xd) and pull each part back into its
 /// channel according to term.role() (see TermRole in terms/term.hpp):
-///   geometric:  energy += (M, f),  geometry += [M, pi]
-///   forcing:    energy += (M, f),  forcing  += [M, pi] as a force (pullback_force)
-///   lagrangian: energy += (M, f),  geometry += [M, -M^-1 f] (stored as Mpi = -f),
-///               forcing += [M, pi_l] as a force
+///   geometric:  energy += (M, f),  geometry += M pi
+///   forcing:    energy += (M, f),  forcing  += M pi as a force (pullback_force)
+///   lagrangian: energy += (M, f),  geometry += -f (its own Euler-Lagrange motion),
+///               forcing += M pi_l as a force
 ///   execution:  execution += (M, f), execution_energy += L
 /// A term or state that is not usable (non-finite, out of range) contributes
 /// nothing; its status is recorded in channels.status (worst wins) and returned.
@@ -63,8 +65,8 @@ struct RootChannels {
 /// `State` is a TaskState<N, D> (dense Jacobian) or one of the structured
 /// states of task_map.hpp (CoordinateTaskState, IdentityTaskState), whose
 /// pullbacks skip the products with J (spec.hpp, "In-place pullbacks"). The
-/// pulled-back parts are added onto the channels in place, J'M J once for the
-/// channels that share it, and a term whose M, f and M pi are all exactly
+/// pulled-back parts are added onto the channels in place, and a term whose
+/// M, f and M pi are all exactly
 /// zero (a velocity-gated metric that is off) adds only its energy: its
 /// pullback is zero. The results equal the sums of pullback() above, up to
 /// the order of rounding.
@@ -81,25 +83,40 @@ Status accumulate(RootChannels<D>& channels, const State& state, const Term& ter
     channels.status = worst(channels.status, e.status);
     return e.status;
   }
-  const bool zero = e.M.isZero(Scalar(0)) && e.f.isZero(Scalar(0)) && e.Mpi.isZero(Scalar(0));
+  // Metric pullback and bias M Jdot qd, as g J'J and g Jdot qd for an isotropic metric g I.
+  constexpr bool isotropic = has_isotropic_metric<Term>;
+  const auto pull_metric = [&](Mat<D, D>& into) {
+    if constexpr (isotropic)
+      add_pulled_isotropic_metric(into, e.M(0, 0), state);
+    else
+      add_pulled_metric(into, e.M, state);
+  };
+  const auto bias = [&] {
+    if constexpr (isotropic)
+      return isotropic_metric_bias(e.M(0, 0), state);
+    else
+      return metric_bias(e.M, state);
+  };
+  const bool zero = (isotropic ? e.M(0, 0) == Scalar(0) : e.M.isZero(Scalar(0))) && e.f.isZero(Scalar(0)) &&
+                    e.Mpi.isZero(Scalar(0));
   switch (term.role()) {
     case TermRole::geometric:
       channels.fabric_energy += e.L;
       if (zero) break;
       {
-        const Vec<N> bias = metric_bias(e.M, state);
-        add_pulled_metric(channels.energy.M, &channels.geometry.M, e.M, state);
-        add_pulled_covector(channels.energy.f, Vec<N>(e.f + bias), state);
-        add_pulled_covector(channels.geometry.Mpi, Vec<N>(e.Mpi - bias), state);
+        const Vec<N> b = bias();
+        pull_metric(channels.energy.M);
+        add_pulled_covector(channels.energy.f, Vec<N>(e.f + b), state);
+        add_pulled_covector(channels.geometry.Mpi, Vec<N>(e.Mpi - b), state);
       }
       break;
     case TermRole::forcing:
       channels.fabric_energy += e.L;
       if (zero) break;
       {
-        const Vec<N> bias = metric_bias(e.M, state);
-        add_pulled_metric(channels.energy.M, &channels.forcing.M, e.M, state);
-        add_pulled_covector(channels.energy.f, Vec<N>(e.f + bias), state);
+        const Vec<N> b = bias();
+        pull_metric(channels.energy.M);
+        add_pulled_covector(channels.energy.f, Vec<N>(e.f + b), state);
         add_pulled_covector(channels.forcing.Mpi, e.Mpi, state);
       }
       break;
@@ -107,9 +124,8 @@ Status accumulate(RootChannels<D>& channels, const State& state, const Term& ter
       channels.fabric_energy += e.L;
       if (zero) break;
       {
-        const Vec<N> pulled_f_task = e.f + metric_bias(e.M, state);
-        add_pulled_metric(channels.energy.M, &channels.geometry.M, e.M, state);
-        add_pulled_metric(channels.forcing.M, static_cast<Mat<D, D>*>(nullptr), e.M, state);
+        const Vec<N> pulled_f_task = e.f + bias();
+        pull_metric(channels.energy.M);
         add_pulled_covector(channels.energy.f, pulled_f_task, state);
         add_pulled_covector(channels.geometry.Mpi, Vec<N>(-pulled_f_task), state);
         add_pulled_covector(channels.forcing.Mpi, e.Mpi, state);
@@ -118,8 +134,8 @@ Status accumulate(RootChannels<D>& channels, const State& state, const Term& ter
     case TermRole::execution:
       channels.execution_energy += e.L;
       if (zero) break;
-      add_pulled_metric(channels.execution.M, static_cast<Mat<D, D>*>(nullptr), e.M, state);
-      add_pulled_covector(channels.execution.f, Vec<N>(e.f + metric_bias(e.M, state)), state);
+      pull_metric(channels.execution.M);
+      add_pulled_covector(channels.execution.f, Vec<N>(e.f + bias()), state);
       break;
   }
   channels.status = worst(channels.status, e.status);

@@ -1,6 +1,7 @@
 #pragma once
 // Solving with a (root) metric: the one linear solve of a fabric evaluation.
-#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
 
 #include "loom/core/numeric.hpp"
 #include "loom/core/scalar.hpp"
@@ -14,17 +15,36 @@ namespace loom {
 /// double, 8.4e3 for float).
 inline constexpr Scalar metric_condition_tolerance = Scalar(1000) * scalar_epsilon;
 
+/// M v for a square fixed-size M, as the sum of M's columns weighted by v,
+/// written out so that it is unrolled, with the sums in registers, at every
+/// optimisation level (Eigen runs a product of this size, 7 x 7, as a loop at -O2).
+template <int N>
+Vec<N> multiply(const Mat<N, N>& M, const Vec<N>& v) {
+  Scalar out[N];
+#pragma GCC unroll 8
+  for (int i = 0; i < N; ++i) out[i] = M(i, 0) * v(0);
+#pragma GCC unroll 8
+  for (int j = 1; j < N; ++j)
+#pragma GCC unroll 8
+    for (int i = 0; i < N; ++i) out[i] += M(i, j) * v(j);
+  return Eigen::Map<const Vec<N>>(out);
+}
+
 /// A factorised metric that can solve several right-hand sides (the root
 /// solve needs M^-1 for the unforced and the forced geometry).
 ///
-/// Uses Eigen's pivoted LDLT. If a pivot of D is not above
-/// metric_condition_tolerance * max|D| (singular, ill-conditioned or
-/// indefinite M), M is replaced by the documented regularisation
-///   M + eps I,  eps = metric_condition_tolerance * max(max|D|, 1)
+/// M = L diag(d) L' (L unit lower triangular), computed without pivoting: a
+/// metric is symmetric positive semi-definite, for which the unpivoted LDL'
+/// is backward stable, and N is fixed, so the loops are short and unrolled.
+/// If a pivot d_j is not above metric_condition_tolerance times the largest
+/// pivot (singular, ill-conditioned or indefinite M), M is replaced by the
+/// documented regularisation
+///   M + eps I,  eps = metric_condition_tolerance * max(max_i |M_ii|, 1)
 /// (the floor 1 is one unit of metric, so that M = 0 still gives a finite,
-/// bounded answer) and Status::singular_metric is reported: results are
-/// usable but not exact. NaN/Inf in M: Status::non_finite_input and every
-/// solve returns x = 0.
+/// bounded answer), pivots of M + eps I that are still below eps count as eps
+/// (an indefinite M gives a finite answer too), and Status::singular_metric
+/// is reported: results are usable but not exact. NaN/Inf in M:
+/// Status::non_finite_input and every solve returns x = 0.
 template <int N>
 class MetricFactorization {
  public:
@@ -33,20 +53,14 @@ class MetricFactorization {
       status_ = Status::non_finite_input;
       return status_;
     }
-    ldlt_.compute(M);
-    const Vec<N> d = ldlt_.vectorD();
-    Scalar max_pivot = Scalar(0);
-    Scalar min_pivot = d(0);
-    for (int i = 0; i < N; ++i) {
-      max_pivot = std::fmax(max_pivot, std::fabs(d(i)));
-      min_pivot = std::fmin(min_pivot, d(i));
-    }
     status_ = Status::ok;
-    if (!(min_pivot > metric_condition_tolerance * max_pivot) || ldlt_.info() != Eigen::Success) {
-      const Scalar eps = metric_condition_tolerance * std::fmax(max_pivot, Scalar(1));
+    if (!factorize(M, Scalar(0))) {
+      Scalar max_diagonal = Scalar(0);
+      for (int i = 0; i < N; ++i) max_diagonal = std::fmax(max_diagonal, std::fabs(M(i, i)));
+      const Scalar eps = metric_condition_tolerance * std::fmax(max_diagonal, Scalar(1));
       Mat<N, N> regularised = M;
       regularised.diagonal().array() += eps;
-      ldlt_.compute(regularised);
+      factorize(regularised, eps);
       status_ = Status::singular_metric;
     }
     return status_;
@@ -60,7 +74,24 @@ class MetricFactorization {
       x.setZero();
       return Status::non_finite_input;
     }
-    x = ldlt_.solve(b);
+    // L y = b, then diag(d) z = y, then L' x = z.
+    x = b;
+#pragma GCC unroll 8
+    for (int i = 1; i < N; ++i) {
+      Scalar sum = x(i);
+#pragma GCC unroll 8
+      for (int k = 0; k < i; ++k) sum -= ld_(i, k) * x(k);
+      x(i) = sum;
+    }
+#pragma GCC unroll 8
+    for (int i = 0; i < N; ++i) x(i) *= inverse_pivot_(i);
+#pragma GCC unroll 8
+    for (int i = N - 2; i >= 0; --i) {
+      Scalar sum = x(i);
+#pragma GCC unroll 8
+      for (int k = i + 1; k < N; ++k) sum -= ld_(k, i) * x(k);
+      x(i) = sum;
+    }
     if (!all_finite(x)) {
       x.setZero();
       return Status::non_finite_output;
@@ -71,7 +102,51 @@ class MetricFactorization {
   Status status() const { return status_; }
 
  private:
-  Eigen::LDLT<Mat<N, N>> ldlt_;
+  /// L and d of A into ld_ (L below the diagonal, d on it). False when a
+  /// pivot is not above metric_condition_tolerance times the largest one; with
+  /// floor > 0, pivots below floor count as floor instead and it never fails.
+  bool factorize(const Mat<N, N>& A, Scalar floor) {
+    Scalar max_pivot = Scalar(0);
+    bool conditioned = true;
+#pragma GCC unroll 8
+    for (int j = 0; j < N; ++j) {
+      // w_k = L_jk d_k; d_j = A_jj - sum_k L_jk w_k; L_ij = (A_ij - sum_k L_ik w_k) / d_j.
+      Scalar w[N > 1 ? N - 1 : 1];
+      Scalar d = A(j, j);
+#pragma GCC unroll 8
+      for (int k = 0; k < j; ++k) {
+        w[k] = ld_(j, k) * ld_(k, k);
+        d -= ld_(j, k) * w[k];
+      }
+      // std::max, not std::fmax (a library call on x86-64): a NaN d (only after an
+      // overflow, M is finite) fails the test below as it should.
+      if (floor > Scalar(0)) {
+        d = std::max(d, floor);
+      } else if (!(d > metric_condition_tolerance * std::max(max_pivot, d))) {
+        conditioned = false;
+        break;
+      }
+      max_pivot = std::max(max_pivot, d);
+      ld_(j, j) = d;
+      inverse_pivot_(j) = Scalar(1) / d;
+#pragma GCC unroll 8
+      for (int i = j + 1; i < N; ++i) {
+        Scalar sum = A(i, j);
+#pragma GCC unroll 8
+        for (int k = 0; k < j; ++k) sum -= ld_(i, k) * w[k];
+        ld_(i, j) = sum * inverse_pivot_(j);
+      }
+    }
+    if (!conditioned) return false;
+    // Every pivot above the tolerance relative to the largest of all of them.
+#pragma GCC unroll 8
+    for (int j = 0; j < N; ++j)
+      if (floor == Scalar(0) && !(ld_(j, j) > metric_condition_tolerance * max_pivot)) return false;
+    return true;
+  }
+
+  Mat<N, N> ld_ = Mat<N, N>::Zero();
+  Vec<N> inverse_pivot_ = Vec<N>::Zero();
   Status status_ = Status::non_finite_input;
 };
 
@@ -89,27 +164,23 @@ Status solve_metric(const Mat<N, N>& M, const Vec<N>& b, Vec<N>& x) {
   return factorization.solve(b, x);
 }
 
+namespace detail {
+/// Severity of each Status, indexed by its value (ok, non_finite_input,
+/// non_finite_output, singular_metric, zero_velocity, out_of_range).
+inline constexpr unsigned char status_severity[] = {0, 5, 4, 2, 1, 3};
+static_assert(static_cast<int>(Status::ok) == 0 && static_cast<int>(Status::non_finite_input) == 1 &&
+              static_cast<int>(Status::non_finite_output) == 2 && static_cast<int>(Status::singular_metric) == 3 &&
+              static_cast<int>(Status::zero_velocity) == 4 && static_cast<int>(Status::out_of_range) == 5);
+constexpr unsigned severity(Status s) {
+  const auto v = static_cast<unsigned>(s);
+  return v < sizeof status_severity ? status_severity[v] : 6;  // an unknown value ranks above all
+}
+}  // namespace detail
+
 /// Combine two statuses, keeping the more severe one (errors over warnings,
 /// warnings over ok). Lets a pass report its worst event.
 constexpr Status worst(Status a, Status b) {
-  auto rank = [](Status s) {
-    switch (s) {
-      case Status::ok:
-        return 0;
-      case Status::zero_velocity:
-        return 1;
-      case Status::singular_metric:
-        return 2;
-      case Status::out_of_range:
-        return 3;
-      case Status::non_finite_output:
-        return 4;
-      case Status::non_finite_input:
-        return 5;
-    }
-    return 6;
-  };
-  return rank(a) >= rank(b) ? a : b;
+  return detail::severity(a) >= detail::severity(b) ? a : b;
 }
 
 }  // namespace loom

@@ -12,14 +12,16 @@ namespace loom {
 /// Machine epsilon of loom::Scalar (2.2e-16 for double, 1.2e-7 for float).
 inline constexpr Scalar scalar_epsilon = std::numeric_limits<Scalar>::epsilon();
 
-/// True when every coefficient is finite (no NaN, no Inf). Written as a loop
-/// so that it never allocates and works for every fixed-size Eigen type.
+/// True when every coefficient is finite (no NaN, no Inf). x * 0 is 0 for
+/// every finite x and NaN for NaN and +-Inf, so the sum of the products is 0
+/// exactly when every coefficient is finite: one multiply and one add per
+/// coefficient, vectorised and unrolled by Eigen for fixed sizes, no branch
+/// per coefficient (IEEE arithmetic; loom is never built with -ffast-math,
+/// which would fold x * 0). Allocation-free for every fixed-size Eigen type.
 template <typename Derived>
 bool all_finite(const Eigen::MatrixBase<Derived>& m) {
-  for (Eigen::Index c = 0; c < m.cols(); ++c)
-    for (Eigen::Index r = 0; r < m.rows(); ++r)
-      if (!std::isfinite(m.coeff(r, c))) return false;
-  return true;
+  using S = typename Derived::Scalar;
+  return (m.derived().array() * S(0)).sum() == S(0);
 }
 
 inline bool all_finite(Scalar s) {

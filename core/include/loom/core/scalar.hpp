@@ -12,6 +12,17 @@ using Scalar = float;
 using Scalar = double;
 #endif
 
+/// Marks the small functions of the per-cycle path (term evaluations, 1-D
+/// pullbacks) that belong inlined into their caller: there the TermEval they
+/// return stays in registers and the checks the caller repeats fold away.
+/// Compilers at -O2 call functions of this size otherwise (about 70
+/// instructions of work behind a call and a 48-byte result in memory).
+#if defined(__GNUC__)
+#define LOOM_INLINE inline __attribute__((always_inline))
+#else
+#define LOOM_INLINE inline
+#endif
+
 /// Fixed-size column vector of dimension N (never Eigen::Dynamic).
 template <int N, typename S = Scalar>
 using Vec = Eigen::Matrix<S, N, 1>;

@@ -62,6 +62,17 @@ struct PolicySpec {
   Status policy(Vec<N>& pi) const { return solve_metric(M, Mpi, pi); }
 };
 
+/// A policy channel at the root: the sum of its terms' M pi, pulled back
+/// (fabric.hpp). Every policy channel is prioritised by the energy channel's
+/// metric M_e -- the root solve takes pi = M_e^-1 (sum M pi), speed_control.hpp
+/// -- so a channel keeps no metric of its own.
+template <int N>
+struct PolicyChannel {
+  static constexpr int dim = N;
+  Vec<N> Mpi = Vec<N>::Zero();
+  void set_zero() { Mpi.setZero(); }
+};
+
 template <int N>
 NaturalSpec<N> operator+(NaturalSpec<N> a, const NaturalSpec<N>& b) {
   a += b;
@@ -121,26 +132,56 @@ PolicySpec<D> pullback_force(const PolicySpec<N>& spec, const TaskState<N, D>& s
 // products with J altogether. The algebra is the one of pullback() above:
 //   metric  J'M J,   covector  J'v,   bias  M Jdot qd.
 
-/// a += J'M J, and b += J'M J when b is given (one product for two channels).
+/// a += J'M J. The product is symmetric (M is): each entry on and below the
+/// diagonal is computed once, from J'M, and added on both sides.
 template <int N, int D>
-void add_pulled_metric(Mat<D, D>& a, Mat<D, D>* b, const Mat<N, N>& M, const TaskState<N, D>& s) {
+void add_pulled_metric(Mat<D, D>& a, const Mat<N, N>& M, const TaskState<N, D>& s) {
   Mat<D, N> JtM;
   JtM.noalias() = s.J.transpose() * M;
-  Mat<D, D> G;
-  G.noalias() = JtM * s.J;
-  a += G;
-  if (b) *b += G;
+#pragma GCC unroll 8
+  for (int j = 0; j < D; ++j) {
+    a(j, j) += JtM.row(j).dot(s.J.col(j));
+#pragma GCC unroll 8
+    for (int i = j + 1; i < D; ++i) {
+      const Scalar g = JtM.row(i).dot(s.J.col(j));
+      a(i, j) += g;
+      a(j, i) += g;
+    }
+  }
 }
 template <int D>
-void add_pulled_metric(Mat<D, D>& a, Mat<D, D>* b, const Mat<1, 1>& M, const CoordinateTaskState<D>& s) {
+void add_pulled_metric(Mat<D, D>& a, const Mat<1, 1>& M, const CoordinateTaskState<D>& s) {
   // sign^2 = 1: the term's metric lands on one diagonal entry.
   a(s.index, s.index) += M(0, 0);
-  if (b) (*b)(s.index, s.index) += M(0, 0);
 }
 template <int D>
-void add_pulled_metric(Mat<D, D>& a, Mat<D, D>* b, const Mat<D, D>& M, const IdentityTaskState<D>&) {
+void add_pulled_metric(Mat<D, D>& a, const Mat<D, D>& M, const IdentityTaskState<D>&) {
   a += M;
-  if (b) *b += M;
+}
+
+/// a += J'(g I)J = g J'J: the pullback of an isotropic metric (same products
+/// as add_pulled_metric with M = g I, without the zeros of M).
+template <int N, int D>
+void add_pulled_isotropic_metric(Mat<D, D>& a, Scalar g, const TaskState<N, D>& s) {
+#pragma GCC unroll 8
+  for (int j = 0; j < D; ++j) {
+    const Vec<N> gJ = g * s.J.col(j);
+    a(j, j) += gJ.dot(s.J.col(j));
+#pragma GCC unroll 8
+    for (int i = j + 1; i < D; ++i) {
+      const Scalar v = gJ.dot(s.J.col(i));
+      a(i, j) += v;
+      a(j, i) += v;
+    }
+  }
+}
+template <int D>
+void add_pulled_isotropic_metric(Mat<D, D>& a, Scalar g, const CoordinateTaskState<D>& s) {
+  a(s.index, s.index) += g;
+}
+template <int D>
+void add_pulled_isotropic_metric(Mat<D, D>& a, Scalar g, const IdentityTaskState<D>&) {
+  a.diagonal().array() += g;
 }
 
 /// out += J'v.
@@ -168,6 +209,20 @@ Vec<1> metric_bias(const Mat<1, 1>&, const CoordinateTaskState<D>&) {
 }
 template <int D>
 Vec<D> metric_bias(const Mat<D, D>&, const IdentityTaskState<D>&) {
+  return Vec<D>::Zero();
+}
+
+/// g Jdot qd: metric_bias of an isotropic metric g I.
+template <int N, int D>
+Vec<N> isotropic_metric_bias(Scalar g, const TaskState<N, D>& s) {
+  return g * s.Jdot_qd;
+}
+template <int D>
+Vec<1> isotropic_metric_bias(Scalar, const CoordinateTaskState<D>&) {
+  return Vec<1>::Zero();
+}
+template <int D>
+Vec<D> isotropic_metric_bias(Scalar, const IdentityTaskState<D>&) {
   return Vec<D>::Zero();
 }
 

@@ -14,6 +14,7 @@
 // paper's eq. EnergizationTransformAlpha carries an extra leading minus; we
 // implement the sign derived above, and the test "energized geometry conserves
 // its Finsler energy" decides between them.
+#include <algorithm>
 #include <cmath>
 #include <type_traits>
 
@@ -26,36 +27,79 @@ namespace loom {
 /// qd'M qd at or below this (relative to the metric's size) counts as zero
 /// velocity: (eps |qd|)^2 territory, where the quotient is meaningless.
 inline Scalar zero_velocity_threshold(Scalar metric_size) {
-  return scalar_epsilon * scalar_epsilon * std::fmax(metric_size, Scalar(1));
+  return scalar_epsilon * scalar_epsilon * std::max(metric_size, Scalar(1));
 }
 
-/// The energization coefficient alpha = (qd'M qd)^-1 qd'(-M pi - f): qdd =
-/// pi + alpha qd keeps the energy with metric M and curvature f constant.
-/// Guard: qd'M qd at or below zero_velocity_threshold -> 0 and
-/// status = Status::zero_velocity (the energy is zero there and stays so to
-/// first order; any alpha is as good, 0 adds nothing). Non-finite inputs ->
-/// 0 and Status::non_finite_input. `status` is only written on these events.
+/// The size of a metric for zero_velocity_threshold: its largest |M_ij|, which
+/// for a positive semi-definite M is its largest diagonal entry
+/// (|M_ij| <= sqrt(M_ii M_jj)), so only the diagonal is read.
+template <int D>
+Scalar metric_size(const Mat<D, D>& M) {
+  return M.diagonal().cwiseAbs().maxCoeff();
+}
+
+/// An energy (M, f) seen at the root velocity qd: M qd, qd'M qd and qd'f,
+/// computed once for the energization coefficients of any number of policies.
+template <int D>
+struct EnergyAtVelocity {
+  Vec<D> Mqd = Vec<D>::Zero();
+  Scalar qd_M_qd = Scalar(0);
+  Scalar qd_f = Scalar(0);
+  /// ok, or why alpha() is 0 for every policy: non_finite_input (M, f or qd
+  /// not finite) or zero_velocity (qd'M qd at or below zero_velocity_threshold).
+  Status status = Status::ok;
+
+  EnergyAtVelocity(const Mat<D, D>& M, const std::type_identity_t<Vec<D>>& f,
+                   const std::type_identity_t<Vec<D>>& qd) {
+    if (!all_finite(qd) || !all_finite(f)) {
+      status = Status::non_finite_input;
+      return;
+    }
+    // With qd finite, M qd is finite exactly when M is (a NaN or Inf in M
+    // reaches its row of M qd, also times a zero of qd), or else overflowed.
+    Mqd = multiply(M, qd);
+    if (!all_finite(Mqd)) {
+      status = Status::non_finite_input;
+      return;
+    }
+    qd_M_qd = qd.dot(Mqd);
+    qd_f = qd.dot(f);
+    if (!(qd_M_qd > zero_velocity_threshold(metric_size(M)))) status = Status::zero_velocity;
+  }
+
+  /// The energization coefficient alpha = (qd'M qd)^-1 qd'(-M pi - f) of the
+  /// policy pi: qdd = pi + alpha qd keeps the energy with metric M and
+  /// curvature f constant. Guards: a non-finite input -> 0 and
+  /// Status::non_finite_input; zero velocity -> 0 and Status::zero_velocity
+  /// (the energy is zero there and stays so to first order; any alpha is as
+  /// good, 0 adds nothing); a non-finite alpha -> 0 and non_finite_output.
+  /// `status` is only written on these events.
+  Scalar alpha(const std::type_identity_t<Vec<D>>& pi, Status& out_status) const {
+    if (status == Status::non_finite_input || !all_finite(pi)) {
+      out_status = worst(out_status, Status::non_finite_input);
+      return Scalar(0);
+    }
+    if (status == Status::zero_velocity) {
+      out_status = worst(out_status, Status::zero_velocity);
+      return Scalar(0);
+    }
+    // qd'(-M pi - f) = -(M qd)'pi - qd'f, M symmetric.
+    const Scalar a = (-Mqd.dot(pi) - qd_f) / qd_M_qd;
+    if (!std::isfinite(a)) {
+      out_status = worst(out_status, Status::non_finite_output);
+      return Scalar(0);
+    }
+    return a;
+  }
+};
+
+/// The energization coefficient alpha = (qd'M qd)^-1 qd'(-M pi - f) of one
+/// policy (EnergyAtVelocity::alpha, with its guards).
 template <int D>
 Scalar energization_coefficient(const Mat<D, D>& M, const std::type_identity_t<Vec<D>>& f,
                                 const std::type_identity_t<Vec<D>>& pi,
                                 const std::type_identity_t<Vec<D>>& qd, Status& status) {
-  if (!all_finite(M) || !all_finite(f) || !all_finite(pi) || !all_finite(qd)) {
-    status = worst(status, Status::non_finite_input);
-    return Scalar(0);
-  }
-  const Vec<D> Mqd = M * qd;
-  const Scalar denominator = qd.dot(Mqd);
-  if (!(denominator > zero_velocity_threshold(M.cwiseAbs().maxCoeff()))) {
-    status = worst(status, Status::zero_velocity);
-    return Scalar(0);
-  }
-  // qd'(-M pi - f) = -(M qd)'pi - qd'f, M symmetric.
-  const Scalar alpha = (-Mqd.dot(pi) - qd.dot(f)) / denominator;
-  if (!std::isfinite(alpha)) {
-    status = worst(status, Status::non_finite_output);
-    return Scalar(0);
-  }
-  return alpha;
+  return EnergyAtVelocity<D>(M, f, qd).alpha(pi, status);
 }
 
 /// Parameters of the paper's speed control (subsec. damping_details).
@@ -150,9 +194,10 @@ RootSolveResult<D> solve_with_speed_control(const RootChannels<D>& ch, const std
     return r;
   }
   Status s = r.status;
-  r.alpha_ex0 = energization_coefficient(ch.execution.M, ch.execution.f, pi_0, qd, s);
-  r.alpha_ex_psi = energization_coefficient(ch.execution.M, ch.execution.f, pi_psi, qd, s);
-  r.alpha_Le = energization_coefficient(ch.energy.M, ch.energy.f, pi_0, qd, s);
+  const EnergyAtVelocity<D> execution(ch.execution.M, ch.execution.f, qd);
+  r.alpha_ex0 = execution.alpha(pi_0, s);
+  r.alpha_ex_psi = execution.alpha(pi_psi, s);
+  r.alpha_Le = EnergyAtVelocity<D>(ch.energy.M, ch.energy.f, qd).alpha(pi_0, s);
   r.s_beta = Scalar(0.5) * (std::tanh(-p.alpha_beta * (target_distance - p.radius_r)) + Scalar(1));
   r.eta = Scalar(0.5) *
           (std::tanh(-p.alpha_eta * (ch.execution_energy - p.desired_execution_energy) - p.alpha_shift) +

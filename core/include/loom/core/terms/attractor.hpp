@@ -22,6 +22,7 @@ namespace loom {
 template <int N>
 struct AttractorTerm {
   static constexpr int dim = N;
+  static constexpr bool isotropic_metric = true;  ///< M = g I (see has_isotropic_metric)
   struct Params {
     Scalar m_high = Scalar(2);      ///< upper isotropic mass m-bar (paper particle value)
     Scalar m_low = Scalar(0.2);     ///< lower isotropic mass m-underline

@@ -16,6 +16,7 @@ namespace loom {
 template <int N>
 struct DefaultConfigTerm {
   static constexpr int dim = N;
+  static constexpr bool isotropic_metric = true;  ///< M = g I (see has_isotropic_metric)
   struct Params {
     Scalar lambda_dc = Scalar(0.5);  ///< metric scale
     Scalar k = Scalar(1);            ///< gradient strength of psi_1 [rad/s^2]
@@ -40,7 +41,7 @@ struct DefaultConfigTerm {
     return params.lambda_dc * (acceleration_potential(x) - psi1_0);
   }
 
-  TermEval<N> evaluate(const Vec<N>& x, const Vec<N>& xd) const {
+  LOOM_INLINE TermEval<N> evaluate(const Vec<N>& x, const Vec<N>& xd) const {
     TermEval<N> e;
     if (!all_finite(x) || !all_finite(xd)) {
       e.status = Status::non_finite_input;
@@ -50,6 +51,11 @@ struct DefaultConfigTerm {
     e.L = Scalar(0.5) * params.lambda_dc * speed2;
     e.M = params.lambda_dc * Mat<N, N>::Identity();
     e.f.setZero();
+    if (params.k == Scalar(0)) {  // no pull: a constant metric with pi = 0 (and M pi = 0)
+      e.pi.setZero();
+      e.Mpi.setZero();
+      return e;
+    }
     const Vec<N> pi_l = -params.k * tanh_over_r(params.alpha_psi, x.norm()) * x;
     e.pi = params.form == PolicyForm::geometric ? Vec<N>(speed2 * pi_l) : pi_l;
     e.Mpi = params.lambda_dc * e.pi;

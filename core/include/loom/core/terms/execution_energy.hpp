@@ -31,7 +31,7 @@ struct ExecutionEnergy {
     return Scalar(0.5) * xd.dot(params.G * xd) / params.scale;
   }
 
-  TermEval<N> evaluate(const Vec<N>& x, const Vec<N>& xd) const {
+  LOOM_INLINE TermEval<N> evaluate(const Vec<N>& x, const Vec<N>& xd) const {
     TermEval<N> e;
     if (!all_finite(x) || !all_finite(xd)) {
       e.status = Status::non_finite_input;

@@ -51,6 +51,13 @@ struct TermEval {
   Status status = Status::ok;
 };
 
+/// Whether a term's metric is always a multiple of the identity, M = g I (so
+/// that accumulate() can pull it back as g J'J, skipping the product with M).
+/// A term says so with `static constexpr bool isotropic_metric = true;` beside
+/// its equation; every 1-D term is. TermEval::M still holds the full g I.
+template <typename Term>
+inline constexpr bool has_isotropic_metric = Term::dim == 1 || requires { requires Term::isotropic_metric; };
+
 /// The paper's velocity switch s(xd) = 1 if xd < 0, else 0 (circle repulsion
 /// and limit avoidance metrics). It is discontinuous at xd = 0; terms that use
 /// it define L_e piecewise, L_e = s(xd) * L_smooth, which is C1 across xd = 0
@@ -64,7 +71,7 @@ inline Scalar velocity_switch(Scalar xd) {
 /// their two policy forms; only the metric and the potential differ.
 /// Domain: finite (x, xd) with x > 0 (on or past the limit / obstacle is
 /// outside it). False, with e.status set, where the term gives nothing.
-inline bool barrier_in_domain(Scalar x, Scalar xd, TermEval<1>& e) {
+LOOM_INLINE bool barrier_in_domain(Scalar x, Scalar xd, TermEval<1>& e) {
   if (!std::isfinite(x) || !std::isfinite(xd)) {
     e.status = Status::non_finite_input;
     return false;
@@ -81,7 +88,7 @@ inline bool barrier_in_domain(Scalar x, Scalar xd, TermEval<1>& e) {
 /// geometric pi_g = xd^2 pi_l with Mpi = M pi_g, or Lagrangian pi_l whose
 /// force metric * pi_l stays on when the gate switches the metric off (see
 /// TermEval::Mpi). A non-finite result empties e with Status::non_finite_output.
-inline void finish_barrier(TermEval<1>& e, Scalar metric, Scalar xd, Scalar pi_l, PolicyForm form) {
+LOOM_INLINE void finish_barrier(TermEval<1>& e, Scalar metric, Scalar xd, Scalar pi_l, PolicyForm form) {
   if (form == PolicyForm::geometric) {
     e.pi(0) = xd * xd * pi_l;
     e.Mpi(0) = e.M(0, 0) * e.pi(0);

@@ -52,6 +52,7 @@ struct IsotropicShape {
 template <typename Shape>
 struct IsotropicTerm {
   static constexpr int dim = 3;
+  static constexpr bool isotropic_metric = true;  ///< M = g I (see has_isotropic_metric)
   Shape shape{};
   TermRole role_ = TermRole::geometric;
   /// Added to |xd|^2 in a geometric term's HD2 factor: pi = (|xd|^2 + extra_speed2) pi_l. The
