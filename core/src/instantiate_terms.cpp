@@ -17,11 +17,15 @@ template struct ExecutionEnergy<7>;
 template struct RootChannels<2>;
 template struct RootChannels<3>;
 template struct RootChannels<7>;
+template struct RootChannelBatch<7>;
+template Status accumulate<RootChannelBatch<7>, TaskState<1, 7>, CircleRepulsionTerm>(
+    RootChannelBatch<7>&, const TaskState<1, 7>&, const CircleRepulsionTerm&);
 
-#define LOOM_INSTANTIATE_ACCUMULATE(N, D, TERM) \
-  template Status accumulate<TaskState<N, D>, TERM, D>(RootChannels<D>&, const TaskState<N, D>&, const TERM&);
+#define LOOM_INSTANTIATE_ACCUMULATE(N, D, TERM)                                        \
+  template Status accumulate<RootChannels<D>, TaskState<N, D>, TERM>(RootChannels<D>&, \
+                                                                     const TaskState<N, D>&, const TERM&);
 #define LOOM_INSTANTIATE_ACCUMULATE_STATE(STATE, D, TERM) \
-  template Status accumulate<STATE<D>, TERM, D>(RootChannels<D>&, const STATE<D>&, const TERM&);
+  template Status accumulate<RootChannels<D>, STATE<D>, TERM>(RootChannels<D>&, const STATE<D>&, const TERM&);
 
 LOOM_INSTANTIATE_ACCUMULATE(1, 2, CircleRepulsionTerm)
 LOOM_INSTANTIATE_ACCUMULATE(1, 3, CircleRepulsionTerm)

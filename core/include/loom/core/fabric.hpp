@@ -52,40 +52,69 @@ struct RootChannels {
   }
 };
 
-/// Evaluate `term` at (state.x, state.xd) and pull each part back into its
-/// channel according to term.role() (see TermRole in terms/term.hpp):
-///   geometric:  energy += (M, f),  geometry += M pi
-///   forcing:    energy += (M, f),  forcing  += M pi as a force (pullback_force)
-///   lagrangian: energy += (M, f),  geometry += -f (its own Euler-Lagrange motion),
-///               forcing += M pi_l as a force
-///   execution:  execution += (M, f), execution_energy += L
-/// A term or state that is not usable (non-finite, out of range) contributes
-/// nothing; its status is recorded in channels.status (worst wins) and returned.
-///
-/// `State` is a TaskState<N, D> (dense Jacobian) or one of the structured
-/// states of task_map.hpp (CoordinateTaskState, IdentityTaskState), whose
-/// pullbacks skip the products with J (spec.hpp, "In-place pullbacks"). The
-/// pulled-back parts are added onto the channels in place, and a term whose
-/// M, f and M pi are all exactly
-/// zero (a velocity-gated metric that is off) adds only its energy: its
-/// pullback is zero. The results equal the sums of pullback() above, up to
-/// the order of rounding.
-template <typename State, typename Term, int D = State::root_dim>
-Status accumulate(RootChannels<D>& channels, const State& state, const Term& term) {
+/// The root channels of a batch of many terms (the collision barriers of a
+/// robot, say), summed on their own and added onto RootChannels once
+/// (add_to): the metrics are kept as lower triangles (SymmetricSum), half the
+/// additions of a full matrix per term. accumulate() fills it as it fills
+/// RootChannels.
+template <int D>
+struct RootChannelBatch {
+  struct Natural {
+    SymmetricSum<D> M;
+    Vec<D> f = Vec<D>::Zero();
+  };
+  Natural energy;
+  PolicyChannel<D> geometry;
+  PolicyChannel<D> forcing;
+  Natural execution;
+  Scalar execution_energy = Scalar(0);
+  Scalar fabric_energy = Scalar(0);
+  Status status = Status::ok;
+
+  void reset() {
+    energy.M.set_zero();
+    energy.f.setZero();
+    geometry.set_zero();
+    forcing.set_zero();
+    execution.M.set_zero();
+    execution.f.setZero();
+    execution_energy = Scalar(0);
+    fabric_energy = Scalar(0);
+    status = Status::ok;
+  }
+  /// channels += this batch (the status: the worse of the two).
+  void add_to(RootChannels<D>& channels) const {
+    energy.M.add_to(channels.energy.M);
+    channels.energy.f += energy.f;
+    channels.geometry.Mpi += geometry.Mpi;
+    channels.forcing.Mpi += forcing.Mpi;
+    execution.M.add_to(channels.execution.M);
+    channels.execution.f += execution.f;
+    channels.execution_energy += execution_energy;
+    channels.fabric_energy += fabric_energy;
+    channels.status = worst(channels.status, status);
+  }
+};
+
+/// Whether a term evaluation adds nothing but its energy: M, f and M pi all
+/// exactly zero (a velocity-gated metric that is off). Its pullback is zero.
+template <typename Term, int N>
+bool adds_only_energy(const TermEval<N>& e) {
+  const bool metric_zero = has_isotropic_metric<Term> ? e.M(0, 0) == Scalar(0) : e.M.isZero(Scalar(0));
+  return metric_zero && e.f.isZero(Scalar(0)) && e.Mpi.isZero(Scalar(0));
+}
+
+/// The backward half of accumulate(): pull the evaluation `e` of `term` at
+/// `state` back into the channels (RootChannels or RootChannelBatch) by
+/// term.role(). For callers that evaluate a term before they build its
+/// state's Jacobian (and skip that when adds_only_energy(e)): `e` must be
+/// term.evaluate(state.x, state.xd) with a usable status.
+template <typename Channels, typename State, typename Term>
+void pull_back(Channels& channels, const State& state, const Term& term, const TermEval<State::dim>& e) {
   constexpr int N = State::dim;
-  static_assert(Term::dim == N, "term dimension must match the task space");
-  if (!state_derivatives_finite(state)) {
-    channels.status = worst(channels.status, Status::non_finite_input);
-    return Status::non_finite_input;
-  }
-  const TermEval<N> e = term.evaluate(state.x, state.xd);
-  if (!is_usable(e.status)) {
-    channels.status = worst(channels.status, e.status);
-    return e.status;
-  }
   // Metric pullback and bias M Jdot qd, as g J'J and g Jdot qd for an isotropic metric g I.
   constexpr bool isotropic = has_isotropic_metric<Term>;
-  const auto pull_metric = [&](Mat<D, D>& into) {
+  const auto pull_metric = [&](auto& into) {
     if constexpr (isotropic)
       add_pulled_isotropic_metric(into, e.M(0, 0), state);
     else
@@ -97,8 +126,7 @@ Status accumulate(RootChannels<D>& channels, const State& state, const Term& ter
     else
       return metric_bias(e.M, state);
   };
-  const bool zero = (isotropic ? e.M(0, 0) == Scalar(0) : e.M.isZero(Scalar(0))) && e.f.isZero(Scalar(0)) &&
-                    e.Mpi.isZero(Scalar(0));
+  const bool zero = adds_only_energy<Term>(e);
   switch (term.role()) {
     case TermRole::geometric:
       channels.fabric_energy += e.L;
@@ -139,6 +167,39 @@ Status accumulate(RootChannels<D>& channels, const State& state, const Term& ter
       break;
   }
   channels.status = worst(channels.status, e.status);
+}
+
+/// Evaluate `term` at (state.x, state.xd) and pull each part back into its
+/// channel according to term.role() (see TermRole in terms/term.hpp):
+///   geometric:  energy += (M, f),  geometry += M pi
+///   forcing:    energy += (M, f),  forcing  += M pi as a force (pullback_force)
+///   lagrangian: energy += (M, f),  geometry += -f (its own Euler-Lagrange motion),
+///               forcing += M pi_l as a force
+///   execution:  execution += (M, f), execution_energy += L
+/// A term or state that is not usable (non-finite, out of range) contributes
+/// nothing; its status is recorded in channels.status (worst wins) and returned.
+///
+/// `Channels` is RootChannels<D> or RootChannelBatch<D>. `State` is a
+/// TaskState<N, D> (dense Jacobian) or one of the structured states of
+/// task_map.hpp (CoordinateTaskState, IdentityTaskState), whose pullbacks
+/// skip the products with J (spec.hpp, "In-place pullbacks"). The
+/// pulled-back parts are added onto the channels in place, and a term that
+/// adds_only_energy() (a velocity-gated metric that is off) adds only its
+/// energy: its pullback is zero. The results equal the sums of pullback()
+/// above, up to the order of rounding.
+template <typename Channels, typename State, typename Term>
+Status accumulate(Channels& channels, const State& state, const Term& term) {
+  static_assert(Term::dim == State::dim, "term dimension must match the task space");
+  if (!state_derivatives_finite(state)) {
+    channels.status = worst(channels.status, Status::non_finite_input);
+    return Status::non_finite_input;
+  }
+  const TermEval<State::dim> e = term.evaluate(state.x, state.xd);
+  if (!is_usable(e.status)) {
+    channels.status = worst(channels.status, e.status);
+    return e.status;
+  }
+  pull_back(channels, state, term, e);
   return e.status;
 }
 

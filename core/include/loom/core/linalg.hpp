@@ -118,15 +118,14 @@ class MetricFactorization {
         w[k] = ld_(j, k) * ld_(k, k);
         d -= ld_(j, k) * w[k];
       }
-      // std::max, not std::fmax (a library call on x86-64): a NaN d (only after an
-      // overflow, M is finite) fails the test below as it should.
+      // M is finite: d is NaN only after an overflow, and then fails the test below.
       if (floor > Scalar(0)) {
-        d = std::max(d, floor);
-      } else if (!(d > metric_condition_tolerance * std::max(max_pivot, d))) {
+        d = larger(d, floor);
+      } else if (!(d > metric_condition_tolerance * larger(max_pivot, d))) {
         conditioned = false;
         break;
       }
-      max_pivot = std::max(max_pivot, d);
+      max_pivot = larger(max_pivot, d);
       ld_(j, j) = d;
       inverse_pivot_(j) = Scalar(1) / d;
 #pragma GCC unroll 8

@@ -28,6 +28,28 @@ inline bool all_finite(Scalar s) {
   return std::isfinite(s);
 }
 
+// The larger / smaller of two numbers that are not NaN, in one instruction
+// where the target has one: std::fmax / std::fmin become vmaxnm / vminnm on
+// Arm's FPv5 (Cortex-M7) and fmaxnm / fminnm on aarch64, but are library calls
+// on x86-64 and on the Cortex-M4F's FPv4, where std::max / std::min (a compare
+// and a select) are the fast ones. Both give the same value for non-NaN input.
+#if defined(__aarch64__) || \
+    (defined(__ARM_ARCH_PROFILE) && __ARM_ARCH_PROFILE == 'M' && defined(__ARM_FP) && (__ARM_FP & 8))
+inline Scalar larger(Scalar a, Scalar b) {
+  return std::fmax(a, b);
+}
+inline Scalar smaller(Scalar a, Scalar b) {
+  return std::fmin(a, b);
+}
+#else
+inline Scalar larger(Scalar a, Scalar b) {
+  return a < b ? b : a;
+}
+inline Scalar smaller(Scalar a, Scalar b) {
+  return b < a ? b : a;
+}
+#endif
+
 /// x^P for a small non-negative integer P by repeated multiplication (std::pow
 /// with an int exponent promotes float to double).
 template <int P>

@@ -125,6 +125,33 @@ PolicySpec<D> pullback_force(const PolicySpec<N>& spec, const TaskState<N, D>& s
   return out;
 }
 
+/// A symmetric D x D matrix summed as its lower triangle: D (D + 1) / 2
+/// numbers, entry (i, j) with j <= i at i (i + 1) / 2 + j. Half the additions
+/// of a full matrix while many pulled-back metrics are summed (RootChannelBatch
+/// in fabric.hpp); add_to() adds it onto a full matrix, mirrored.
+template <int D>
+struct SymmetricSum {
+  static constexpr int size = D * (D + 1) / 2;
+  Scalar lower[size] = {};
+
+  void set_zero() {
+    for (Scalar& v : lower) v = Scalar(0);
+  }
+  Scalar& operator()(int i, int j) { return lower[i * (i + 1) / 2 + j]; }  ///< j <= i
+  Scalar operator()(int i, int j) const { return lower[i * (i + 1) / 2 + j]; }
+  void add_to(Mat<D, D>& a) const {
+#pragma GCC unroll 8
+    for (int i = 0; i < D; ++i) {
+      a(i, i) += (*this)(i, i);
+#pragma GCC unroll 8
+      for (int j = 0; j < i; ++j) {
+        a(i, j) += (*this)(i, j);
+        a(j, i) += (*this)(i, j);
+      }
+    }
+  }
+};
+
 // ---- In-place pullbacks, by the structure of the task state ----------------
 // What accumulate() (fabric.hpp) uses: each adds onto a root quantity without
 // forming the pulled-back spec as a temporary, and the structured states
@@ -182,6 +209,43 @@ void add_pulled_isotropic_metric(Mat<D, D>& a, Scalar g, const CoordinateTaskSta
 template <int D>
 void add_pulled_isotropic_metric(Mat<D, D>& a, Scalar g, const IdentityTaskState<D>&) {
   a.diagonal().array() += g;
+}
+
+/// The same pullbacks into a SymmetricSum: only the entries on and below the diagonal.
+template <int N, int D>
+void add_pulled_metric(SymmetricSum<D>& a, const Mat<N, N>& M, const TaskState<N, D>& s) {
+  Mat<D, N> JtM;
+  JtM.noalias() = s.J.transpose() * M;
+#pragma GCC unroll 8
+  for (int i = 0; i < D; ++i)
+#pragma GCC unroll 8
+    for (int j = 0; j <= i; ++j) a(i, j) += JtM.row(i).dot(s.J.col(j));
+}
+template <int D>
+void add_pulled_metric(SymmetricSum<D>& a, const Mat<1, 1>& M, const CoordinateTaskState<D>& s) {
+  a(s.index, s.index) += M(0, 0);
+}
+template <int D>
+void add_pulled_metric(SymmetricSum<D>& a, const Mat<D, D>& M, const IdentityTaskState<D>&) {
+  for (int i = 0; i < D; ++i)
+    for (int j = 0; j <= i; ++j) a(i, j) += M(i, j);
+}
+template <int N, int D>
+void add_pulled_isotropic_metric(SymmetricSum<D>& a, Scalar g, const TaskState<N, D>& s) {
+#pragma GCC unroll 8
+  for (int i = 0; i < D; ++i) {
+    const Vec<N> gJ = g * s.J.col(i);
+#pragma GCC unroll 8
+    for (int j = 0; j <= i; ++j) a(i, j) += gJ.dot(s.J.col(j));
+  }
+}
+template <int D>
+void add_pulled_isotropic_metric(SymmetricSum<D>& a, Scalar g, const CoordinateTaskState<D>& s) {
+  a(s.index, s.index) += g;
+}
+template <int D>
+void add_pulled_isotropic_metric(SymmetricSum<D>& a, Scalar g, const IdentityTaskState<D>&) {
+  for (int i = 0; i < D; ++i) a(i, i) += g;
 }
 
 /// out += J'v.

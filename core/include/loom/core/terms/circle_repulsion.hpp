@@ -52,14 +52,18 @@ struct CircleRepulsionTerm {
     TermEval<1> e;
     const Scalar x = x_in(0), xd = xd_in(0);
     if (!barrier_in_domain(x, xd, e)) return e;
-    const Scalar s = gate(xd);
     const Scalar inv_x = Scalar(1) / x;
-    const Scalar metric = params.k_b * (inv_x * inv_x);
     const Scalar xd2 = xd * xd;
+    const Scalar pi_l = Scalar(4) * params.alpha_b * int_power<9>(inv_x);
+    if (barrier_gated_off(params.velocity_gated, params.form, xd)) {
+      e.pi(0) = xd2 * pi_l;
+      return e;
+    }
+    const Scalar s = gate(xd);
+    const Scalar metric = params.k_b * (inv_x * inv_x);
     e.L = Scalar(0.5) * s * metric * xd2;
     e.M(0, 0) = s * metric;
     e.f(0) = -s * metric * inv_x * xd2;  // -s k_b xd^2 / x^3
-    const Scalar pi_l = Scalar(4) * params.alpha_b * int_power<9>(inv_x);
     finish_barrier(e, metric, xd, pi_l, params.form);
     return e;
   }

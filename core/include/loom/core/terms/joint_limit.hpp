@@ -68,18 +68,22 @@ struct JointLimitTerm {
     TermEval<1> e;
     const Scalar x = x_in(0), xd = xd_in(0);
     if (!barrier_in_domain(x, xd, e)) return e;
-    const Scalar s = gate(xd);
     const Scalar inv_x = Scalar(1) / x;
-    const Scalar metric = params.lambda * inv_x;
     const Scalar xd2 = xd * xd;
-    e.L = Scalar(0.5) * s * metric * xd2;
-    e.M(0, 0) = s * metric;
-    e.f(0) = Scalar(-0.5) * s * metric * inv_x * xd2;  // -s lambda xd^2 / (2 x^2)
     // The logistic and logarithmic parts are exactly zero when their gain is: skipped then.
     Scalar pi_l = Scalar(2) * params.alpha_1 * (inv_x * inv_x * inv_x);
     if (params.alpha_2 != Scalar(0))
       pi_l += params.alpha_2 * params.alpha_3 * logistic(-params.alpha_3 * (x - params.alpha_4));
     if (params.alpha_0 != Scalar(0)) pi_l += params.alpha_0 * inv_x;
+    if (barrier_gated_off(params.velocity_gated, params.form, xd)) {
+      e.pi(0) = xd2 * pi_l;
+      return e;
+    }
+    const Scalar s = gate(xd);
+    const Scalar metric = params.lambda * inv_x;
+    e.L = Scalar(0.5) * s * metric * xd2;
+    e.M(0, 0) = s * metric;
+    e.f(0) = Scalar(-0.5) * s * metric * inv_x * xd2;  // -s lambda xd^2 / (2 x^2)
     finish_barrier(e, metric, xd, pi_l, params.form);
     return e;
   }

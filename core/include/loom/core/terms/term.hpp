@@ -83,6 +83,14 @@ LOOM_INLINE bool barrier_in_domain(Scalar x, Scalar xd, TermEval<1>& e) {
   return true;
 }
 
+/// Whether a 1-D barrier's velocity gate is off in geometric form: then L, M,
+/// f and M pi are exactly zero (the "off" piece of s(xd)), only pi = xd^2 pi_l
+/// remains, and the term adds nothing but its zero energy (accumulate() needs
+/// no Jacobian for it).
+LOOM_INLINE bool barrier_gated_off(bool velocity_gated, PolicyForm form, Scalar xd) {
+  return velocity_gated && form == PolicyForm::geometric && velocity_switch(xd) == Scalar(0);
+}
+
 /// The policy of a 1-D barrier with position-only metric `metric` (before the
 /// velocity gate; e.M already holds the gated one) and Lagrangian policy pi_l:
 /// geometric pi_g = xd^2 pi_l with Mpi = M pi_g, or Lagrangian pi_l whose
