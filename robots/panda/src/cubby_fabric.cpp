@@ -54,6 +54,8 @@ CubbyFabricModel make_cubby_fabric_model(const BasePose& base, const CubbyFabric
     m.collision_radii[fitted_point_count + k] = cover[k].radius_m;
     m.cover_capsule[k] = cover[k].capsule;
   }
+  for (int k = 0; k < collision_point_count; ++k) m.collision_cover[k] = k >= fitted_point_count;
+  m.collision_clusters = make_sphere_clusters(m.collision_points);
   // Which candidates the scene leaves free (CubbyFabricParams::default_config_min_clearance_m).
   for (int c = 0; c < default_configuration_count; ++c) {
     forward_kinematics(m.kinematics, d, m.default_configurations[c]);
@@ -111,19 +113,6 @@ namespace {
 
 void count(CubbyFabricData& data, Status s) {
   if (!is_usable(s)) ++data.term_failures;
-}
-
-/// The 1-D task state of a scalar function y of the point state `p`, with
-/// gradient g (unit): y, yd = g'xd, J = g'J_p, Jdot qd = g'(Jdot qd)_p. The
-/// curvature of y itself is ignored, as the paper does for the cubby
-/// distance ("ignoring dependencies of x_c on x").
-TaskState<1, dof> scalar_state(Scalar y, const Vec<3>& g, const TaskState<3, dof>& p) {
-  TaskState<1, dof> s;
-  s.x(0) = y;
-  s.J.noalias() = g.transpose() * p.J;
-  s.xd(0) = g.dot(p.xd);
-  s.Jdot_qd(0) = g.dot(p.Jdot_qd);
-  return s;
 }
 
 void joint_limits(const CubbyFabricModel& model, CubbyFabricData& data, const Vec<dof>& q,
@@ -230,33 +219,23 @@ Status evaluate_cubby_fabric(const CubbyFabricModel& model, CubbyFabricData& dat
 
   // ---- Layer 3: collision avoidance (and the clearance report in every layer) ----
   const CircleRepulsionTerm fitted_barrier{p.collision}, cover_barrier{p.cover_collision};
-  data.min_clearance_m = Scalar(1e30);
-  data.min_fitted_clearance_m = Scalar(1e30);
-  data.closest_point = -1;
-  for (int k = 0; k < collision_point_count; ++k) {
-    TaskState<3, dof>& pt = data.points[k];
-    const bool cover = k >= fitted_point_count;
-    const bool barrier =
-        p.layers >= 3 &&
-        (!cover || p.cover_barrier ||
-         ((p.cover_barrier_capsules >> model.cover_capsule[k - fitted_point_count]) & 1u) != 0);
-    if (barrier)
-      point_state(data.kinematics, model.collision_points[k], pt);
-    else
-      pt.x = point_position(data.kinematics, model.collision_points[k]);  // clearance only: no Jacobian
-    const BoxDistance d = model.scene.distance(pt.x);
-    const Scalar clearance = d.distance - model.collision_radii[k];
-    if (!cover) {
-      data.min_fitted_clearance_m = std::fmin(data.min_fitted_clearance_m, clearance);
-    } else if (clearance < data.min_clearance_m) {
-      data.min_clearance_m = clearance;
-      data.closest_point = k;
-    }
-    if (barrier) {
-      const Scalar y = std::fmax(clearance - p.collision_margin_m, p.collision_floor_m);
-      count(data, accumulate(ch, scalar_state(y, d.gradient, pt), cover ? cover_barrier : fitted_barrier));
-    }
-  }
+  const auto barrier_of = [&](std::size_t k) -> const CircleRepulsionTerm* {
+    if (p.layers < 3) return nullptr;
+    if (k < std::size_t(fitted_point_count)) return &fitted_barrier;
+    const bool on = p.cover_barrier ||
+                    ((p.cover_barrier_capsules >> model.cover_capsule[k - fitted_point_count]) & 1u) != 0;
+    return on ? &cover_barrier : nullptr;
+  };
+  data.barriers.reset();
+  const CollisionReport collisions = add_collision_barriers(
+      data.kinematics, model.scene.wall_set(), model.collision_points, model.collision_radii,
+      model.collision_cover, model.collision_clusters, barrier_of,
+      BarrierClamp{p.collision_margin_m, p.collision_floor_m}, data.barriers);
+  data.barriers.add_to(ch);
+  data.term_failures += collisions.failures;
+  data.min_clearance_m = collisions.min_cover_clearance_m;
+  data.closest_point = collisions.closest_cover;
+  data.min_fitted_clearance_m = collisions.min_fitted_clearance_m;
 
   // ---- Objective, damping and speed control ----
   SpeedControlParams speed = p.speed;

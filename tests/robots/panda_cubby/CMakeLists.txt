@@ -8,3 +8,4 @@ loom_add_doctest(test_panda_cubby_fabric SOURCES cubby_fabric_test.cpp LIBS ${fa
 if(LOOM_HAVE_ALLOC_COUNTER)
   target_compile_definitions(test_panda_cubby_fabric PRIVATE LOOM_TEST_ALLOCATIONS=1)
 endif()
+loom_add_doctest(test_panda_cubby_collision SOURCES cubby_collision_test.cpp LIBS loom::panda)

@@ -11,7 +11,9 @@
 //  Layer 2 (cubby heuristics): cubby extraction with the G_w metric and its
 //    switches, target-cubby attraction, way-point attraction.
 //  Layer 3 (collision avoidance): every collision sphere against the cubby
-//    walls, metric k_b / y^2 and potential alpha_b / y^8.
+//    walls, metric k_b / y^2 and potential alpha_b / y^8 (cubby_collision.hpp:
+//    the nearest wall found with a broad phase per cluster of spheres, the
+//    barriers summed in a RootChannelBatch).
 //
 // A cycle is evaluate_cubby_fabric(model, data, goal, q, qd): the forward pass
 // (Panda kinematics, every point), the backward pass into core's four channels,
@@ -26,6 +28,7 @@
 #include "loom/core/terms/execution_energy.hpp"
 #include "loom/core/terms/joint_limit.hpp"
 #include "loom/robots/panda/capsule_cover.hpp"
+#include "loom/robots/panda/cubby_collision.hpp"
 #include "loom/robots/panda/cubby_scene.hpp"
 #include "loom/robots/panda/cubby_terms.hpp"
 #include "loom/robots/panda/kinematics.hpp"
@@ -174,6 +177,8 @@ struct CubbyFabricModel {
   std::array<Scalar, default_configuration_count> default_clearance_m{};
   std::array<PointOnFrame<Scalar>, collision_point_count> collision_points{};
   std::array<Scalar, collision_point_count> collision_radii{};
+  std::array<bool, collision_point_count> collision_cover{};  ///< true for the covering spheres
+  SphereClusters<collision_point_count> collision_clusters{};  ///< the points by frame (cubby_collision.hpp)
   std::array<int, cover_point_count> cover_capsule{};  ///< franka_capsules index of each covering sphere
   PointOnFrame<Scalar> end_effector{Frame::tcp, Vec<3>::Zero()};
 };
@@ -190,8 +195,8 @@ CubbyFabricModel make_cubby_fabric_model(const BasePose& base = {}, const CubbyF
 struct CubbyFabricData {
   PandaKinematicsData<Scalar> kinematics{};
   TaskState<3, dof> end_effector{};
-  std::array<TaskState<3, dof>, collision_point_count> points{};
   RootChannels<dof> channels{};
+  RootChannelBatch<dof> barriers{};  ///< layer 3, summed on its own and added onto channels
   RootSolveResult<dof> solve{};
   Scalar min_clearance_m = Scalar(0);         ///< smallest covering-sphere-to-wall clearance this cycle
   int closest_point = -1;                     ///< collision point with that clearance

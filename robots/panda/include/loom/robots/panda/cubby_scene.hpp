@@ -12,6 +12,7 @@
 // The exact layout (opening planes, heights, wall thickness) is ours: the
 // paper gives only the cubby size and counts. Chosen so that every target is
 // inside the Panda's workspace with the hand pointing into the cubby.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -81,13 +82,14 @@ inline bool nearer_than(const OrientedBox& box, const Vec<3>& p, Scalar than, Sc
   const Scalar ex = std::fabs(box.cos_yaw * dx + box.sin_yaw * dy) - box.half_extents.x();
   const Scalar ey = std::fabs(-box.sin_yaw * dx + box.cos_yaw * dy) - box.half_extents.y();
   const Scalar ez = std::fabs(dz) - box.half_extents.z();
-  const Scalar ox = std::fmax(ex, Scalar(0)), oy = std::fmax(ey, Scalar(0)), oz = std::fmax(ez, Scalar(0));
+  // std::max, not std::fmax (a library call on x86-64): for a finite p these are finite.
+  const Scalar ox = std::max(ex, Scalar(0)), oy = std::max(ey, Scalar(0)), oz = std::max(ez, Scalar(0));
   const Scalar outside2 = ox * ox + oy * oy + oz * oz;
   if (outside2 > Scalar(0)) {
     if (than > Scalar(0) && outside2 >= than * than) return false;
     d = std::sqrt(outside2);
   } else {
-    d = std::fmax(ex, std::fmax(ey, ez));  // inside: minus the depth below the nearest face
+    d = std::max(ex, std::max(ey, ez));  // inside: minus the depth below the nearest face
   }
   return true;
 }
@@ -134,6 +136,31 @@ struct WallGroup {
   std::size_t first = 0, count = 0;
 };
 
+/// A box whose faces lie along the axes of the frame it is given in.
+struct AlignedBox {
+  Vec<3> center = Vec<3>::Zero();
+  Vec<3> half_extents = Vec<3>::Zero();
+};
+
+/// Consecutive walls of a WallSet and an aligned box that encloses them all.
+struct AlignedWallGroup {
+  AlignedBox bounds{};
+  std::size_t first = 0, count = 0;
+};
+
+/// Walls that share one frame, for many distance queries at once (the
+/// collision layer, cubby_collision.hpp): the frame is yawed by (cos_yaw,
+/// sin_yaw) against the robot's, a robot-frame point x is
+/// (cos x + sin y, -sin x + cos y, z) in it, and there every wall is an
+/// AlignedBox. Optional groups of consecutive walls with enclosing boxes.
+struct WallSet {
+  Scalar cos_yaw = 1, sin_yaw = 0;
+  const AlignedBox* walls = nullptr;
+  std::size_t count = 0;
+  const AlignedWallGroup* groups = nullptr;
+  std::size_t group_count = 0;
+};
+
 struct CubbyScene {
   std::array<OrientedBox, cubby_wall_count> walls{};
   std::array<Cubby, cubby_count> cubbies{};
@@ -145,6 +172,16 @@ struct CubbyScene {
   /// the robot's frame (make_cubby_scene moved them there); this turns a world
   /// point into it (to_robot_frame).
   BasePose base{};
+  /// The walls and groups again, as aligned boxes in the shelves' frame (every
+  /// wall has the same yaw, -base.yaw): what wall_set() hands the collision
+  /// layer. make_cubby_scene derives them from walls and wall_groups.
+  std::array<AlignedBox, cubby_wall_count> aligned_walls{};
+  std::array<AlignedWallGroup, cubby_wall_group_count> aligned_groups{};
+
+  WallSet wall_set() const {
+    return {walls[0].cos_yaw, walls[0].sin_yaw, aligned_walls.data(), aligned_walls.size(), aligned_groups.data(),
+            wall_group_count};
+  }
 
   /// Index of the cubby called `name`, or -1.
   int find(const char* name) const {
@@ -280,6 +317,16 @@ inline CubbyScene make_cubby_scene(const BasePose& base = {}) {
     group.bounds.sin_yaw = sn;
     group.first = first;
     group.count = group_sizes[g];
+    AlignedWallGroup& aligned = scene.aligned_groups[g];
+    aligned.bounds = AlignedBox{mid, group.bounds.half_extents};
+    aligned.first = first;
+    aligned.count = group_sizes[g];
+    for (std::size_t i = first; i < first + group_sizes[g]; ++i) {
+      const OrientedBox& b = scene.walls[i];
+      scene.aligned_walls[i] = AlignedBox{
+          Vec<3>(c * b.center.x() + sn * b.center.y(), -sn * b.center.x() + c * b.center.y(), b.center.z()),
+          b.half_extents};
+    }
     first += group_sizes[g];
   }
   scene.wall_group_count = cubby_wall_group_count;

@@ -1,0 +1,418 @@
+#pragma once
+// Layer 3 of the cubby fabric (paper, "Behavioral Layers", Layer 3): collision
+// spheres on the arm against the walls of a scene, each with a 1-D barrier on
+// its clearance y = d(c) - r (d the signed distance of its centre c to the
+// nearest wall, r its radius), core's CircleRepulsionTerm on y. Spheres
+// without a barrier only report their clearance.
+//
+// Everything runs in the frame of the walls (WallSet, cubby_scene.hpp), where
+// each wall is an axis-aligned box: the forward pass's frames, velocities and
+// joint axes are turned into it once per cycle, and the scalars the barriers
+// need (y, yd, the Jacobian row of y, its bias) are the same in every frame.
+//
+// The spheres of one frame of the arm form clusters (SphereClusters, built
+// once): a centre C fixed in the frame, and for each sphere rho = |c - C|. A
+// signed distance is 1-Lipschitz, so |d_w(c) - d_w(C)| <= rho for every wall
+// w, and per cycle
+//  - broad phase, once per cluster (find_wall_candidates): only the walls with
+//    d_w(C) within 2 R of the nearest one (R the largest rho) can be nearest to
+//    any of its spheres; a group of walls (a shelf) whose enclosing box is
+//    already farther is skipped whole, its distance being a lower bound for
+//    every wall inside;
+//  - narrow phase, per sphere (nearest_wall): those candidates in the order of
+//    d_w(C) until d_w(C) - rho exceeds the best distance found. The wall found
+//    is the one with the smallest distance and, on a tie, the lowest index:
+//    the wall a visit of every wall finds (CubbyScene::distance);
+//  - barrier, per sphere: the term is evaluated first, from y and
+//    yd = g . xd (g the unit gradient of the distance); one that adds only its
+//    energy (a gated metric that is off, yd >= 0) needs no Jacobian, and none
+//    is formed. For one that is on, the 1x7 Jacobian row of y is read off the
+//    joint axes as Pluecker lines (z_j, m_j = p_j x z_j):
+//      J_j = g . (z_j x (c - p_j)) = z_j . (c x g) + g . m_j,
+//    and its bias g . (Jdot qd)_c from the frame's velocity recursion (the
+//    curvature of the distance itself ignored, as the paper does for the
+//    cubby distance). The barriers are summed in a RootChannelBatch;
+//  - a sphere without a barrier is skipped whole when its lower bound
+//    d_min(C) - rho - r is already above the smallest clearance of its kind.
+// Pruning compares with a margin of 1000 eps metres, far above the rounding of
+// the distances, so it never drops the nearest wall or the smallest
+// clearance: the results are those of visiting every wall for every sphere,
+// up to rounding.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "loom/core/fabric.hpp"
+#include "loom/core/numeric.hpp"
+#include "loom/core/terms/circle_repulsion.hpp"
+#include "loom/robots/panda/cubby_scene.hpp"
+#include "loom/robots/panda/kinematics.hpp"
+
+namespace loom::panda {
+
+/// Distances this far apart (metres) may be equal up to rounding: pruning
+/// only drops what is farther than the best by more than this.
+inline constexpr Scalar collision_pruning_margin_m = Scalar(1000) * scalar_epsilon;
+
+/// Spheres grouped by the frame that carries them, and within a frame split
+/// into compact groups (Model data, built once by make_sphere_clusters).
+template <std::size_t K>
+struct SphereClusters {
+  struct Cluster {
+    Frame frame = Frame::link0;
+    Vec<3> center_offset = Vec<3>::Zero();  ///< C in the frame's coordinates [m]
+    Scalar radius = Scalar(0);              ///< R: the largest rho of its spheres [m]
+    std::size_t first = 0, count = 0;       ///< its spheres: members[first .. first + count)
+  };
+  static constexpr std::size_t capacity = 4 * frame_count;
+  std::array<Cluster, capacity> clusters{};
+  std::size_t cluster_count = 0;
+  std::array<std::size_t, K> members{};  ///< sphere indices, cluster by cluster
+  std::array<Scalar, K> rho{};           ///< |offset - C| of members[i] [m]
+};
+
+/// The clusters: the spheres of each frame, halved along the longest side of
+/// their offsets' bounding box until a cluster's radius is at most
+/// `max_radius` (or it has one sphere, or there is no room for more clusters),
+/// each centred on the middle of its bounding box. A smaller radius prunes
+/// more walls per sphere, a cluster more costs a broad phase more.
+template <std::size_t K>
+SphereClusters<K> make_sphere_clusters(const std::array<PointOnFrame<Scalar>, K>& centers,
+                                       Scalar max_radius = Scalar(0.09)) {
+  using Clusters = SphereClusters<K>;
+  Clusters out;
+  // Frames from the hand down: the hand is what reaches into clutter, so its
+  // clearance is usually the smallest, and found first it prunes the rest.
+  std::size_t n = 0;
+  for (int f = frame_count - 1; f >= 0; --f)
+    for (std::size_t k = 0; k < K; ++k)
+      if (frame_index(centers[k].frame) == f) out.members[n++] = k;
+  // Work list of ranges of out.members; finished ones become clusters.
+  auto bounds = [&](std::size_t first, std::size_t count, Vec<3>& lo, Vec<3>& hi) {
+    lo = Vec<3>::Constant(Scalar(1e30));
+    hi = Vec<3>::Constant(Scalar(-1e30));
+    for (std::size_t i = first; i < first + count; ++i) {
+      lo = lo.cwiseMin(centers[out.members[i]].offset_m);
+      hi = hi.cwiseMax(centers[out.members[i]].offset_m);
+    }
+  };
+  auto finish = [&](std::size_t first, std::size_t count) {
+    Vec<3> lo, hi;
+    bounds(first, count, lo, hi);
+    auto& c = out.clusters[out.cluster_count++];
+    c.frame = centers[out.members[first]].frame;
+    c.center_offset = (lo + hi) / Scalar(2);
+    c.first = first;
+    c.count = count;
+    c.radius = Scalar(0);
+    for (std::size_t i = first; i < first + count; ++i) {
+      out.rho[i] = (centers[out.members[i]].offset_m - c.center_offset).norm();
+      c.radius = std::max(c.radius, out.rho[i]);
+    }
+  };
+  // Split [first, first + count) (one frame) until its pieces are small enough.
+  auto split = [&](auto& self, std::size_t first, std::size_t count, std::size_t room) -> void {
+    Vec<3> lo, hi;
+    bounds(first, count, lo, hi);
+    const Scalar radius = ((hi - lo) / Scalar(2)).norm();  // bounds the radius about the box centre
+    if (count == 1 || room < 2 || radius <= max_radius) {
+      finish(first, count);
+      return;
+    }
+    int axis = 0;
+    for (int a = 1; a < 3; ++a)
+      if (hi(a) - lo(a) > hi(axis) - lo(axis)) axis = a;
+    const Scalar middle = (lo(axis) + hi(axis)) / Scalar(2);
+    // Stable partition: offsets below the middle first, index order kept within each half.
+    std::array<std::size_t, K> low{}, high{};
+    std::size_t nl = 0, nh = 0;
+    for (std::size_t i = first; i < first + count; ++i)
+      (centers[out.members[i]].offset_m(axis) < middle ? low[nl++] : high[nh++]) = out.members[i];
+    for (std::size_t i = 0; i < nl; ++i) out.members[first + i] = low[i];
+    for (std::size_t i = 0; i < nh; ++i) out.members[first + nl + i] = high[i];
+    self(self, first, nl, room / 2);
+    self(self, first + nl, nh, room - room / 2);
+  };
+  std::size_t first = 0;
+  const std::size_t room_per_frame = Clusters::capacity / frame_count;
+  while (first < n) {
+    std::size_t count = 1;
+    while (first + count < n &&
+           centers[out.members[first + count]].frame == centers[out.members[first]].frame)
+      ++count;
+    split(split, first, count, room_per_frame);
+    first += count;
+  }
+  return out;
+}
+
+/// The walls that can be nearest to some point within `radius` of a centre,
+/// with their signed distances to that centre, nearest first (the broad phase).
+struct WallCandidates {
+  static constexpr std::size_t capacity = 64;
+  std::uint16_t wall[capacity];  ///< the first `count` are set by find_wall_candidates
+  Scalar distance[capacity];
+  std::size_t count = 0;
+  Scalar nearest = Scalar(1e30);  ///< the smallest signed distance of a wall to the centre [m]
+};
+
+namespace detail {
+/// The signed distance from p to an aligned box (negative inside) in `d`,
+/// unless p is outside it and at least `than` away (then false, and no square
+/// root is taken; than <= 0 never prunes): detail::nearer_than for a box
+/// without yaw.
+inline bool aligned_nearer_than(const AlignedBox& box, const Vec<3>& p, Scalar than, Scalar& d) {
+  // How far the point lies beyond each pair of faces (negative: between them).
+  const Scalar ex = std::fabs(p.x() - box.center.x()) - box.half_extents.x();
+  const Scalar ey = std::fabs(p.y() - box.center.y()) - box.half_extents.y();
+  const Scalar ez = std::fabs(p.z() - box.center.z()) - box.half_extents.z();
+  const Scalar ox = larger(ex, Scalar(0)), oy = larger(ey, Scalar(0)), oz = larger(ez, Scalar(0));
+  const Scalar outside2 = ox * ox + oy * oy + oz * oz;
+  if (outside2 > Scalar(0)) {
+    if (than > Scalar(0) && outside2 >= than * than) return false;
+    d = std::sqrt(outside2);
+  } else {
+    d = larger(ex, larger(ey, ez));  // inside: minus the depth below the nearest face
+  }
+  return true;
+}
+
+inline Scalar aligned_signed_distance(const AlignedBox& box, const Vec<3>& p) {
+  Scalar d;
+  aligned_nearer_than(box, p, Scalar(0), d);
+  return d;
+}
+}  // namespace detail
+
+/// Signed distance from p to an aligned box and its unit gradient, as
+/// distance_to_box computes them (cubby_scene.hpp) for a box without yaw.
+inline void aligned_box_distance(const AlignedBox& box, const Vec<3>& p_in, Scalar& distance,
+                                 Vec<3>& gradient) {
+  const Vec<3> p = p_in - box.center;
+  const Vec<3>& h = box.half_extents;
+  Vec<3> outside;  // p minus p clamped to the box
+  for (int i = 0; i < 3; ++i) outside(i) = p(i) - smaller(larger(p(i), -h(i)), h(i));
+  const Scalar out_norm = outside.norm();
+  if (out_norm > Scalar(0)) {
+    distance = out_norm;
+    gradient = outside / out_norm;
+  } else {
+    // Inside: the nearest face decides; the distance is minus the depth.
+    const Vec<3> depth = h - p.cwiseAbs();
+    int axis = 0;
+    if (depth.y() < depth(axis)) axis = 1;
+    if (depth.z() < depth(axis)) axis = 2;
+    distance = -depth(axis);
+    gradient.setZero();
+    gradient(axis) = p(axis) >= Scalar(0) ? Scalar(1) : Scalar(-1);
+  }
+}
+
+/// Broad phase for the points within `radius` of `center` (see the header
+/// comment; both in the walls' frame). `walls.count` must be at most
+/// WallCandidates::capacity and `walls.group_count` at most 16.
+inline void find_wall_candidates(const WallSet& walls, const Vec<3>& center, Scalar radius,
+                                 WallCandidates& out) {
+  out.count = 0;
+  out.nearest = Scalar(1e30);
+  const Scalar reach = Scalar(2) * radius + collision_pruning_margin_m;
+  auto visit = [&](std::size_t first, std::size_t count) {
+    for (std::size_t i = first; i < first + count; ++i) {
+      const Scalar d = detail::aligned_signed_distance(walls.walls[i], center);
+      out.nearest = smaller(out.nearest, d);
+      if (d > out.nearest + reach) continue;
+      out.wall[out.count] = static_cast<std::uint16_t>(i);
+      out.distance[out.count++] = d;
+    }
+  };
+  if (walls.group_count == 0) {
+    visit(0, walls.count);
+  } else {
+    // Groups nearest first: one whose box is farther than nearest + reach holds no candidate.
+    Scalar group_distance[16];
+    std::uint8_t order[16];
+    const std::size_t groups = walls.group_count < 16 ? walls.group_count : 16;
+    for (std::size_t g = 0; g < groups; ++g) {
+      const AlignedWallGroup& group = walls.groups[g];
+      group_distance[g] =
+          group.count > 1 ? detail::aligned_signed_distance(group.bounds, center) : Scalar(-1e30);
+      std::size_t at = g;
+      for (; at > 0 && group_distance[order[at - 1]] > group_distance[g]; --at) order[at] = order[at - 1];
+      order[at] = static_cast<std::uint8_t>(g);
+    }
+    for (std::size_t n = 0; n < groups; ++n) {
+      const AlignedWallGroup& group = walls.groups[order[n]];
+      if (group_distance[order[n]] > out.nearest + reach) break;
+      visit(group.first, group.count);
+    }
+  }
+  // Keep those still within reach of the final nearest, nearest first.
+  std::size_t kept = 0;
+  for (std::size_t n = 0; n < out.count; ++n) {
+    if (out.distance[n] > out.nearest + reach) continue;
+    const std::uint16_t w = out.wall[n];
+    const Scalar d = out.distance[n];
+    std::size_t at = kept++;
+    for (; at > 0 && out.distance[at - 1] > d; --at) {
+      out.wall[at] = out.wall[at - 1];
+      out.distance[at] = out.distance[at - 1];
+    }
+    out.wall[at] = w;
+    out.distance[at] = d;
+  }
+  out.count = kept;
+}
+
+/// Narrow phase: the index of the wall nearest to x, a point within rho of
+/// the candidates' centre (smallest signed distance, lowest index on a tie).
+inline std::size_t nearest_wall(const WallSet& walls, const WallCandidates& candidates, const Vec<3>& x,
+                                Scalar rho) {
+  std::size_t best = candidates.wall[0];
+  Scalar best_d = Scalar(1e30);
+  for (std::size_t n = 0; n < candidates.count; ++n) {
+    if (candidates.distance[n] - rho > best_d + collision_pruning_margin_m) break;
+    const std::size_t w = candidates.wall[n];
+    Scalar d;
+    if (!detail::aligned_nearer_than(walls.walls[w], x, best_d + collision_pruning_margin_m, d)) continue;
+    if (d < best_d || (d == best_d && w < best)) {
+      best_d = d;
+      best = w;
+    }
+  }
+  return best;
+}
+
+/// The joint axes of a forward pass as Pluecker lines in the walls' frame:
+/// direction z_j and moment m_j = p_j x z_j (joint j = 1..7 at index j - 1),
+/// for Jacobian rows g' J_c = [z_j . (c x g) + g . m_j]_j of scalar functions
+/// of a point c.
+struct JointLines {
+  std::array<Vec<3>, dof> direction{};
+  std::array<Vec<3>, dof> moment{};
+};
+
+/// The frame's rotation about z into the walls' frame: v -> (cos v_x + sin v_y, -sin v_x + cos v_y, v_z).
+struct YawRotation {
+  Scalar c = 1, s = 0;
+  Vec<3> operator()(const Vec<3>& v) const {
+    return Vec<3>(c * v.x() + s * v.y(), -s * v.x() + c * v.y(), v.z());
+  }
+  /// The inverse (walls' frame back to the robot's).
+  Vec<3> back(const Vec<3>& v) const { return Vec<3>(c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z()); }
+};
+
+/// What a collision pass found.
+struct CollisionReport {
+  Scalar min_cover_clearance_m = Scalar(1e30);   ///< smallest clearance of a covering sphere
+  int closest_cover = -1;                        ///< its sphere index (lowest on a tie)
+  Scalar min_fitted_clearance_m = Scalar(1e30);  ///< smallest clearance of a fitted sphere
+  std::uint32_t failures = 0;                    ///< barriers that could not contribute
+};
+
+/// Barrier settings shared by every sphere: y = max(clearance - margin, floor).
+struct BarrierClamp {
+  Scalar margin_m = Scalar(0);
+  Scalar floor_m = Scalar(0.002);
+};
+
+/// A frame of the forward pass turned into the walls' frame: rotation,
+/// origin, its velocity and angular velocity, and their bias accelerations.
+struct FrameMotion {
+  int frame = -1;
+  Mat3<Scalar> R = Mat3<Scalar>::Identity();
+  Vec<3> p = Vec<3>::Zero(), v = Vec<3>::Zero(), w = Vec<3>::Zero(), a = Vec<3>::Zero(), al = Vec<3>::Zero();
+  void set(const PandaKinematicsData<Scalar>& d, int f, const YawRotation& to_walls) {
+    frame = f;
+    for (int i = 0; i < 3; ++i) R.col(i) = to_walls(d.rotation[f].col(i));
+    p = to_walls(d.position_m[f]);
+    v = to_walls(d.linear_velocity_m_s[f]);
+    w = to_walls(d.angular_velocity_rad_s[f]);
+    a = to_walls(d.linear_bias_m_s2[f]);
+    al = to_walls(d.angular_bias_rad_s2[f]);
+  }
+};
+
+/// One collision pass (see the header comment). Sphere k is at centers[k]
+/// with radius radii[k], a covering sphere when cover[k] (it reports to the
+/// covering clearance, else to the fitted one), with the barrier
+/// barrier_of(k) (a const CircleRepulsionTerm*, nullptr for none). The
+/// barriers are summed into `batch`; `data` is a pass with velocities.
+template <std::size_t K, typename BarrierOf>
+CollisionReport add_collision_barriers(const PandaKinematicsData<Scalar>& data, const WallSet& walls,
+                                       const std::array<PointOnFrame<Scalar>, K>& centers,
+                                       const std::array<Scalar, K>& radii, const std::array<bool, K>& cover,
+                                       const SphereClusters<K>& clusters, BarrierOf&& barrier_of,
+                                       const BarrierClamp& clamp, RootChannelBatch<dof>& batch) {
+  CollisionReport report;
+  const YawRotation to_walls{walls.cos_yaw, walls.sin_yaw};
+  JointLines lines;
+  for (int j = 1; j <= dof; ++j) {
+    lines.direction[j - 1] = to_walls(data.rotation[j].col(2));
+    lines.moment[j - 1] = to_walls(data.position_m[j]).cross(lines.direction[j - 1]);
+  }
+  WallCandidates candidates;
+  FrameMotion m;  // the clusters of one frame are consecutive: turned once per frame
+  for (std::size_t c = 0; c < clusters.cluster_count; ++c) {
+    const auto& cluster = clusters.clusters[c];
+    if (m.frame != frame_index(cluster.frame)) m.set(data, frame_index(cluster.frame), to_walls);
+    const Mat3<Scalar>& R = m.R;
+    const Vec<3>&p = m.p, &v = m.v, &w = m.w, &a = m.a, &al = m.al;
+    find_wall_candidates(walls, Vec<3>(p + R * cluster.center_offset), cluster.radius, candidates);
+    const int moving = moving_joint_count(cluster.frame);
+    for (std::size_t i = cluster.first; i < cluster.first + cluster.count; ++i) {
+      const std::size_t k = clusters.members[i];
+      const CircleRepulsionTerm* term = barrier_of(k);
+      Scalar& best = cover[k] ? report.min_cover_clearance_m : report.min_fitted_clearance_m;
+      // A sphere without a barrier that cannot reach the smallest clearance so far adds nothing.
+      if (term == nullptr &&
+          candidates.nearest - clusters.rho[i] - radii[k] > best + collision_pruning_margin_m)
+        continue;
+      const Vec<3> s = R * centers[k].offset_m;  // centre relative to the frame origin
+      const Vec<3> x = p + s;
+      Scalar distance;
+      Vec<3> g;
+      aligned_box_distance(walls.walls[nearest_wall(walls, candidates, x, clusters.rho[i])], x, distance, g);
+      const Scalar clearance = distance - radii[k];
+      if (!cover[k]) {
+        best = smaller(best, clearance);
+      } else if (clearance < best || (clearance == best && int(k) < report.closest_cover)) {
+        best = clearance;
+        report.closest_cover = int(k);
+      }
+      if (term == nullptr) continue;
+
+      const Vec<3> w_x_s = w.cross(s);
+      const Vec<1> y(larger(clearance - clamp.margin_m, clamp.floor_m));
+      const Vec<1> yd(g.dot(v + w_x_s));
+      const TermEval<1> e = term->evaluate(y, yd);
+      if (!is_usable(e.status)) {
+        batch.status = worst(batch.status, e.status);
+        ++report.failures;
+        continue;
+      }
+      if (adds_only_energy<CircleRepulsionTerm>(e)) {
+        batch.fabric_energy += e.L;
+        continue;
+      }
+      TaskState<1, dof> state;
+      state.x = y;
+      state.xd = yd;
+      const Vec<3> x_cross_g = x.cross(g);
+      for (int j = 0; j < moving; ++j)
+        state.J(0, j) = lines.direction[j].dot(x_cross_g) + g.dot(lines.moment[j]);
+      for (int j = moving; j < dof; ++j) state.J(0, j) = Scalar(0);
+      state.Jdot_qd(0) = g.dot(a + al.cross(s) + w.cross(w_x_s));
+      if (!std::isfinite(state.Jdot_qd(0))) {
+        batch.status = worst(batch.status, Status::non_finite_input);
+        ++report.failures;
+        continue;
+      }
+      pull_back(batch, state, *term, e);
+    }
+  }
+  return report;
+}
+
+}  // namespace loom::panda
