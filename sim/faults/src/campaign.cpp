@@ -12,6 +12,7 @@
 #include "loom/platform/canopen/nmt.hpp"
 #include "loom/platform/canopen/sdo.hpp"
 #include "loom/platform/cia402/cyclic.hpp"
+#include "loom/platform/supervisor/trajectory_meter.hpp"
 
 namespace loom::faults {
 namespace {
@@ -76,6 +77,11 @@ std::string outcome_text(const ControllerReport& r) {
       s += " (joint " + num(static_cast<std::uint64_t>(r.supervisor_joint + 1)) + ")";
   } else if (r.outcome == Outcome::startup_failed) {
     s += std::string(": ") + controller::to_string(r.startup.error);
+    if (r.startup.error == controller::StartupError::supervisor_refused) {
+      s += std::string(" (") + supervisor::to_string(r.startup.supervisor_reason);
+      if (r.startup.joint >= 0) s += ", joint " + num(static_cast<std::uint64_t>(r.startup.joint + 1));
+      s += ")";
+    }
   }
   s += ", " + num(r.targets_reached) + "/" + num(r.target_count) + " reached";
   return s;
@@ -359,7 +365,7 @@ CaseResult bus_lost(const panda::CubbyFabricModel& m) {
   const BusTotals t = totals(h->controller().report());
   r.visible = t.feedback_missing > 0;
   r.visible_as = num(t.feedback_missing) + " missing feedback PDOs";
-  const busplan::PandaBusConfig& bc = h->config().buses;
+  const controller::PandaBusConfig& bc = h->config().buses;
   const bool joint_on_bus2 = r.joint >= 0 && bc.joints[static_cast<std::size_t>(r.joint)].bus == 1;
   r.expected_met = safe_stop(r) && r.reason == Reason::feedback_stale && joint_on_bus2 && drives_holding(*h);
   return r;
@@ -812,7 +818,7 @@ enum HostileKind { unexpected_ids, wrong_lengths, rtr, fd_where_classic, unsolic
 void send_hostile(FaultHarness& h, FaultHarness::HookPoint where, std::uint64_t cycle, void* user) {
   auto* s = static_cast<Hostile*>(user);
   if (where != FaultHarness::HookPoint::cycle_start || !s->armed) return;
-  const busplan::PandaBusConfig& bc = h.config().buses;
+  const controller::PandaBusConfig& bc = h.config().buses;
   const auto j = static_cast<std::size_t>(cycle % controller::joint_count);
   const busplan::JointBusConfig& jc = bc.joints[j];
   const std::uint8_t node = jc.drive.node_id;
@@ -921,10 +927,10 @@ CaseResult hostile_impersonation(const panda::CubbyFabricModel& m) {
 }
 
 /// The classic plan the FD-on-classic case runs: the default Panda plan does not fit one or
-/// two classic buses at 1 kHz (joint_config.hpp), four do (two joints each, the last one).
+/// two classic buses at 1 kHz (panda_bus_plan.hpp), four do (two joints each, the last one).
 HarnessConfig classic_harness_config(const panda::CubbyFabricModel& m) {
   HarnessConfig c = default_harness_config(m);
-  c.buses = busplan::make_panda_config(4, false);
+  c.buses = controller::make_panda_config(4, false);
   c.arm.buses = c.buses;
   c.fd_capable_buses = true;
   return c;
@@ -935,7 +941,7 @@ HarnessConfig classic_harness_config(const panda::CubbyFabricModel& m) {
 void send_fd_on_classic(FaultHarness& h, FaultHarness::HookPoint where, std::uint64_t cycle, void* user) {
   auto* s = static_cast<Hostile*>(user);
   if (where != FaultHarness::HookPoint::cycle_start || !s->armed) return;
-  const busplan::PandaBusConfig& bc = h.config().buses;
+  const controller::PandaBusConfig& bc = h.config().buses;
   const busplan::JointBusConfig& jc = bc.joints[static_cast<std::size_t>(cycle % controller::joint_count)];
   const std::uint8_t node = jc.drive.node_id;
   can::Frame f;
@@ -1050,8 +1056,10 @@ CaseResult command_goal_every_cycle(const panda::CubbyFabricModel& m) {
   }
   sup.request_enable();
   Invariants inv;
-  std::array<Scalar, 7> pq{}, pv{}, pa{};
-  for (int j = 0; j < 7; ++j) pq[j] = q0(j);
+  supervisor::TrajectoryMeter<controller::joint_count> meter(lim, Scalar(1e-3));
+  std::array<Scalar, controller::joint_count> at_rest{};
+  for (int j = 0; j < controller::joint_count; ++j) at_rest[j] = q0(j);
+  meter.rest_at(at_rest);
   std::uint64_t rejected = 0;
   const int steps = 5000;
   for (int k = 0; k < steps; ++k) {
@@ -1071,28 +1079,19 @@ CaseResult command_goal_every_cycle(const panda::CubbyFabricModel& m) {
     }
     const auto& out = sup.check_command(cmd);
     if (sup.state() != supervisor::State::running) ++rejected;
-    for (int j = 0; j < 7; ++j) {
-      const Scalar q = out.position[j];
-      if (!std::isfinite(q)) {
-        ++inv.non_finite;
-        continue;
-      }
-      inv.command_position_margin_rad = std::fmin(
-          inv.command_position_margin_rad, std::fmin(q - lim.position_min[j], lim.position_max[j] - q));
-      const Scalar v = (q - pq[j]) / Scalar(1e-3), a = (v - pv[j]) / Scalar(1e-3),
-                   jk = (a - pa[j]) / Scalar(1e-3);
-      inv.command_velocity_ratio = std::fmax(inv.command_velocity_ratio, std::fabs(v) / lim.velocity_max[j]);
-      inv.command_acceleration_ratio =
-          std::fmax(inv.command_acceleration_ratio, std::fabs(a) / lim.acceleration_max[j]);
-      inv.command_jerk_ratio = std::fmax(inv.command_jerk_ratio, std::fabs(jk) / lim.jerk_max[j]);
-      pq[j] = q;
-      pv[j] = v;
-      pa[j] = a;
-      in.position[j] = q;  // ideal tracking
-    }
-    inv.contact_depth_m = std::fmax(inv.contact_depth_m, -std::fmin(gen.fabric().min_clearance_m, Scalar(0)));
+    (void)meter.sample(out.position, t);
+    for (int j = 0; j < 7; ++j)
+      if (std::isfinite(out.position[j])) in.position[j] = out.position[j];  // ideal tracking
+    // (Only a negative clearance is a depth: fmax(0, -0) may keep either zero.)
+    if (const Scalar c = gen.fabric().min_clearance_m; c < 0) inv.contact_depth_m = std::fmax(inv.contact_depth_m, -c);
     ++inv.judged_cycles;
   }
+  const supervisor::TrajectoryExtremes& x = meter.extremes();
+  inv.command_position_margin_rad = x.position_margin_rad;
+  inv.command_velocity_ratio = x.velocity_ratio;
+  inv.command_acceleration_ratio = x.acceleration_ratio;
+  inv.command_jerk_ratio = x.jerk_ratio;
+  inv.non_finite = x.non_finite;
   inv.sim_position_margin_rad = inv.command_position_margin_rad;  // ideal tracking: the arm is the command
   inv.sim_velocity_ratio = inv.command_velocity_ratio;
   r.invariants = inv;
@@ -1430,14 +1429,14 @@ std::string describe(const CaseResult& r) {
        fmt(" | margin cmd %.3f", i.command_position_margin_rad) +
        fmt(" sim %.3f rad", i.sim_position_margin_rad) + fmt(" | contact %.4f m", i.contact_depth_m) +
        " | NaN " + num(i.non_finite);
+  if (!i.hold()) s += " | VIOLATED: " + describe(i.violated());
   if (!r.expected_met) s += " | EXPECTED: " + r.expected;
   if (!r.visible) s += " | NOT VISIBLE";
   if (!r.note.empty()) s += " | " + r.note;
   return s;
 }
 
-namespace {
-std::string worst_text(const Invariants& i, bool judged) {
+std::string worst_invariant_text(const Invariants& i, bool judged) {
   if (!judged) return "-";
   struct Item {
     const char* name;
@@ -1455,9 +1454,9 @@ std::string worst_text(const Invariants& i, bool judged) {
            std::fmin(i.command_position_margin_rad, i.sim_position_margin_rad));
   if (i.contacts > 0) s += fmt("; CONTACT %.4f m", i.contact_depth_m);
   if (i.non_finite > 0) s += "; NaN in " + num(i.non_finite) + " cycles";
+  if (!i.hold()) s += "; VIOLATED: " + describe(i.violated());
   return s;
 }
-}  // namespace
 
 std::string format_table(const std::vector<CaseResult>& results) {
   std::string t =
@@ -1467,7 +1466,7 @@ std::string format_table(const std::vector<CaseResult>& results) {
     std::string outcome = r.outcome;
     if (!r.note.empty()) outcome += " (" + r.note + ")";
     t += "| " + r.fault + " | " + r.injected + " | " + r.expected + " | " + outcome +
-         "; seen as: " + r.visible_as + " | " + worst_text(r.invariants, judged) + " | " +
+         "; seen as: " + r.visible_as + " | " + worst_invariant_text(r.invariants, judged) + " | " +
          (r.pass() ? "pass" : "**FAIL**") + " |\n";
   }
   return t;
@@ -1528,7 +1527,7 @@ std::string format_soak(const SoakResult& s) {
        num(s.error_frames_seen) + " error frames, " + num(s.duplicates_seen) + " duplicates, " +
        num(s.nmt_retries) + " NMT reset retries, " + num(s.sdo_retries) + " SDO retries, " +
        num(s.sdo_stale_responses) + " late SDO answers, " + num(s.sdo_reconfigurations) +
-       " re-configurations after a reboot; " + worst_text(s.invariants, true) + "; " +
+       " re-configurations after a reboot; " + worst_invariant_text(s.invariants, true) + "; " +
        (s.pass() ? "pass" : "FAIL");
   return t;
 }

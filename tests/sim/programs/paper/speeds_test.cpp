@@ -1,0 +1,160 @@
+// Path consistency across execution speeds (sim/programs/paper cubbies.hpp,
+// run_speeds; paper, "Experiment Results", Table config_path_diff): the
+// paper's average arc-length integral measures paths and not their timing,
+// and the experiment's table has the form and the bounds we measured.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include "loom/sim/paper/cubbies.hpp"
+
+using loom::Scalar;
+using loom::Vec;
+namespace paper = loom::paper;
+namespace panda = loom::panda;
+
+namespace {
+
+/// A point of a unit circle in the (q1, q2) plane, q3 rising with it (a helix).
+Vec<panda::dof> helix(double u) {
+  Vec<panda::dof> q = Vec<panda::dof>::Zero();
+  q(0) = Scalar(std::cos(2 * std::numbers::pi * u));
+  q(1) = Scalar(std::sin(2 * std::numbers::pi * u));
+  q(2) = Scalar(0.5 * u);
+  return q;
+}
+
+}  // namespace
+
+TEST_CASE("the arc-length integral compares paths, not how fast they are traversed") {
+  // The same helix at constant speed (1001 samples) and at a speed growing
+  // from zero (u = s^2, 337 samples): as paths they coincide.
+  std::vector<Vec<panda::dof>> a, b;
+  for (int i = 0; i <= 1000; ++i) a.push_back(helix(i / 1000.0));
+  for (int i = 0; i <= 336; ++i) b.push_back(helix((i / 336.0) * (i / 336.0)));
+  // Left of the nearest polyline point only the chords' sagitta, r (1 - cos(pi/n))
+  // for the coarsest steps n ~ 170 at the end of b: 1.7e-4 rad. The distance to b's vertices
+  // alone would be about a quarter of a step on average (~5e-3 rad).
+  CHECK(paper::arc_length_integral(a, b) < 2e-4);
+  CHECK(paper::arc_length_integral(b, a) < 2e-4);
+  CHECK(paper::arc_length_integral(a, a) == 0.0);
+  // Not symmetric: the first half of a lies on a, but a's second half is far from it.
+  const std::vector<Vec<panda::dof>> half(a.begin(), a.begin() + 501);
+  CHECK(paper::arc_length_integral(half, a) == 0.0);
+  CHECK(paper::arc_length_integral(a, half) > 0.3);
+  // Weighted by arc length, not by samples: a path that lingers (repeated
+  // samples) at a point far from the other counts that point once per metre.
+  std::vector<Vec<3>> line, stalled, offset;
+  for (int i = 0; i <= 100; ++i) {
+    line.push_back(Vec<3>(Scalar(i * 0.01), 0, 0));
+    offset.push_back(Vec<3>(Scalar(i * 0.01), Scalar(0.02), 0));
+  }
+  stalled = offset;
+  stalled.insert(stalled.begin() + 50, 200, offset[50]);
+  CHECK(paper::arc_length_integral(offset, line) == doctest::Approx(0.02).epsilon(1e-9));
+  CHECK(paper::arc_length_integral(stalled, line) == doctest::Approx(0.02).epsilon(1e-9));
+}
+
+namespace {
+/// The paper's task on the ideal plant, run once for the test cases below (about 45 s of CPU).
+const paper::SpeedsResult& paper_task() {
+  static const paper::SpeedsResult result =
+      paper::run_speeds(panda::make_cubby_fabric_model(), paper::SpeedsOptions{});
+  return result;
+}
+}  // namespace
+
+TEST_CASE(
+    "the paper's path-consistency task at 0.5-2 m/s: every speed reached, the table symmetric with a zero "
+    "diagonal and within the bounds we measured") {
+  const paper::SpeedsOptions options;  // the paper's five speeds, a tour through 7 cubbies, ideal plant
+  REQUIRE(options.speeds_m_s.size() == 5);
+  REQUIRE(options.tour.size() == 7);
+  const paper::SpeedsResult& r = paper_task();
+  REQUIRE(r.runs.size() == 5);
+  REQUIRE(r.table.size() == 5);
+  int reached = 0;
+  for (const paper::SpeedRun& run : r.runs) {
+    INFO("speed " << run.speed_m_s << " m/s: " << run.note);
+    // Measured: 7, 7, 7, 6 and 6 of 7 (one leg each at 1.5 and 2 m/s not reached within 10 s;
+    // before the extraction's joint-speed factor and the lighter barrier metric, 7, 7, 7, 7, 5).
+    const bool fastest = run.speed_m_s > 1.9;
+    CHECK(run.reached >= (fastest ? 5 : 6));
+    if (run.speed_m_s < 1.1) CHECK(run.reached == 7);
+    reached += run.reached;
+    // Speed control reaches the commanded speed (measured peaks 0.55, 0.76, 0.98, 1.40, 1.70 m/s),
+    // so the five runs are five speeds; at 2 m/s it falls 15 % short.
+    CHECK(run.peak_ee_speed_m_s > (fastest ? 0.75 : 0.85) * run.speed_m_s);
+    CHECK(run.peak_ee_speed_m_s < 1.15 * run.speed_m_s);
+  }
+  CHECK(reached >= 33);  // of 35; measured 34
+  for (std::size_t i = 0; i < 5; ++i) {
+    REQUIRE(r.table[i].size() == 5);
+    CHECK(r.table[i][i] == 0.0);
+    for (std::size_t j = 0; j < 5; ++j) {
+      INFO(options.speeds_m_s[i] << " vs " << options.speeds_m_s[j] << " m/s: " << r.table[i][j] << " rad, "
+                                 << r.ee_table[i][j] << " m");
+      CHECK(std::isfinite(r.table[i][j]));
+      CHECK(r.table[i][j] == r.table[j][i]);
+      CHECK(r.table[i][j] >= 0.0);
+      // Measured 0.93-1.56 rad (the paper: 0.027-0.119): the joint paths differ in the null space
+      // (README, "Path consistency"). Bound: what we measured, with room for the last digits.
+      CHECK(r.table[i][j] < 1.8);
+      // The end-effector paths agree far better: measured 0.031-0.061 m.
+      CHECK(r.ee_table[i][j] < 0.07);
+      if (i != j) CHECK(r.directed[i][j] > 0.0);
+    }
+  }
+}
+
+// The paper's claims about this table ("Experiment Results"), as properties. The fabric does not
+// meet them yet (docs/tuning.md, "Path consistency and joint speed"), so the case is expected to
+// fail: doctest reports it as a failure the day it passes, and the decorator must then go.
+TEST_CASE("the paper's claims on its path-consistency task hold" * doctest::should_fail()) {
+  const paper::SpeedsOptions options;
+  const paper::SpeedsResult& r = paper_task();
+  REQUIRE(r.table.size() == 5);
+  for (std::size_t i = 0; i < 5; ++i) {
+    const paper::SpeedRun& run = r.runs[i];
+    INFO("speed " << run.speed_m_s << " m/s: " << run.note);
+    CHECK(run.reached == run.targets);  // every target at every speed
+    // A path the Panda can follow: up to 1 m/s the fabric's own joint speeds within the limits.
+    if (run.speed_m_s <= 1.0) CHECK(run.max_peak_joint_speed_ratio() <= 1.0);
+    std::size_t farthest = 0;
+    for (std::size_t j = 0; j < 5; ++j) {
+      INFO(options.speeds_m_s[i] << " vs " << options.speeds_m_s[j] << " m/s: " << r.table[i][j] << " rad");
+      // Every cell within twice the paper's.
+      if (i != j) CHECK(r.table[i][j] <= 2 * paper::paper_path_table[i][j]);
+      if (std::fabs(options.speeds_m_s[j] - options.speeds_m_s[i]) >
+          std::fabs(options.speeds_m_s[farthest] - options.speeds_m_s[i]))
+        farthest = j;
+    }
+    // The difference grows with the speed difference: in each row the farthest speed differs most.
+    for (std::size_t j = 0; j < 5; ++j) CHECK(r.table[i][farthest] >= r.table[i][j]);
+  }
+  // The fastest speeds nearly coincide.
+  CHECK(r.table[3][4] <= 0.05);
+}
+
+TEST_CASE("--set changes the named fabric parameter and refuses unknown names") {
+  panda::CubbyFabricParams p;
+  REQUIRE(p.boost_gain_scale != Scalar(0.25));
+  CHECK(paper::set_fabric_param(p, "boost_gain_scale", 0.25));
+  CHECK(p.boost_gain_scale == Scalar(0.25));
+  CHECK(paper::set_fabric_param(p, "default_config.lambda_dc", 0.5));
+  CHECK(p.default_config.lambda_dc == Scalar(0.5));
+  CHECK(paper::set_fabric_param(p, "extraction.alpha_2", 3));
+  CHECK(p.extraction.alpha_2 == Scalar(3));
+  CHECK(paper::set_fabric_param(p, "waypoint.k", 7));
+  CHECK(p.waypoint.k == Scalar(7));
+  CHECK(paper::set_fabric_param(p, "extraction_joint_length_m", 0));
+  CHECK(p.extraction_joint_length_m == Scalar(0));
+  CHECK(paper::set_fabric_param(p, "collision.k_b", 0.02));
+  CHECK(p.collision.k_b == Scalar(0.02));
+  CHECK(paper::set_fabric_param(p, "collision.alpha_b", 4e-9));
+  CHECK(p.collision.alpha_b == Scalar(4e-9));
+  CHECK_FALSE(paper::set_fabric_param(p, "no_such_parameter", 1));
+  CHECK_FALSE(paper::set_fabric_param(p, "", 1));
+}
