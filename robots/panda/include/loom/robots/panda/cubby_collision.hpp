@@ -188,26 +188,9 @@ inline Scalar aligned_signed_distance(const AlignedBox& box, const Vec<3>& p) {
 
 /// Signed distance from p to an aligned box and its unit gradient, as
 /// distance_to_box computes them (cubby_scene.hpp) for a box without yaw.
-inline void aligned_box_distance(const AlignedBox& box, const Vec<3>& p_in, Scalar& distance,
-                                 Vec<3>& gradient) {
-  const Vec<3> p = p_in - box.center;
-  const Vec<3>& h = box.half_extents;
-  Vec<3> outside;  // p minus p clamped to the box
-  for (int i = 0; i < 3; ++i) outside(i) = p(i) - smaller(larger(p(i), -h(i)), h(i));
-  const Scalar out_norm = outside.norm();
-  if (out_norm > Scalar(0)) {
-    distance = out_norm;
-    gradient = outside / out_norm;
-  } else {
-    // Inside: the nearest face decides; the distance is minus the depth.
-    const Vec<3> depth = h - p.cwiseAbs();
-    int axis = 0;
-    if (depth.y() < depth(axis)) axis = 1;
-    if (depth.z() < depth(axis)) axis = 2;
-    distance = -depth(axis);
-    gradient.setZero();
-    gradient(axis) = p(axis) >= Scalar(0) ? Scalar(1) : Scalar(-1);
-  }
+inline void aligned_box_distance(const AlignedBox& box, const Vec<3>& p, Scalar& distance, Vec<3>& gradient) {
+  Vec<3> closest;
+  detail::box_local_distance(p - box.center, box.half_extents, distance, gradient, closest);
 }
 
 /// Broad phase for the points within `radius` of `center` (see the header

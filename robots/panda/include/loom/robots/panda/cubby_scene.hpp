@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstddef>
 
+#include "loom/core/numeric.hpp"
 #include "loom/core/scalar.hpp"
 
 namespace loom::panda {
@@ -39,31 +40,38 @@ struct BoxDistance {
   Vec<3> closest = Vec<3>::Zero();
 };
 
-inline BoxDistance distance_to_box(const OrientedBox& box, const Vec<3>& p_world) {
-  const Scalar c = box.cos_yaw, s = box.sin_yaw;
-  // Point in the box frame.
-  const Vec<3> d = p_world - box.center;
-  const Vec<3> p(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
-  const Vec<3> h = box.half_extents;
-  Vec<3> q = p.cwiseMax(-h).cwiseMin(h);  // clamped: closest point if outside
-  Vec<3> g_local;
-  Scalar dist;
+namespace detail {
+/// Signed distance from p to the box |x_i| <= h_i (negative inside), its unit
+/// gradient g and the closest point q on the box's surface, all in the box's
+/// own coordinates. Inside, the nearest face decides.
+inline void box_local_distance(const Vec<3>& p, const Vec<3>& h, Scalar& dist, Vec<3>& g, Vec<3>& q) {
+  for (int i = 0; i < 3; ++i) q(i) = smaller(larger(p(i), -h(i)), h(i));  // clamped: closest point if outside
   const Vec<3> outside = p - q;
   const Scalar out_norm = outside.norm();
   if (out_norm > Scalar(0)) {
     dist = out_norm;
-    g_local = outside / out_norm;
+    g = outside / out_norm;
   } else {
-    // Inside: the nearest face decides; distance is minus the depth.
     const Vec<3> depth = h - p.cwiseAbs();
     int axis = 0;
     if (depth.y() < depth(axis)) axis = 1;
     if (depth.z() < depth(axis)) axis = 2;
     dist = -depth(axis);
-    g_local = Vec<3>::Zero();
-    g_local(axis) = p(axis) >= Scalar(0) ? Scalar(1) : Scalar(-1);
-    q(axis) = g_local(axis) * h(axis);
+    g = Vec<3>::Zero();
+    g(axis) = p(axis) >= Scalar(0) ? Scalar(1) : Scalar(-1);
+    q(axis) = g(axis) * h(axis);
   }
+}
+}  // namespace detail
+
+inline BoxDistance distance_to_box(const OrientedBox& box, const Vec<3>& p_world) {
+  const Scalar c = box.cos_yaw, s = box.sin_yaw;
+  // Point in the box frame.
+  const Vec<3> d = p_world - box.center;
+  const Vec<3> p(c * d.x() + s * d.y(), -s * d.x() + c * d.y(), d.z());
+  Vec<3> g_local, q;
+  Scalar dist;
+  detail::box_local_distance(p, box.half_extents, dist, g_local, q);
   BoxDistance r;
   r.distance = dist;
   r.gradient = Vec<3>(c * g_local.x() - s * g_local.y(), s * g_local.x() + c * g_local.y(), g_local.z());
@@ -178,8 +186,8 @@ struct CubbyScene {
   std::array<AlignedWallGroup, cubby_wall_group_count> aligned_groups{};
 
   WallSet wall_set() const {
-    return {walls[0].cos_yaw, walls[0].sin_yaw, aligned_walls.data(), aligned_walls.size(), aligned_groups.data(),
-            wall_group_count};
+    return {walls[0].cos_yaw,     walls[0].sin_yaw,      aligned_walls.data(),
+            aligned_walls.size(), aligned_groups.data(), wall_group_count};
   }
 
   /// Index of the cubby called `name`, or -1.
