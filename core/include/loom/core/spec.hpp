@@ -62,6 +62,17 @@ struct PolicySpec {
   Status policy(Vec<N>& pi) const { return solve_metric(M, Mpi, pi); }
 };
 
+/// A policy channel at the root: the sum of its terms' M pi, pulled back
+/// (fabric.hpp). Every policy channel is prioritised by the energy channel's
+/// metric M_e -- the root solve takes pi = M_e^-1 (sum M pi), speed_control.hpp
+/// -- so a channel keeps no metric of its own.
+template <int N>
+struct PolicyChannel {
+  static constexpr int dim = N;
+  Vec<N> Mpi = Vec<N>::Zero();
+  void set_zero() { Mpi.setZero(); }
+};
+
 template <int N>
 NaturalSpec<N> operator+(NaturalSpec<N> a, const NaturalSpec<N>& b) {
   a += b;
@@ -114,6 +125,33 @@ PolicySpec<D> pullback_force(const PolicySpec<N>& spec, const TaskState<N, D>& s
   return out;
 }
 
+/// A symmetric D x D matrix summed as its lower triangle: D (D + 1) / 2
+/// numbers, entry (i, j) with j <= i at i (i + 1) / 2 + j. Half the additions
+/// of a full matrix while many pulled-back metrics are summed (RootChannelBatch
+/// in fabric.hpp); add_to() adds it onto a full matrix, mirrored.
+template <int D>
+struct SymmetricSum {
+  static constexpr int size = D * (D + 1) / 2;
+  Scalar lower[size] = {};
+
+  void set_zero() {
+    for (Scalar& v : lower) v = Scalar(0);
+  }
+  Scalar& operator()(int i, int j) { return lower[i * (i + 1) / 2 + j]; }  ///< j <= i
+  Scalar operator()(int i, int j) const { return lower[i * (i + 1) / 2 + j]; }
+  void add_to(Mat<D, D>& a) const {
+#pragma GCC unroll 8
+    for (int i = 0; i < D; ++i) {
+      a(i, i) += (*this)(i, i);
+#pragma GCC unroll 8
+      for (int j = 0; j < i; ++j) {
+        a(i, j) += (*this)(i, j);
+        a(j, i) += (*this)(i, j);
+      }
+    }
+  }
+};
+
 // ---- In-place pullbacks, by the structure of the task state ----------------
 // What accumulate() (fabric.hpp) uses: each adds onto a root quantity without
 // forming the pulled-back spec as a temporary, and the structured states
@@ -121,26 +159,93 @@ PolicySpec<D> pullback_force(const PolicySpec<N>& spec, const TaskState<N, D>& s
 // products with J altogether. The algebra is the one of pullback() above:
 //   metric  J'M J,   covector  J'v,   bias  M Jdot qd.
 
-/// a += J'M J, and b += J'M J when b is given (one product for two channels).
+/// a += J'M J. The product is symmetric (M is): each entry on and below the
+/// diagonal is computed once, from J'M, and added on both sides.
 template <int N, int D>
-void add_pulled_metric(Mat<D, D>& a, Mat<D, D>* b, const Mat<N, N>& M, const TaskState<N, D>& s) {
+void add_pulled_metric(Mat<D, D>& a, const Mat<N, N>& M, const TaskState<N, D>& s) {
   Mat<D, N> JtM;
   JtM.noalias() = s.J.transpose() * M;
-  Mat<D, D> G;
-  G.noalias() = JtM * s.J;
-  a += G;
-  if (b) *b += G;
+#pragma GCC unroll 8
+  for (int j = 0; j < D; ++j) {
+    a(j, j) += JtM.row(j).dot(s.J.col(j));
+#pragma GCC unroll 8
+    for (int i = j + 1; i < D; ++i) {
+      const Scalar g = JtM.row(i).dot(s.J.col(j));
+      a(i, j) += g;
+      a(j, i) += g;
+    }
+  }
 }
 template <int D>
-void add_pulled_metric(Mat<D, D>& a, Mat<D, D>* b, const Mat<1, 1>& M, const CoordinateTaskState<D>& s) {
+void add_pulled_metric(Mat<D, D>& a, const Mat<1, 1>& M, const CoordinateTaskState<D>& s) {
   // sign^2 = 1: the term's metric lands on one diagonal entry.
   a(s.index, s.index) += M(0, 0);
-  if (b) (*b)(s.index, s.index) += M(0, 0);
 }
 template <int D>
-void add_pulled_metric(Mat<D, D>& a, Mat<D, D>* b, const Mat<D, D>& M, const IdentityTaskState<D>&) {
+void add_pulled_metric(Mat<D, D>& a, const Mat<D, D>& M, const IdentityTaskState<D>&) {
   a += M;
-  if (b) *b += M;
+}
+
+/// a += J'(g I)J = g J'J: the pullback of an isotropic metric (same products
+/// as add_pulled_metric with M = g I, without the zeros of M).
+template <int N, int D>
+void add_pulled_isotropic_metric(Mat<D, D>& a, Scalar g, const TaskState<N, D>& s) {
+#pragma GCC unroll 8
+  for (int j = 0; j < D; ++j) {
+    const Vec<N> gJ = g * s.J.col(j);
+    a(j, j) += gJ.dot(s.J.col(j));
+#pragma GCC unroll 8
+    for (int i = j + 1; i < D; ++i) {
+      const Scalar v = gJ.dot(s.J.col(i));
+      a(i, j) += v;
+      a(j, i) += v;
+    }
+  }
+}
+template <int D>
+void add_pulled_isotropic_metric(Mat<D, D>& a, Scalar g, const CoordinateTaskState<D>& s) {
+  a(s.index, s.index) += g;
+}
+template <int D>
+void add_pulled_isotropic_metric(Mat<D, D>& a, Scalar g, const IdentityTaskState<D>&) {
+  a.diagonal().array() += g;
+}
+
+/// The same pullbacks into a SymmetricSum: only the entries on and below the diagonal.
+template <int N, int D>
+void add_pulled_metric(SymmetricSum<D>& a, const Mat<N, N>& M, const TaskState<N, D>& s) {
+  Mat<D, N> JtM;
+  JtM.noalias() = s.J.transpose() * M;
+#pragma GCC unroll 8
+  for (int i = 0; i < D; ++i)
+#pragma GCC unroll 8
+    for (int j = 0; j <= i; ++j) a(i, j) += JtM.row(i).dot(s.J.col(j));
+}
+template <int D>
+void add_pulled_metric(SymmetricSum<D>& a, const Mat<1, 1>& M, const CoordinateTaskState<D>& s) {
+  a(s.index, s.index) += M(0, 0);
+}
+template <int D>
+void add_pulled_metric(SymmetricSum<D>& a, const Mat<D, D>& M, const IdentityTaskState<D>&) {
+  for (int i = 0; i < D; ++i)
+    for (int j = 0; j <= i; ++j) a(i, j) += M(i, j);
+}
+template <int N, int D>
+void add_pulled_isotropic_metric(SymmetricSum<D>& a, Scalar g, const TaskState<N, D>& s) {
+#pragma GCC unroll 8
+  for (int i = 0; i < D; ++i) {
+    const Vec<N> gJ = g * s.J.col(i);
+#pragma GCC unroll 8
+    for (int j = 0; j <= i; ++j) a(i, j) += gJ.dot(s.J.col(j));
+  }
+}
+template <int D>
+void add_pulled_isotropic_metric(SymmetricSum<D>& a, Scalar g, const CoordinateTaskState<D>& s) {
+  a(s.index, s.index) += g;
+}
+template <int D>
+void add_pulled_isotropic_metric(SymmetricSum<D>& a, Scalar g, const IdentityTaskState<D>&) {
+  for (int i = 0; i < D; ++i) a(i, i) += g;
 }
 
 /// out += J'v.
@@ -168,6 +273,20 @@ Vec<1> metric_bias(const Mat<1, 1>&, const CoordinateTaskState<D>&) {
 }
 template <int D>
 Vec<D> metric_bias(const Mat<D, D>&, const IdentityTaskState<D>&) {
+  return Vec<D>::Zero();
+}
+
+/// g Jdot qd: metric_bias of an isotropic metric g I.
+template <int N, int D>
+Vec<N> isotropic_metric_bias(Scalar g, const TaskState<N, D>& s) {
+  return g * s.Jdot_qd;
+}
+template <int D>
+Vec<1> isotropic_metric_bias(Scalar, const CoordinateTaskState<D>&) {
+  return Vec<1>::Zero();
+}
+template <int D>
+Vec<D> isotropic_metric_bias(Scalar, const IdentityTaskState<D>&) {
   return Vec<D>::Zero();
 }
 
