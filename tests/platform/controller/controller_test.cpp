@@ -378,12 +378,15 @@ TEST_CASE(
     REQUIRE(h.controller().phase() == Phase::running);
     REQUIRE(h.drives().drive(3).own_reboots == 1);
     // Every write after the reboot: the drive holds its whole configuration (before, the boot-up
-    // was ignored and the drive kept only the writes after it).
-    CHECK(h.drives().drive(3).writes_since_boot == writes);
-    CHECK(h.drives().drive(3).sdo_writes == k + writes);
+    // was ignored and the drive kept only the writes after it). The request in flight when the
+    // drive rebooted may reach the rebooted drive before its boot-up reaches the master: the drive
+    // then takes it (one write more since boot) and its answer comes late, rejected as stale.
+    const std::uint32_t in_flight = h.drives().drive(3).writes_since_boot - writes;
+    CHECK(in_flight <= 1u);
+    CHECK(h.drives().drive(3).sdo_writes == k + writes + in_flight);
     CHECK(r.sdo_reconfigurations == 1);
     CHECK(r.sdo_retries == 0);
-    CHECK(r.sdo_stale_responses == 0);
+    CHECK(r.sdo_stale_responses == in_flight);
     CHECK(r.nmt_retries == 0);
     for (int j = 0; j < 7; ++j) {
       CHECK(h.drives().drive(j).state == cia402::DriveState::operation_enabled);

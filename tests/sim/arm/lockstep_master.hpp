@@ -6,6 +6,7 @@
 #include <memory>
 #include <vector>
 
+#include "loom/platform/busplan/joint_config.hpp"
 #include "loom/platform/can/virtual_bus.hpp"
 #include "loom/platform/canopen/emcy.hpp"
 #include "loom/platform/canopen/nmt.hpp"
@@ -27,13 +28,20 @@ struct JointFeedbackRaw {
 };
 
 class LockstepHarness {
+  static SimulatedArmConfig plain_setpoints(SimulatedArmConfig c) {
+    c.buses = busplan::without_setpoint_counter(c.buses);
+    return c;
+  }
+
  public:
-  explicit LockstepHarness(SimulatedArmConfig config) : config_(config) {
+  /// This master sends plain set-points and a SYNC without counter (CiA 301's default), so the
+  /// drives are configured without the set-point counter (busplan::without_setpoint_counter).
+  explicit LockstepHarness(SimulatedArmConfig config) : config_(plain_setpoints(config)) {
     can::VirtualBusConfig bc;
     bc.timed = false;  // ideal bus: lockstep tests are about protocol and dynamics
     for (auto& b : buses_) b = std::make_unique<TestBus>(bc);
     std::array<can::Bus*, 2> endpoints{&buses_[0]->node(1), &buses_[1]->node(1)};
-    arm_ = std::make_unique<SimulatedArm>(config, endpoints);
+    arm_ = std::make_unique<SimulatedArm>(config_, endpoints);
   }
   SimulatedArm& arm() { return *arm_; }
   can::Bus& master(int bus) { return buses_[bus]->node(0); }
