@@ -700,8 +700,13 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
   ControllerEvent e;
   bool stop_sent = false;
   for (std::uint64_t k = 0; !h->controller().finished() && k < max_cycles + 10'000; ++k) {
+    const std::uint64_t arm_ns = h->drives().time_ns();
     h->step();
-    if (replay) replay->on_cycle(double(h->now_ns()) * 1e-9, h->drives().state().q, h->controller());
+    // A sample per cycle of the arm's, at the arm's time, as its CSV has a row per cycle: the arm
+    // moves on a SYNC, and there is none before the drives are configured for the set-point
+    // counter, nor after the end.
+    if (replay && h->drives().time_ns() != arm_ns)
+      replay->on_cycle(double(h->drives().time_ns()) * 1e-9, h->drives().state().q, h->controller());
     if (!stop_sent && (g_stop_signal != 0 || k >= max_cycles)) {
       if (g_stop_signal != 0)
         std::printf("\nloom-panda: %s received\n", g_stop_signal == SIGINT ? "SIGINT" : "SIGTERM");
