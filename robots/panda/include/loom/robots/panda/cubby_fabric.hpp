@@ -96,8 +96,10 @@ struct CubbyFabricParams {
   Scalar collision_margin_m = Scalar(0.0);   ///< subtracted from the clearance the barrier sees
   Scalar collision_floor_m = Scalar(0.002);  ///< clearance below this is clamped (inside a wall)
   // ---- Objective, damping, speed ----
-  /// End-effector execution speed v_d [m/s]: L_ex = |yd|^2 / v_d, desired L_ex,d = v_d.
-  Scalar desired_speed_m_s = Scalar(0.35);
+  /// Execution speed v_d [m/s]: L_ex = (|yd|^2 + w |qd|^2) / v_d, desired L_ex,d = v_d, so the end
+  /// effector moves at v_d when the joints do not (w = joint_execution_weight) and slower while
+  /// they do (about 0.67 v_d on the cubby tours, where |qd| is about 3 rad/s per m/s).
+  Scalar desired_speed_m_s = Scalar(0.5);
   /// The execution speed the forcing and speed-control gains are stated for [m/s]; 0: the gains
   /// hold at every speed (the paper's fixed potential). At v_d = c v_ref the forcing gain is scaled
   /// by c^2, the damping rates, the boost's gain scale and its epsilon by c, the energy gate's rate
