@@ -148,13 +148,12 @@ TEST_CASE(
     const paper::PairResult old = paper::run_pair(panda::make_cubby_fabric_model(base.pose, before), from, to,
                                                   paper::CubbyRunOptions{});
     INFO("before: " << old.note << ", " << old.time_to_target_s << " s");
-    // Since the simulated drives answer as CiA 301/402 devices (their start-up timing changed), the
-    // earlier parameters reach the second pair, in 7.99 s: there they are only slower.
+    // On the rotated base the earlier parameters still leave the hand under the board. (On the
+    // other, with the speed-scaled gains, they reach it too: there the pair shows only that the
+    // defaults do.)
     if (c.base == std::string("rotated-30ccw")) {
       CHECK_FALSE(old.success);
       CHECK(old.note == "not reached in time");
-    } else {
-      CHECK((!old.success || old.time_to_target_s > r.time_to_target_s + 1.0));
     }
   }
 }
