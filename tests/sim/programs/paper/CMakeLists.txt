@@ -9,7 +9,9 @@ if(TARGET loom_paper_cubbies)
   # The cubby experiment library (cubbies.hpp), and its path-consistency experiment (about 45 s CPU in release).
   loom_add_doctest(test_sim_paper_cubbies SOURCES cubbies_test.cpp LIBS loom_paper_cubbies LABELS experiment TIMEOUT 900)
   loom_add_doctest(test_sim_paper_speeds SOURCES speeds_test.cpp LIBS loom_paper_cubbies LABELS experiment TIMEOUT 300)
-  loom_add_doctest(test_sim_paper_random_family SOURCES random_family_test.cpp LIBS loom_paper_cubbies TIMEOUT 120)
+  # A seeded subset of the random family: closed-loop runs, so not under the sanitizers (label experiment).
+  loom_add_doctest(test_sim_paper_random_family SOURCES random_family_test.cpp LIBS loom_paper_cubbies LABELS experiment
+    TIMEOUT 300)
   loom_add_doctest(test_sim_paper_random_family_full SOURCES random_family_full_test.cpp LIBS loom_paper_cubbies
     LABELS extended experiment TIMEOUT 3600)
 endif()
