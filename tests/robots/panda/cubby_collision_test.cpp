@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <type_traits>
 
 #include "loom/robots/panda/cubby_fabric.hpp"
 
@@ -18,7 +19,9 @@ using loom::Vec;
 namespace panda = loom::panda;
 
 namespace {
-constexpr double tolerance = sizeof(Scalar) == 8 ? 1e-12 : 1e-4;
+// Single precision: the barrier sums span many orders of magnitude (1 / y^8), and the two passes add
+// them in different orders; measured 1.8e-4 of the largest entry.
+constexpr double tolerance = sizeof(Scalar) == 8 ? 1e-12 : 1e-3;
 
 Vec<7> random_vector(std::mt19937& rng, double half_width, bool in_limits) {
   Vec<7> v;
@@ -59,10 +62,13 @@ panda::CollisionReport plain_collision_pass(const panda::CubbyFabricModel& model
   return report;
 }
 
-double scaled(double a, double b) {
-  return std::fabs(a - b) / (1.0 + std::fabs(b));
+template <typename T>
+  requires std::is_arithmetic_v<T>
+double scaled(T a, T b) {
+  return std::fabs(double(a) - double(b)) / (1.0 + std::fabs(double(b)));
 }
 template <typename A, typename B>
+  requires(!std::is_arithmetic_v<A>)
 double scaled(const A& a, const B& b) {
   return (a - b).cwiseAbs().maxCoeff() / (1.0 + b.cwiseAbs().maxCoeff());
 }

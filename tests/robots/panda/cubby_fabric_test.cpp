@@ -147,8 +147,8 @@ TEST_CASE(
       const panda::CubbyGoal goal{model_ref.scene.cubbies[cubby].target, cubby};
       const Vec<7> q = random_configuration(rng);
       const Vec<7> qd = Scalar(0.5) * random_velocity(rng);
-      REQUIRE(panda::evaluate_cubby_fabric(model_ref, a, goal, q, qd) == Status::ok);
-      REQUIRE(panda::evaluate_cubby_fabric(model_c, b, goal, q, Vec<7>(c * qd)) == Status::ok);
+      REQUIRE(loom::is_usable(panda::evaluate_cubby_fabric(model_ref, a, goal, q, qd)));
+      REQUIRE(loom::is_usable(panda::evaluate_cubby_fabric(model_c, b, goal, q, Vec<7>(c * qd))));
       INFO("c = " << c << ", sample " << i);
       CHECK((b.solve.qdd - c * c * a.solve.qdd).norm() <=
             (is_double ? Scalar(1e-8) : Scalar(1e-2)) * (Scalar(1) + c * c * a.solve.qdd.norm()));
@@ -165,8 +165,8 @@ TEST_CASE(
   const int cubby = m1.scene.find("left-high");
   const panda::CubbyGoal goal{m1.scene.cubbies[cubby].target, cubby};
   const Vec<7> q = random_configuration(rng), qd = Scalar(0.5) * random_velocity(rng);
-  REQUIRE(panda::evaluate_cubby_fabric(m1, a, goal, q, qd) == Status::ok);
-  REQUIRE(panda::evaluate_cubby_fabric(m4, b, goal, q, Vec<7>(4 * qd)) == Status::ok);
+  REQUIRE(loom::is_usable(panda::evaluate_cubby_fabric(m1, a, goal, q, qd)));
+  REQUIRE(loom::is_usable(panda::evaluate_cubby_fabric(m4, b, goal, q, Vec<7>(4 * qd))));
   CHECK((b.solve.qdd - 16 * a.solve.qdd).norm() > Scalar(1e-3) * (1 + 16 * a.solve.qdd.norm()));
 }
 

@@ -33,7 +33,9 @@ TEST_CASE("gravity_torque is the gradient of the potential energy (central diffe
     const Vec<dof> q = configs.position().cast<Scalar>();
     Vec<dof> tau;
     REQUIRE(gravity_torque(model, d, q, tau) == Status::ok);
-    const double h = 1e-6;
+    // In single precision a step of 1e-6 rad is below the resolution of q: a larger step, and a
+    // tolerance for the potential's rounding (about 1e-7 of 30 J) over it.
+    const double h = sizeof(Scalar) == 8 ? 1e-6 : 1e-2;
     for (int j = 0; j < dof; ++j) {
       Vec<dof> qp = q, qm = q;
       qp(j) += h;
@@ -43,7 +45,7 @@ TEST_CASE("gravity_torque is the gradient of the potential energy (central diffe
     }
   }
   MESSAGE("worst difference " << worst << " Nm");
-  CHECK(worst < 1e-6);
+  CHECK(worst < (sizeof(Scalar) == 8 ? 1e-6 : 1e-2));
 }
 
 TEST_CASE("gravity_torque: the first joint's axis is vertical, so it carries no gravity torque; NaN is refused") {
