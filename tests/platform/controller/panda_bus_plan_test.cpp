@@ -87,8 +87,8 @@ TEST_CASE("the Panda drives' heartbeats take 1.3 and 1.0 points of the default p
   CHECK(with.buses[1].heartbeat_producers == 3);
   CHECK(with.buses[0].heartbeat_ns == 13'000);
   CHECK(with.buses[1].heartbeat_ns == 9'750);
-  CHECK(with.buses[0].utilization - without.buses[0].utilization == doctest::Approx(0.013).epsilon(1e-9));
-  CHECK(with.buses[1].utilization - without.buses[1].utilization == doctest::Approx(0.00975).epsilon(1e-9));
+  CHECK(with.buses[0].utilization - without.buses[0].utilization == doctest::Approx(0.013).epsilon(sizeof(loom::Scalar) == 8 ? 1e-9 : 1e-4));
+  CHECK(with.buses[1].utilization - without.buses[1].utilization == doctest::Approx(0.00975).epsilon(sizeof(loom::Scalar) == 8 ? 1e-9 : 1e-4));
   CHECK(with.buses[0].peak_cycle_ns == without.buses[0].busy_ns + 4 * 65'000);
 }
 

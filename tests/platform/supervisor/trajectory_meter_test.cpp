@@ -25,6 +25,11 @@ JointLimits<2> two_joint_limits() {
   return l;
 }
 
+/// Relative tolerance: 1e-9 in double; in float (cortex-m4f), a few of float's 1.2e-7 per
+/// operation, and the third differences of a cubic lose three digits more.
+constexpr double tight = sizeof(Scalar) == 8 ? 1e-9 : 1e-5;
+constexpr double third_difference = sizeof(Scalar) == 8 ? 1e-6 : 2e-2;
+
 }  // namespace
 
 TEST_CASE("a ramp from rest: velocity v, then the start's acceleration v/dt and jerk v/dt^2 are the maxima") {
@@ -33,10 +38,10 @@ TEST_CASE("a ramp from rest: velocity v, then the start's acceleration v/dt and 
   meter.rest_at({0, 0});
   for (int k = 1; k <= 100; ++k) (void)meter.sample({v * dt * Scalar(k), 0}, static_cast<std::uint64_t>(k));
   const TrajectoryExtremes& x = meter.extremes();
-  CHECK(x.velocity_ratio == doctest::Approx(0.25).epsilon(1e-9));
+  CHECK(x.velocity_ratio == doctest::Approx(0.25).epsilon(tight));
   // First sample: a = (v - 0) / dt = 500 rad/s^2 (5 x the limit), j = a / dt = 5e5 (5 x).
-  CHECK(x.acceleration_ratio == doctest::Approx(5.0).epsilon(1e-9));
-  CHECK(x.jerk_ratio == doctest::Approx(5.0).epsilon(1e-9));
+  CHECK(x.acceleration_ratio == doctest::Approx(5.0).epsilon(tight));
+  CHECK(x.jerk_ratio == doctest::Approx(5.0).epsilon(tight));
   CHECK(x.jerk_joint == 0);
   CHECK(x.jerk_ns == 1);  // the first sample made the step
   CHECK(x.samples == 100);
@@ -57,7 +62,7 @@ TEST_CASE(
     if (k == 50) jerk_late = meter.extremes().jerk_ratio;
   }
   // The start (first sample: q1 = c dt^3, j1 = c) is far smaller than 6c: the maximum is 6c.
-  CHECK(jerk_late == doctest::Approx(6 * c / 1e5).epsilon(1e-6));
+  CHECK(jerk_late == doctest::Approx(6 * c / 1e5).epsilon(third_difference));
   CHECK(meter.extremes().jerk_joint == 1);
 }
 
@@ -90,17 +95,17 @@ TEST_CASE("last() holds the latest sample's ratios, the largest over the joints,
   meter.rest_at({0, 0});
   // Joint 0 steps 1 mrad (v = 1 rad/s: 0.5 of its limit), joint 1 2 mrad (2 rad/s: 0.5 too), then 3 mrad.
   (void)meter.sample({Scalar(0.001), Scalar(0.002)}, 1);
-  CHECK(meter.last().velocity_ratio == doctest::Approx(0.5).epsilon(1e-9));
+  CHECK(meter.last().velocity_ratio == doctest::Approx(0.5).epsilon(tight));
   // From rest: a = v / dt, 1000 and 2000 rad/s^2 against 100: the larger, 20.
-  CHECK(meter.last().acceleration_ratio == doctest::Approx(20).epsilon(1e-9));
+  CHECK(meter.last().acceleration_ratio == doctest::Approx(20).epsilon(tight));
   (void)meter.sample({Scalar(0.001), Scalar(0.005)}, 2);  // joint 0 stops, joint 1 at 3 rad/s
-  CHECK(meter.last().velocity_ratio == doctest::Approx(0.75).epsilon(1e-9));
+  CHECK(meter.last().velocity_ratio == doctest::Approx(0.75).epsilon(tight));
   // Joint 0: a = (0 - 1) / dt = -1000 rad/s^2, joint 1: a = (3 - 2) / dt = 1000: both 10 x their limit.
-  CHECK(meter.last().acceleration_ratio == doctest::Approx(10).epsilon(1e-9));
-  CHECK(meter.extremes().velocity_ratio == doctest::Approx(0.75).epsilon(1e-9));
+  CHECK(meter.last().acceleration_ratio == doctest::Approx(10).epsilon(tight));
+  CHECK(meter.extremes().velocity_ratio == doctest::Approx(0.75).epsilon(tight));
   (void)meter.sample({Scalar(0.001), Scalar(0.005)}, 3);  // at rest: the velocity ratio of this sample is 0
   CHECK(meter.last().velocity_ratio == 0);
-  CHECK(meter.extremes().velocity_ratio == doctest::Approx(0.75).epsilon(1e-9));  // the maximum stays
+  CHECK(meter.extremes().velocity_ratio == doctest::Approx(0.75).epsilon(tight));  // the maximum stays
   meter.rest_at({0, 0});
   CHECK(meter.last().velocity_ratio == 0);
   CHECK(meter.last().jerk_ratio == 0);
