@@ -294,7 +294,7 @@ struct ControllerReport : TourReport {
 };
 
 enum class EventKind : std::uint8_t {
-  phase_changed,   ///< `phase` is the new phase
+  phase_changed,   ///< `phase` is the phase entered
   target_started,  ///< `target` became the goal (a refused one gives target_missed only)
   target_reached,  ///< within reached_distance_m and slow: time_s, clearance, error
   target_missed,   ///< not reached within the time limit, or refused at once (TargetResult::refusal)

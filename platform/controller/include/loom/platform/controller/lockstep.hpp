@@ -2,8 +2,8 @@
 // Lockstep harness: a PandaController and a drive-side simulation on the
 // in-process virtual bus, virtual time advancing exactly one period per cycle,
 // so a whole run is reproducible bit for bit (tests, `loom-paper cubbies`, the
-// fault campaign). Host-only: the buses (~55 KiB each) are allocated once, at
-// construction; nothing is allocated per cycle.
+// fault campaign). Host-only in practice: the buses are ~55 KiB each, held inside the harness,
+// so host code keeps it in a static or on the free store, not on a small stack. It allocates nothing.
 //
 // The drive side is a template parameter. It must be constructible from
 // (const DriveConfig&, std::span<can::Bus* const> buses) -- one bus endpoint
@@ -20,7 +20,7 @@
 //   4. every bus advances to t + period: the answers arrive for cycle k + 1.
 #include <array>
 #include <cstdint>
-#include <memory>
+#include <optional>
 #include <span>
 
 #include "loom/platform/can/virtual_bus.hpp"
@@ -37,7 +37,7 @@ class Lockstep {
   Lockstep(const panda::CubbyFabricModel& model, const ControllerOptions& options,
            const BusConfig& bus_config, const DriveConfig& drive_config,
            const can::VirtualBusConfig& virtual_bus = make_virtual_bus_config())
-      : buses_(make_buses(bus_config, virtual_bus)),
+      : buses_made_(make_buses(bus_config, virtual_bus)),
         controller_(controller_ports(), model, options, bus_config),
         drives_(drive_config, std::span<can::Bus* const>(drive_ports_.data(), bus_config.bus_count)),
         period_ns_(options.period_ns) {}
@@ -79,22 +79,19 @@ class Lockstep {
   static can::VirtualBusConfig make_virtual_bus_config() { return can::VirtualBusConfig{}; }
 
  private:
-  using BusArray = std::array<std::unique_ptr<LockstepBus>, max_buses>;
-
-  BusArray make_buses(const BusConfig& cfg, const can::VirtualBusConfig& vb) {
+  /// Constructs the plan's buses in place (in buses_, before the controller takes their ports).
+  std::size_t make_buses(const BusConfig& cfg, const can::VirtualBusConfig& vb) {
     bus_count_ = cfg.bus_count < max_buses ? cfg.bus_count : max_buses;
-    // Host-only: the buses are allocated here, nothing later.
-    BusArray buses{};
     for (std::size_t b = 0; b < bus_count_; ++b) {
       can::VirtualBusConfig c = vb;
       c.rates.nominal_bps = cfg.buses[b].bitrate;
       c.rates.data_bps = cfg.buses[b].fd ? cfg.buses[b].data_bitrate : cfg.buses[b].bitrate;
       c.fd = cfg.buses[b].fd;
-      buses[b] = std::make_unique<LockstepBus>(c);
-      controller_ports_[b] = &buses[b]->node(0);
-      drive_ports_[b] = &buses[b]->node(1);
+      buses_[b].emplace(c);
+      controller_ports_[b] = &buses_[b]->node(0);
+      drive_ports_[b] = &buses_[b]->node(1);
     }
-    return buses;
+    return bus_count_;
   }
   std::span<can::Bus* const> controller_ports() const { return {controller_ports_.data(), bus_count_}; }
   void advance_buses(std::uint64_t t) {
@@ -104,7 +101,8 @@ class Lockstep {
   std::size_t bus_count_ = 0;
   std::array<can::Bus*, max_buses> controller_ports_{};
   std::array<can::Bus*, max_buses> drive_ports_{};
-  BusArray buses_;
+  std::array<std::optional<LockstepBus>, max_buses> buses_{};
+  std::size_t buses_made_;  ///< make_buses(): runs before controller_ is constructed
   PandaController controller_;
   Drives drives_;
   std::uint64_t period_ns_;
