@@ -57,7 +57,10 @@ struct CubbyFabricParams {
   /// Which layers are on: 1, 2 or 3 (each includes the ones below).
   int layers = 3;
   // ---- Layer 1 ----
-  ObjectiveShape objective{};  ///< forcing term (target set per goal)
+  /// Forcing term (target set per goal): metric m_low far from the target rising to m_high
+  /// within about `radius` [m] at rate alpha_m [1/m], so the objective outweighs the barriers'
+  /// metrics only near its minimum; gain k [m/s^2], alpha_psi [1/m] of the potential.
+  ObjectiveShape objective{Vec<3>::Zero(), Scalar(10), Scalar(0.2), Scalar(30), Scalar(0.05)};
   /// Straight-line geometry xdd = -|xd|^2 dpsi_1/dx toward the target: metric mass, k [1/m], alpha_psi [1/m].
   StraightLineShape straight_line{{}, Scalar(0.5), Scalar(4), Scalar(10)};
   /// Joint-limit avoidance on both limits of every joint (JointLimitTerm: lambda [1/rad], alpha_1..4).
@@ -71,7 +74,9 @@ struct CubbyFabricParams {
   /// Franka's capsules, the simulator's contact model, from outside within 5 mm.
   Scalar default_config_min_clearance_m = Scalar(0);
   // ---- Layer 2 ----
-  ExtractionShape extraction{};
+  /// Cubby extraction (ExtractionShape): metric m_high away from the target's column, m_low
+  /// in it; the front band and SmoothReLU gains of its push.
+  ExtractionShape extraction{{}, {}, Scalar(5)};
   /// ell of the extraction's speed factor [m/rad]: its push is (|xd|^2 + ell^2 |qd|^2) pi_l, where
   /// the paper's is |xd|^2 pi_l. ell^2 |qd|^2 is HD2 in the root velocity, so the root geometry
   /// stays HD2 (path-consistent), and it is zero at rest. 0 gives the paper's term.
