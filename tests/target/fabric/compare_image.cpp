@@ -6,6 +6,8 @@
 //                         panda_cubby_reference.bin
 // Exit code 0 iff every component of every cycle is within
 //   |qdd_target - qdd_host| <= tol (1 + |qdd_host|).
+// Prints that worst scaled difference, the worst absolute one and the largest
+// |qdd_host| (scripts/measure-single-precision reads them).
 // Layer 1:
 //   tol = 1e-12 for double (x86-64 SSE2 vs Cortex-M7 FPv5: different summation
 //         order in Eigen's vectorised products and last-bit differences of
@@ -17,10 +19,11 @@
 // Cubby fabric: the same causes, plus the collision barriers (metric k_b/y^2,
 // policy 4 alpha_b/y^9 on the wall clearance y) and the switches of layer 2
 // (tanh of 20 m^-1 times a distance) that amplify a last-bit difference:
-//   tol = 1e-12 for double (measured worst 4.7e-14),
-//   tol = 2e-4 for float (measured worst 2.0e-5).
+//   tol = 1e-12 for double (measured worst 4.2e-14),
+//   tol = 2e-4 for float (measured worst 3.6e-5; docs/results/single-precision.md).
 // No heap (poison allocator), no stdio (semihosting writes only).
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 #include "control_cycle.hpp"
@@ -66,7 +69,7 @@ int main() {
     write0("error: embedded reference has the wrong size\n");
     return 2;
   }
-  double worst = 0;
+  double worst = 0, worst_abs = 0, largest_host = 0;
   int worst_cycle = -1, bad_status = 0;
   for (int c = 0; c < reference_cycles; ++c) {
     ReferenceRecord r;
@@ -78,8 +81,11 @@ int main() {
     evaluate_only(fabric, io);
     if (!loom::is_usable(io.out.status)) ++bad_status;
     for (int j = 0; j < panda_dof; ++j) {
-      const double e = std::fabs(static_cast<double>(io.out.qdd(j)) - r.qdd[j]) / (1.0 + std::fabs(r.qdd[j]));
+      const double a = std::fabs(static_cast<double>(io.out.qdd(j)) - r.qdd[j]);
+      const double e = a / (1.0 + std::fabs(r.qdd[j]));
       if (!(e <= worst)) worst = e, worst_cycle = c;  // also catches NaN
+      if (!(a <= worst_abs)) worst_abs = a;
+      if (std::fabs(r.qdd[j]) > largest_host) largest_host = std::fabs(r.qdd[j]);
     }
   }
   write0("fabric replay: ");
@@ -92,6 +98,15 @@ int main() {
   loom::target::write_unsigned(static_cast<std::uint64_t>(tolerance * 1e15));
   write0(", unusable statuses: ");
   loom::target::write_unsigned(static_cast<std::uint64_t>(bad_status));
+  write0("\n");
+  // The same as key-value lines (scripts/measure-single-precision reads them), in units of
+  // 1e-15 rad/s^2 (absolute) and 1e-15 (scaled).
+  write0("qdd_max_abs_difference_e15 ");
+  loom::target::write_unsigned(static_cast<std::uint64_t>(worst_abs * 1e15));
+  write0("\nqdd_max_scaled_difference_e15 ");
+  loom::target::write_unsigned(static_cast<std::uint64_t>(worst * 1e15));
+  write0("\nqdd_host_max_abs_e15 ");
+  loom::target::write_unsigned(static_cast<std::uint64_t>(largest_host * 1e15));
   write0("\n");
   const bool ok = bad_status == 0 && worst <= tolerance;
   write0(ok ? "PASS\n" : "FAIL\n");
