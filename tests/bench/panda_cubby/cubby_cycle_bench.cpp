@@ -10,35 +10,14 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "loom/robots/panda/motion_generator.hpp"
+#include "cubby_bench_state.hpp"
 
 namespace {
 using loom::Scalar;
 using loom::Vec;
 namespace panda = loom::panda;
 
-/// A state on the way between two cubbies: the generator run 1.5 s from
-/// front-mid-left toward right-low, so every layer is active.
-struct Case {
-  panda::CubbyFabricModel model;
-  panda::CubbyGoal goal;
-  Vec<panda::dof> q, qd;
-  explicit Case(int layers) {
-    panda::CubbyFabricParams p;
-    p.layers = layers;
-    model = panda::make_cubby_fabric_model({}, p);
-    const int from = model.scene.find("front-mid-left"), to = model.scene.find("right-low");
-    panda::CubbyMotionGenerator gen(model);
-    gen.reset(model.default_configurations[1]);
-    gen.set_goal({model.scene.cubbies[from].target, from});
-    for (int i = 0; i < 3000; ++i) gen.step(Scalar(1e-3));
-    goal = {model.scene.cubbies[to].target, to};
-    gen.set_goal(goal);
-    for (int i = 0; i < 1500; ++i) gen.step(Scalar(1e-3));
-    q = gen.position();
-    qd = gen.velocity();
-  }
-};
+using Case = loom::bench::CubbyBenchState;
 
 void fabric_cycle(benchmark::State& state, int layers) {
   const Case c(layers);
