@@ -23,10 +23,11 @@
 //    d_w(C) until d_w(C) - rho exceeds the best distance found. The wall found
 //    is the one with the smallest distance and, on a tie, the lowest index:
 //    the wall a visit of every wall finds (CubbyScene::distance);
-//  - barrier, per sphere: the term is evaluated first, from y and
-//    yd = g . xd (g the unit gradient of the distance); one that adds only its
-//    energy (a gated metric that is off, yd >= 0) needs no Jacobian, and none
-//    is formed. For one that is on, the 1x7 Jacobian row of y is read off the
+//  - barrier, per sphere: from y and yd = g . xd (g the unit gradient of the
+//    distance), a velocity-gated geometric barrier moving away from its wall
+//    (yd >= 0) adds exactly nothing and is not evaluated; any other is
+//    evaluated first, and one that adds only its energy needs no Jacobian,
+//    and none is formed. For one that is on, the 1x7 Jacobian row of y is read off the
 //    joint axes as Pluecker lines (z_j, m_j = p_j x z_j):
 //      J_j = g . (z_j x (c - p_j)) = z_j . (c x g) + g . m_j,
 //    and its bias g . (Jdot qd)_c from the frame's velocity recursion (the
@@ -369,6 +370,11 @@ CollisionReport add_collision_barriers(const PandaKinematicsData<Scalar>& data, 
       const Vec<3> w_x_s = w.cross(s);
       const Vec<1> y(larger(clearance - clamp.margin_m, clamp.floor_m));
       const Vec<1> yd(g.dot(v + w_x_s));
+      // A velocity-gated geometric barrier moving away from its wall adds exactly nothing
+      // (barrier_gated_off: L, M, f and M pi are zero), so it is not evaluated.
+      if (barrier_gated_off(term->params.velocity_gated, term->params.form, yd(0)) && std::isfinite(yd(0)) &&
+          y(0) > Scalar(0))
+        continue;
       const TermEval<1> e = term->evaluate(y, yd);
       if (!is_usable(e.status)) {
         batch.status = worst(batch.status, e.status);
@@ -383,9 +389,8 @@ CollisionReport add_collision_barriers(const PandaKinematicsData<Scalar>& data, 
       state.x = y;
       state.xd = yd;
       const Vec<3> x_cross_g = x.cross(g);
-      for (int j = 0; j < moving; ++j)
+      for (int j = 0; j < moving; ++j)  // the joints after `moving` do not move it: J stays 0 there
         state.J(0, j) = lines.direction[j].dot(x_cross_g) + g.dot(lines.moment[j]);
-      for (int j = moving; j < dof; ++j) state.J(0, j) = Scalar(0);
       state.Jdot_qd(0) = g.dot(a + al.cross(s) + w.cross(w_x_s));
       if (!std::isfinite(state.Jdot_qd(0))) {
         batch.status = worst(batch.status, Status::non_finite_input);
