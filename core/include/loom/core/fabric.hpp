@@ -194,6 +194,9 @@ Status accumulate(Channels& channels, const State& state, const Term& term) {
     channels.status = worst(channels.status, Status::non_finite_input);
     return Status::non_finite_input;
   }
+  // A term that says it adds exactly nothing here (a 1-D barrier whose gate is off) is not evaluated.
+  if constexpr (requires { term.adds_nothing(state.x, state.xd); })
+    if (term.adds_nothing(state.x, state.xd)) return Status::ok;
   const TermEval<State::dim> e = term.evaluate(state.x, state.xd);
   if (!is_usable(e.status)) {
     channels.status = worst(channels.status, e.status);

@@ -48,6 +48,11 @@ struct CircleRepulsionTerm {
     return Scalar(0.4) * params.k_b * params.alpha_b / int_power<10>(x(0));
   }
 
+  /// evaluate(x, xd) would add exactly nothing (barrier_adds_nothing): accumulate() skips it.
+  bool adds_nothing(const Vec<1>& x, const Vec<1>& xd) const {
+    return barrier_adds_nothing(params.velocity_gated, params.form, x(0), xd(0));
+  }
+
   LOOM_INLINE TermEval<1> evaluate(const Vec<1>& x_in, const Vec<1>& xd_in) const {
     TermEval<1> e;
     const Scalar x = x_in(0), xd = xd_in(0);

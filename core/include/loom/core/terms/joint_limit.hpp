@@ -64,6 +64,11 @@ struct JointLimitTerm {
     return params.lambda * params.alpha_0 / x0 + barrier + params.lambda * params.alpha_2 * params.alpha_3 * tail;
   }
 
+  /// evaluate(x, xd) would add exactly nothing (barrier_adds_nothing): accumulate() skips it.
+  bool adds_nothing(const Vec<1>& x, const Vec<1>& xd) const {
+    return barrier_adds_nothing(params.velocity_gated, params.form, x(0), xd(0));
+  }
+
   LOOM_INLINE TermEval<1> evaluate(const Vec<1>& x_in, const Vec<1>& xd_in) const {
     TermEval<1> e;
     const Scalar x = x_in(0), xd = xd_in(0);

@@ -91,6 +91,14 @@ LOOM_INLINE bool barrier_gated_off(bool velocity_gated, PolicyForm form, Scalar 
   return velocity_gated && form == PolicyForm::geometric && velocity_switch(xd) == Scalar(0);
 }
 
+/// Whether a 1-D barrier adds exactly nothing at (x, xd): a point of its domain
+/// (finite, x > 0) where barrier_gated_off holds. Its evaluation then has L, M,
+/// f and M pi zero and status ok, so accumulate() does not evaluate it
+/// (the terms' adds_nothing()).
+LOOM_INLINE bool barrier_adds_nothing(bool velocity_gated, PolicyForm form, Scalar x, Scalar xd) {
+  return barrier_gated_off(velocity_gated, form, xd) && std::isfinite(x) && std::isfinite(xd) && x > Scalar(0);
+}
+
 /// The policy of a 1-D barrier with position-only metric `metric` (before the
 /// velocity gate; e.M already holds the gated one) and Lagrangian policy pi_l:
 /// geometric pi_g = xd^2 pi_l with Mpi = M pi_g, or Lagrangian pi_l whose

@@ -370,11 +370,7 @@ CollisionReport add_collision_barriers(const PandaKinematicsData<Scalar>& data, 
       const Vec<3> w_x_s = w.cross(s);
       const Vec<1> y(larger(clearance - clamp.margin_m, clamp.floor_m));
       const Vec<1> yd(g.dot(v + w_x_s));
-      // A velocity-gated geometric barrier moving away from its wall adds exactly nothing
-      // (barrier_gated_off: L, M, f and M pi are zero), so it is not evaluated.
-      if (barrier_gated_off(term->params.velocity_gated, term->params.form, yd(0)) && std::isfinite(yd(0)) &&
-          y(0) > Scalar(0))
-        continue;
+      if (term->adds_nothing(y, yd)) continue;  // moving away from its wall, the gate is off
       const TermEval<1> e = term->evaluate(y, yd);
       if (!is_usable(e.status)) {
         batch.status = worst(batch.status, e.status);
