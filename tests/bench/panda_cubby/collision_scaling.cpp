@@ -20,6 +20,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cubby_bench_state.hpp"
@@ -155,11 +156,7 @@ int run_case(const loom::bench::CubbyBenchState& c, const char* what, int k, int
   panda::PandaKinematicsData<Scalar> kin;
   panda::forward_kinematics(c.model.kinematics, kin, c.q, c.qd);
   if (std::strcmp(what, "fabric-cycle") == 0) {
-    panda::CubbyFabricData data;
-    CALLGRIND_START_INSTRUMENTATION;
-    for (long i = 0; i < n; ++i) panda::evaluate_cubby_fabric(c.model, data, c.goal, c.q, c.qd);
-    CALLGRIND_STOP_INSTRUMENTATION;
-    std::printf("%ld cycles: qdd[0] = %g\n", n, double(data.solve.qdd(0)));
+    loom::bench::callgrind_cubby_cycles(c, n);
     return 0;
   }
   if (std::strcmp(what, "fabric-layer") == 0) {  // the fabric's own pass, as evaluate_cubby_fabric calls it
@@ -183,23 +180,13 @@ int run_case(const loom::bench::CubbyBenchState& c, const char* what, int k, int
     return 0;
   }
   const Walls walls = make_walls(c.model.scene, w);
-  switch (k) {
-    case 15:
-      collision_passes<15>(c, kin, walls.set(), n);
-      return 0;
-    case 30:
-      collision_passes<30>(c, kin, walls.set(), n);
-      return 0;
-    case 59:
-      collision_passes<59>(c, kin, walls.set(), n);
-      return 0;
-    case 120:
-      collision_passes<120>(c, kin, walls.set(), n);
-      return 0;
-    default:
-      std::fprintf(stderr, "error: no sphere set of %d\n", k);
-      return 2;
+  bool found = false;
+  [&]<std::size_t... K>(std::index_sequence<K...>) {
+    ((k == int(K) ? (collision_passes<K>(c, kin, walls.set(), n), found = true) : false), ...);
   }
+  (std::index_sequence<15, 30, 59, 120>{});
+  if (!found) std::fprintf(stderr, "error: no sphere set of %d\n", k);
+  return found ? 0 : 2;
 }
 
 /// One valgrind run of this program; the instructions between its markers, or -1.

@@ -3,6 +3,10 @@
 // 1.5 s from front-mid-left toward right-low (after 3 s to reach
 // front-mid-left from the second default configuration), so every layer of
 // the cubby fabric is active and the arm is between two shelves.
+#include <valgrind/callgrind.h>
+
+#include <cstdio>
+
 #include "loom/robots/panda/motion_generator.hpp"
 
 namespace loom::bench {
@@ -27,5 +31,15 @@ struct CubbyBenchState {
     qd = gen.velocity();
   }
 };
+
+/// N cubby cycles at the state between callgrind's start/stop markers (valgrind
+/// --tool=callgrind --instr-atstart=no counts only those); prints one result.
+inline void callgrind_cubby_cycles(const CubbyBenchState& c, long n) {
+  panda::CubbyFabricData data;
+  CALLGRIND_START_INSTRUMENTATION;
+  for (long i = 0; i < n; ++i) panda::evaluate_cubby_fabric(c.model, data, c.goal, c.q, c.qd);
+  CALLGRIND_STOP_INSTRUMENTATION;
+  std::printf("%ld cycles, qdd[0] = %g\n", n, double(data.solve.qdd(0)));
+}
 
 }  // namespace loom::bench

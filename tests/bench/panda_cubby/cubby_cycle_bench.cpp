@@ -4,8 +4,6 @@
 // runs N cycles of one case between callgrind's start/stop markers, for an
 // instruction count per cycle (valgrind --tool=callgrind --instr-atstart=no).
 #include <benchmark/benchmark.h>
-#include <valgrind/callgrind.h>
-
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -44,12 +42,7 @@ BENCHMARK(BM_cubby_fabric_layer_1);
 BENCHMARK(BM_kinematics_59_points);
 
 int callgrind_cycles(int layers, long n) {
-  const Case c(layers);
-  panda::CubbyFabricData data;
-  CALLGRIND_START_INSTRUMENTATION;
-  for (long i = 0; i < n; ++i) panda::evaluate_cubby_fabric(c.model, data, c.goal, c.q, c.qd);
-  CALLGRIND_STOP_INSTRUMENTATION;
-  std::printf("%ld cycles, qdd[0] = %g\n", n, double(data.solve.qdd(0)));
+  loom::bench::callgrind_cubby_cycles(Case(layers), n);
   return 0;
 }
 }  // namespace
