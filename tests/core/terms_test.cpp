@@ -288,3 +288,56 @@ TEST_CASE("term roles follow the policy form") {
   CHECK(c.role() == TermRole::lagrangian);
   CHECK(ExecutionEnergy<2>{}.role() == TermRole::execution);
 }
+
+namespace {
+/// adds_nothing(x, xd) holds exactly where evaluate() gives L, M, f and M pi zero with status ok
+/// (a velocity-gated geometric barrier moving away), and accumulate() then leaves the channels as
+/// they were; it never holds for a barrier that contributes.
+template <typename Term>
+void check_adds_nothing(Term term, test::Random& rng) {
+  int nothing = 0, something = 0;
+  for (const bool gated : {true, false}) {
+    for (const PolicyForm form : {PolicyForm::geometric, PolicyForm::lagrangian}) {
+      term.params.velocity_gated = gated;
+      term.params.form = form;
+      for (int k = 0; k < kSamples; ++k) {
+        const Vec<1> x(rng.uniform(S(0.01), S(2)));
+        const Vec<1> xd(k % 5 == 0 ? S(0) : rng.uniform(S(-3), S(3)));
+        const TermEval<1> e = term.evaluate(x, xd);
+        const bool zero = e.status == Status::ok && e.L == S(0) && e.M(0, 0) == S(0) && e.f(0) == S(0) &&
+                          e.Mpi(0) == S(0);
+        const bool skipped = term.adds_nothing(x, xd);
+        CHECK(skipped == (gated && form == PolicyForm::geometric && xd(0) >= S(0)));
+        if (skipped) CHECK(zero);
+        (skipped ? nothing : something)++;
+        RootChannels<3> ch;
+        ch.reset();
+        CoordinateTaskState<3> s;
+        s.x = x;
+        s.xd = xd;
+        s.index = 1;
+        CHECK(accumulate(ch, s, term) == Status::ok);
+        const bool untouched = ch.energy.M.isZero(S(0)) && ch.energy.f.isZero(S(0)) &&
+                               ch.geometry.Mpi.isZero(S(0)) && ch.forcing.Mpi.isZero(S(0)) &&
+                               ch.fabric_energy == S(0);
+        if (skipped) CHECK(untouched);
+      }
+    }
+  }
+  CHECK(nothing > 0);
+  CHECK(something > 0);
+  // Outside the domain (on the boundary, non-finite) it never holds: evaluate() reports those.
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  term.params.velocity_gated = true;
+  term.params.form = PolicyForm::geometric;
+  CHECK_FALSE(term.adds_nothing(Vec<1>(S(0)), Vec<1>(S(1))));
+  CHECK_FALSE(term.adds_nothing(Vec<1>(nan), Vec<1>(S(1))));
+  CHECK_FALSE(term.adds_nothing(Vec<1>(S(0.5)), Vec<1>(nan)));
+}
+}  // namespace
+
+TEST_CASE("a barrier adds nothing exactly where it says so, and accumulate() then leaves the channels") {
+  test::Random rng(21);
+  check_adds_nothing(CircleRepulsionTerm{}, rng);
+  check_adds_nothing(JointLimitTerm{}, rng);
+}
