@@ -304,8 +304,8 @@ void check_adds_nothing(Term term, test::Random& rng) {
         const Vec<1> x(rng.uniform(S(0.01), S(2)));
         const Vec<1> xd(k % 5 == 0 ? S(0) : rng.uniform(S(-3), S(3)));
         const TermEval<1> e = term.evaluate(x, xd);
-        const bool zero = e.status == Status::ok && e.L == S(0) && e.M(0, 0) == S(0) && e.f(0) == S(0) &&
-                          e.Mpi(0) == S(0);
+        const bool zero =
+            e.status == Status::ok && e.L == S(0) && e.M(0, 0) == S(0) && e.f(0) == S(0) && e.Mpi(0) == S(0);
         const bool skipped = term.adds_nothing(x, xd);
         CHECK(skipped == (gated && form == PolicyForm::geometric && xd(0) >= S(0)));
         if (skipped) CHECK(zero);
