@@ -4,41 +4,18 @@
 // runs N cycles of one case between callgrind's start/stop markers, for an
 // instruction count per cycle (valgrind --tool=callgrind --instr-atstart=no).
 #include <benchmark/benchmark.h>
-#include <valgrind/callgrind.h>
-
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
-#include "loom/robots/panda/motion_generator.hpp"
+#include "cubby_bench_state.hpp"
 
 namespace {
 using loom::Scalar;
 using loom::Vec;
 namespace panda = loom::panda;
 
-/// A state on the way between two cubbies: the generator run 1.5 s from
-/// front-mid-left toward right-low, so every layer is active.
-struct Case {
-  panda::CubbyFabricModel model;
-  panda::CubbyGoal goal;
-  Vec<panda::dof> q, qd;
-  explicit Case(int layers) {
-    panda::CubbyFabricParams p;
-    p.layers = layers;
-    model = panda::make_cubby_fabric_model({}, p);
-    const int from = model.scene.find("front-mid-left"), to = model.scene.find("right-low");
-    panda::CubbyMotionGenerator gen(model);
-    gen.reset(model.default_configurations[1]);
-    gen.set_goal({model.scene.cubbies[from].target, from});
-    for (int i = 0; i < 3000; ++i) gen.step(Scalar(1e-3));
-    goal = {model.scene.cubbies[to].target, to};
-    gen.set_goal(goal);
-    for (int i = 0; i < 1500; ++i) gen.step(Scalar(1e-3));
-    q = gen.position();
-    qd = gen.velocity();
-  }
-};
+using Case = loom::bench::CubbyBenchState;
 
 void fabric_cycle(benchmark::State& state, int layers) {
   const Case c(layers);
@@ -65,12 +42,7 @@ BENCHMARK(BM_cubby_fabric_layer_1);
 BENCHMARK(BM_kinematics_59_points);
 
 int callgrind_cycles(int layers, long n) {
-  const Case c(layers);
-  panda::CubbyFabricData data;
-  CALLGRIND_START_INSTRUMENTATION;
-  for (long i = 0; i < n; ++i) panda::evaluate_cubby_fabric(c.model, data, c.goal, c.q, c.qd);
-  CALLGRIND_STOP_INSTRUMENTATION;
-  std::printf("%ld cycles, qdd[0] = %g\n", n, double(data.solve.qdd(0)));
+  loom::bench::callgrind_cubby_cycles(Case(layers), n);
   return 0;
 }
 }  // namespace
