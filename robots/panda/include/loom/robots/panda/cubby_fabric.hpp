@@ -74,9 +74,7 @@ struct CubbyFabricParams {
   /// Franka's capsules, the simulator's contact model, from outside within 5 mm.
   Scalar default_config_min_clearance_m = Scalar(0);
   // ---- Layer 2 ----
-  /// Cubby extraction (ExtractionShape): metric m_high away from the target's column, m_low
-  /// in it; the front band and SmoothReLU gains of its push.
-  ExtractionShape extraction{{}, {}, Scalar(5)};
+  ExtractionShape extraction{};
   /// ell of the extraction's speed factor [m/rad]: its push is (|xd|^2 + ell^2 |qd|^2) pi_l, where
   /// the paper's is |xd|^2 pi_l. ell^2 |qd|^2 is HD2 in the root velocity, so the root geometry
   /// stays HD2 (path-consistent), and it is zero at rest. 0 gives the paper's term.
