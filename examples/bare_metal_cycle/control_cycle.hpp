@@ -40,7 +40,8 @@ inline loom::Status control_cycle(const Model& model, Data& data) {
   const Vec<2> target = model.scene.target;
   data.status = loom::euler_step(
       data.q_desired, data.qd_desired, model.period_s, [&](const Vec<2>& q, const Vec<2>& qd) {
-        loom::evaluate(model.fabric, data.fabric, q, qd);
+        // evaluate()'s status is also the channels' status, which the solve checks first.
+        (void)loom::evaluate(model.fabric, data.fabric, q, qd);
         return loom::solve_with_speed_control(data.fabric.channels, qd, (q - target).norm(), model.speed).qdd;
       });
   data.status = loom::worst(data.status, data.fabric.channels.status);

@@ -130,7 +130,8 @@ class StageController {
     const Vec<2> target = target_;
     const loom::Status status = loom::euler_step(
         q_desired_, qd_desired_, Scalar(period_ns) * Scalar(1e-9), [&](const Vec<2>& q, const Vec<2>& qd) {
-          loom::evaluate(fabric_, fabric_data_, q, qd);
+          // evaluate()'s status is also the channels' status, which the solve checks first.
+          (void)loom::evaluate(fabric_, fabric_data_, q, qd);
           return loom::solve_with_speed_control(fabric_data_.channels, qd, (q - target).norm(), speed_).qdd;
         });
     const bool arrived = (q_desired_ - target_).norm() < Scalar(1e-4) && qd_desired_.norm() < Scalar(1e-3) &&

@@ -54,7 +54,8 @@ int main() {
       std::printf("%9.2f %10.4f %10.4f %10.4f\n", double(step) * double(dt), double(q.x()), double(q.y()),
                   double(qd.norm()));
     const loom::Status status = loom::euler_step(q, qd, dt, [&](const Vec<2>& q_now, const Vec<2>& qd_now) {
-      loom::evaluate(fabric, data, q_now, qd_now);
+      // evaluate()'s status is also the channels' status, which the solve checks first.
+      (void)loom::evaluate(fabric, data, q_now, qd_now);
       return loom::solve_with_speed_control(data.channels, qd_now, (q_now - target).norm(), speed).qdd;
     });
     if (!loom::is_usable(status) || !loom::is_usable(data.channels.status)) ++unusable;

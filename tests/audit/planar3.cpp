@@ -9,7 +9,8 @@ planar3::PlanarFabric<1> planar3_fabric(const planar3::PlanarScene<1>& scene, co
 }
 Vec<3> planar3_cycle(const planar3::PlanarFabric<1>& fabric, planar3::PlanarFabric<1>::Data& data,
                      const SpeedControlParams& p, const Vec<3>& q, const Vec<3>& qd) {
-  evaluate(fabric, data, q, qd);
+  // the status is data.channels.status, which the solve reads (this is audited, not run)
+  (void)evaluate(fabric, data, q, qd);
   return solve_with_speed_control(data.channels, qd, std::get<0>(data.states).x.norm(), p).qdd;
 }
 }  // namespace loom::audit

@@ -6,8 +6,9 @@
 namespace loom::audit {
 Scalar point2d_step(const point2d::ParticleFabric& fabric, point2d::ParticleFabric::Data& data, Vec<2>& q,
                     Vec<2>& qd) {
-  euler_step(q, qd, Scalar(1e-3), [&](const Vec<2>& qq, const Vec<2>& vv) {
-    evaluate(fabric, data, qq, vv);
+  // the status is data.channels.status, which the solve reads (this is audited, not run)
+  (void)euler_step(q, qd, Scalar(1e-3), [&](const Vec<2>& qq, const Vec<2>& vv) {
+    (void)evaluate(fabric, data, qq, vv);
     return solve_with_damping(data.channels, vv, Scalar(0.5)).qdd;
   });
   return q.x();

@@ -13,6 +13,8 @@ loom_core_test(test_core_spec SOURCES spec_test.cpp LIBS loom::core)
 loom_core_test(test_core_speed_control SOURCES speed_control_test.cpp LIBS loom::core)
 
 if(NOT LOOM_BARE_METAL)
+  # A failed LOOM_DEMAND traps: the test watches a forked child die of it (POSIX host only).
+  loom_core_test(test_core_demand SOURCES demand_test.cpp LIBS loom::core)
   if(LOOM_HAVE_ALLOC_COUNTER)
     loom_core_test(test_core_no_allocation SOURCES alloc_test.cpp LIBS loom::core loom_alloc_counter)
   endif()

@@ -43,8 +43,10 @@ TEST_CASE("10,000 evaluations of a 3-DoF fabric with speed control allocate noth
   int usable = 0;
   loom::test::AllocationWindow window;
   for (int i = 0; i < 10000; ++i) {
-    euler_step(q, qd, S(0.001), [&](const Vec<3>& qq, const Vec<3>& vv) {
-      evaluate(fabric, data, qq, vv);
+    // each step's status is r.status of its solve, counted in usable
+    (void)euler_step(q, qd, S(0.001), [&](const Vec<3>& qq, const Vec<3>& vv) {
+      // evaluate()'s status is data.channels.status, which the solve returns (counted in usable)
+      (void)evaluate(fabric, data, qq, vv);
       const RootSolveResult<3> r =
           solve_with_speed_control(data.channels, vv, std::get<0>(data.states).x.norm(), params);
       if (is_usable(r.status)) ++usable;

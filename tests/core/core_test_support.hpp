@@ -158,7 +158,7 @@ struct PlanarChainMap {
   }
   Vec<2> position(const Vec<D>& q) const {
     TaskState<2, D> s;
-    evaluate(q, Vec<D>::Zero(), s);
+    (void)evaluate(q, Vec<D>::Zero(), s);  // always ok (above)
     return s.x;
   }
 };

@@ -51,7 +51,7 @@ TEST_CASE("planar chain test map: analytic J and Jdot qd match finite difference
   for (int k = 0; k < 50; ++k) {
     const Vec<3> q = rng.vec<3>(S(-3), S(3)), qd = rng.vec<3>(S(-2), S(2));
     TaskState<2, 3> s;
-    chain.evaluate(q, qd, s);
+    REQUIRE(chain.evaluate(q, qd, s) == loom::Status::ok);
     const auto fd = finite_difference_state<2, 3>([&](const Vec<3>& u) { return chain.position(u); }, q, qd);
     CHECK(test::close(s.J, fd.J, test::fd_tolerance()));
     CHECK(test::close(s.Jdot_qd, fd.Jdot_qd, second_difference_tolerance()));
@@ -66,7 +66,7 @@ TEST_CASE("pullback of energy and policy specs equals the one from finite-differ
   for (int k = 0; k < 50; ++k) {
     const Vec<3> q = rng.vec<3>(S(-3), S(3)), qd = rng.vec<3>(S(-2), S(2));
     TaskState<2, 3> s;
-    chain.evaluate(q, qd, s);
+    REQUIRE(chain.evaluate(q, qd, s) == loom::Status::ok);
     const auto fd = finite_difference_state<2, 3>([&](const Vec<3>& u) { return chain.position(u); }, q, qd);
     const TermEval<2> e = term.evaluate(s.x, s.xd);
     const NaturalSpec<2> natural{e.M, e.f};
@@ -88,13 +88,13 @@ TEST_CASE("pulled-back energy spec is the Euler-Lagrange equation of the compose
   term.params.alpha_m = S(1.2);
   auto root_energy = [&](const Vec<2>& q, const Vec<2>& qd) {
     TaskState<2, 2> s;
-    chain.evaluate(q, qd, s);
+    REQUIRE(chain.evaluate(q, qd, s) == loom::Status::ok);
     return term.energy(s.x, s.xd);
   };
   for (int k = 0; k < 50; ++k) {
     const Vec<2> q = rng.vec<2>(S(-3), S(3)), qd = rng.vec<2>(S(-2), S(2));
     TaskState<2, 2> s;
-    chain.evaluate(q, qd, s);
+    REQUIRE(chain.evaluate(q, qd, s) == loom::Status::ok);
     const TermEval<2> e = term.evaluate(s.x, s.xd);
     const NaturalSpec<2> root = pullback(NaturalSpec<2>{e.M, e.f}, s);
     Mat<2, 2> M_fd;
@@ -114,7 +114,7 @@ TEST_CASE("pulled-back policy reproduces the task policy: xdd of q + t qd + t^2/
   for (int k = 0; k < 50; ++k) {
     const Vec<3> q = rng.vec<3>(S(-3), S(3)), qd = rng.vec<3>(S(-2), S(2));
     TaskState<2, 3> s;
-    chain.evaluate(q, qd, s);
+    REQUIRE(chain.evaluate(q, qd, s) == loom::Status::ok);
     if (s.J.jacobiSvd().singularValues()(1) < S(0.2)) continue;  // near a singular arm pose
     const TermEval<2> e = term.evaluate(s.x, s.xd);
     PolicySpec<3> root = pullback(PolicySpec<2>{e.M, e.Mpi}, s);
@@ -194,13 +194,13 @@ TEST_CASE("root geometry of a fabric is the metric-weighted least-squares fit of
   for (int k = 0; k < 50; ++k) {
     const Vec<3> q = rng.vec<3>(S(-3), S(3)), qd = rng.vec<3>(S(-2), S(2));
     TaskState<2, 3> s_ee;
-    chain.evaluate(q, qd, s_ee);
+    REQUIRE(chain.evaluate(q, qd, s_ee) == loom::Status::ok);
     TaskState<3, 3> s_dc;
-    dc_map.evaluate(q, qd, s_dc);
+    REQUIRE(dc_map.evaluate(q, qd, s_dc) == loom::Status::ok);
     RootChannels<3> ch;
     ch.reset();
-    accumulate(ch, s_ee, straight);
-    accumulate(ch, s_dc, dc);
+    CHECK(loom::is_usable(accumulate(ch, s_ee, straight)));
+    CHECK(loom::is_usable(accumulate(ch, s_dc, dc)));
     Vec<3> a;
     CHECK(is_usable(solve_metric(ch.energy.M, ch.geometry.Mpi, a)));  // geometric terms only: M = M_e
     const TermEval<2> e1 = straight.evaluate(s_ee.x, s_ee.xd);
@@ -234,10 +234,10 @@ TEST_CASE("sums and pullbacks of geometric terms stay HD2 at the root") {
     if (!is_usable(evaluate(fabric, data, q, qd))) continue;
     Vec<3> pi_a;
     const Mat<3, 3> M_a = data.channels.energy.M;
-    solve_metric(M_a, data.channels.geometry.Mpi, pi_a);
+    CHECK(loom::is_usable(solve_metric(M_a, data.channels.geometry.Mpi, pi_a)));
     CHECK(is_usable(evaluate(fabric, data, q, Vec<3>(l * qd))));
     Vec<3> pi_b;
-    solve_metric(data.channels.energy.M, data.channels.geometry.Mpi, pi_b);
+    CHECK(loom::is_usable(solve_metric(data.channels.energy.M, data.channels.geometry.Mpi, pi_b)));
     CHECK(test::close(data.channels.energy.M, M_a, test::identity_tolerance()));
     CHECK(test::close(pi_b, Vec<3>(l * l * pi_a), S(100) * test::identity_tolerance()));
     ++checked;
@@ -262,14 +262,14 @@ TEST_CASE("Fabric::evaluate equals accumulate() called by hand, bit for bit") {
     RootChannels<3> ch;
     ch.reset();
     TaskState<2, 3> s1;
-    target.evaluate(q, qd, s1);
-    accumulate(ch, s1, attractor);
+    REQUIRE(target.evaluate(q, qd, s1) == loom::Status::ok);
+    CHECK(loom::is_usable(accumulate(ch, s1, attractor)));
     TaskState<3, 3> s2;
-    dc_map.evaluate(q, qd, s2);
-    accumulate(ch, s2, dc);
+    REQUIRE(dc_map.evaluate(q, qd, s2) == loom::Status::ok);
+    CHECK(loom::is_usable(accumulate(ch, s2, dc)));
     TaskState<3, 3> s3;
-    IdentityMap<3>{}.evaluate(q, qd, s3);
-    accumulate(ch, s3, ExecutionEnergy<3>{});
+    REQUIRE(IdentityMap<3>{}.evaluate(q, qd, s3) == loom::Status::ok);
+    CHECK(loom::is_usable(accumulate(ch, s3, ExecutionEnergy<3>{})));
     CHECK(ch.energy.M == data.channels.energy.M);
     CHECK(ch.energy.f == data.channels.energy.f);
     CHECK(ch.geometry.Mpi == data.channels.geometry.Mpi);

@@ -71,7 +71,7 @@ auto particle_fabric(const ParticleScene& scene, PolicyForm form, bool gated, S 
 /// the repulsion too).
 template <typename Fabric>
 S total_energy(const Fabric& fabric, typename Fabric::Data& data, const Vec<2>& q, const Vec<2>& qd) {
-  evaluate(fabric, data, q, qd);
+  CHECK(loom::is_usable(evaluate(fabric, data, q, qd)));
   const auto& attractor = std::get<0>(fabric.attachments).term;
   const auto& repulsion = std::get<1>(fabric.attachments).term;
   S H = data.channels.fabric_energy + attractor.potential(std::get<0>(data.states).x);
@@ -112,11 +112,13 @@ TEST_CASE("energized geometry conserves its Finsler energy: drift below 1e-6 ove
     Vec<3> q = Vec<3>(S(1.57), S(-1.57), S(-1.57)) + rng.vec<3>(S(-0.5), S(0.5));
     Vec<3> qd = rng.vec<3>(S(-1), S(1));
     auto accel = [&](const Vec<3>& qq, const Vec<3>& vv) {
-      evaluate(fabric, data, qq, vv);
+      // evaluate()'s status is data.channels.status, which the solve returns if it is not usable
+      (void)evaluate(fabric, data, qq, vv);
       return solve_energized(data.channels, vv).qdd;
     };
     auto energy = [&](const Vec<3>& qq, const Vec<3>& vv) {
-      evaluate(fabric, data, qq, vv);
+      // evaluate()'s status is data.channels.status, which the solve returns if it is not usable
+      (void)evaluate(fabric, data, qq, vv);
       return data.channels.fabric_energy;
     };
     const S L0 = energy(q, qd);
@@ -136,14 +138,19 @@ TEST_CASE("the paper's printed sign of alpha (extra leading minus) does not cons
   decltype(fabric)::Data data;
   Vec<3> q(S(1.3), S(-1.2), S(-1.9)), qd(S(0.6), S(-0.4), S(0.8));
   auto accel = [&](const Vec<3>& qq, const Vec<3>& vv) {
-    evaluate(fabric, data, qq, vv);
+    // evaluate()'s status is data.channels.status, which the solve returns if it is not usable
+    (void)evaluate(fabric, data, qq, vv);
     const RootSolveResult<3> r = solve_energized(data.channels, vv);
     return Vec<3>(r.qdd - S(2) * r.alpha_Le * vv);  // pi_0 - alpha qd
   };
-  evaluate(fabric, data, q, qd);
+  CHECK(loom::is_usable(evaluate(fabric, data, q, qd)));
   const S L0 = data.channels.fabric_energy;
-  for (int step = 0; step < 2000; ++step) rk4_step(q, qd, S(0.001), accel);
-  evaluate(fabric, data, q, qd);
+  for (int step = 0; step < 2000; ++step) CHECK(loom::is_usable(rk4_step(q, qd, S(0.001), accel)));
+  // The energy drifts away; it may carry the arm out of a joint limit's domain (out_of_range: that
+  // barrier adds nothing), which no energy-conserving run does.
+  const Status end = evaluate(fabric, data, q, qd);
+  INFO("status at the end: " << to_string(end));
+  CHECK((end == Status::out_of_range || is_usable(end)));
   CHECK(std::fabs(data.channels.fabric_energy - L0) / L0 > S(1e-3));
 }
 
@@ -155,7 +162,8 @@ TEST_CASE(
     decltype(fabric)::Data data;
     Vec<2> q(S(3), S(0.4)), qd = Vec<2>::Zero();
     auto accel = [&](const Vec<2>& qq, const Vec<2>& vv) {
-      evaluate(fabric, data, qq, vv);
+      // evaluate()'s status is data.channels.status, which the solve returns if it is not usable
+      (void)evaluate(fabric, data, qq, vv);
       return solve_with_damping(data.channels, vv, S(2)).qdd;
     };
     S H = total_energy(fabric, data, q, qd);
@@ -197,7 +205,8 @@ TEST_CASE("speed control reaches the target without entering the obstacle and ke
   int violations = 0;
   for (int step = 0; step < 15000; ++step) {
     auto accel = [&](const Vec<2>& qq, const Vec<2>& vv) {
-      evaluate(fabric, data, qq, vv);
+      // evaluate()'s status is data.channels.status, which the solve returns if it is not usable
+      (void)evaluate(fabric, data, qq, vv);
       const RootSolveResult<2> r =
           solve_with_speed_control(data.channels, vv, std::get<0>(data.states).x.norm(), p);
       // Theorem III.18 (Optimization Fabrics): relative to the energized system the
@@ -229,10 +238,11 @@ TEST_CASE("two runs of the same experiment give bit-identical trajectories") {
     p.desired_execution_energy = S(2);
     Vec<2> q(S(3), S(0.2)), qd = Vec<2>::Zero();
     for (int i = 0; i < steps; ++i) {
-      rk4_step(q, qd, S(0.01), [&](const Vec<2>& qq, const Vec<2>& vv) {
-        evaluate(fabric, data, qq, vv);
+      CHECK(loom::is_usable(rk4_step(q, qd, S(0.01), [&](const Vec<2>& qq, const Vec<2>& vv) {
+        // evaluate()'s status is data.channels.status, which the solve returns if it is not usable
+        (void)evaluate(fabric, data, qq, vv);
         return solve_with_speed_control(data.channels, vv, std::get<0>(data.states).x.norm(), p).qdd;
-      });
+      })));
       trajectory[i] = q;
     }
   };
@@ -252,7 +262,7 @@ TEST_CASE("zero velocity: the energization denominator is guarded and the solve 
   const ParticleScene scene;
   const auto fabric = particle_fabric(scene, PolicyForm::geometric, true, S(2));
   decltype(fabric)::Data data;
-  evaluate(fabric, data, Vec<2>(S(3), S(0.2)), Vec<2>::Zero());
+  CHECK(loom::is_usable(evaluate(fabric, data, Vec<2>(S(3), S(0.2)), Vec<2>::Zero())));
   const RootSolveResult<2> r =
       solve_with_speed_control(data.channels, Vec<2>::Zero(), S(6), SpeedControlParams{});
   CHECK(r.status == Status::zero_velocity);

@@ -25,7 +25,8 @@ std::uint16_t master_cycle(DriveStateMachine& machine, const DriveConfig& cfg, c
   if (decode_feedback(cfg, feedback, now_ns, fb) == canopen::FrameStatus::ok && fb.has_status_position)
     machine.on_statusword(fb.statusword, now_ns);
   const std::uint16_t cw = machine.controlword(now_ns);
-  encode_command(cfg, cw, setpoint, command);
+  // A set-point that cannot be scaled leaves `command` empty (len 0): the caller sends nothing.
+  (void)encode_command(cfg, cw, setpoint, command);
   return cw;
 }
 StartupWrites startup(const DriveConfig& cfg) {

@@ -290,7 +290,7 @@ bool PandaController::set_targets(std::span<const Target> targets) {
   return tour_.set_targets(targets);
 }
 
-void PandaController::start(std::uint64_t now_ns) {
+StartupError PandaController::start(std::uint64_t now_ns) {
   now_ns_ = now_ns;
   report_.start_ns = now_ns;
   if (!buses_valid_) {
@@ -299,20 +299,21 @@ void PandaController::start(std::uint64_t now_ns) {
     f.error = StartupError::enable_failed;
     f.drive_status = cia402::DriveMachineStatus::unknown_state;
     fail_startup(f);
-    return;
+    return f.error;
   }
   const double speed = static_cast<double>(model_->params.desired_speed_m_s);
   if (!(speed > 0.0 && speed <= max_execution_speed_m_s)) {  // also false for NaN
     StartupFailure f;
     f.error = StartupError::invalid_execution_speed;
     fail_startup(f);
-    return;
+    return f.error;
   }
   // The NMT reset communication (and "enter motor mode" to MIT actuators) go out with the
   // first cycle (compute, Phase::booting).
   drives_.start();
   actuators_.start();
   set_phase(Phase::booting);
+  return StartupError::none;
 }
 
 void PandaController::set_phase(Phase p) {

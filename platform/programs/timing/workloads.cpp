@@ -74,8 +74,12 @@ double fabric_work() {
   }
   double checksum = 0;
   for (int i = 0; i < point2d::particle_count; ++i) {
-    euler_step(q[i], qd[i], Scalar(1e-3), [&](const Vec<2>& qq, const Vec<2>& vv) {
-      evaluate(fabric, data, qq, vv);
+    // A load to time, not a result: a step that fails leaves the particle where it is (euler_step
+    // changes nothing then) until the restart above.
+    (void)euler_step(q[i], qd[i], Scalar(1e-3), [&](const Vec<2>& qq, const Vec<2>& vv) {
+      // evaluate()'s status is also data.channels.status, which the solve checks first (an
+      // unusable one gives qdd = 0).
+      (void)evaluate(fabric, data, qq, vv);
       return solve_with_damping(data.channels, vv, Scalar(0.5)).qdd;
     });
     checksum += q[i].x();

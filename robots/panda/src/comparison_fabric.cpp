@@ -57,7 +57,9 @@ Status evaluate_comparison_fabric(const ComparisonFabricModel& model, Comparison
   DefaultConfigTerm<dof> base;
   base.params.lambda_dc = p.base_metric;
   base.params.k = Scalar(0);
-  accumulate(ch, root, base);
+  // Each accumulate() keeps its status in ch.status (worst wins); the root solve below starts
+  // from it and returns it, so the single results are not needed.
+  (void)accumulate(ch, root, base);
 
   JointLimitTerm limit;
   limit.params.lambda = p.limit_metric;
@@ -72,7 +74,7 @@ Status evaluate_comparison_fabric(const ComparisonFabricModel& model, Comparison
       CoordinateTaskState<dof> s;
       const Status ms = map.evaluate(in.q, in.qd, s);
       if (is_usable(ms))
-        accumulate(ch, s, limit);
+        (void)accumulate(ch, s, limit);
       else
         ch.status = worst(ch.status, ms);
     }
@@ -81,14 +83,14 @@ Status evaluate_comparison_fabric(const ComparisonFabricModel& model, Comparison
   // Forcing: the two attractors.
   data.attractor0 = data.flange;
   data.attractor0.x -= in.g0;
-  accumulate(ch, data.attractor0, attractor(p, in.w0));
+  (void)accumulate(ch, data.attractor0, attractor(p, in.w0));
   data.attractor1 = relative_position(data.flange, data.link7, in.g1);
-  accumulate(ch, data.attractor1, attractor(p, in.w1));
+  (void)accumulate(ch, data.attractor1, attractor(p, in.w1));
 
   // Execution energy |qd|^2 and the root solve.
   ExecutionEnergy<dof> execution;
   execution.params.scale = p.execution_scale;
-  accumulate(ch, root, execution);
+  (void)accumulate(ch, root, execution);
   data.solve = solve_with_speed_control(ch, in.qd, data.attractor0.x.norm(), p.speed);
   return data.solve.status;
 }

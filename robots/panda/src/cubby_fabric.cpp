@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "loom/core/demand.hpp"
 #include "loom/core/numeric.hpp"
 
 namespace loom::panda {
@@ -34,8 +35,9 @@ CubbyFabricModel make_cubby_fabric_model(const BasePose& base, const CubbyFabric
   m.params = params;
   m.default_configurations = cubby_default_configurations();
   PandaKinematicsData<Scalar> d;
+  // The candidates are finite constants: forward kinematics fails only on NaN/Inf, a bug here.
   for (int c = 0; c < default_configuration_count; ++c) {
-    forward_kinematics(m.kinematics, d, m.default_configurations[c]);
+    LOOM_DEMAND(forward_kinematics(m.kinematics, d, m.default_configurations[c]) == Status::ok);
     m.default_end_effector[c] = d.position_m[frame_index(Frame::tcp)];
   }
   const auto fitted = collision_sphere_centers<Scalar>();
@@ -53,7 +55,7 @@ CubbyFabricModel make_cubby_fabric_model(const BasePose& base, const CubbyFabric
   m.collision_clusters = make_sphere_clusters(m.collision_points);
   // Which candidates the scene leaves free (CubbyFabricParams::default_config_min_clearance_m).
   for (int c = 0; c < default_configuration_count; ++c) {
-    forward_kinematics(m.kinematics, d, m.default_configurations[c]);
+    LOOM_DEMAND(forward_kinematics(m.kinematics, d, m.default_configurations[c]) == Status::ok);
     Scalar clearance = Scalar(1e30);
     for (int k = fitted_point_count; k < collision_point_count; ++k)
       clearance = std::fmin(clearance, m.scene.distance(point_position(d, m.collision_points[k])).distance -

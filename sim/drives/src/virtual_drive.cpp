@@ -209,7 +209,8 @@ void VirtualDrive::reset_communication() {
   const auto copy = [](const cia402::CyclicMapping& from, Mapping& to) {
     to = Mapping{};
     to.fd = from.fd;
-    for (std::size_t i = 0; i < from.count; ++i) to.add(from.entries[i]);
+    // A CyclicMapping's entries fit a Mapping (8 entries, the same bit limits): add() cannot fail.
+    for (std::size_t i = 0; i < from.count; ++i) (void)to.add(from.entries[i]);
   };
   // RPDO1 without the set-point SYNC counter 0x2F00, as 0x1019 is 0: a master that wants it maps
   // it (cia402::make_startup_writes does where DriveConfig::sync_counter_overflow is set).

@@ -1193,7 +1193,7 @@ CaseResult command_goal_every_cycle(const panda::CubbyFabricModel& m) {
   std::array<Scalar, controller::joint_count> at_rest{};
   for (int j = 0; j < controller::joint_count; ++j) at_rest[j] = q0(j);
   meter.rest_at(at_rest);
-  std::uint64_t rejected = 0;
+  std::uint64_t rejected = 0, fabric_errors = 0;
   const int steps = 5000;
   for (int k = 0; k < steps; ++k) {
     const std::uint64_t t = static_cast<std::uint64_t>(k) * 1'000'000;
@@ -1204,7 +1204,7 @@ CaseResult command_goal_every_cycle(const panda::CubbyFabricModel& m) {
     }
     sup.check_feedback(in);
     gen.set_goal(goals[static_cast<std::size_t>(k % 2)].goal);
-    gen.step(Scalar(1e-3));
+    if (!is_usable(gen.step(Scalar(1e-3)))) ++fabric_errors;  // the generator braked instead
     supervisor::JointCommand<7> cmd;
     for (int j = 0; j < 7; ++j) {
       cmd.position[j] = gen.position()(j);
@@ -1231,13 +1231,15 @@ CaseResult command_goal_every_cycle(const panda::CubbyFabricModel& m) {
   r.cycles = steps;
   r.injections = steps;
   r.injected = num(steps) + " goal changes";
-  r.outcome = rejected == 0 ? "every command accepted, arm moving between the goals" : "supervisor stopped";
+  r.outcome = rejected != 0        ? "supervisor stopped"
+              : fabric_errors != 0 ? num(fabric_errors) + " fabric errors (the generator braked)"
+                                   : "every command accepted, arm moving between the goals";
   r.visible = true;
   r.visible_as = "generator limit flags";
   r.note =
       "motion generator + supervisor without the bus (the controller changes goals only between targets); "
       "contact from the fabric's collision spheres";
-  r.expected_met = rejected == 0 && inv.contact_depth_m == 0;
+  r.expected_met = rejected == 0 && fabric_errors == 0 && inv.contact_depth_m == 0;
   if (inv.contact_depth_m > 0) r.invariants.contacts = 1;
   return r;
 }

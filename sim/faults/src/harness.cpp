@@ -58,17 +58,18 @@ FaultHarness::FaultHarness(const panda::CubbyFabricModel& model, const HarnessCo
   arm_->set_scene(scene_);
   controller_.emplace(std::span<can::Bus* const>(controller_ports_.data(), bus_count_), *model_,
                       config_.controller, config_.buses);
-  controller_->set_targets(std::span<const controller::Target>(targets_.data(), target_count_));
+  // Cannot fail: a new controller is idle, and target_count_ is at most max_targets.
+  (void)controller_->set_targets(std::span<const controller::Target>(targets_.data(), target_count_));
   if (observer_ != nullptr) observer_->on_created(*this);
 }
 
-void FaultHarness::start() {
+controller::StartupError FaultHarness::start() {
   arm_->power_on();
   const std::uint64_t half = config_.controller.period_ns / 2;
   for (std::size_t b = 0; b < bus_count_; ++b) buses_[b]->advance_to(half);
   now_ns_ = half;
-  controller_->start(now_ns_);
   starts_ = 1;
+  return controller_->start(now_ns_);
 }
 
 void FaultHarness::restart_controller() {
@@ -80,8 +81,10 @@ void FaultHarness::restart_controller() {
     }
   controller_.emplace(std::span<can::Bus* const>(controller_ports_.data(), bus_count_), *model_,
                       config_.controller, config_.buses);
-  controller_->set_targets(std::span<const controller::Target>(targets_.data(), target_count_));
-  controller_->start(now_ns_);
+  // Cannot fail: a new controller is idle, and target_count_ is at most max_targets.
+  (void)controller_->set_targets(std::span<const controller::Target>(targets_.data(), target_count_));
+  // A refused start finishes the controller, and its report (which the checks read) says why.
+  (void)controller_->start(now_ns_);
   checker_.restart_stretch();
   ++starts_;
 }

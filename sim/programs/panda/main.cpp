@@ -661,7 +661,8 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
   arm.buses = bus_config;
   for (int j = 0; j < joint_count; ++j) arm.q0(j) = model.default_configurations[2](j);  // hand in front
   auto h = std::make_unique<Harness>(model, copt, bus_config, arm);
-  h->controller().set_targets(targets);
+  // Cannot fail: main() checked that there are 1 to max_targets, and the controller is idle.
+  (void)h->controller().set_targets(targets);
   if (!o.log_path.empty() && !h->drives().open_log(o.log_path.c_str())) {
     std::fprintf(stderr, "loom-panda: cannot write %s\n", o.log_path.c_str());
     return 2;
@@ -692,7 +693,9 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
   std::unique_ptr<replay::ControllerReplay> replay;
   if (!o.log_path.empty())
     replay = std::make_unique<replay::ControllerReplay>(model, targets);
-  h->start();
+  // A refused start finishes the controller: its events and report below say why, and the exit
+  // status follows its outcome.
+  (void)h->start();
   const double limit_s = o.duration_s > 0
                              ? o.duration_s
                              : static_cast<double>(targets.size()) * (o.target_timeout_s + o.dwell_s) + 10;
@@ -867,7 +870,8 @@ int main(int argc, char** argv) {
   static std::unique_ptr<PandaController> controller;
   controller = std::make_unique<PandaController>(
       std::span<can::Bus* const>(buses.data(), o.interfaces.size()), *model, copt, bus_config);
-  controller->set_targets(targets);
+  // Cannot fail: checked above that there are 1 to max_targets, and the controller is idle.
+  (void)controller->set_targets(targets);
   std::printf("tour: %zu targets, speed %.2f m/s, base (%.3f, %.3f, %.3f)\n", targets.size(), o.speed,
               o.base_x, o.base_y, o.base_yaw);
 
@@ -901,7 +905,7 @@ int main(int argc, char** argv) {
 
   executive->start();
   const std::uint64_t t0 = clock.now_ns();
-  controller->start(t0);
+  (void)controller->start(t0);  // a refusal finishes it: reported below, as in run_virtual
   const std::uint64_t duration_ns = static_cast<std::uint64_t>(o.duration_s * 1e9);
   std::uint64_t stop_at_ns = 0;
   bool stop_sent = false;

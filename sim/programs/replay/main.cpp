@@ -152,7 +152,10 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "loom-replay: %s:%d: not a row of numbers\n", csv.c_str(), line_no);
       return 1;
     }
-    panda::forward_kinematics(model.kinematics, kin, q);
+    if (panda::forward_kinematics(model.kinematics, kin, q) != Status::ok) {
+      std::fprintf(stderr, "loom-replay: %s:%d: a joint position is not finite\n", csv.c_str(), line_no);
+      return 1;
+    }
     const Vec<3> ee = panda::point_position(kin, model.end_effector);
     while (goal + 1 < tour.size() && double((ee - tour[goal]).norm()) < 0.01) {
       ++goal;

@@ -25,6 +25,12 @@ namespace {
 
 using InProcessBus = can::VirtualBus<2, 64, 512>;
 
+/// Whether encode_command built a frame to send (ok or clamped; not for a non-finite set-point or a
+/// drive configuration without valid scaling).
+bool sendable(cia402::ScaleStatus s) {
+  return s == cia402::ScaleStatus::ok || s == cia402::ScaleStatus::clamped;
+}
+
 const char* emcy_name(std::uint16_t code) {
   switch (code) {
     case emcy_code::following_error:
@@ -261,12 +267,13 @@ class Runner {
     rnea(model_, data_, q_meas, dynamics::JointVector::Zero(), dynamics::JointVector::Zero());
     for (int j = 0; j < 7; ++j) {
       can::Frame f;
+      bool built = true;  // false: a non-finite value or a bad scaling, no frame to send
       if (mit(j)) {
         // Impedance gains within the MIT ranges (KD <= 5): stiff on the arm, softer on the wrist.
         const Scalar kp = j < 4 ? 400 : j < 6 ? 60 : 30;
         const Scalar kd = j < 4 ? 5 : j < 6 ? 1 : Scalar(0.5);
-        mit::encode_command(config_.buses.joints[j].mit_motor_id, ranges(j),
-                            {q_ref[j], qd_ref[j], kp, kd, data_.tau[j]}, f);
+        built = mit::encode_command(config_.buses.joints[j].mit_motor_id, ranges(j),
+                                    {q_ref[j], qd_ref[j], kp, kd, data_.tau[j]}, f) != mit::EncodeStatus::non_finite;
       } else {
         Scalar setpoint = q_ref[j];
         if (drive(j).mode == cia402::OperationMode::cyclic_synchronous_torque) {
@@ -275,9 +282,9 @@ class Runner {
           setpoint = data_.tau[j] + m * w * w * (q_ref[j] - feedback_[j].q) +
                      2 * m * w * (qd_ref[j] - feedback_[j].qd);
         }
-        cia402::encode_command(drive(j), controlword, setpoint, f);
+        built = sendable(cia402::encode_command(drive(j), controlword, setpoint, f));
       }
-      master(j).send(f);
+      if (built) master(j).send(f);
     }
     sync_cia402_buses();
   }
@@ -305,8 +312,7 @@ class Runner {
     for (int j = 0; j < 7; ++j)
       if (!mit(j)) {
         can::Frame f;
-        cia402::encode_command(drive(j), 0x00, here[j], f);
-        master(j).send(f);
+        if (sendable(cia402::encode_command(drive(j), 0x00, here[j], f))) master(j).send(f);
       }
     sync_cia402_buses();
     cycle(after_cycle);

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <limits>
 
 #include "loom/robots/panda/kinematics.hpp"
 #include "loom/sim/scene/scene.hpp"
@@ -160,7 +161,15 @@ std::vector<ReplaySample> ReplayRecorder::evaluate() const {
     r.q = kept[s].q;
     r.goal = kept[s].goal;
     r.ratios = kept[s].ratios;
-    panda::forward_kinematics(m.kinematics, kin, r.q);
+    if (panda::forward_kinematics(m.kinematics, kin, r.q) != Status::ok) {
+      // A sample with a non-finite q has no arm: NaN everywhere (null in the JSON), no speed.
+      constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+      for (FramePose& p : r.poses) p.position_m.setConstant(Scalar(nan));
+      r.clearance.fill(nan);
+      r.min_clearance_m = nan;
+      r.end_effector.setConstant(Scalar(nan));
+      continue;
+    }
     for (std::size_t f = 0; f < replay_frames.size(); ++f) {
       const int fi = panda::frame_index(replay_frames[f]);
       r.poses[f].position_m = kin.position_m[fi];

@@ -22,7 +22,8 @@ using BenchFabric = planar3::PlanarFabric<1>;
 /// control. Returns qdd.
 inline Vec<3> fabric_cycle(const BenchFabric& fabric, BenchFabric::Data& data, const SpeedControlParams& p,
                            const Vec<3>& q, const Vec<3>& qd) {
-  evaluate(fabric, data, q, qd);
+  // the measured call: inputs finite, its status checked by the tests
+  (void)evaluate(fabric, data, q, qd);
   return solve_with_speed_control(data.channels, qd, std::get<0>(data.states).x.norm(), p).qdd;
 }
 
@@ -30,7 +31,8 @@ inline Vec<3> fabric_cycle(const BenchFabric& fabric, BenchFabric::Data& data, c
 /// 3x3 LDLT solve that is one part of the root solve.
 inline Vec<3> reference_solve(const Mat<3, 3>& M, const Vec<3>& b) {
   Vec<3> x;
-  solve_metric(M, b, x);
+  // the measured call: inputs finite, its status checked by the tests
+  (void)solve_metric(M, b, x);
   return x;
 }
 

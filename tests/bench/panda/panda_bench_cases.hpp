@@ -52,7 +52,8 @@ struct LoomFlange {
   Eigen::Matrix<double, 6, 7> J;
   double sink = 0;
   void run(int i) {
-    panda::forward_kinematics(panda::PandaModel{}, data, in.q[i % kInputs]);
+    // the measured call: inputs finite, its status checked by the tests
+    (void)panda::forward_kinematics(panda::PandaModel{}, data, in.q[i % kInputs]);
     panda::frame_jacobian(data, panda::Frame::flange, J);
     sink += J(0, 0) + data.position_m[panda::frame_index(panda::Frame::flange)][2] +
             data.rotation[panda::frame_index(panda::Frame::flange)](1, 1);
@@ -83,7 +84,8 @@ struct LoomSpheres {
   std::array<panda::PointState<double>, kSpheres> out;
   double sink = 0;
   void run(int i) {
-    panda::forward_kinematics(panda::PandaModel{}, data, in.q[i % kInputs], in.qd[i % kInputs]);
+    // the measured call: inputs finite, its status checked by the tests
+    (void)panda::forward_kinematics(panda::PandaModel{}, data, in.q[i % kInputs], in.qd[i % kInputs]);
     panda::point_states(data, points, out);
     sink += out[i % kSpheres].J(0, 0) + out[(i + 7) % kSpheres].Jdot_qd[1] + out[(i + 3) % kSpheres].x[2];
   }
@@ -100,7 +102,8 @@ struct LoomSpheres6 {
   std::array<Eigen::Vector3d, kSpheres> x;
   double sink = 0;
   void run(int i) {
-    panda::forward_kinematics(panda::PandaModel{}, data, in.q[i % kInputs], in.qd[i % kInputs]);
+    // the measured call: inputs finite, its status checked by the tests
+    (void)panda::forward_kinematics(panda::PandaModel{}, data, in.q[i % kInputs], in.qd[i % kInputs]);
     for (int k = 0; k < kSpheres; ++k) {
       x[k] = panda::point_position(data, points[k]);
       panda::point_jacobian(data, points[k], J[k]);

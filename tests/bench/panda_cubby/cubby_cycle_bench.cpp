@@ -31,10 +31,11 @@ struct Case {
     panda::CubbyMotionGenerator gen(model);
     gen.reset(model.default_configurations[1]);
     gen.set_goal({model.scene.cubbies[from].target, from});
-    for (int i = 0; i < 3000; ++i) gen.step(Scalar(1e-3));
+    // settling the arm: the status is that of the tests' same tour
+    for (int i = 0; i < 3000; ++i) (void)gen.step(Scalar(1e-3));
     goal = {model.scene.cubbies[to].target, to};
     gen.set_goal(goal);
-    for (int i = 0; i < 1500; ++i) gen.step(Scalar(1e-3));
+    for (int i = 0; i < 1500; ++i) (void)gen.step(Scalar(1e-3));
     q = gen.position();
     qd = gen.velocity();
   }
@@ -44,7 +45,8 @@ void fabric_cycle(benchmark::State& state, int layers) {
   const Case c(layers);
   panda::CubbyFabricData data;
   for (auto _ : state) {
-    panda::evaluate_cubby_fabric(c.model, data, c.goal, c.q, c.qd);
+    // the measured call: inputs finite, its status checked by the tests
+    (void)panda::evaluate_cubby_fabric(c.model, data, c.goal, c.q, c.qd);
     benchmark::DoNotOptimize(data.solve.qdd);
   }
 }
@@ -55,7 +57,8 @@ void BM_kinematics_59_points(benchmark::State& state) {
   panda::PandaKinematicsData<Scalar> d;
   std::array<loom::TaskState<3, panda::dof>, panda::collision_point_count> points;
   for (auto _ : state) {
-    panda::forward_kinematics(c.model.kinematics, d, c.q, c.qd);
+    // the measured call: inputs finite, its status checked by the tests
+    (void)panda::forward_kinematics(c.model.kinematics, d, c.q, c.qd);
     panda::point_states(d, c.model.collision_points, points);
     benchmark::DoNotOptimize(points[0].J);
   }
@@ -68,7 +71,8 @@ int callgrind_cycles(int layers, long n) {
   const Case c(layers);
   panda::CubbyFabricData data;
   CALLGRIND_START_INSTRUMENTATION;
-  for (long i = 0; i < n; ++i) panda::evaluate_cubby_fabric(c.model, data, c.goal, c.q, c.qd);
+  // the measured call: inputs finite, its status checked by the tests
+  for (long i = 0; i < n; ++i) (void)panda::evaluate_cubby_fabric(c.model, data, c.goal, c.q, c.qd);
   CALLGRIND_STOP_INSTRUMENTATION;
   std::printf("%ld cycles, qdd[0] = %g\n", n, double(data.solve.qdd(0)));
   return 0;

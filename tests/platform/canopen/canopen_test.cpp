@@ -245,7 +245,7 @@ TEST_CASE("boot-up sequence: a node without boot-up gets its reset again, addres
   REQUIRE(b.add_node(4));
   REQUIRE(b.add_node(5));
   SentResets s;
-  b.step(0, s.sink());
+  CHECK(b.step(0, s.sink()) == BootUpStatus::waiting);
   REQUIRE(s.count == 1);
   CHECK(same_on_wire(s.frames[0], make_frame(0x000, {0x81, 0x00})));  // reset node, all nodes
   CHECK(b.on_heartbeat(boot_up(4)));                                  // node 5's reset or boot-up lost
@@ -477,12 +477,12 @@ TEST_CASE("PDO packing with odd mappings is bit-exact little-endian and unpacks 
 TEST_CASE("FD PDOs are padded to the next CAN FD length") {
   PdoMapping<4> m;
   m.fd = true;
-  m.add(0x6041, 0, 16);
-  m.add(0x6064, 0, 32);
-  m.add(0x606C, 0, 32);
-  m.add(0x6077, 0, 16);  // 12 bytes
-  m.add(0x6077, 0, 16);  // 14 bytes -> FD length 16
-  CHECK(m.count == 4);   // fifth refused: table holds 4
+  REQUIRE(m.add(0x6041, 0, 16) == PdoMappingStatus::ok);
+  REQUIRE(m.add(0x6064, 0, 32) == PdoMappingStatus::ok);
+  REQUIRE(m.add(0x606C, 0, 32) == PdoMappingStatus::ok);
+  REQUIRE(m.add(0x6077, 0, 16) == PdoMappingStatus::ok);  // 12 bytes
+  CHECK(m.add(0x6077, 0, 16) == PdoMappingStatus::full);  // a fifth is refused: the table holds 4
+  CHECK(m.count == 4);
   CHECK(fd_length_for(9) == 12);
   CHECK(fd_length_for(13) == 16);
   CHECK(fd_length_for(33) == 48);
@@ -502,8 +502,8 @@ TEST_CASE("FD PDOs are padded to the next CAN FD length") {
 
 TEST_CASE("PDO mapping writes follow the CiA 301 procedure: invalidate, clear, map, count, type, validate") {
   PdoMapping<2> m;
-  m.add(0x6040, 0, 16);
-  m.add(0x607A, 0, 32);
+  REQUIRE(m.add(0x6040, 0, 16) == PdoMappingStatus::ok);
+  REQUIRE(m.add(0x607A, 0, 32) == PdoMappingStatus::ok);
   SdoWriteList<8> w;
   REQUIRE(append_pdo_mapping_writes(w, PdoKind::rpdo, 1, 0x201, m));
   REQUIRE(w.count == 7);
@@ -544,8 +544,8 @@ TEST_CASE("SDO sequence writes each entry in order and stops at the first abort 
 
   SdoSequence<3> aborted(4, list, 5 * ms);
   REQUIRE(aborted.step(c, t, out) == SdoSequenceStatus::send);
-  c.on_frame(encode_sdo_abort(4, {0x6060, 0}, sdo_abort::value_too_high, SdoDirection::server_to_client),
-             t + 1);
+  CHECK(c.on_frame(encode_sdo_abort(4, {0x6060, 0}, sdo_abort::value_too_high, SdoDirection::server_to_client),
+             t + 1) == FrameStatus::ok);
   CHECK(aborted.step(c, t + 2, out) == SdoSequenceStatus::failed);
   CHECK(aborted.failed_write() == 0);
   CHECK(aborted.abort_code() == sdo_abort::value_too_high);
@@ -553,8 +553,8 @@ TEST_CASE("SDO sequence writes each entry in order and stops at the first abort 
   // A server's abort is final, even with the timeout code: no retry, not a client timeout.
   SdoSequence<3> server_timeout(4, list, 5 * ms);
   REQUIRE(server_timeout.step(c, t, out) == SdoSequenceStatus::send);
-  c.on_frame(encode_sdo_abort(4, {0x6060, 0}, sdo_abort::protocol_timed_out, SdoDirection::server_to_client),
-             t + 1);
+  CHECK(c.on_frame(encode_sdo_abort(4, {0x6060, 0}, sdo_abort::protocol_timed_out, SdoDirection::server_to_client),
+             t + 1) == FrameStatus::ok);
   CHECK(server_timeout.step(c, t + 2, out) == SdoSequenceStatus::failed);
   CHECK(server_timeout.abort_code() == sdo_abort::protocol_timed_out);
   CHECK_FALSE(server_timeout.timed_out());
@@ -803,8 +803,8 @@ enum class OnRequest : std::uint8_t {
 SdoWriteList<8> reboot_test_list() {
   SdoWriteList<8> list;
   PdoMapping<2> m;
-  m.add(0x6040, 0, 16);
-  m.add(0x607A, 0, 32);
+  REQUIRE(m.add(0x6040, 0, 16) == PdoMappingStatus::ok);
+  REQUIRE(m.add(0x607A, 0, 32) == PdoMappingStatus::ok);
   REQUIRE(append_pdo_mapping_writes(list, PdoKind::rpdo, 1, 0x204, m));
   return list;
 }
@@ -828,7 +828,7 @@ SdoSequenceStatus run_rebooting(SdoSequence<C>& seq, SdoClient<1>& c, RebootingS
       server.reboot();
       seq.on_boot_up(c);
     }
-    if (what != OnRequest::reboot_unanswered) c.on_frame(server.apply(req), t + ms / 2);
+    if (what != OnRequest::reboot_unanswered) (void)c.on_frame(server.apply(req), t + ms / 2);  // (stale after a reboot: the verdict is seq's)
     if (what == OnRequest::answer_then_reboot) {
       server.reboot();
       seq.on_boot_up(c);
@@ -1020,7 +1020,7 @@ TEST_CASE("identity checks: a device that lacks 0x1000 fails on the first read w
   SdoSequence<8> again(4, list, 100 * ms);
   client.clear(4);
   REQUIRE(again.step(client, 2 * ms, out) == SdoSequenceStatus::send);
-  client.on_frame(make_frame(0x584, {0x43, 0x00, 0x10, 0x00, 0x92, 0x01, 0x04, 0x00}), 3 * ms);
+  CHECK(client.on_frame(make_frame(0x584, {0x43, 0x00, 0x10, 0x00, 0x92, 0x01, 0x04, 0x00}), 3 * ms) == FrameStatus::ok);
   CHECK(again.step(client, 3 * ms, out) == SdoSequenceStatus::done);
   CHECK(again.read_value() == 0x00040192);
 }

@@ -47,7 +47,7 @@ TEST_CASE(
     std::array<can::Frame, 16> rx{};
     for (int step = 0; step < 200 && seq.status() != canopen::SdoSequenceStatus::done; ++step) {
       const std::size_t n = master.receive(rx);
-      for (std::size_t i = 0; i < n; ++i) client.on_frame(rx[i], t);
+      for (std::size_t i = 0; i < n; ++i) (void)client.on_frame(rx[i], t);  // seq.status() is checked below
       can::Frame out;
       if (seq.step(client, t, out) == canopen::SdoSequenceStatus::send)
         REQUIRE(master.send(out) == can::SendResult::sent);

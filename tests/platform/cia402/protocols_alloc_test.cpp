@@ -45,20 +45,22 @@ TEST_CASE("1000 protocol cycles over the virtual bus allocate nothing") {
     for (std::size_t i = 0; i < n; ++i) {
       if (decode_feedback(cfg, rx[i], t, fb) == canopen::FrameStatus::ok && fb.has_status_position)
         machine.on_statusword(fb.statusword, t);
-      heartbeats.on_frame(rx[i], t);
-      emcy.on_frame(rx[i], t);
+      // Each frame is one of the consumers' or not: their states are checked below, allocations here.
+      (void)heartbeats.on_frame(rx[i], t);
+      (void)emcy.on_frame(rx[i], t);
     }
     heartbeats.update(t);
     can::Frame cmd;
-    encode_command(cfg, machine.controlword(t), Scalar(0.001) * cycle, cmd);
-    sent += master.send(cmd) == can::SendResult::sent;
+    if (encode_command(cfg, machine.controlword(t), Scalar(0.001) * cycle, cmd) == ScaleStatus::ok)
+      sent += master.send(cmd) == can::SendResult::sent;
     sent += master.send(sync.next()) == can::SendResult::sent;
     if (cycle % 20 == 0) drive_port.send(canopen::encode_heartbeat(2, canopen::NmtState::operational));
     can::Frame m;
-    mit::encode_command(1, r, mit::Command{0.1, 0, 10, 1, 0}, m);
+    // The MIT round trip is checked in tests/platform/mit; here its allocations are counted.
+    (void)mit::encode_command(1, r, mit::Command{0.1, 0, 10, 1, 0}, m);
     mit::CommandKind k{};
     mit::Command back;
-    mit::decode_command(m, 1, r, k, back);
+    (void)mit::decode_command(m, 1, r, k, back);
     bus.advance_to(t + 400'000);
     drive.handle(drive_port);
     t += 1'000'000;

@@ -53,7 +53,7 @@ void run_cia402(bool fd) {
       drive.handle(drive_port);
       REQUIRE(master.wait_readable(wait_ms));
       const std::size_t n = master.receive(rx);
-      for (std::size_t i = 0; i < n; ++i) client.on_frame(rx[i], t);
+      for (std::size_t i = 0; i < n; ++i) (void)client.on_frame(rx[i], t);  // seq.status() is checked below
     }
     t += ms;
   }

@@ -181,7 +181,8 @@ TEST_CASE(
     const panda::CubbyFabricModel model = panda::make_cubby_fabric_model({}, params);
     Harness h(model, ControllerOptions{}, controller::panda_default_config(), drives_at_front(model));
     REQUIRE(h.controller().set_targets(tour(model, {"left-high"})));
-    h.start();
+    CHECK(h.start() == StartupError::invalid_execution_speed);  // the refusal is start()'s result
+    CHECK(h.controller().finished());                          // at once, before any cycle
     h.run(100);
     const ControllerReport& r = h.controller().report();
     REQUIRE(h.controller().finished());
@@ -196,10 +197,28 @@ TEST_CASE(
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model({}, params);
   Harness h(model, ControllerOptions{}, controller::panda_default_config(), drives_at_front(model));
   REQUIRE(h.controller().set_targets(tour(model, {"left-high"})));
-  h.start();
+  CHECK(h.start() == StartupError::none);
+  CHECK_FALSE(h.controller().finished());
   h.run(10);
   CHECK(h.controller().report().outcome == Outcome::none);
   CHECK(h.controller().report().buses[0].sent > 0);
+}
+
+TEST_CASE("start() returns its refusal of buses that do not match the configuration, and sends nothing") {
+  const auto& model = shared_model();
+  static LockstepBus bus;  // one bus where the configuration has two
+  can::Bus* const one[] = {&bus.node(0)};
+  PandaController c(std::span<can::Bus* const>(one, 1), model, ControllerOptions{},
+                    controller::panda_default_config());
+  CHECK(c.start(0) == StartupError::enable_failed);
+  CHECK(c.finished());
+  const ControllerReport& r = c.report();
+  CHECK(r.outcome == Outcome::startup_failed);
+  CHECK(r.startup.error == StartupError::enable_failed);
+  CHECK(r.startup.drive_status == cia402::DriveMachineStatus::unknown_state);
+  c.cycle(1'000'000);
+  CHECK(c.report().buses[0].sent == 0);
+  CHECK(bus.node(0).pending_tx() == 0);
 }
 
 TEST_CASE("a drive that aborts its start-up writes gives a start-up failure with the object and abort code") {

@@ -89,7 +89,8 @@ class IdealDrives {
       d.bus = config.buses.joints[j].bus;
       d.index = static_cast<int>(j);
       std::int32_t counts = 0;
-      cia402::position_to_counts(d.cfg, config.q0[j], counts);
+      // q0 is within the Panda's limits, far inside the counts' range
+      (void)cia402::position_to_counts(d.cfg, config.q0[j], counts);
       d.position = d.previous_position = d.latched_target = counts;
     }
   }

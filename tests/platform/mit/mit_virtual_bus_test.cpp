@@ -32,7 +32,8 @@ struct MiniMotor {
       if (kind == CommandKind::set_zero) position = 0;
       if (kind == CommandKind::command && motor_mode) position = c.position_rad;
       can::Frame reply;
-      encode_reply(0, id, r, Reply{id, position, 0, Scalar(0.5), 0, {}}, reply);
+      if (encode_reply(0, id, r, Reply{id, position, 0, Scalar(0.5), 0, {}}, reply) == EncodeStatus::non_finite)
+        continue;  // no frame built
       bus.send(reply);
     }
   }

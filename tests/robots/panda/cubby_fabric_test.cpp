@@ -112,8 +112,8 @@ TEST_CASE("the cubby fabric's geometry is HD2: scaling qd by l scales the geomet
       const Vec<7> q = random_configuration(rng);
       Vec<7> qd = random_velocity(rng);
       const Scalar l = Scalar(2.5);
-      panda::evaluate_cubby_fabric(model, a, goal, q, qd);
-      panda::evaluate_cubby_fabric(model, b, goal, q, Vec<7>(l * qd));
+      CHECK(loom::is_usable(panda::evaluate_cubby_fabric(model, a, goal, q, qd)));
+      CHECK(loom::is_usable(panda::evaluate_cubby_fabric(model, b, goal, q, Vec<7>(l * qd))));
       // The velocity gates (xd < 0) see the same sign under l > 0, so the geometry scales exactly.
       const Scalar scale = Scalar(1) + a.channels.geometry.Mpi.norm() * l * l;
       CHECK((b.channels.geometry.Mpi - l * l * a.channels.geometry.Mpi).norm() <=
@@ -204,13 +204,13 @@ TEST_CASE(
   panda::CubbyMotionGenerator gen(model);
   gen.reset(model.default_configurations[2]);
   gen.set_goal({model.scene.cubbies[inside].target, inside});
-  for (int t = 0; t < 6000; ++t) gen.step(Scalar(1e-3));
+  for (int t = 0; t < 6000; ++t) CHECK(loom::is_usable(gen.step(Scalar(1e-3))));
   REQUIRE(gen.goal_error() < Scalar(0.01));
   const Vec<7> q = gen.position();
   // A joint velocity the hand's position does not see: the null-space projection of a fixed vector.
   panda::CubbyFabricData d;
   const panda::CubbyGoal goal{model.scene.cubbies[goal_cubby].target, goal_cubby};
-  panda::evaluate_cubby_fabric(model, d, goal, q, Vec<7>::Zero());
+  CHECK(loom::is_usable(panda::evaluate_cubby_fabric(model, d, goal, q, Vec<7>::Zero())));
   REQUIRE(d.current_cubby == inside);
   const Eigen::Matrix<Scalar, 3, 7> J = d.end_effector.J;
   const Eigen::Matrix<Scalar, 7, 7> N =
@@ -220,7 +220,7 @@ TEST_CASE(
   REQUIRE(qd.norm() > Scalar(0.5));
 
   auto outward_push = [&](const panda::CubbyFabricModel& m, const Vec<7>& v, panda::CubbyFabricData& out) {
-    panda::evaluate_cubby_fabric(m, out, goal, q, v);
+    CHECK(loom::is_usable(panda::evaluate_cubby_fabric(m, out, goal, q, v)));
     // The hand's acceleration from the geometry channel alone, along the cubby's outward normal.
     const Vec<7> qdd_geometry = out.channels.energy.M.ldlt().solve(out.channels.geometry.Mpi);
     return (J * qdd_geometry).dot(model.scene.cubbies[inside].outward);
@@ -271,8 +271,8 @@ TEST_CASE("the default configurations are inside the joint limits and clear of t
       CHECK(q(j) > Scalar(panda::PandaModel::q_min_rad[j]) + Scalar(0.1));
       CHECK(q(j) < Scalar(panda::PandaModel::q_max_rad[j]) - Scalar(0.1));
     }
-    panda::evaluate_cubby_fabric(model, d, panda::CubbyGoal{model.scene.cubbies[0].target, 0}, q,
-                                 Vec<7>::Zero());
+    CHECK(loom::is_usable(panda::evaluate_cubby_fabric(model, d, panda::CubbyGoal{model.scene.cubbies[0].target, 0}, q,
+                                 Vec<7>::Zero())));
     CHECK(d.min_clearance_m > Scalar(0.02));
   }
 }
@@ -305,8 +305,8 @@ TEST_CASE("a default configuration the scene does not leave free is never select
     // The clearance is the covering spheres' at rest in the candidate.
     panda::CubbyFabricData d;
     for (int c = 0; c < panda::default_configuration_count; ++c) {
-      panda::evaluate_cubby_fabric(model, d, {model.scene.cubbies[0].target, 0},
-                                   model.default_configurations[c], Vec<7>::Zero());
+      CHECK(loom::is_usable(panda::evaluate_cubby_fabric(model, d, {model.scene.cubbies[0].target, 0},
+                                   model.default_configurations[c], Vec<7>::Zero())));
       CHECK(std::fabs(d.min_clearance_m - model.default_clearance_m[c]) < Scalar(1e-5));
     }
     for (std::size_t i = 0; i < panda::reachable_cubby_count; ++i) {
@@ -350,7 +350,7 @@ TEST_CASE(
     int hard = 0;
     for (int t = 0; t < 16000; ++t) {
       if (t == 6000) gen.set_goal({model.scene.cubbies[to].target, to});
-      gen.step(Scalar(1e-3));
+      CHECK(loom::is_usable(gen.step(Scalar(1e-3))));
       if (t >= 6000) min_clearance = std::fmin(min_clearance, gen.fabric().min_clearance_m);
       if (gen.limited() & panda::limited_velocity_hard) ++hard;
       for (int j = 0; j < 7; ++j) {
@@ -403,7 +403,7 @@ TEST_CASE(
   Scalar highest = q(5);
   int hard = 0;
   for (int t = 0; t < 2000; ++t) {
-    gen.step(Scalar(1e-3));
+    CHECK(loom::is_usable(gen.step(Scalar(1e-3))));
     highest = std::fmax(highest, gen.position()(5));
     if (gen.limited() & panda::limited_velocity_hard) ++hard;
     CHECK((gen.limited() & panda::limited_position) == 0);
@@ -468,7 +468,7 @@ TEST_CASE(
   Scalar highest = gen.position()(5);
   int clamped = 0, hard = 0;
   for (int t = 0; t < 6000; ++t) {
-    gen.step(Scalar(1e-3));
+    CHECK(loom::is_usable(gen.step(Scalar(1e-3))));
     highest = std::fmax(highest, gen.position()(5));
     if (gen.limited() & panda::limited_position) ++clamped;
     if (gen.limited() & panda::limited_velocity_hard) ++hard;
@@ -495,7 +495,8 @@ TEST_CASE("10,000 cubby fabric evaluations allocate nothing") {
   const Vec<7> q = random_configuration(rng), qd = random_velocity(rng);
   const panda::CubbyGoal goal{model.scene.cubbies[3].target, 3};
   loom::test::AllocationWindow window;
-  for (int i = 0; i < 10000; ++i) panda::evaluate_cubby_fabric(model, d, goal, q, qd);
+  // what this counts is allocations; the evaluation's status is checked by the tests above
+  for (int i = 0; i < 10000; ++i) (void)panda::evaluate_cubby_fabric(model, d, goal, q, qd);
   CHECK(window.allocations() == 0);
 }
 #endif

@@ -66,14 +66,14 @@ TEST_CASE("planar3 link-point Jacobian and Jdot*qd match central finite differen
     for (int j = 0; j < 3; ++j) {
       Vec<3> dq = Vec<3>::Zero();
       dq[j] = fd_step;
-      map.evaluate(q + dq, qd, sp);
-      map.evaluate(q - dq, qd, sm);
+      REQUIRE(map.evaluate(q + dq, qd, sp) == loom::Status::ok);
+      REQUIRE(map.evaluate(q - dq, qd, sm) == loom::Status::ok);
       const Vec<2> column = (sp.x - sm.x) / (2 * fd_step);
       CHECK((column - s.J.col(j)).norm() < fd_tol);
     }
     // Jdot qd = d/dt (J(q(t))) qd along q(t) = q + t qd.
-    map.evaluate(q + fd_step * qd, qd, sp);
-    map.evaluate(q - fd_step * qd, qd, sm);
+    REQUIRE(map.evaluate(q + fd_step * qd, qd, sp) == loom::Status::ok);
+    REQUIRE(map.evaluate(q - fd_step * qd, qd, sm) == loom::Status::ok);
     const Vec<2> jdot_qd = (sp.J - sm.J) * qd / (2 * fd_step);
     CHECK((jdot_qd - s.Jdot_qd).norm() < fd_tol * (1 + qd.squaredNorm()));
   }
@@ -99,13 +99,15 @@ TEST_CASE("planar3 kinematics allocate nothing over 10000 evaluations") {
   TaskState<2, 3> s;
   Vec<3> q(Scalar(0.1), Scalar(0.2), Scalar(0.3));
   Scalar sum = 0;
+  int ok = 0;
   loom::test::AllocationWindow window;
   for (int i = 0; i < 10000; ++i) {
     q[0] += Scalar(1e-4);
-    p3::LinkPointMap{arm, i % 3, Scalar(0.5)}.evaluate(q, q, s);
+    ok += p3::LinkPointMap{arm, i % 3, Scalar(0.5)}.evaluate(q, q, s) == loom::Status::ok ? 1 : 0;
     sum += s.x[0];
   }
   CHECK(window.allocations() == 0);
+  CHECK(ok == 10000);
   CHECK(std::isfinite(sum));
 }
 #endif

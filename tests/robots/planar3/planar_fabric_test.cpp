@@ -84,13 +84,15 @@ TEST_CASE("planar fabric evaluation plus speed-control solve allocates nothing o
   const Vec<3> qd(Scalar(0.1), Scalar(0.1), Scalar(0.1));
   const loom::SpeedControlParams speed{};
   Scalar sum = 0;
+  int usable = 0;
   loom::test::AllocationWindow window;
   for (int i = 0; i < 10000; ++i) {
     q[0] += Scalar(1e-6);
-    loom::evaluate(fabric, data, q, qd);
+    usable += loom::is_usable(loom::evaluate(fabric, data, q, qd)) ? 1 : 0;
     sum += loom::solve_with_speed_control(data.channels, qd, Scalar(0.2), speed).qdd[0];
   }
   CHECK(window.allocations() == 0);
+  CHECK(usable == 10000);
   CHECK(std::isfinite(sum));
 }
 #endif

@@ -103,8 +103,9 @@ class LockstepHarness {
         v[1] = static_cast<std::uint32_t>(
             static_cast<std::int32_t>(std::lround(target_rad[j] * dc.counts_per_rad)));
       can::Frame f;
-      canopen::encode_pdo(canopen::rpdo_cob_id(1, dc.node_id), m,
-                          std::span<const std::uint64_t>(v.data(), m.count), f);
+      // One value per entry, a standard COB-ID: it cannot fail; an empty frame would show in the drive.
+      (void)canopen::encode_pdo(canopen::rpdo_cob_id(1, dc.node_id), m,
+                                std::span<const std::uint64_t>(v.data(), m.count), f);
       master(bus_of(j)).send(f);
     }
     for (int b = 0; b < 2; ++b) master(b).send(canopen::encode_sync());

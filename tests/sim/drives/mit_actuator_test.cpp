@@ -194,7 +194,8 @@ class MitLockstep {
   bool command(const std::array<mit::Command, 7>& c) {
     for (int j = 0; j < 7; ++j) {
       can::Frame f;
-      mit::encode_command(config_.buses.joints[j].mit_motor_id, ranges(j), c[j], f);
+      if (mit::encode_command(config_.buses.joints[j].mit_motor_id, ranges(j), c[j], f) == mit::EncodeStatus::non_finite)
+        return false;  // no frame built
       master(j).send(f);
     }
     return exchange();

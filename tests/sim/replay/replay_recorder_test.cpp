@@ -132,7 +132,7 @@ TEST_CASE("the end effector is the fabric's TCP point and its speed the mean ove
   const std::vector<replay::ReplaySample> s = rec.evaluate();
   panda::PandaKinematicsData<Scalar> d;
   for (std::size_t i = 0; i < s.size(); ++i) {
-    panda::forward_kinematics(model.kinematics, d, s[i].q);
+    REQUIRE(panda::forward_kinematics(model.kinematics, d, s[i].q) == loom::Status::ok);
     CHECK(double((s[i].end_effector - panda::point_position(d, model.end_effector)).norm()) < 1e-12);
     if (i > 0) {
       const double mean =

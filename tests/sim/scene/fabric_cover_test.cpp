@@ -61,7 +61,7 @@ double capsule_clearance(const sim::dynamics::Model& model, sim::dynamics::Data&
 /// Smallest clearance of the fabric's collision spheres to the same walls (table excluded).
 double sphere_clearance(const panda::CubbyFabricModel& m, panda::PandaKinematicsData<Scalar>& d,
                         const Vec<7>& q) {
-  panda::forward_kinematics(m.kinematics, d, q);
+  REQUIRE(panda::forward_kinematics(m.kinematics, d, q) == loom::Status::ok);
   double best = 1e9;
   for (int k = panda::fitted_point_count; k < panda::collision_point_count; ++k) {
     const Vec<3> p = panda::point_position(d, m.collision_points[k]);

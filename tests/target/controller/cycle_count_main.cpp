@@ -25,7 +25,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   static loom::firmware::WholeCycleRun run;
-  run.start();
+  if (run.start() != loom::controller::StartupError::none) {
+    std::fprintf(stderr, "error: the controller refused to start\n");
+    return 1;
+  }
   loom::firmware::ControllerCycleRecord r;
   int running = 0, cycles = 0;
   while (!run.finished() && running < n) {

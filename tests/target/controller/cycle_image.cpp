@@ -78,7 +78,10 @@ int main(int argc, char** argv) {
   // behind them (its queues and exact bit timing), which a CAN peripheral's driver replaces.
   std::uint64_t bench_ticks = 0, bench_ticks_running = 0;
   if (trace_cycles == 0) run.time_bench_with(&loom::target::ticks_now, &bench_ticks);
-  run.start();
+  if (run.start() != controller::StartupError::none) {
+    loom::target::write0("the controller refused to start\nFAIL\n");
+    return 1;
+  }
   firmware::RunComparison cmp;
   firmware::ControllerCycleRecord record;
   PhaseClock clock;

@@ -16,7 +16,10 @@ int main(int argc, char** argv) {
     return argc == 2 ? 0 : 2;
   }
   static loom::firmware::WholeCycleRun run;
-  run.start();
+  if (run.start() != loom::controller::StartupError::none) {
+    std::fprintf(stderr, "error: the controller refused to start\n");
+    return 1;
+  }
   std::FILE* out = std::fopen(argv[1], "wb");
   if (out == nullptr) {
     std::fprintf(stderr, "error: cannot write %s\n", argv[1]);

@@ -30,7 +30,7 @@ TEST_CASE("the whole control cycle reproduces the recorded run: start-up, enable
   const auto reference = read_reference();
   REQUIRE(reference.size() > 100);
   static loom::firmware::WholeCycleRun run;
-  run.start();
+  REQUIRE(run.start() == loom::controller::StartupError::none);
   loom::firmware::RunComparison c;
   loom::firmware::ControllerCycleRecord r;
   std::size_t n = 0;

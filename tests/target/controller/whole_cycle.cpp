@@ -87,12 +87,12 @@ WholeCycleRun::WholeCycleRun()
   (void)controller_.set_targets(std::span<const controller::Target>(&t, 1));
 }
 
-void WholeCycleRun::start() {
+controller::StartupError WholeCycleRun::start() {
   drives_.power_on();
   const std::uint64_t half = options().period_ns / 2;
   for (Bus& b : buses_) b.advance_to(half);
   now_ns_ = half;
-  controller_.start(now_ns_);
+  return controller_.start(now_ns_);
 }
 
 void WholeCycleRun::step(ControllerCycleRecord& record, PhaseHook hook, void* user) {

@@ -82,8 +82,9 @@ class WholeCycleRun {
   WholeCycleRun(const WholeCycleRun&) = delete;
   WholeCycleRun& operator=(const WholeCycleRun&) = delete;
 
-  /// Power the drives on, start the controller (t = period / 2 on the buses).
-  void start();
+  /// Power the drives on, start the controller (t = period / 2 on the buses); the controller's
+  /// start() status.
+  [[nodiscard]] controller::StartupError start();
   /// One period: the controller's cycle (phases timed through `hook`), the buses, the drives.
   void step(ControllerCycleRecord& record, PhaseHook hook = nullptr, void* user = nullptr);
   bool finished() const { return controller_.finished(); }

@@ -1,5 +1,6 @@
 #pragma once
 // Everything in loom::core in one include.
+#include "loom/core/demand.hpp"
 #include "loom/core/fabric.hpp"
 #include "loom/core/integrators.hpp"
 #include "loom/core/linalg.hpp"

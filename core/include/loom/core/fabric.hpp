@@ -259,7 +259,8 @@ void evaluate_attachments(const Fabric<D, As...>& fabric, FabricData<D, As...>& 
           return;
         }
         data.channels.status = worst(data.channels.status, s);
-        accumulate(data.channels, state, a.term);
+        // Its status is already in data.channels.status (worst wins), which evaluate() returns.
+        (void)accumulate(data.channels, state, a.term);
       }(),
       ...);
 }

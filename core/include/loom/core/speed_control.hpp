@@ -117,7 +117,7 @@ struct SpeedControlParams {
 
 /// Everything the root solve computed, for logging and tests.
 template <int D>
-struct RootSolveResult {
+struct [[nodiscard]] RootSolveResult {
   Vec<D> qdd = Vec<D>::Zero();
   Scalar alpha_ex0 = Scalar(0);     ///< energizes pi_0 w.r.t. the execution energy
   Scalar alpha_ex_psi = Scalar(0);  ///< energizes pi_psi w.r.t. the execution energy

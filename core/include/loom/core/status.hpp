@@ -4,7 +4,7 @@
 
 namespace loom {
 
-enum class Status : std::uint8_t {
+enum class [[nodiscard]] Status : std::uint8_t {
   ok = 0,
   non_finite_input,   ///< NaN or Inf in an input: the output was not computed
   non_finite_output,  ///< a computation produced NaN/Inf: the output is not to be used

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <random>
@@ -92,7 +93,10 @@ const char* capsule_name(int i) {
 double capsule_penetration(const panda::CubbyScene& scene, const Vec<dof>& q, int* which) {
   static const panda::PandaModel model{};
   panda::PandaKinematicsData<Scalar> d;
-  panda::forward_kinematics(model, d, q);
+  if (panda::forward_kinematics(model, d, q) != Status::ok) {  // q not finite: no arm to measure
+    if (which) *which = -1;
+    return std::numeric_limits<double>::infinity();
+  }
   double worst = -1e9;
   int worst_i = -1;
   for (int c = 0; c < capsule_count(); ++c) {
@@ -138,8 +142,9 @@ PairResult drive(const panda::CubbyFabricModel& model, panda::CubbyMotionGenerat
                                                  : 0.1 * double(model.params.desired_speed_m_s));
   Vec<3> previous_ee = Vec<3>::Zero();
   bool have_previous = false;
+  bool fabric_error = false;
   for (long k = 0; k < steps; ++k) {
-    gen.step(Scalar(dt));
+    if (!is_usable(gen.step(Scalar(dt)))) fabric_error = true;  // the generator braked instead
     const panda::CubbyFabricData& f = gen.fabric();
     const double t = double(k + 1) * dt;
     r.min_clearance_m = std::min(r.min_clearance_m, double(f.min_clearance_m));
@@ -169,12 +174,13 @@ PairResult drive(const panda::CubbyFabricModel& model, panda::CubbyMotionGenerat
   r.final_error_m = double(gen.goal_error());
   r.reached = r.final_error_m < options.reach_tolerance_m &&
               panda::nearest_cubby(model.scene, gen.fabric().end_effector.x) == to;
-  r.success = r.reached && r.contacts == 0 && !r.limit_violation;
+  r.success = r.reached && r.contacts == 0 && !r.limit_violation && !fabric_error;
   if (!r.success)
     r.note = !r.reached ? (r.final_error_m < options.reach_tolerance_m ? "ended outside the target cubby"
                                                                        : "not reached in time")
-             : r.contacts > 0 ? "contact"
-                              : "joint limit";
+             : r.contacts > 0     ? "contact"
+             : r.limit_violation ? "joint limit"
+                                 : "fabric error (the generator braked)";
   return r;
 }
 
@@ -256,7 +262,8 @@ sim::Scene sim_scene_of(const panda::CubbyScene& scene) {
 
 Vec<3> end_effector_at(const panda::CubbyFabricModel& model, const Vec<dof>& q) {
   panda::PandaKinematicsData<Scalar> d;
-  panda::forward_kinematics(model.kinematics, d, q);
+  if (panda::forward_kinematics(model.kinematics, d, q) != Status::ok)
+    return Vec<3>::Constant(std::numeric_limits<Scalar>::quiet_NaN());  // q not finite
   return panda::point_position(d, model.end_effector);
 }
 
@@ -296,7 +303,10 @@ std::vector<PairResult> run_sim(const panda::CubbyFabricModel& model, const Vec<
   }
   const sim::Scene walls = sim_scene_of(model.scene);
   h->drives().set_scene(walls);
-  h->start();
+  if (const controller::StartupError refused = h->start(); refused != controller::StartupError::none) {
+    for (PairResult& r : out) r.note = std::string("controller refused to start: ") + controller::to_string(refused);
+    return out;
+  }
   // Bring-up, every target (its time limit and dwell), the stop: a bound, never reached in practice.
   const std::uint64_t max_cycles =
       10'000 + targets.size() * (seconds_to_ns(options.time_limit_s) + co.dwell_ns) / co.period_ns + 10'000;
@@ -512,7 +522,7 @@ bool hand_can_hold(const panda::CubbyScene& scene, const Vec<3>& point, double c
       q(6) += roll;
       double mu = 1e-2;
       for (int it = 0; it < 60; ++it) {
-        panda::forward_kinematics(model, d, q, Vec<dof>::Zero());
+        if (panda::forward_kinematics(model, d, q, Vec<dof>::Zero()) != Status::ok) break;  // diverged
         Eigen::Matrix<Scalar, rows, 1> r = Eigen::Matrix<Scalar, rows, 1>::Zero();
         Eigen::Matrix<Scalar, rows, dof> J = Eigen::Matrix<Scalar, rows, dof>::Zero();
         TaskState<3, dof> st;
@@ -538,7 +548,7 @@ bool hand_can_hold(const panda::CubbyScene& scene, const Vec<3>& point, double c
         q -= step;
         if (step.norm() < 1e-7) break;
       }
-      panda::forward_kinematics(model, d, q, Vec<dof>::Zero());
+      if (panda::forward_kinematics(model, d, q, Vec<dof>::Zero()) != Status::ok) continue;  // diverged
       const double error = double((panda::point_position(d, tcp) - point).norm());
       if (error < 1e-3 && inside_limits(q) && cover_clearance(scene, d) >= clearance_m) {
         if (q_out) *q_out = q;

@@ -71,8 +71,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::uint32_t before = sc.counters().rejected() + sc.counters().count(FrameStatus::ok);
   can::Frame r;
   const auto sdo_node = static_cast<std::uint8_t>(1 + (f.data[0] & 3));
-  sc.start_upload(sdo_node, {static_cast<std::uint16_t>(f.data[1] << 8 | f.data[2]), f.data[3]}, 0, 10, r);
-  sc.on_frame(f, 5);
+  // Either status (started or busy; the frame's verdict) is what the counters check below.
+  (void)sc.start_upload(sdo_node, {static_cast<std::uint16_t>(f.data[1] << 8 | f.data[2]), f.data[3]}, 0, 10, r);
+  (void)sc.on_frame(f, 5);
   sc.update(f.data[4]);
   fuzz::require(sc.counters().rejected() + sc.counters().count(FrameStatus::ok) == before + 1);
   // A retry re-sends exactly the timed-out request, one attempt more (saturating).
@@ -84,15 +85,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fuzz::require(t->state == SdoTransferState::in_progress);
     fuzz::require(t->attempts == attempts + 1 || attempts == UINT8_MAX);
   }
-  hc.on_frame(f, 1);
+  // Any verdict is fine on arbitrary input: what is checked is that nothing crashes or reads out of bounds.
+  (void)hc.on_frame(f, 1);
   hc.update(f.data[5]);
-  ec.on_frame(f, 1);
+  (void)ec.on_frame(f, 1);
   // PDO with an odd mapping, classic and FD.
   PdoMapping<6> m;
-  m.add(0x2000, 1, 1);
-  m.add(0x2000, 2, 12);
-  m.add(0x2000, 3, 3);
-  m.add(0x2000, 4, 17);
+  fuzz::require(m.add(0x2000, 1, 1) == PdoMappingStatus::ok);
+  fuzz::require(m.add(0x2000, 2, 12) == PdoMappingStatus::ok);
+  fuzz::require(m.add(0x2000, 3, 3) == PdoMappingStatus::ok);
+  fuzz::require(m.add(0x2000, 4, 17) == PdoMappingStatus::ok);
   m.fd = f.esi;  // vary the kind with the input
   std::array<std::uint64_t, 6> values{};
   if (decode_pdo(f, f.id, m, values) == FrameStatus::ok) {

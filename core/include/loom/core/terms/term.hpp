@@ -37,7 +37,7 @@ enum class TermRole { geometric, forcing, lagrangian, execution };
 
 /// Everything a term gives at one task-space state (x, xd).
 template <int N>
-struct TermEval {
+struct [[nodiscard]] TermEval {
   Scalar L = Scalar(0);             ///< Finsler energy L_e(x, xd)
   Mat<N, N> M = Mat<N, N>::Zero();  ///< energy tensor d2 L_e / dxd2
   Vec<N> f = Vec<N>::Zero();        ///< curvature term d/dx(dL_e/dxd) xd - dL_e/dx

@@ -90,7 +90,7 @@ constexpr std::size_t joint_frames(const JointBusConfig& j, std::array<FrameSpec
   return 3;
 }
 
-enum class PlanStatus : std::uint8_t {
+enum class [[nodiscard]] PlanStatus : std::uint8_t {
   ok,
   over_limit,               ///< a bus is loaded above the limit (see offending_bus)
   no_buses,                 ///< the configuration has no bus
@@ -139,7 +139,7 @@ struct BusLoad {
 inline constexpr Scalar default_utilization_limit = Scalar(0.70);
 
 template <std::size_t MaxBuses>
-struct Plan {
+struct [[nodiscard]] Plan {
   std::array<BusLoad, MaxBuses> buses{};
   std::size_t bus_count = 0;
   std::uint64_t cycle_ns = 0;

@@ -27,7 +27,7 @@
 
 namespace loom::canopen {
 
-enum class DcfError : std::uint8_t {
+enum class [[nodiscard]] DcfError : std::uint8_t {
   none,
   syntax,            ///< a line that is neither [section], key=value, nor a ; comment
   bad_number,        ///< a value that is no CiA 306 integer
@@ -53,7 +53,7 @@ constexpr const char* to_string(DcfError e) {
   return "unknown";
 }
 
-struct DcfStatus {
+struct [[nodiscard]] DcfStatus {
   DcfError error = DcfError::none;
   std::size_t line = 0;  ///< 1-based line of the error
   constexpr bool ok() const { return error == DcfError::none; }

@@ -10,7 +10,7 @@
 
 namespace loom::canopen {
 
-enum class FrameStatus : std::uint8_t {
+enum class [[nodiscard]] FrameStatus : std::uint8_t {
   ok = 0,
   wrong_length,          ///< data length not the one the frame kind (or PDO mapping) requires
   rtr,                   ///< remote request where a data frame was expected

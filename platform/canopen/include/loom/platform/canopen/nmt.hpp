@@ -230,7 +230,7 @@ inline constexpr std::uint64_t boot_up_timeout_ns = 300'000'000;
 /// (the same count as sdo_max_retries, with the same reasoning).
 inline constexpr std::uint8_t nmt_reset_max_retries = 5;
 
-enum class BootUpStatus : std::uint8_t {
+enum class [[nodiscard]] BootUpStatus : std::uint8_t {
   idle,     ///< not started
   waiting,  ///< resets sent, boot-up messages outstanding
   done,     ///< every node sent its boot-up message after a reset of ours

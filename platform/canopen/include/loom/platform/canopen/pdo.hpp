@@ -40,7 +40,7 @@ constexpr std::uint8_t fd_length_for(std::size_t n) {
   return 0;
 }
 
-enum class PdoMappingStatus : std::uint8_t { ok, full, bad_entry_length, too_long };
+enum class [[nodiscard]] PdoMappingStatus : std::uint8_t { ok, full, bad_entry_length, too_long };
 
 /// A PDO mapping table of up to `MaxEntries` entries (CiA 301 allows 64).
 template <std::size_t MaxEntries>

@@ -349,7 +349,7 @@ struct SdoTransfer {
   std::uint8_t attempts = 0;     ///< requests sent for this transfer: 1, plus one per retry()
 };
 
-enum class SdoStartStatus : std::uint8_t {
+enum class [[nodiscard]] SdoStartStatus : std::uint8_t {
   started,
   busy,              ///< a transfer to that node is still in progress
   unknown_node,      ///< node not registered with add_node

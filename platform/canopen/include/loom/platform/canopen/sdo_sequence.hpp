@@ -125,7 +125,7 @@ inline constexpr std::uint8_t sdo_max_retries = 5;
 /// with rebooted().
 inline constexpr std::uint8_t sdo_max_reconfigurations = 3;
 
-enum class SdoSequenceStatus : std::uint8_t {
+enum class [[nodiscard]] SdoSequenceStatus : std::uint8_t {
   idle,     ///< not started, or begun again after a boot-up (the next step() sends the first write)
   send,     ///< `out` holds a request: send it this cycle
   waiting,  ///< a request is in flight
@@ -170,7 +170,7 @@ class SdoSequence {
     client.cancel(node_);
     if (reconfigurations_ >= max_reconfigurations_) {
       rebooted_ = true;
-      fail(next_, 0);
+      (void)fail(next_, 0);  // status() is failed from now on
       return true;
     }
     ++reconfigurations_;
@@ -203,7 +203,7 @@ class SdoSequence {
           attempts_ = t->attempts;
           out = client.abort_frame(node_);
           client.clear(node_);
-          fail(next_, code);
+          (void)fail(next_, code);
           return SdoSequenceStatus::send;  // the abort; status() is failed from now on
         }
         client.clear(node_);

@@ -17,7 +17,7 @@
 
 namespace loom::cia402 {
 
-enum class ScaleStatus : std::uint8_t {
+enum class [[nodiscard]] ScaleStatus : std::uint8_t {
   ok,
   clamped,         ///< value beyond the integer range: the nearest representable value was used
   non_finite,      ///< NaN/Inf: no value produced (the caller must not send a command)
@@ -96,8 +96,10 @@ inline ScaleStatus encode_command(const DriveConfig& c, std::uint16_t cw, Scalar
   }
   if (s == ScaleStatus::non_finite) return s;
   const std::array<std::uint64_t, 3> values{cw, raw, sync_counter};
-  canopen::encode_pdo(canopen::rpdo_cob_id(1, c.node_id), m, std::span<const std::uint64_t>(values.data(), m.count),
-                      out);
+  // One value per entry by construction; the COB-ID 0x200 + node ID is a standard identifier.
+  if (canopen::encode_pdo(canopen::rpdo_cob_id(1, c.node_id), m,
+                          std::span<const std::uint64_t>(values.data(), m.count), out) != canopen::FrameStatus::ok)
+    return ScaleStatus::invalid_config;
   return s;
 }
 /// RPDO1 without a SYNC counter (0: "not given" where the mapping has one).
@@ -197,7 +199,8 @@ constexpr SetpointOrder order_of_setpoint(std::uint8_t setpoint, std::uint8_t la
   return ahead <= overflow / 2u ? SetpointOrder::upcoming : SetpointOrder::stale;
 }
 
-/// Drive side: the feedback PDOs (1 for FD, 2 for classic); returns how many were written.
+/// Drive side: the feedback PDOs (1 for FD, 2 for classic); returns how many were written (0 if
+/// the node ID gives no standard COB-ID).
 inline unsigned encode_feedback(const DriveConfig& c, std::uint16_t statusword, std::int32_t position_counts,
                                 std::int32_t velocity_counts, std::int16_t torque_per_mille,
                                 std::array<can::Frame, 2>& out) {
@@ -206,14 +209,18 @@ inline unsigned encode_feedback(const DriveConfig& c, std::uint16_t statusword, 
   const auto t = static_cast<std::uint16_t>(torque_per_mille);
   if (c.fd) {
     const std::array<std::uint64_t, 4> values{statusword, p, v, t};
-    canopen::encode_pdo(canopen::tpdo_cob_id(1, c.node_id), feedback_mapping(c), values, out[0]);
-    return 1;
+    return canopen::encode_pdo(canopen::tpdo_cob_id(1, c.node_id), feedback_mapping(c), values, out[0]) ==
+                   canopen::FrameStatus::ok
+               ? 1u
+               : 0u;
   }
   const std::array<std::uint64_t, 2> v1{statusword, p};
   const std::array<std::uint64_t, 2> v2{v, t};
-  canopen::encode_pdo(canopen::tpdo_cob_id(1, c.node_id), feedback_mapping(c), v1, out[0]);
-  canopen::encode_pdo(canopen::tpdo_cob_id(2, c.node_id), feedback2_mapping(c), v2, out[1]);
-  return 2;
+  const bool ok = canopen::encode_pdo(canopen::tpdo_cob_id(1, c.node_id), feedback_mapping(c), v1, out[0]) ==
+                      canopen::FrameStatus::ok &&
+                  canopen::encode_pdo(canopen::tpdo_cob_id(2, c.node_id), feedback2_mapping(c), v2, out[1]) ==
+                      canopen::FrameStatus::ok;
+  return ok ? 2u : 0u;
 }
 
 }  // namespace loom::cia402

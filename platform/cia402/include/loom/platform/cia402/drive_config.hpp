@@ -49,17 +49,20 @@ constexpr bool mirrors_sync_counter(const DriveConfig& c) {
   return c.sync_counter_overflow >= 2 && c.sync_counter_overflow <= 240;
 }
 
+// The mappings below add at most the 4 entries a CyclicMapping holds, of 8 to 32 bits, and at
+// most 56 bits in a classic PDO (64 allowed; the 96-bit one is FD only): add() cannot fail.
+
 /// RPDO1 (master -> drive): controlword + target position (CSP) or target torque (CST)
 /// [+ the SYNC counter the set-point is for, see DriveConfig::sync_counter_overflow].
 constexpr CyclicMapping command_mapping(const DriveConfig& c) {
   CyclicMapping m;
   m.fd = c.fd;
-  m.add(0x6040, 0, 16);
+  (void)m.add(0x6040, 0, 16);
   if (c.mode == OperationMode::cyclic_synchronous_torque)
-    m.add(0x6071, 0, 16);
+    (void)m.add(0x6071, 0, 16);
   else
-    m.add(0x607A, 0, 32);
-  if (mirrors_sync_counter(c)) m.add(object::setpoint_sync_counter.index, object::setpoint_sync_counter.sub, 8);
+    (void)m.add(0x607A, 0, 32);
+  if (mirrors_sync_counter(c)) (void)m.add(object::setpoint_sync_counter.index, object::setpoint_sync_counter.sub, 8);
   return m;
 }
 
@@ -68,11 +71,11 @@ constexpr CyclicMapping command_mapping(const DriveConfig& c) {
 constexpr CyclicMapping feedback_mapping(const DriveConfig& c) {
   CyclicMapping m;
   m.fd = c.fd;
-  m.add(0x6041, 0, 16);
-  m.add(0x6064, 0, 32);
+  (void)m.add(0x6041, 0, 16);
+  (void)m.add(0x6064, 0, 32);
   if (c.fd) {
-    m.add(0x606C, 0, 32);
-    m.add(0x6077, 0, 16);
+    (void)m.add(0x606C, 0, 32);
+    (void)m.add(0x6077, 0, 16);
   }
   return m;
 }
@@ -81,8 +84,8 @@ constexpr CyclicMapping feedback_mapping(const DriveConfig& c) {
 constexpr CyclicMapping feedback2_mapping(const DriveConfig& c) {
   CyclicMapping m;
   if (c.fd) return m;
-  m.add(0x606C, 0, 32);
-  m.add(0x6077, 0, 16);
+  (void)m.add(0x606C, 0, 32);
+  (void)m.add(0x6077, 0, 16);
   return m;
 }
 

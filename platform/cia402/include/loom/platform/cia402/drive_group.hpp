@@ -30,6 +30,7 @@
 #include <cstring>
 #include <span>
 
+#include "loom/core/demand.hpp"
 #include "loom/core/scalar.hpp"
 #include "loom/platform/can/bus_set.hpp"
 #include "loom/platform/canopen/cob_id.hpp"
@@ -98,7 +99,7 @@ constexpr const char* to_string(GroupPhase p) {
   return "unknown";
 }
 
-enum class BringUpError : std::uint8_t {
+enum class [[nodiscard]] BringUpError : std::uint8_t {
   none,
   no_boot_up,                  ///< no boot-up after every NMT reset (attempts: resets sent)
   sdo_write_failed,            ///< a start-up write aborted by the drive (object, abort code)
@@ -571,21 +572,32 @@ class DriveGroup {
   }
 
   // -------------------------------------------------------------- inspection
+  // A member index i must be below size() (LOOM_DEMAND: a larger one is a bug of the caller).
 
   GroupMember member(std::size_t i) const {
+    LOOM_DEMAND(i < count_);
     return GroupMember{members_[i].cfg, members_[i].bus, members_[i].joint};
   }
-  const DriveStateMachine& machine(std::size_t i) const { return members_[i].machine; }
+  const DriveStateMachine& machine(std::size_t i) const {
+    LOOM_DEMAND(i < count_);
+    return members_[i].machine;
+  }
   /// The member's SDO start-up accesses, identity checks then writes (progress: completed(),
   /// reconfigurations(); list()).
-  const StartupSequence& startup_writes(std::size_t i) const { return members_[i].startup; }
+  const StartupSequence& startup_writes(std::size_t i) const {
+    LOOM_DEMAND(i < count_);
+    return members_[i].startup;
+  }
   /// The member moving robot joint `joint`, -1 if none.
   int member_of_joint(int joint) const {
     for (std::size_t i = 0; i < count_; ++i)
       if (members_[i].joint == joint) return static_cast<int>(i);
     return -1;
   }
-  const canopen::EmcyRecord* emcy(std::size_t i) const { return emcy_.record(members_[i].cfg.node_id); }
+  const canopen::EmcyRecord* emcy(std::size_t i) const {
+    LOOM_DEMAND(i < count_);
+    return emcy_.record(members_[i].cfg.node_id);
+  }
   /// NMT resets sent again after the boot-up timeout.
   std::uint32_t nmt_retries() const { return boot_.retries(); }
   /// SDO start-up requests sent again after their timeout.

@@ -36,7 +36,7 @@ enum class DriveGoal : std::uint8_t {
   switch_on_disabled,  ///< disable voltage
 };
 
-enum class DriveMachineStatus : std::uint8_t {
+enum class [[nodiscard]] DriveMachineStatus : std::uint8_t {
   idle,                ///< no goal
   in_progress,         ///< moving towards the goal
   reached,             ///< the drive is in the goal state

@@ -140,7 +140,7 @@ enum class Phase : std::uint8_t {
 };
 const char* to_string(Phase p);
 
-enum class Outcome : std::uint8_t {
+enum class [[nodiscard]] Outcome : std::uint8_t {
   none,                ///< still running
   completed,           ///< every target attempted, drives stopped
   stopped_on_request,  ///< request_stop() (SIGINT/SIGTERM in loom-panda)
@@ -367,9 +367,13 @@ class PandaController {
 
   /// Set the tour (before start()); false if there are more than max_targets or
   /// the bus list does not match the configuration.
-  bool set_targets(std::span<const Target> targets);
+  [[nodiscard]] bool set_targets(std::span<const Target> targets);
   /// Begin the bring-up at now_ns (NMT reset communication goes out with the first cycle).
-  void start(std::uint64_t now_ns);
+  /// Returns StartupError::none when the bring-up began. A refusal sends nothing and finishes the
+  /// controller at once (Outcome::startup_failed, the same failure in report().startup):
+  /// enable_failed with drive_status unknown_state when the buses do not match the configuration,
+  /// invalid_execution_speed when the model's speed is not in (0, max_execution_speed_m_s].
+  [[nodiscard]] StartupError start(std::uint64_t now_ns);
 
   /// One whole period.
   void cycle(std::uint64_t now_ns) {

@@ -42,11 +42,13 @@ class Lockstep {
         drives_(drive_config, std::span<can::Bus* const>(drive_ports_.data(), bus_config.bus_count)),
         period_ns_(options.period_ns) {}
 
-  /// Power the drives on and start the controller at t = 0.
-  void start() {
+  /// Power the drives on and start the controller at t = 0. Returns PandaController::start()'s
+  /// status: a refused start has finished the controller, and its report says why, so a caller
+  /// that runs to the end and reads the report may leave it unread.
+  StartupError start() {
     drives_.power_on();
     advance_buses(period_ns_ / 2);
-    controller_.start(now_ns_);
+    return controller_.start(now_ns_);
   }
 
   /// One period (see the header comment).

@@ -38,6 +38,7 @@
 #include <cstring>
 #include <span>
 
+#include "loom/core/demand.hpp"
 #include "loom/core/scalar.hpp"
 #include "loom/platform/can/bus_set.hpp"
 #include "loom/platform/mit/mit.hpp"
@@ -88,7 +89,7 @@ constexpr const char* to_string(ActuatorPhase p) {
   return "unknown";
 }
 
-enum class ActuatorError : std::uint8_t {
+enum class [[nodiscard]] ActuatorError : std::uint8_t {
   none,
   no_reply,  ///< no reply to "enter motor mode" after 1 + max_retries frames (attempts)
 };
@@ -337,8 +338,15 @@ class ActuatorGroup {
 
   // -------------------------------------------------------------- inspection
 
-  ActuatorMember member(std::size_t i) const { return members_[i].cfg; }
-  bool in_motor_mode(std::size_t i) const { return members_[i].in_motor_mode; }
+  /// A member index i must be below size() (LOOM_DEMAND: a larger one is a bug of the caller).
+  ActuatorMember member(std::size_t i) const {
+    LOOM_DEMAND(i < count_);
+    return members_[i].cfg;
+  }
+  bool in_motor_mode(std::size_t i) const {
+    LOOM_DEMAND(i < count_);
+    return members_[i].in_motor_mode;
+  }
   /// The member moving robot joint `joint`, -1 if none.
   int member_of_joint(int joint) const {
     for (std::size_t i = 0; i < count_; ++i)

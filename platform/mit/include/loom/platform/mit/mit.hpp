@@ -64,7 +64,7 @@ inline constexpr std::uint8_t torque_bits = 12;
 inline constexpr std::uint8_t command_length = 8;
 inline constexpr std::uint8_t reply_min_length = 6;
 
-enum class EncodeStatus : std::uint8_t {
+enum class [[nodiscard]] EncodeStatus : std::uint8_t {
   ok,
   clamped,     ///< at least one value beyond its range was clamped to the limit
   non_finite,  ///< NaN/Inf in an input: no frame built (the caller must not send one)

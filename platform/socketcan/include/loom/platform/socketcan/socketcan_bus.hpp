@@ -14,7 +14,7 @@
 
 namespace loom::socketcan {
 
-enum class OpenStatus : std::uint8_t {
+enum class [[nodiscard]] OpenStatus : std::uint8_t {
   ok,
   no_af_can,            ///< the kernel has no SocketCAN (AF_CAN / CAN_RAW)
   no_such_interface,    ///< no network interface with that name

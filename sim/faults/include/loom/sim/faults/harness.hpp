@@ -89,8 +89,9 @@ class FaultHarness {
   FaultHarness(const FaultHarness&) = delete;
   FaultHarness& operator=(const FaultHarness&) = delete;
 
-  /// Power the drives on and start the controller (t = period / 2 on the buses).
-  void start();
+  /// Power the drives on and start the controller (t = period / 2 on the buses). Returns
+  /// PandaController::start()'s status (a refusal also finishes the controller: see its report).
+  controller::StartupError start();
   void step();
   /// Steps until the controller finished (or is dead) or `max_cycles` ran; returns the cycles run.
   std::uint64_t run(std::uint64_t max_cycles);

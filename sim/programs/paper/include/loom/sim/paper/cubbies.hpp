@@ -86,7 +86,8 @@ struct ContactEvent {
 };
 int capsule_count();
 const char* capsule_name(int i);
-/// Largest penetration of any capsule into any wall at configuration q (<= 0: none), and which capsule.
+/// Largest penetration of any capsule into any wall at configuration q (<= 0: none), and which capsule
+/// (infinity and -1 when q is not finite: no arm to measure counts as the deepest contact).
 double capsule_penetration(const panda::CubbyScene& scene, const Vec<panda::dof>& q, int* capsule);
 
 struct PairResult {

@@ -48,7 +48,8 @@ Trajectory<FabricT::root_dim> simulate(const FabricT& fabric, const Vec<FabricT:
   RootSolveResult<D> first_stage;
   bool record_stage = true;
   auto accel = [&](const Vec<D>& qs, const Vec<D>& qds) -> Vec<D> {
-    evaluate(fabric, data, qs, qds);
+    // evaluate()'s status is data.channels.status, which the solve returns if it is not usable.
+    (void)evaluate(fabric, data, qs, qds);
     const RootSolveResult<D> r = solve(data.channels, qs, qds);
     if (record_stage) {
       first_stage = r;
