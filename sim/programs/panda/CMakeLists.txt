@@ -6,7 +6,7 @@ if(NOT CMAKE_SYSTEM_NAME STREQUAL "Linux")
 endif()
 add_executable(loom-panda main.cpp)
 target_link_libraries(loom-panda PRIVATE loom::controller loom::socketcan loom::rt loom::exec
-                      loom::busplan_report loom::sim loom::sim_replay)
+                      loom::busplan_report loom::sim loom::sim_replay loom::command_line loom::json)
 target_compile_definitions(loom-panda PRIVATE LOOM_PANDA_HAVE_SIM=1)
 install(TARGETS loom-panda RUNTIME DESTINATION bin)
 # The aarch64 controller build leaves the simulator's programs out of "all"

@@ -3,6 +3,7 @@
 // loop (executive + PandaController + SocketCAN) does not.
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +15,8 @@
 #include <utility>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "loom/platform/busplan/busplan.hpp"
 #include "loom/platform/busplan/report.hpp"
 #include "loom/platform/exec/executive.hpp"
@@ -24,6 +27,7 @@
 #include "loom/platform/canopen/dcf.hpp"
 #include "loom/platform/canopen/identity.hpp"
 #include "loom/platform/controller/controller.hpp"
+#include "loom/platform/programs/command_line.hpp"
 #include "loom/robots/panda/cubby_fabric_params_by_name.hpp"
 #if LOOM_PANDA_HAVE_SIM
 #include "loom/platform/controller/lockstep.hpp"
@@ -215,118 +219,119 @@ bool add_targets(const panda::CubbyScene& scene, const std::string& text, std::v
   return true;
 }
 
+/// The values as given (CLI11 takes the command line apart; parse_args checks them in this order).
+struct Arguments {
+  std::string bus, log, base, speed, duration, period_us, dwell, target_timeout, priority, cpu, max_late,
+      actuators, buses;
+  std::vector<std::string> set, dcf;  ///< every --set, every --dcf
+};
+
+/// -1: go on; otherwise the exit status (0 after --help, 2 for bad arguments, the reason on stderr).
 int parse_args(int argc, char** argv, Options& o) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* name) -> std::string {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "loom-panda: %s needs a value (see --help)\n", name);
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    auto number = [&](const char* name, double& out, double lo, double hi) {
-      const std::string v = value(name);
-      if (!parse_double(v, out) || out < lo || out > hi) {
-        std::fprintf(stderr, "loom-panda: %s must be a number in [%g, %g], got '%s'\n", name, lo, hi,
-                     v.c_str());
-        std::exit(2);
-      }
-    };
-    double d = 0;
-    if (a == "--help" || a == "-h") {
-      usage(stdout);
-      std::exit(0);
-    } else if (a == "--bus") {
-      o.interfaces.clear();
-      for (const std::string& s : split(value("--bus"), ','))
-        if (!trim(s).empty()) o.interfaces.push_back(trim(s));
-    } else if (a == "--virtual") {
-      o.virtual_bus = true;
-    } else if (a == "--log") {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "loom-panda: --log needs a file name\n");
-        return 2;
-      }
-      o.log_path = argv[++i];
-    } else if (a == "--targets") {
-      o.targets = value("--targets");
-    } else if (a == "--targets-file") {
-      o.targets_file = value("--targets-file");
-    } else if (a == "--base") {
-      const std::string v = value("--base");
-      if (!parse_triple(v, o.base_x, o.base_y, o.base_yaw)) {
-        std::fprintf(stderr, "loom-panda: --base wants x,y,yaw (m, m, rad), got '%s'\n", v.c_str());
-        return 2;
-      }
-    } else if (a == "--speed") {
-      number("--speed", o.speed, 0.01, max_execution_speed_m_s);
-    } else if (a == "--set") {
-      const std::string v = value("--set");
-      const std::size_t eq = v.find('=');
-      panda::CubbyFabricParams probe;
-      double x = 0;
-      if (eq == std::string::npos || !parse_double(v.substr(eq + 1), x) ||
-          panda::cubby_fabric_param(probe, v.substr(0, eq).c_str()) == nullptr) {
-        std::fprintf(stderr, "loom-panda: --set wants NAME=VALUE with NAME one of:");
-        for (const panda::CubbyFabricParamField& f : panda::cubby_fabric_param_fields)
-          std::fprintf(stderr, " %s", f.name);
-        std::fprintf(stderr, "; got '%s'\n", v.c_str());
-        return 2;
-      }
-      o.fabric_params.emplace_back(v.substr(0, eq), x);
-    } else if (a == "--duration") {
-      number("--duration", o.duration_s, 0, 1e6);
-    } else if (a == "--period-us") {
-      number("--period-us", d, 100, 100000);
-      o.period_us = static_cast<int>(d);
-    } else if (a == "--dwell") {
-      number("--dwell", o.dwell_s, 0, 60);
-    } else if (a == "--target-timeout") {
-      number("--target-timeout", o.target_timeout_s, 0.1, 3600);
-    } else if (a == "--priority") {
-      number("--priority", d, 0, 99);
-      o.priority = static_cast<int>(d);
-    } else if (a == "--cpu") {
-      number("--cpu", d, 0, 4095);
-      o.cpu = static_cast<int>(d);
-    } else if (a == "--max-late") {
-      number("--max-late", d, 0, 1e6);
-      o.max_late = static_cast<int>(d);
-    } else if (a == "--no-rt") {
-      o.rt = false;
-    } else if (a == "--no-sync-counter") {
-      o.sync_counter = false;
-    } else if (a == "--dcf") {
-      const std::string v = value("--dcf");
-      const std::size_t eq = v.find('=');
-      int joint = 0;
-      if (eq != std::string::npos && eq > 0 && v.find_first_not_of("0123456789") == eq) {
-        joint = std::atoi(v.substr(0, eq).c_str());
-        if (joint < 1 || joint > joint_count) {
-          std::fprintf(stderr, "loom-panda: --dcf JOINT=FILE needs a joint 1..%d\n", joint_count);
-          return 2;
-        }
-      }
-      o.dcf_files.emplace_back(joint, joint > 0 ? v.substr(eq + 1) : v);
-    } else if (a == "--actuators") {
-      const std::string v = value("--actuators");
-      if (v != "cia402" && v != "mit") {
-        std::fprintf(stderr, "loom-panda: --actuators is cia402 or mit, got '%s'\n", v.c_str());
-        return 2;
-      }
-      o.mit = v == "mit";
-    } else if (a == "--buses") {
-      number("--buses", d, 1, static_cast<double>(controller::panda_max_buses));
-      o.buses = static_cast<int>(d);
-    } else if (a == "--json") {
-      o.json = true;
-    } else {
-      std::fprintf(stderr, "loom-panda: unknown argument '%s' (see --help)\n", a.c_str());
+  CLI::App app{"loom-panda"};
+  programs::configure(app);
+  Arguments a;
+  app.add_option("--bus", a.bus);
+  app.add_flag("--virtual", o.virtual_bus);
+  app.add_option("--log", a.log);
+  app.add_option("--targets", o.targets);
+  app.add_option("--targets-file", o.targets_file);
+  app.add_option("--base", a.base);
+  app.add_option("--speed", a.speed);
+  programs::add_repeatable_option(app, "--set", a.set);
+  app.add_option("--duration", a.duration);
+  app.add_option("--period-us", a.period_us);
+  app.add_option("--dwell", a.dwell);
+  app.add_option("--target-timeout", a.target_timeout);
+  app.add_option("--priority", a.priority);
+  app.add_option("--cpu", a.cpu);
+  app.add_option("--max-late", a.max_late);
+  app.add_flag_callback("--no-rt", [&o] { o.rt = false; });
+  app.add_flag_callback("--no-sync-counter", [&o] { o.sync_counter = false; });
+  programs::add_repeatable_option(app, "--dcf", a.dcf);
+  app.add_option("--actuators", a.actuators);
+  app.add_option("--buses", a.buses);
+  app.add_flag("--json", o.json);
+  if (const int status = programs::parse(app, argc, argv, [] { usage(stdout); }, 2); status >= 0) return status;
+  auto given = [&](const char* name) { return app.count(name) > 0; };
+  // A number in [lo, hi], or the usage error naming the option.
+  auto number = [](const char* name, const std::string& v, double& out, double lo, double hi) {
+    if (!parse_double(v, out) || out < lo || out > hi) {
+      std::fprintf(stderr, "loom-panda: %s must be a number in [%g, %g], got '%s'\n", name, lo, hi, v.c_str());
+      return false;
+    }
+    return true;
+  };
+  double d = 0;
+  if (given("--bus")) {
+    o.interfaces.clear();
+    for (const std::string& s : split(a.bus, ','))
+      if (!trim(s).empty()) o.interfaces.push_back(trim(s));
+  }
+  if (given("--log")) o.log_path = a.log;
+  if (given("--base") && !parse_triple(a.base, o.base_x, o.base_y, o.base_yaw)) {
+    std::fprintf(stderr, "loom-panda: --base wants x,y,yaw (m, m, rad), got '%s'\n", a.base.c_str());
+    return 2;
+  }
+  if (given("--speed") && !number("--speed", a.speed, o.speed, 0.01, max_execution_speed_m_s)) return 2;
+  for (const std::string& v : a.set) {
+    const std::size_t eq = v.find('=');
+    panda::CubbyFabricParams probe;
+    double x = 0;
+    if (eq == std::string::npos || !parse_double(v.substr(eq + 1), x) ||
+        panda::cubby_fabric_param(probe, v.substr(0, eq).c_str()) == nullptr) {
+      std::fprintf(stderr, "loom-panda: --set wants NAME=VALUE with NAME one of:");
+      for (const panda::CubbyFabricParamField& f : panda::cubby_fabric_param_fields)
+        std::fprintf(stderr, " %s", f.name);
+      std::fprintf(stderr, "; got '%s'\n", v.c_str());
       return 2;
     }
+    o.fabric_params.emplace_back(v.substr(0, eq), x);
   }
-  return 0;
+  if (given("--duration") && !number("--duration", a.duration, o.duration_s, 0, 1e6)) return 2;
+  if (given("--period-us")) {
+    if (!number("--period-us", a.period_us, d, 100, 100000)) return 2;
+    o.period_us = static_cast<int>(d);
+  }
+  if (given("--dwell") && !number("--dwell", a.dwell, o.dwell_s, 0, 60)) return 2;
+  if (given("--target-timeout") && !number("--target-timeout", a.target_timeout, o.target_timeout_s, 0.1, 3600))
+    return 2;
+  if (given("--priority")) {
+    if (!number("--priority", a.priority, d, 0, 99)) return 2;
+    o.priority = static_cast<int>(d);
+  }
+  if (given("--cpu")) {
+    if (!number("--cpu", a.cpu, d, 0, 4095)) return 2;
+    o.cpu = static_cast<int>(d);
+  }
+  if (given("--max-late")) {
+    if (!number("--max-late", a.max_late, d, 0, 1e6)) return 2;
+    o.max_late = static_cast<int>(d);
+  }
+  for (const std::string& v : a.dcf) {
+    const std::size_t eq = v.find('=');
+    int joint = 0;
+    if (eq != std::string::npos && eq > 0 && v.find_first_not_of("0123456789") == eq) {
+      joint = std::atoi(v.substr(0, eq).c_str());
+      if (joint < 1 || joint > joint_count) {
+        std::fprintf(stderr, "loom-panda: --dcf JOINT=FILE needs a joint 1..%d\n", joint_count);
+        return 2;
+      }
+    }
+    o.dcf_files.emplace_back(joint, joint > 0 ? v.substr(eq + 1) : v);
+  }
+  if (given("--actuators")) {
+    if (a.actuators != "cia402" && a.actuators != "mit") {
+      std::fprintf(stderr, "loom-panda: --actuators is cia402 or mit, got '%s'\n", a.actuators.c_str());
+      return 2;
+    }
+    o.mit = a.actuators == "mit";
+  }
+  if (given("--buses")) {
+    if (!number("--buses", a.buses, d, 1, static_cast<double>(controller::panda_max_buses))) return 2;
+    o.buses = static_cast<int>(d);
+  }
+  return -1;
 }
 
 std::string describe_startup(const StartupFailure& f, const BusConfig& cfg,
@@ -579,47 +584,50 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
   const double pmax = static_cast<double>(wl.max_ns()) * us;
 
   if (o.json) {
-    std::string j = "{\"program\":\"loom-panda\",\"outcome\":\"";
-    j += to_string(r.outcome);
-    char buf[1024];
-    std::snprintf(
-        buf, sizeof buf,
-        "\",\"targets\":%zu,\"reached\":%zu,\"missed\":%zu,\"refused\":%zu,\"min_clearance_m\":%.4f,"
-        "\"deadline_misses\":%llu,"
-        "\"cycles\":%llu,\"nmt_retries\":%u,\"sdo_retries\":%u,\"sdo_stale_responses\":%u,"
-        "\"sdo_reconfigurations\":%u,"
-        "\"wake_p50_us\":%.1f,\"wake_p99_us\":%.1f,\"wake_p999_us\":%.1f,\"wake_max_us\":%.1f,"
-        "\"supervisor\":\"%s\",\"supervisor_reason\":\"%s\",\"drives_enabled\":%s,\"quick_stopped\":%s,"
-        "\"startup_failures\":%zu,\"startup_emcys\":%zu,\"nodes_pre_operational\":%s,\"time_per_target_s\":[",
-        r.target_count, r.targets_reached, r.targets_missed, r.targets_refused,
-        static_cast<double>(r.min_clearance_m), static_cast<unsigned long long>(r.deadline_misses),
-        static_cast<unsigned long long>(r.cycles), static_cast<unsigned>(r.nmt_retries),
-        static_cast<unsigned>(r.sdo_retries), static_cast<unsigned>(r.sdo_stale_responses),
-        static_cast<unsigned>(r.sdo_reconfigurations), p50, p99, p999, pmax,
-        supervisor::to_string(r.supervisor_state), supervisor::to_string(r.supervisor_reason),
-        r.drives_enabled ? "true" : "false", r.drives_quick_stopped ? "true" : "false", r.startup_failure_count,
-        r.startup_emcy_count, r.nodes_sent_to_pre_operational ? "true" : "false");
-    j += buf;
-    for (std::size_t i = 0; i < r.target_count; ++i) {
-      std::snprintf(buf, sizeof buf, "%s%.3f", i ? "," : "", static_cast<double>(r.targets[i].time_s));
-      j += buf;
-    }
-    j += "],\"buses\":[";
+    // Fields in this order, numbers rounded as the text above prints them.
+    auto rounded = [](double x, double scale) { return std::round(x * scale) / scale; };
+    nlohmann::ordered_json times = nlohmann::ordered_json::array();
+    for (std::size_t i = 0; i < r.target_count; ++i) times.push_back(rounded(static_cast<double>(r.targets[i].time_s), 1e3));
+    nlohmann::ordered_json buses = nlohmann::ordered_json::array();
     for (std::size_t b = 0; b < r.bus_count; ++b) {
       const BusReport& br = r.buses[b];
-      std::snprintf(buf, sizeof buf,
-                    "%s{\"name\":\"%s\",\"interface\":\"%s\",\"sent\":%llu,\"received\":%llu,\"lost\":%llu,"
-                    "\"unexpected\":%llu,\"duplicates\":%llu,\"conflicts\":%llu,\"planned_utilization\":%.4f}",
-                    b ? "," : "", bus_config.buses[b].name, o.interfaces[b].c_str(),
-                    static_cast<unsigned long long>(br.sent), static_cast<unsigned long long>(br.received),
-                    static_cast<unsigned long long>(br.counters.dropped + br.send_failures),
-                    static_cast<unsigned long long>(br.unexpected),
-                    static_cast<unsigned long long>(br.duplicates), static_cast<unsigned long long>(br.conflicts),
-                    static_cast<double>(plan.buses[b].utilization));
-      j += buf;
+      buses.push_back({{"name", bus_config.buses[b].name},
+                       {"interface", o.interfaces[b]},
+                       {"sent", br.sent},
+                       {"received", br.received},
+                       {"lost", br.counters.dropped + br.send_failures},
+                       {"unexpected", br.unexpected},
+                       {"duplicates", br.duplicates},
+                       {"conflicts", br.conflicts},
+                       {"planned_utilization", rounded(static_cast<double>(plan.buses[b].utilization), 1e4)}});
     }
-    j += "]}";
-    std::printf("%s\n", j.c_str());
+    const nlohmann::ordered_json j{{"program", "loom-panda"},
+                                   {"outcome", to_string(r.outcome)},
+                                   {"targets", r.target_count},
+                                   {"reached", r.targets_reached},
+                                   {"missed", r.targets_missed},
+                                   {"refused", r.targets_refused},
+                                   {"min_clearance_m", rounded(static_cast<double>(r.min_clearance_m), 1e4)},
+                                   {"deadline_misses", r.deadline_misses},
+                                   {"cycles", r.cycles},
+                                   {"nmt_retries", r.nmt_retries},
+                                   {"sdo_retries", r.sdo_retries},
+                                   {"sdo_stale_responses", r.sdo_stale_responses},
+                                   {"sdo_reconfigurations", r.sdo_reconfigurations},
+                                   {"wake_p50_us", rounded(p50, 10)},
+                                   {"wake_p99_us", rounded(p99, 10)},
+                                   {"wake_p999_us", rounded(p999, 10)},
+                                   {"wake_max_us", rounded(pmax, 10)},
+                                   {"supervisor", supervisor::to_string(r.supervisor_state)},
+                                   {"supervisor_reason", supervisor::to_string(r.supervisor_reason)},
+                                   {"drives_enabled", r.drives_enabled},
+                                   {"quick_stopped", r.drives_quick_stopped},
+                                   {"startup_failures", r.startup_failure_count},
+                                   {"startup_emcys", r.startup_emcy_count},
+                                   {"nodes_pre_operational", r.nodes_sent_to_pre_operational},
+                                   {"time_per_target_s", times},
+                                   {"buses", buses}};
+    std::printf("%s\n", j.dump().c_str());
   }
   std::fflush(stdout);
   const bool ok =
@@ -745,7 +753,7 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
 
 int main(int argc, char** argv) {
   Options o;
-  if (const int rc = parse_args(argc, argv, o); rc != 0) return rc;
+  if (const int rc = parse_args(argc, argv, o); rc >= 0) return rc;
 
   // The bus plan: the controller prints what it uses and refuses one that does not fit.
   BusConfig bus_config = controller::panda_default_config();

@@ -13,7 +13,8 @@ endif()
 add_library(loom_paper_experiments STATIC src/command.cpp src/output.cpp src/simulate.cpp
             src/particles.cpp src/particles_command.cpp src/planar.cpp src/planar_command.cpp)
 target_include_directories(loom_paper_experiments PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(loom_paper_experiments PUBLIC loom::core loom::point2d loom::planar3)
+target_link_libraries(loom_paper_experiments PUBLIC loom::core loom::point2d loom::planar3 loom::json)
+target_link_libraries(loom_paper_experiments PRIVATE loom::command_line)
 target_compile_options(loom_paper_experiments PRIVATE -Wall -Wextra -Wshadow)
 
 # The Franka cubby experiments (cubbies, speeds): the fabric alone, or loom-panda's
@@ -21,6 +22,7 @@ target_compile_options(loom_paper_experiments PRIVATE -Wall -Wextra -Wshadow)
 add_library(loom_paper_cubbies STATIC src/cubbies.cpp src/cubbies_command.cpp)
 target_link_libraries(loom_paper_cubbies PUBLIC loom_paper_experiments loom::panda loom::controller
                       loom::sim loom::sim_replay)
+target_link_libraries(loom_paper_cubbies PRIVATE loom::command_line)
 target_compile_options(loom_paper_cubbies PRIVATE -Wall -Wextra -Wshadow)
 
 add_executable(loom-paper main.cpp)

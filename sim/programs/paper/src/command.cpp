@@ -1,29 +1,22 @@
-// Host-only (std::string).
+// Host-only (std::string, CLI11).
 #include "loom/sim/paper/command.hpp"
 
 #include <cstdio>
-#include <string_view>
+
+#include "loom/platform/programs/command_line.hpp"
 
 namespace loom::paper {
 
-std::string parse_common_options(int argc, char** argv, int first, CommonOptions& options) {
-  for (int i = first; i < argc; ++i) {
-    const std::string_view arg = argv[i];
-    if (arg == "--help" || arg == "-h") {
-      options.help = true;
-    } else if (arg == "--json") {
-      options.json = true;
-    } else if (arg == "--out") {
-      if (i + 1 >= argc) return "--out needs a directory";
-      options.out_dir = argv[++i];
-    } else if (arg.rfind("--out=", 0) == 0) {
-      options.out_dir = std::string(arg.substr(6));
-      if (options.out_dir.empty()) return "--out needs a directory";
-    } else {
-      return "unknown option '" + std::string(arg) + "'";
-    }
-  }
-  return {};
+void add_common_options(CLI::App& app, CommonOptions& options) {
+  // An empty directory is refused, as a missing one is.
+  app.add_option("--out", options.out_dir)->check([](const std::string& dir) {
+    return dir.empty() ? std::string("--out needs a directory") : std::string();
+  });
+  app.add_flag("--json", options.json);
+}
+
+int parse_command_line(CLI::App& app, int argc, char** argv, const std::function<void()>& print_help) {
+  return programs::parse(app, argc, argv, print_help, 2);
 }
 
 const char* common_options_help() {
@@ -36,15 +29,10 @@ const char* common_options_help() {
 }
 
 int begin_command(const char* name, const char* summary, int argc, char** argv, CommonOptions& options) {
-  if (const std::string e = parse_common_options(argc, argv, 1, options); !e.empty()) {
-    std::fprintf(stderr, "loom-paper %s: %s (try --help)\n", name, e.c_str());
-    return 2;
-  }
-  if (options.help) {
-    std::printf("%s\n%s", summary, common_options_help());
-    return 0;
-  }
-  return -1;
+  CLI::App app{std::string("loom-paper ") + name};
+  programs::configure(app);
+  add_common_options(app, options);
+  return parse_command_line(app, argc, argv, [&] { std::printf("%s\n%s", summary, common_options_help()); });
 }
 
 void progress_to_stderr(const char* line) {

@@ -2,11 +2,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstdint>
 #include <cstring>
 #include <functional>
 #include <map>
 #include <string>
 
+#include "loom/platform/programs/command_line.hpp"
 #include "loom/robots/panda/cubby_fabric_params_by_name.hpp"
 #include "loom/sim/paper/command.hpp"
 #include "loom/sim/paper/cubbies.hpp"
@@ -43,129 +45,153 @@ struct CubbyOptions {
   double hand_clearance_m = RandomCubbyFamily{}.hand_clearance_m;  ///< cubbies --hand-clearance M
 };
 
-std::string parse(int argc, char** argv, CubbyOptions& o) {
-  std::vector<char*> rest{argv[0]};
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* name) -> const char* {
-      if (i + 1 >= argc) return nullptr;
-      (void)name;
-      return argv[++i];
-    };
-    if (a == "--pairs") {
-      const char* v = value("--pairs");
-      if (!v) return "--pairs needs a number";
-      o.max_pairs = std::atoi(v);
-    } else if (a == "--bases") {
-      const char* v = value("--bases");
-      if (!v) return "--bases needs a name or 'all'";
-      o.bases = v;
-    } else if (a == "--plant") {
-      const char* v = value("--plant");
-      if (!v || (std::strcmp(v, "sim") != 0 && std::strcmp(v, "ideal") != 0 && std::strcmp(v, "both") != 0))
-        return "--plant needs sim or ideal (speeds: also both)";
-      o.plant = std::strcmp(v, "sim") == 0 ? CubbyPlant::sim : CubbyPlant::ideal;
-      o.both_plants = std::strcmp(v, "both") == 0;
-      o.plant_given = true;
-    } else if (a == "--pair") {
-      const char* v = value("--pair");
-      const char* comma = v ? std::strchr(v, ',') : nullptr;
-      if (!comma) return "--pair needs FROM,TO (cubby names)";
-      o.pair_from.assign(v, comma);
-      o.pair_to = comma + 1;
-    } else if (a == "--dwell") {
-      const char* v = value("--dwell");
-      if (!v || std::atof(v) < 0) return "--dwell needs seconds >= 0";
-      o.dwell_s = std::atof(v);
-    } else if (a == "--set") {
-      const char* v = value("--set");
-      const char* eq = v ? std::strchr(v, '=') : nullptr;
-      if (!eq) return "--set needs NAME=VALUE";
-      const std::string name(v, eq);
-      char* end = nullptr;
-      const double x = std::strtod(eq + 1, &end);
-      panda::CubbyFabricParams probe;
-      if (end == eq + 1 || *end != '\0' || !std::isfinite(x)) return "--set " + name + " needs a number";
-      if (!set_fabric_param(probe, name, x))
-        return "--set: no fabric parameter '" + name + "' (known: " + fabric_param_names() + ")";
-      o.fabric_params.emplace_back(name, x);
-    } else if (a == "--tour") {
-      const char* v = value("--tour");
-      if (!v || !*v) return "--tour needs cubby names, comma-separated";
-      o.tour.clear();
-      for (const char* p = v;;) {
-        const char* comma = std::strchr(p, ',');
-        o.tour.emplace_back(p, comma ? comma : p + std::strlen(p));
-        if (!comma) break;
-        p = comma + 1;
-      }
-    } else if (a == "--random") {
-      const char* v = value("--random");
-      if (!v || std::atoi(v) <= 0) return "--random needs a number of problems > 0";
-      o.random_n = std::atoi(v);
-    } else if (a == "--seed") {
-      const char* v = value("--seed");
-      char* end = nullptr;
-      if (v) o.seed = std::strtoull(v, &end, 10);
-      if (!v || end == v || *end != '\0') return "--seed needs a non-negative integer";
-    } else if (a == "--first") {
-      const char* v = value("--first");
-      if (!v || std::atoi(v) < 0) return "--first needs an index >= 0";
-      o.first = std::atoi(v);
-    } else if (a == "--wall-clearance") {
-      const char* v = value("--wall-clearance");
-      if (!v || !(std::atof(v) >= 0) || std::atof(v) > 0.13)
-        return "--wall-clearance needs metres in [0, 0.13]";
-      o.wall_clearance_m = std::atof(v);
-    } else if (a == "--hand-clearance") {
-      const char* v = value("--hand-clearance");
-      char* end = nullptr;
-      if (v) o.hand_clearance_m = std::strtod(v, &end);
-      if (!v || end == v || *end != '\0' || o.hand_clearance_m > 0.1)
-        return "--hand-clearance needs metres <= 0.1 (negative: keep every point)";
-    } else if (a == "--layers") {
-      const char* v = value("--layers");
-      if (!v || !*v) return "--layers needs 1, 2 or 3, comma-separated";
-      o.pair_layers.clear();
-      for (const char* p = v; *p;) {
-        if ((*p != '1' && *p != '2' && *p != '3') || (p[1] != ',' && p[1] != '\0'))
-          return std::string("--layers needs 1, 2 or 3, comma-separated, got '") + v + "'";
-        o.pair_layers.push_back(*p - '0');
-        p += p[1] == ',' ? 2 : 1;
-      }
-    } else if (a == "--no-ablation") {
-      o.ablation = false;
-    } else if (a == "--time-limit") {
-      const char* v = value("--time-limit");
-      if (!v || std::atof(v) <= 0) return "--time-limit needs seconds > 0";
-      o.time_limit_s = std::atof(v);
-    } else {
-      rest.push_back(argv[i]);
+/// The values of CubbyOptions as given (CLI11 takes the command line apart; validate() reads them).
+struct CubbyArguments {
+  std::string pairs, bases, plant, pair, dwell, tour, random, seed, first, wall_clearance, hand_clearance,
+      layers, time_limit;
+  std::vector<std::string> set;  ///< --set NAME=VALUE, every one given
+};
+
+/// Adds every option of cubbies and speeds to `app` (the common ones too).
+void add_cubby_options(CLI::App& app, CubbyOptions& o, CubbyArguments& a) {
+  programs::configure(app);
+  add_common_options(app, o.common);
+  app.add_option("--pairs", a.pairs);
+  app.add_option("--bases", a.bases);
+  app.add_option("--plant", a.plant);
+  app.add_option("--pair", a.pair);
+  app.add_option("--dwell", a.dwell);
+  programs::add_repeatable_option(app, "--set", a.set);
+  app.add_option("--tour", a.tour);
+  app.add_option("--random", a.random);
+  app.add_option("--seed", a.seed);
+  app.add_option("--first", a.first);
+  app.add_option("--wall-clearance", a.wall_clearance);
+  app.add_option("--hand-clearance", a.hand_clearance);
+  app.add_option("--layers", a.layers);
+  app.add_flag_callback("--no-ablation", [&o] { o.ablation = false; });
+  app.add_option("--time-limit", a.time_limit);
+}
+
+/// The options given in `app`, checked and converted into `o`. \return an error message, empty if
+/// every one is valid.
+std::string validate(const CLI::App& app, const CubbyArguments& a, CubbyOptions& o) {
+  auto given = [&](const char* name) { return app.count(name) > 0; };
+  if (given("--pairs")) o.max_pairs = std::atoi(a.pairs.c_str());
+  if (given("--bases")) o.bases = a.bases;
+  if (given("--plant")) {
+    const std::string& v = a.plant;
+    if (v != "sim" && v != "ideal" && v != "both") return "--plant needs sim or ideal (speeds: also both)";
+    o.plant = v == "sim" ? CubbyPlant::sim : CubbyPlant::ideal;
+    o.both_plants = v == "both";
+    o.plant_given = true;
+  }
+  if (given("--pair")) {
+    const std::size_t comma = a.pair.find(',');
+    if (comma == std::string::npos) return "--pair needs FROM,TO (cubby names)";
+    o.pair_from = a.pair.substr(0, comma);
+    o.pair_to = a.pair.substr(comma + 1);
+  }
+  if (given("--dwell")) {
+    if (std::atof(a.dwell.c_str()) < 0) return "--dwell needs seconds >= 0";
+    o.dwell_s = std::atof(a.dwell.c_str());
+  }
+  for (const std::string& v : a.set) {
+    const std::size_t eq = v.find('=');
+    if (eq == std::string::npos) return "--set needs NAME=VALUE";
+    const std::string name = v.substr(0, eq);
+    const char* value = v.c_str() + eq + 1;
+    char* end = nullptr;
+    const double x = std::strtod(value, &end);
+    panda::CubbyFabricParams probe;
+    if (end == value || *end != '\0' || !std::isfinite(x)) return "--set " + name + " needs a number";
+    if (!set_fabric_param(probe, name, x))
+      return "--set: no fabric parameter '" + name + "' (known: " + fabric_param_names() + ")";
+    o.fabric_params.emplace_back(name, x);
+  }
+  if (given("--tour")) {
+    if (a.tour.empty()) return "--tour needs cubby names, comma-separated";
+    o.tour.clear();
+    for (std::size_t p = 0;;) {
+      const std::size_t comma = a.tour.find(',', p);
+      o.tour.push_back(a.tour.substr(p, comma == std::string::npos ? std::string::npos : comma - p));
+      if (comma == std::string::npos) break;
+      p = comma + 1;
     }
   }
-  return parse_common_options(static_cast<int>(rest.size()), rest.data(), 1, o.common);
+  if (given("--random")) {
+    if (std::atoi(a.random.c_str()) <= 0) return "--random needs a number of problems > 0";
+    o.random_n = std::atoi(a.random.c_str());
+  }
+  if (given("--seed")) {
+    char* end = nullptr;
+    o.seed = std::strtoull(a.seed.c_str(), &end, 10);
+    if (end == a.seed.c_str() || *end != '\0') return "--seed needs a non-negative integer";
+  }
+  if (given("--first")) {
+    if (std::atoi(a.first.c_str()) < 0) return "--first needs an index >= 0";
+    o.first = std::atoi(a.first.c_str());
+  }
+  if (given("--wall-clearance")) {
+    const double m = std::atof(a.wall_clearance.c_str());
+    if (!(m >= 0) || m > 0.13) return "--wall-clearance needs metres in [0, 0.13]";
+    o.wall_clearance_m = m;
+  }
+  if (given("--hand-clearance")) {
+    char* end = nullptr;
+    o.hand_clearance_m = std::strtod(a.hand_clearance.c_str(), &end);
+    if (end == a.hand_clearance.c_str() || *end != '\0' || o.hand_clearance_m > 0.1)
+      return "--hand-clearance needs metres <= 0.1 (negative: keep every point)";
+  }
+  if (given("--layers")) {
+    const std::string& v = a.layers;
+    if (v.empty()) return "--layers needs 1, 2 or 3, comma-separated";
+    o.pair_layers.clear();
+    for (const char* p = v.c_str(); *p;) {
+      if ((*p != '1' && *p != '2' && *p != '3') || (p[1] != ',' && p[1] != '\0'))
+        return "--layers needs 1, 2 or 3, comma-separated, got '" + v + "'";
+      o.pair_layers.push_back(*p - '0');
+      p += p[1] == ',' ? 2 : 1;
+    }
+  }
+  if (given("--time-limit")) {
+    if (std::atof(a.time_limit.c_str()) <= 0) return "--time-limit needs seconds > 0";
+    o.time_limit_s = std::atof(a.time_limit.c_str());
+  }
+  return {};
 }
 
-using JsonFields = std::vector<std::pair<std::string, std::string>>;
-
-/// The outcome fields every cubby sweep reports, named alike in its JSON.
-JsonFields outcome_fields(int n, double success, int contacts, int limit_violations, double mean_time_s,
-                          double min_clearance_m) {
-  return {{"n", Json::number(n)},
-          {"success", Json::number(success)},
-          {"contacts", Json::number(contacts)},
-          {"limit_violations", Json::number(limit_violations)},
-          {"mean_time_s", Json::number(mean_time_s)},
-          {"min_clearance_m", Json::number(min_clearance_m)}};
+/// Parses and checks the command line of `name` (cubbies or speeds). \return -1 to go on, otherwise
+/// the exit code (0 after --help, which print_help() printed; 2 on a usage error).
+int parse(const char* name, int argc, char** argv, CubbyOptions& o, const std::function<void()>& print_help) {
+  CLI::App app{std::string("loom-paper ") + name};
+  CubbyArguments a;
+  add_cubby_options(app, o, a);
+  if (const int status = parse_command_line(app, argc, argv, print_help); status >= 0) return status;
+  if (const std::string e = validate(app, a, o); !e.empty()) {
+    std::fprintf(stderr, "loom-paper %s: %s (try --help)\n", name, e.c_str());
+    return 2;
+  }
+  return -1;
 }
 
-std::string base_json(const SweepSummary& s) {
-  JsonFields fields{{"base", Json::string(s.base)}, {"plant", Json::string(s.plant)}};
-  for (auto& f : outcome_fields(s.n, s.success_rate(), s.contacts, s.limit_violations, s.mean_time_s,
-                                s.min_clearance_m))
-    fields.push_back(std::move(f));
-  fields.push_back({"mean_path_length_m", Json::number(s.mean_path_length_m)});
-  return Json::object(fields);
+/// The outcome fields every cubby sweep reports, named alike in its JSON, added to `fields`.
+void add_outcome_fields(Json& fields, int n, double success, int contacts, int limit_violations,
+                        double mean_time_s, double min_clearance_m) {
+  fields["n"] = n;
+  fields["success"] = success;
+  fields["contacts"] = contacts;
+  fields["limit_violations"] = limit_violations;
+  fields["mean_time_s"] = mean_time_s;
+  fields["min_clearance_m"] = min_clearance_m;
+}
+
+Json base_json(const SweepSummary& s) {
+  Json fields{{"base", s.base}, {"plant", s.plant}};
+  add_outcome_fields(fields, s.n, s.success_rate(), s.contacts, s.limit_violations, s.mean_time_s,
+                     s.min_clearance_m);
+  fields["mean_path_length_m"] = s.mean_path_length_m;
+  return fields;
 }
 
 void print_summary(const SweepSummary& s) {
@@ -342,8 +368,8 @@ int one_pair(const CubbyOptions& o, const std::vector<CubbyBase>& bases, const C
   return failures == 0 ? 0 : 1;
 }
 
-std::string vec3_json(const Vec<3>& v) {
-  return Json::array({Json::number(double(v.x())), Json::number(double(v.y())), Json::number(double(v.z()))});
+Json vec3_json(const Vec<3>& v) {
+  return Json::array({double(v.x()), double(v.y()), double(v.z())});
 }
 
 /// --random N --seed S: problems first .. first + N - 1 of the random family.
@@ -361,7 +387,7 @@ int random_family(const CubbyOptions& o, const CubbyRunOptions& run) {
       "limit violations %d  mean time %.2f s  min clearance %.3f m\n",
       o.seed, r.n, o.first, to_string(run.plant), 100 * r.success_rate(), r.successes, r.n, r.contacts,
       r.limit_violations, r.mean_time_s, r.min_clearance_m);
-  std::vector<std::string> failures;
+  Json failures = Json::array();
   const panda::CubbyScene names = panda::make_cubby_scene();
   for (std::size_t i = 0; i < r.results.size(); ++i) {
     const PairResult& p = r.results[i];
@@ -370,36 +396,33 @@ int random_family(const CubbyOptions& o, const CubbyRunOptions& run) {
     std::fprintf(text, "  #%d base (%+.3f, %+.3f, %+.3f rad) %s -> %s: %s, error %.4f m\n", q.index,
                 double(q.base.x), double(q.base.y), double(q.base.yaw), names.cubbies[q.start.cubby].name,
                 names.cubbies[q.goal.cubby].name, p.note.c_str(), p.final_error_m);
-    failures.push_back(Json::object({{"index", Json::number(q.index)},
-                                     {"base", Json::object({{"x_m", Json::number(double(q.base.x))},
-                                                            {"y_m", Json::number(double(q.base.y))},
-                                                            {"yaw_rad", Json::number(double(q.base.yaw))}})},
-                                     {"from", Json::string(names.cubbies[q.start.cubby].name)},
-                                     {"to", Json::string(names.cubbies[q.goal.cubby].name)},
-                                     {"start_m", vec3_json(q.start.target)},
-                                     {"target_m", vec3_json(q.goal.target)},
-                                     {"final_error_m", Json::number(p.final_error_m)},
-                                     {"time_to_target_s", Json::number(p.time_to_target_s)},
-                                     {"contacts", Json::number(p.contacts)},
-                                     {"limit_violation", Json::boolean(p.limit_violation)},
-                                     {"note", Json::string(p.note)}}));
+    failures.push_back({{"index", q.index},
+                        {"base", {{"x_m", double(q.base.x)}, {"y_m", double(q.base.y)}, {"yaw_rad", double(q.base.yaw)}}},
+                        {"from", names.cubbies[q.start.cubby].name},
+                        {"to", names.cubbies[q.goal.cubby].name},
+                        {"start_m", vec3_json(q.start.target)},
+                        {"target_m", vec3_json(q.goal.target)},
+                        {"final_error_m", p.final_error_m},
+                        {"time_to_target_s", p.time_to_target_s},
+                        {"contacts", p.contacts},
+                        {"limit_violation", p.limit_violation},
+                        {"note", p.note}});
   }
   if (o.common.json) {
-    JsonFields fields{{"experiment", Json::string("cubbies-random")},
-                      {"plant", Json::string(to_string(run.plant))},
-                      {"seed", Json::number(double(o.seed))},
-                      {"first", Json::number(o.first)},
-                      {"wall_clearance_m", Json::number(o.wall_clearance_m)},
-                      {"hand_clearance_m", Json::number(o.hand_clearance_m)}};
+    Json fields{{"experiment", "cubbies-random"},
+                {"plant", to_string(run.plant)},
+                {"seed", o.seed},
+                {"first", o.first},
+                {"wall_clearance_m", o.wall_clearance_m},
+                {"hand_clearance_m", o.hand_clearance_m}};
     int rejected = 0;
     for (const CubbyProblem& q : r.problems) rejected += q.points_rejected;
-    fields.push_back({"points_rejected", Json::number(rejected)});
-    for (auto& f : outcome_fields(r.n, r.success_rate(), r.contacts, r.limit_violations, r.mean_time_s,
-                                  r.min_clearance_m))
-      fields.push_back(std::move(f));
-    fields.push_back({"successes", Json::number(r.successes)});
-    fields.push_back({"failures", Json::array(failures)});
-    std::printf("%s\n", Json::object(fields).c_str());
+    fields["points_rejected"] = rejected;
+    add_outcome_fields(fields, r.n, r.success_rate(), r.contacts, r.limit_violations, r.mean_time_s,
+                       r.min_clearance_m);
+    fields["successes"] = r.successes;
+    fields["failures"] = failures;
+    std::printf("%s\n", fields.dump().c_str());
   }
   return 0;
 }
@@ -408,11 +431,7 @@ int random_family(const CubbyOptions& o, const CubbyRunOptions& run) {
 
 int cubbies_command(int argc, char** argv) {
   CubbyOptions o;
-  if (auto e = parse(argc, argv, o); !e.empty()) {
-    std::fprintf(stderr, "loom-paper cubbies: %s (try --help)\n", e.c_str());
-    return 2;
-  }
-  if (o.common.help) {
+  const auto print_help = [] {
     std::printf(
         "usage: loom-paper cubbies [--plant sim|ideal] [--bases all|NAME] [--pairs N] [--no-ablation]\n"
         "                          [--time-limit S] [--dwell S] [--out DIR] [--json]\n"
@@ -457,8 +476,8 @@ int cubbies_command(int argc, char** argv) {
         "Fabric parameters: robots/panda/include/loom/robots/panda/cubby_fabric.hpp "
         "(CubbyFabricParams).\n\n%s",
         common_options_help());
-    return 0;
-  }
+  };
+  if (const int status = parse("cubbies", argc, argv, o, print_help); status >= 0) return status;
   std::vector<CubbyBase> bases;
   for (const CubbyBase& b : paper_bases())
     if (o.bases == "all" || o.bases == b.name) bases.push_back(b);
@@ -475,7 +494,7 @@ int cubbies_command(int argc, char** argv) {
   run.fabric_params = o.fabric_params;
   if (!o.pair_from.empty()) return one_pair(o, bases, run);
   if (o.random_n > 0) return random_family(o, run);
-  std::vector<std::string> base_items, ablation_items;
+  Json base_items = Json::array(), ablation_items = Json::array();
   std::vector<SweepSummary> sweeps;
   std::vector<SweepRow> sweep_rows;
   PathLog path_log(o.common.out_dir);
@@ -521,10 +540,8 @@ int cubbies_command(int argc, char** argv) {
       sweep_rows.push_back({sweep, layers, s});
       std::printf("  layers 1-%d: %3d pairs  success %5.1f%%  pairs with contact %2d  min clearance %.3f m\n",
                   layers, s.n, 100 * s.success_rate(), s.contacts, s.min_clearance_m);
-      ablation_items.push_back(Json::object({{"layers", Json::number(layers)},
-                                             {"n", Json::number(s.n)},
-                                             {"success", Json::number(s.success_rate())},
-                                             {"contacts", Json::number(s.contacts)}}));
+      ablation_items.push_back(
+          {{"layers", layers}, {"n", s.n}, {"success", s.success_rate()}, {"contacts", s.contacts}});
     }
   }
   if (!o.common.out_dir.empty()) {
@@ -556,22 +573,19 @@ int cubbies_command(int argc, char** argv) {
     }
   }
   if (o.common.json) {
-    std::vector<std::pair<std::string, std::string>> fields{{"experiment", Json::string("cubbies")},
-                                                            {"plant", Json::string(to_string(run.plant))},
-                                                            {"bases", Json::array(base_items)}};
-    if (o.ablation) fields.push_back({"ablation", Json::array(ablation_items)});
-    std::printf("%s\n", Json::object(fields).c_str());
+    Json fields{{"experiment", "cubbies"}, {"plant", to_string(run.plant)}, {"bases", base_items}};
+    if (o.ablation) fields["ablation"] = ablation_items;
+    std::printf("%s\n", fields.dump().c_str());
   }
   return 0;
 }
 
 int params_command(int argc, char** argv) {
   CommonOptions common;
-  if (auto e = parse_common_options(argc, argv, 1, common); !e.empty()) {
-    std::fprintf(stderr, "loom-paper params: %s (try --help)\n", e.c_str());
-    return 2;
-  }
-  if (common.help) {
+  CLI::App app{"loom-paper params"};
+  programs::configure(app);
+  add_common_options(app, common);
+  const auto print_help = [] {
     std::printf(
         "usage: loom-paper params [--json]\n\n"
         "The cubby fabric's parameters that --set NAME=VALUE changes (loom-paper cubbies and speeds,\n"
@@ -579,29 +593,22 @@ int params_command(int argc, char** argv) {
         "robots/panda/include/loom/robots/panda/cubby_fabric.hpp). docs/tuning.md lists the same and\n"
         "records the runs behind the defaults.\n\n%s",
         common_options_help());
-    return 0;
-  }
+  };
+  if (const int status = parse_command_line(app, argc, argv, print_help); status >= 0) return status;
   panda::CubbyFabricParams defaults;
-  std::vector<std::pair<std::string, std::string>> fields;
+  Json fields = Json::object();
   for (const panda::CubbyFabricParamField& f : panda::cubby_fabric_param_fields) {
     const double v = double(f.field(defaults));
     std::printf("%s %.15g\n", f.name, v);
-    fields.emplace_back(f.name, Json::number(v));
+    fields[f.name] = v;
   }
-  if (common.json)
-    std::printf(
-        "%s\n",
-        Json::object({{"experiment", Json::string("params")}, {"defaults", Json::object(fields)}}).c_str());
+  if (common.json) std::printf("%s\n", Json{{"experiment", "params"}, {"defaults", fields}}.dump().c_str());
   return 0;
 }
 
 int speeds_command(int argc, char** argv) {
   CubbyOptions o;
-  if (auto e = parse(argc, argv, o); !e.empty()) {
-    std::fprintf(stderr, "loom-paper speeds: %s (try --help)\n", e.c_str());
-    return 2;
-  }
-  if (o.common.help) {
+  const auto print_help = [] {
     std::printf(
         "usage: loom-paper speeds [--plant ideal|sim|both] [--time-limit S] [--tour A,B,...]\n"
         "                         [--set NAME=VALUE]... [--out DIR] [--json]\n"
@@ -639,8 +646,8 @@ int speeds_command(int argc, char** argv) {
         "\n"
         "%s",
         fabric_param_names(), common_options_help());
-    return 0;
-  }
+  };
+  if (const int status = parse("speeds", argc, argv, o, print_help); status >= 0) return status;
   if (o.both_plants && !o.common.out_dir.empty()) {
     std::fprintf(stderr,
                  "loom-paper speeds: --out writes one plant's paths; use --plant ideal or sim with it\n");
@@ -657,42 +664,36 @@ int speeds_command(int argc, char** argv) {
       std::fprintf(stderr, "loom-paper speeds: no cubby called '%s'\n", n.c_str());
       return 2;
     }
+  // With --json, stdout carries the JSON alone: the tables go to stderr then.
+  FILE* const text = o.common.json ? stderr : stdout;
   const std::vector<double>& speeds = so.speeds_m_s;
   const bool paper_speeds = speeds.size() == 5;  // the paper's 0.5 .. 2.0 m/s
   auto print_table = [&](const char* title, const std::vector<std::vector<double>>& t) {
-    std::printf("%s\n  speed", title);
-    for (double v : speeds) std::printf("  %6.2f", v);
-    std::printf("\n");
+    std::fprintf(text, "%s\n  speed", title);
+    for (double v : speeds) std::fprintf(text, "  %6.2f", v);
+    std::fprintf(text, "\n");
     for (std::size_t i = 0; i < t.size(); ++i) {
-      std::printf("  %5.2f", speeds[i]);
-      for (double l : t[i]) std::printf("  %6.4f", l);
-      std::printf("\n");
+      std::fprintf(text, "  %5.2f", speeds[i]);
+      for (double l : t[i]) std::fprintf(text, "  %6.4f", l);
+      std::fprintf(text, "\n");
     }
   };
-  auto table_json = [](const std::vector<std::vector<double>>& t) {
-    std::vector<std::string> rows;
-    for (const std::vector<double>& r : t) {
-      std::vector<std::string> row;
-      for (double l : r) row.push_back(Json::number(l));
-      rows.push_back(Json::array(row));
-    }
-    return Json::array(rows);
-  };
+  auto table_json = [](const std::vector<std::vector<double>>& t) { return Json(t); };
   // One plant: run, print, and its JSON fields.
   auto run_plant = [&](CubbyPlant plant, SpeedsResult& res) {
     SpeedsOptions po = so;
     po.plant = plant;
     std::fprintf(stderr, "speeds: tour through %zu cubbies, plant %s\n", po.tour.size(), to_string(plant));
     res = run_speeds(model, po, to_stderr);
-    std::printf("plant %s:\n", to_string(plant));
+    std::fprintf(text, "plant %s:\n", to_string(plant));
     for (const SpeedRun& r : res.runs) {
-      std::printf(
+      std::fprintf(text, 
           "%.2f m/s: %d of %d targets reached, %.2f s, joint path %.2f rad, end-effector path %.2f m, peak "
           "end-effector speed %.2f m/s, peak joint speed %.2f rad/s, peak |qd_i| / limit_i",
           r.speed_m_s, r.reached, r.targets, r.duration_s, r.joint_path_rad, r.ee_path_m, r.peak_ee_speed_m_s,
           r.peak_joint_speed_rad_s);
-      for (double x : r.peak_joint_speed_ratio) std::printf(" %.2f", x);
-      std::printf("\n");
+      for (double x : r.peak_joint_speed_ratio) std::fprintf(text, " %.2f", x);
+      std::fprintf(text, "\n");
     }
     print_table("average arc-length integral in configuration space (rad), mean of both directions:",
                 res.table);
@@ -704,34 +705,32 @@ int speeds_command(int argc, char** argv) {
       print_table("the same as a multiple of the paper's cell (its Table config_path_diff):", ratio);
     }
     print_table("the same for the end-effector paths (m):", res.ee_table);
-    std::vector<std::string> peak, peak_joints, reached, targets, peak_ee, joint_path;
+    Json peak = Json::array(), peak_joints = Json::array(), reached = Json::array(), targets = Json::array(),
+         peak_ee = Json::array(), joint_path = Json::array();
     for (const SpeedRun& r : res.runs) {
-      peak.push_back(Json::number(r.max_peak_joint_speed_ratio()));
-      std::vector<std::string> per_joint;
-      for (double x : r.peak_joint_speed_ratio) per_joint.push_back(Json::number(x));
-      peak_joints.push_back(Json::array(per_joint));
-      reached.push_back(Json::number(r.reached));
-      targets.push_back(Json::number(r.targets));
-      peak_ee.push_back(Json::number(r.peak_ee_speed_m_s));
-      joint_path.push_back(Json::number(r.joint_path_rad));
+      peak.push_back(r.max_peak_joint_speed_ratio());
+      peak_joints.push_back(Json(r.peak_joint_speed_ratio));
+      reached.push_back(r.reached);
+      targets.push_back(r.targets);
+      peak_ee.push_back(r.peak_ee_speed_m_s);
+      joint_path.push_back(r.joint_path_rad);
     }
-    return std::vector<std::pair<std::string, std::string>>{
-        {"plant", Json::string(to_string(plant))},
-        {"table", table_json(res.table)},
-        {"ee_table", table_json(res.ee_table)},
-        {"reached", Json::array(reached)},
-        {"targets", Json::array(targets)},
-        {"peak_joint_speed_ratio", Json::array(peak)},
-        {"peak_joint_speed_ratio_per_joint", Json::array(peak_joints)},
-        {"peak_ee_speed_mps", Json::array(peak_ee)},
-        {"joint_path_rad", Json::array(joint_path)}};
+    return Json{{"plant", to_string(plant)},
+                {"table", table_json(res.table)},
+                {"ee_table", table_json(res.ee_table)},
+                {"reached", reached},
+                {"targets", targets},
+                {"peak_joint_speed_ratio", peak},
+                {"peak_joint_speed_ratio_per_joint", peak_joints},
+                {"peak_ee_speed_mps", peak_ee},
+                {"joint_path_rad", joint_path}};
   };
   SpeedsResult res;
-  std::vector<std::pair<std::string, std::string>> fields = run_plant(so.plant, res);
-  if (paper_speeds) std::printf("paper (its Table config_path_diff): 0.0268 .. 0.1193\n");
+  Json fields = run_plant(so.plant, res);
+  if (paper_speeds) std::fprintf(text, "paper (its Table config_path_diff): 0.0268 .. 0.1193\n");
   if (o.both_plants) {
     SpeedsResult sim_res;
-    fields.push_back({"sim", Json::object(run_plant(CubbyPlant::sim, sim_res))});
+    fields["sim"] = run_plant(CubbyPlant::sim, sim_res);
   }
   if (!o.common.out_dir.empty()) {
     if (auto e = make_directories(o.common.out_dir); !e.empty()) {
@@ -791,17 +790,12 @@ int speeds_command(int argc, char** argv) {
       std::fprintf(stderr, "loom-paper speeds: %s\n", e.c_str());
   }
   if (o.common.json) {
-    std::vector<std::string> sp;
-    for (double v : speeds) sp.push_back(Json::number(v));
-    std::vector<std::string> paper_rows;
-    for (const auto& row : paper_path_table) {
-      std::vector<std::string> r;
-      for (double x : row) r.push_back(Json::number(x));
-      paper_rows.push_back(Json::array(r));
-    }
-    fields.insert(fields.begin(), {{"experiment", Json::string("speeds")}, {"speeds_mps", Json::array(sp)}});
-    fields.push_back({"paper_table", Json::array(paper_rows)});
-    std::printf("%s\n", Json::object(fields).c_str());
+    Json paper_rows = Json::array();
+    for (const auto& row : paper_path_table) paper_rows.push_back(Json(row));
+    Json all{{"experiment", "speeds"}, {"speeds_mps", speeds}};
+    all.update(fields);  // after the two above, in the order run_plant gave them
+    all["paper_table"] = paper_rows;
+    std::printf("%s\n", all.dump().c_str());
   }
   return 0;
 }

@@ -198,45 +198,45 @@ ParticlesResult run_particles(const ParticlesConfig& c, ProgressFn progress) {
 }
 
 std::string particles_json(const ParticlesConfig& c, const ParticlesResult& r) {
-  using J = Json;
-  std::vector<std::string> runs;
+  Json runs = Json::array();
   for (const auto& run : r.runs)
-    runs.push_back(J::object({{"fabric", J::string(form_name(run.form))},
-                              {"obstacle_metric", J::string(metric_name(run.velocity_gated))},
-                              {"v_d", J::number(run.desired_speed)},
-                              {"particle", J::number(run.particle)},
-                              {"final_error_m", J::number(run.final_error_m)},
-                              {"min_clearance_m", J::number(run.min_clearance_m)},
-                              {"reached", J::boolean(run.reached)},
-                              {"entered_obstacle", J::boolean(run.entered_obstacle)}}));
-  std::vector<std::string> spreads;
+    runs.push_back({{"fabric", form_name(run.form)},
+                    {"obstacle_metric", metric_name(run.velocity_gated)},
+                    {"v_d", run.desired_speed},
+                    {"particle", run.particle},
+                    {"final_error_m", run.final_error_m},
+                    {"min_clearance_m", run.min_clearance_m},
+                    {"reached", run.reached},
+                    {"entered_obstacle", run.entered_obstacle}});
+  Json spreads = Json::array();
   for (const auto& s : r.spreads)
-    spreads.push_back(J::object({{"fabric", J::string(form_name(s.form))},
-                                 {"obstacle_metric", J::string(metric_name(s.velocity_gated))},
-                                 {"mean_m", J::number(s.mean_m)},
-                                 {"max_m", J::number(s.max_m)}}));
+    spreads.push_back({{"fabric", form_name(s.form)},
+                       {"obstacle_metric", metric_name(s.velocity_gated)},
+                       {"mean_m", s.mean_m},
+                       {"max_m", s.max_m}});
   auto profile = [&](const SpeedProfileStats& s) {
-    return J::object({{"t_reach_s", J::number(s.worst_t_reach_s)},
-                      {"t_rise_end_s", J::number(s.worst_t_rise_end_s)},
-                      {"hold_band", J::number(s.worst_hold_band)},
-                      {"all_reached_target", J::boolean(s.all_reached_target)}});
+    return Json{{"t_reach_s", s.worst_t_reach_s},
+                {"t_rise_end_s", s.worst_t_rise_end_s},
+                {"hold_band", s.worst_hold_band},
+                {"all_reached_target", s.all_reached_target}};
   };
-  return J::object(
-      {{"experiment", J::string("particles")},
-       {"runs", J::array(runs)},
-       {"path_spread", J::array(spreads)},
-       {"speed_control", J::object({{"v_d", J::number(c.speed_test_v_d)},
-                                    {"t_reach_s", J::number(r.speed_control.worst_t_reach_s)},
-                                    {"t_rise_end_s", J::number(r.speed_control.worst_t_rise_end_s)},
-                                    {"hold_band", J::number(r.speed_control.worst_hold_band)},
-                                    {"hold_band_limit", J::number(c.hold_band_limit)},
-                                    {"all_reached_target", J::boolean(r.speed_control.all_reached_target)}})},
-       {"basic_damping",
-        J::object({{"beta", J::number(c.basic_damping_beta)}, {"profile", profile(r.basic_damping)}})},
-       {"expected", J::object({{"geometric_all_reach", J::boolean(r.geometric_all_reach)},
-                               {"geometric_spread_smaller", J::boolean(r.geometric_spread_smaller)},
-                               {"speed_control_reaches_in_time", J::boolean(r.speed_control_reaches_in_time)},
-                               {"speed_control_holds_band", J::boolean(r.speed_control_holds_band)}})}});
+  return Json{{"experiment", "particles"},
+              {"runs", runs},
+              {"path_spread", spreads},
+              {"speed_control",
+               {{"v_d", c.speed_test_v_d},
+                {"t_reach_s", r.speed_control.worst_t_reach_s},
+                {"t_rise_end_s", r.speed_control.worst_t_rise_end_s},
+                {"hold_band", r.speed_control.worst_hold_band},
+                {"hold_band_limit", c.hold_band_limit},
+                {"all_reached_target", r.speed_control.all_reached_target}}},
+              {"basic_damping", {{"beta", c.basic_damping_beta}, {"profile", profile(r.basic_damping)}}},
+              {"expected",
+               {{"geometric_all_reach", r.geometric_all_reach},
+                {"geometric_spread_smaller", r.geometric_spread_smaller},
+                {"speed_control_reaches_in_time", r.speed_control_reaches_in_time},
+                {"speed_control_holds_band", r.speed_control_holds_band}}}}
+      .dump();
 }
 
 std::string write_particles_outputs(const std::string& dir, const ParticlesConfig& c,

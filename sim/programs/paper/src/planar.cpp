@@ -247,31 +247,32 @@ PlanarResult run_planar(const PlanarConfig& config, ProgressFn progress) {
 }
 
 std::string planar_json(const PlanarConfig&, const PlanarResult& r) {
-  using J = Json;
-  std::vector<std::string> cases;
+  Json cases = Json::array();
   for (const auto& run : r.cases)
-    cases.push_back(J::object({{"case", J::number(run.case_id)},
-                               {"fabric", J::string(form_name(run.form))},
-                               {"final_error_m", J::number(run.final_error_m)},
-                               {"min_obstacle_clearance_m", J::number(run.min_clearance_m)},
-                               {"min_limit_margin_rad", J::number(run.min_limit_margin_rad)}}));
-  std::vector<std::string> failures;
+    cases.push_back({{"case", run.case_id},
+                     {"fabric", form_name(run.form)},
+                     {"final_error_m", run.final_error_m},
+                     {"min_obstacle_clearance_m", run.min_clearance_m},
+                     {"min_limit_margin_rad", run.min_limit_margin_rad}});
+  Json failures = Json::array();
   for (const auto& s : r.random)
-    if (!s.geometric_reached) failures.push_back(J::number(s.index));
-  return J::object(
-      {{"experiment", J::string("planar")},
-       {"cases", J::array(cases)},
-       {"random", J::object({{"n", J::number(double(r.random.size()))},
-                             {"geometric_success", J::number(r.geometric_success)},
-                             {"lagrangian_success", J::number(r.lagrangian_success)},
-                             {"geometric_failures", J::array(failures)}})},
-       {"random_full_box", J::object({{"n", J::number(double(r.random_full_box.size()))},
-                                      {"geometric_success", J::number(r.full_box_geometric_success)},
-                                      {"lagrangian_success", J::number(r.full_box_lagrangian_success)}})},
-       {"expected",
-        J::object({{"geometric_reaches_all_cases", J::boolean(r.geometric_reaches_all_cases)},
-                   {"lagrangian_misses_all_cases", J::boolean(r.lagrangian_misses_all_cases)},
-                   {"geometric_random_success_at_least_99", J::boolean(r.geometric_random_ok)}})}});
+    if (!s.geometric_reached) failures.push_back(s.index);
+  return Json{{"experiment", "planar"},
+              {"cases", cases},
+              {"random",
+               {{"n", r.random.size()},
+                {"geometric_success", r.geometric_success},
+                {"lagrangian_success", r.lagrangian_success},
+                {"geometric_failures", failures}}},
+              {"random_full_box",
+               {{"n", r.random_full_box.size()},
+                {"geometric_success", r.full_box_geometric_success},
+                {"lagrangian_success", r.full_box_lagrangian_success}}},
+              {"expected",
+               {{"geometric_reaches_all_cases", r.geometric_reaches_all_cases},
+                {"lagrangian_misses_all_cases", r.lagrangian_misses_all_cases},
+                {"geometric_random_success_at_least_99", r.geometric_random_ok}}}}
+      .dump();
 }
 
 std::string write_planar_outputs(const std::string& dir, const PlanarConfig& config, const PlanarResult& r) {

@@ -9,6 +9,8 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <string>
+#include <vector>
 
 namespace loom::programs {
 
@@ -17,6 +19,13 @@ namespace loom::programs {
 inline void configure(CLI::App& app) {
   app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   app.set_help_flag("-h,--help");
+}
+
+/// An option that may be given several times (--set A=1 --set B=2): every value, in order, one
+/// per occurrence (a value that follows is not taken as a second one).
+template <class T>
+CLI::Option* add_repeatable_option(CLI::App& app, const std::string& name, std::vector<T>& values) {
+  return app.add_option(name, values)->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)->allow_extra_args(false);
 }
 
 /// Parses argv. -1: go on. Otherwise the exit status: 0 after -h/--help (print_help() printed the

@@ -1,23 +1,16 @@
 #pragma once
-// Host-only output helpers of loom-paper: a tiny JSON builder, CSV files and
+// Host-only output helpers of loom-paper: JSON (nlohmann-json), CSV files and
 // gnuplot PNGs. These allocate (std::string, std::vector) -- host code only.
 #include <string>
-#include <string_view>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 namespace loom::paper {
 
-/// Builds one JSON value as text. Numbers use 17 significant digits (round
-/// trip); non-finite numbers become null (JSON has no NaN).
-class Json {
- public:
-  static std::string number(double v);
-  static std::string string(std::string_view s);
-  static std::string boolean(bool b) { return b ? "true" : "false"; }
-  /// An object from already-formatted "key", value pairs.
-  static std::string object(const std::vector<std::pair<std::string, std::string>>& fields);
-  static std::string array(const std::vector<std::string>& items);
-};
+/// One JSON value; objects keep their fields in insertion order. dump() writes it on one line;
+/// numbers round trip, non-finite numbers become null (JSON has no NaN).
+using Json = nlohmann::ordered_json;
 
 /// A table of doubles written as CSV with a header line.
 struct CsvTable {
