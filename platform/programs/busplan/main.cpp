@@ -7,13 +7,15 @@
 
 #include "loom/platform/busplan/busplan.hpp"
 #include "loom/platform/busplan/joint_config.hpp"
-#include "loom/platform/busplan/report.hpp"
+#include "loom/platform/programs/busplan_report.hpp"
 #include "loom/platform/controller/panda_bus_plan.hpp"
 #include "loom/platform/programs/command_line.hpp"
 
 namespace {
 
 using namespace loom::busplan;
+using loom::programs::plan_json;
+using loom::programs::print_plan_table;
 using loom::controller::make_panda_config;
 using loom::controller::panda_default_config;
 using loom::controller::PandaBusConfig;

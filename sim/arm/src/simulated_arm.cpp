@@ -1,8 +1,13 @@
-#include "loom/sim/simulated_arm.hpp"
+#include "loom/sim/arm/simulated_arm.hpp"
 
 #include <cmath>
 
-namespace loom::sim {
+namespace loom::sim::arm {
+
+using drives::VirtualDriveConfig;
+using drives::VirtualMitConfig;
+using scene::ContactMonitor;
+using scene::Scene;
 
 // Decorator dropping a seeded fraction of the frames the drives send (fault injection).
 class SimulatedArm::LossyBus final : public can::Bus {
@@ -168,4 +173,4 @@ bool SimulatedArm::step_cycle() {
   return true;
 }
 
-}  // namespace loom::sim
+}  // namespace loom::sim::arm

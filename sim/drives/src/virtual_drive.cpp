@@ -9,7 +9,7 @@
 #include "loom/platform/cia402/cyclic.hpp"
 #include "loom/platform/cia402/objects.hpp"
 
-namespace loom::sim {
+namespace loom::sim::drives {
 namespace {
 namespace sw = cia402::statusword;
 namespace ab = canopen::sdo_abort;
@@ -983,4 +983,4 @@ Scalar VirtualDrive::torque(Scalar q, Scalar qd, std::uint64_t now_ns) {
   return clamped;
 }
 
-}  // namespace loom::sim
+}  // namespace loom::sim::drives

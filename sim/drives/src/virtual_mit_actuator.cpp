@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace loom::sim {
+namespace loom::sim::drives {
 
 void VirtualMitActuator::configure(const VirtualMitConfig& config) {
   config_ = config;
@@ -109,4 +109,4 @@ Scalar VirtualMitActuator::torque(Scalar q, Scalar qd, std::uint64_t now_ns) {
   return last_torque_;
 }
 
-}  // namespace loom::sim
+}  // namespace loom::sim::drives

@@ -1303,7 +1303,7 @@ CaseResult process_restart(const panda::CubbyFabricModel& m) {
   for (int k = 0; k < 200; ++k) h->step();
   std::uint32_t watchdog_faults = 0;
   for (int j = 0; j < 7; ++j)
-    if (h->arm().drive(j).last_emcy() == sim::emcy_code::sync_lost) ++watchdog_faults;
+    if (h->arm().drive(j).last_emcy() == sim::drives::emcy_code::sync_lost) ++watchdog_faults;
   Scalar speed = 0;
   for (int j = 0; j < 7; ++j) speed = std::fmax(speed, std::fabs(h->arm().state().qd(j)));
   h->restart_controller();
@@ -1514,10 +1514,10 @@ SoakResult run_soak(const panda::CubbyFabricModel& m, std::uint64_t cycles, std:
   };
   std::uint64_t contacts_seen = h.invariants().contacts;
   auto log_contacts = [&s, &h, &contacts_seen]() {
-    const sim::ContactMonitor* mon = h.arm().contacts();
+    const sim::scene::ContactMonitor* mon = h.arm().contacts();
     if (mon == nullptr) return;
     while (contacts_seen < mon->events().size()) {
-      const sim::ContactEvent& e = mon->events()[contacts_seen++];
+      const sim::scene::ContactEvent& e = mon->events()[contacts_seen++];
       if (s.contact_count >= s.contact_log.size()) continue;
       SoakContact& c = s.contact_log[s.contact_count++];
       c.cycle = h.cycles();
@@ -1616,7 +1616,7 @@ std::string format_table(const std::vector<CaseResult>& results) {
   return t;
 }
 
-std::string format_soak_details(const SoakResult& s, const sim::Scene& scene) {
+std::string format_soak_details(const SoakResult& s, const sim::scene::Scene& scene) {
   std::string t;
   for (std::size_t i = 0; i < s.tour_count; ++i) {
     const SoakTour& r = s.tours[i];
@@ -1634,7 +1634,7 @@ std::string format_soak_details(const SoakResult& s, const sim::Scene& scene) {
     const SoakContact& c = s.contact_log[i];
     const std::size_t box = static_cast<std::size_t>(c.box);
     t += "contact " + num(i) + ": cycle " + num(c.cycle) + ", tour " + num(c.tour) + ", target " +
-         num(c.target) + " (" + controller::to_string(c.phase) + "), " + sim::panda_link_name(c.link) +
+         num(c.target) + " (" + controller::to_string(c.phase) + "), " + sim::scene::panda_link_name(c.link) +
          " on " + (box < scene.boxes.size() ? scene.boxes[box].name : std::string("?")) +
          fmt(", %.5f m deep at the onset", c.onset_depth_m) +
          fmt(", fabric clearance: covering %.5f m", c.fabric_clearance_m) + " (point " +

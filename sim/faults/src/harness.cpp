@@ -16,7 +16,7 @@ HarnessConfig default_harness_config(const panda::CubbyFabricModel& model) {
   // harness calls it once per controller cycle, so with every SYNC delivered
   // this is the lockstep exchange): a lost SYNC must not freeze the physics,
   // and the drives' SYNC watchdogs must see the silence.
-  c.arm.timing = sim::TimingMode::free_running;
+  c.arm.timing = sim::arm::TimingMode::free_running;
   for (int j = 0; j < panda::dof; ++j) c.arm.q0(j) = model.default_configurations[2](j);  // hand in front
   return c;
 }
@@ -53,7 +53,7 @@ FaultHarness::FaultHarness(const panda::CubbyFabricModel& model, const HarnessCo
     drive_ports_[b] = &buses_[b]->node(drive_node);
   }
   config_.arm.buses = config_.buses;
-  arm_ = std::make_unique<sim::SimulatedArm>(config_.arm,
+  arm_ = std::make_unique<sim::arm::SimulatedArm>(config_.arm,
                                              std::span<can::Bus* const>(drive_ports_.data(), bus_count_));
   arm_->set_scene(scene_);
   controller_.emplace(std::span<can::Bus* const>(controller_ports_.data(), bus_count_), *model_,
@@ -152,7 +152,7 @@ void FaultHarness::check_invariants() {
     qd[j] = st.qd(j);
   }
   checker_.observe_arm(q, qd);
-  if (const sim::ContactMonitor* m = arm_->contacts()) checker_.observe_contacts(m->events().size(), m->max_depth());
+  if (const sim::scene::ContactMonitor* m = arm_->contacts()) checker_.observe_contacts(m->events().size(), m->max_depth());
   // What the controller transmitted, judged as the supervisor judges it.
   bool judged = false;
   InvariantChecker::Joints sent{}, measured{};

@@ -152,7 +152,7 @@ int main(int argc, char** argv) {
       if (!json) std::printf("\nseed %llu: %s\n", seed, loom::faults::format_soak(s).c_str());
       if (!quiet)
         std::fprintf(stderr, "%s",
-                     loom::faults::format_soak_details(s, loom::sim::scene_from_cubbies(model.scene)).c_str());
+                     loom::faults::format_soak_details(s, loom::sim::scene::scene_from_cubbies(model.scene)).c_str());
       soaks.push_back(s);
     }
     if (!json && soaks.size() > 1) std::printf("\n%s", loom::faults::format_soak_worst(soaks).c_str());

@@ -18,7 +18,6 @@
 #include <nlohmann/json.hpp>
 
 #include "loom/platform/busplan/busplan.hpp"
-#include "loom/platform/busplan/report.hpp"
 #include "loom/platform/exec/executive.hpp"
 #include "loom/platform/exec/report.hpp"
 #include "loom/platform/rt/monotonic_clock.hpp"
@@ -27,13 +26,14 @@
 #include "loom/platform/canopen/dcf.hpp"
 #include "loom/platform/canopen/identity.hpp"
 #include "loom/platform/controller/controller.hpp"
+#include "loom/platform/programs/busplan_report.hpp"
 #include "loom/platform/programs/command_line.hpp"
 #include "loom/robots/panda/cubby_fabric_params_by_name.hpp"
 #if LOOM_PANDA_HAVE_SIM
 #include "loom/platform/controller/lockstep.hpp"
 #include "loom/sim/replay/controller_replay.hpp"
 #include "loom/sim/scene/cubby_world.hpp"
-#include "loom/sim/simulated_arm.hpp"
+#include "loom/sim/arm/simulated_arm.hpp"
 #endif
 
 using namespace loom;
@@ -664,8 +664,8 @@ bool write_replay(replay::ControllerReplay& replay, const Options& o, const Cont
 int run_virtual(const Options& o, const BusConfig& bus_config, const panda::CubbyFabricModel& model,
                 const std::vector<Target>& targets, const ControllerOptions& copt,
                 const busplan::Plan<max_buses>& plan) {
-  using Harness = Lockstep<sim::SimulatedArm, sim::SimulatedArmConfig>;
-  sim::SimulatedArmConfig arm;
+  using Harness = Lockstep<sim::arm::SimulatedArm, sim::arm::SimulatedArmConfig>;
+  sim::arm::SimulatedArmConfig arm;
   arm.buses = bus_config;
   for (int j = 0; j < joint_count; ++j) arm.q0(j) = model.default_configurations[2](j);  // hand in front
   auto h = std::make_unique<Harness>(model, copt, bus_config, arm);
@@ -677,15 +677,15 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
   }
   // The simulator's independent contact check: its capsules of the arm against
   // the cubby walls of the fabric's own scene (for the chosen base).
-  const sim::Scene scene = sim::scene_from_cubbies(model.scene);
+  const sim::scene::Scene scene = sim::scene::scene_from_cubbies(model.scene);
   h->drives().set_scene(scene);
   std::size_t contacts_reported = 0;
   auto print_contacts = [&] {
-    const sim::ContactMonitor* monitor = h->drives().contacts();
+    const sim::scene::ContactMonitor* monitor = h->drives().contacts();
     for (; monitor != nullptr && contacts_reported < monitor->events().size(); ++contacts_reported) {
-      const sim::ContactEvent& c = monitor->events()[contacts_reported];
+      const sim::scene::ContactEvent& c = monitor->events()[contacts_reported];
       std::printf("CONTACT t = %.3f s  %s  with %s  depth %.1f mm\n", static_cast<double>(c.time_ns) * 1e-9,
-                  sim::panda_link_name(c.link), scene.boxes[c.box].name.c_str(), c.depth_m * 1e3);
+                  sim::scene::panda_link_name(c.link), scene.boxes[c.box].name.c_str(), c.depth_m * 1e3);
     }
   };
   std::printf(
@@ -739,7 +739,7 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
   const int rc = print_summary(h->controller().report(), nullptr, o, bus_config, plan);
   if (contacts_reported > 0) {
     // A CONTACT line gives the depth when the contact began; the deepest point comes later.
-    const sim::ContactMonitor* monitor = h->drives().contacts();
+    const sim::scene::ContactMonitor* monitor = h->drives().contacts();
     std::fprintf(stderr,
                  "loom-panda: the simulator reported %zu contact(s) with the cubby walls, deepest %.1f mm\n",
                  contacts_reported, monitor != nullptr ? monitor->max_depth() * 1e3 : 0.0);
@@ -796,7 +796,7 @@ int main(int argc, char** argv) {
     }
   }
   const auto plan = busplan::compute_plan(bus_config);
-  busplan::print_plan_table(stdout, bus_config, plan);
+  programs::print_plan_table(stdout, bus_config, plan);
   if (!plan.fits()) {
     std::fprintf(stderr, "loom-panda: the bus plan does not fit at a %d us period (see above)\n",
                  o.period_us);

@@ -19,7 +19,7 @@
 
 #include "loom/platform/programs/command_line.hpp"
 #include "loom/platform/socketcan/socketcan_bus.hpp"
-#include "loom/sim/simulated_arm.hpp"
+#include "loom/sim/arm/simulated_arm.hpp"
 #include "virtual_master.hpp"
 
 namespace {
@@ -165,13 +165,13 @@ bool parse_joint_at(const char* s, int& joint, double& t) {
   return std::sscanf(s, "%d@%lf", &joint, &t) == 2 && joint >= 1 && joint <= 7 && t >= 0;
 }
 
-void print_contacts(const loom::sim::SimulatedArm& arm, const loom::sim::Scene& scene,
+void print_contacts(const loom::sim::arm::SimulatedArm& arm, const loom::sim::scene::Scene& scene,
                     std::size_t& reported) {
   if (!arm.contacts()) return;
   for (; reported < arm.contacts()->events().size(); ++reported) {
-    const loom::sim::ContactEvent& e = arm.contacts()->events()[reported];
+    const loom::sim::scene::ContactEvent& e = arm.contacts()->events()[reported];
     std::printf("CONTACT t = %.3f s  %s  with %s  depth %.1f mm\n", static_cast<double>(e.time_ns) * 1e-9,
-                loom::sim::panda_link_name(e.link), scene.boxes[e.box].name.c_str(), e.depth_m * 1e3);
+                loom::sim::scene::panda_link_name(e.link), scene.boxes[e.box].name.c_str(), e.depth_m * 1e3);
   }
 }
 
@@ -182,7 +182,7 @@ int main(int argc, char** argv) {
   // Line-buffered even into a file or pipe: a log read while the simulator runs (a test, the
   // demo) sees each event line when it happens.
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
-  sim::SimulatedArmConfig config;
+  sim::arm::SimulatedArmConfig config;
   std::vector<std::string> interfaces;
   std::string log_path, scene_path;
   double duration_s = -1;
@@ -300,7 +300,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     realtime = timing == "realtime";
-    config.timing = realtime ? sim::TimingMode::free_running : sim::TimingMode::lockstep;
+    config.timing = realtime ? sim::arm::TimingMode::free_running : sim::arm::TimingMode::lockstep;
   }
   if (app.count("--integrator") > 0)
     config.method =
@@ -359,9 +359,9 @@ int main(int argc, char** argv) {
     if (cst) config.buses.joints[j].drive.mode = cia402::OperationMode::cyclic_synchronous_torque;
   }
 
-  sim::Scene scene;
+  sim::scene::Scene scene;
   if (!scene_path.empty()) {
-    const sim::SceneLoadResult r = sim::load_scene(scene_path, scene);
+    const sim::scene::SceneLoadResult r = sim::scene::load_scene(scene_path, scene);
     if (!r.ok) {
       std::fprintf(stderr, "loom-sim: %s:%d: %s\n", scene_path.c_str(), r.line, r.message.c_str());
       return 2;
@@ -369,7 +369,7 @@ int main(int argc, char** argv) {
     std::printf("loom-sim: scene %s, %zu boxes\n", scene_path.c_str(), scene.boxes.size());
   }
   // Fault injection, log and scene: the same in both modes.
-  const auto setup = [&](sim::SimulatedArm& arm) {
+  const auto setup = [&](sim::arm::SimulatedArm& arm) {
     for (auto [j, t] : faults) arm.fault_injection(j).fault_at_ns = static_cast<std::uint64_t>(t * 1e9);
     for (auto [j, t] : freezes) arm.fault_injection(j).freeze_at_ns = static_cast<std::uint64_t>(t * 1e9);
     if (!log_path.empty() && !arm.open_log(log_path.c_str())) {
@@ -396,7 +396,7 @@ int main(int argc, char** argv) {
     run.stop_signal = &g_stop_signal;
     std::size_t reported = 0;
     const sim::program::VirtualRunResult r = sim::program::run_virtual(
-        config, run, setup, [&](sim::SimulatedArm& arm) { print_contacts(arm, scene, reported); });
+        config, run, setup, [&](sim::arm::SimulatedArm& arm) { print_contacts(arm, scene, reported); });
     if (r.exit_code != 0) return r.exit_code;
     return reported > 0 ? 3 : 0;
   }
@@ -416,7 +416,7 @@ int main(int argc, char** argv) {
     endpoints.push_back(bus.get());
     buses.push_back(std::move(bus));
   }
-  sim::SimulatedArm arm(config, endpoints);
+  sim::arm::SimulatedArm arm(config, endpoints);
   arm.power_on();
   if (!setup(arm)) return 1;
   std::printf("loom-sim: drives powered on (boot-up sent), answering on %zu interface(s)\n", interfaces.size());
@@ -425,7 +425,7 @@ int main(int argc, char** argv) {
   auto next = std::chrono::steady_clock::now();
   std::uint64_t last_report = 0;
   while ((duration_s < 0 || arm.time_ns() < static_cast<std::uint64_t>(duration_s * 1e9)) && g_stop_signal == 0) {
-    if (config.timing == sim::TimingMode::free_running) {
+    if (config.timing == sim::arm::TimingMode::free_running) {
       next += cycle;
       std::this_thread::sleep_until(next);
       arm.step_cycle();

@@ -21,6 +21,9 @@
 #include "loom/platform/mit/mit.hpp"
 
 namespace loom::sim::program {
+
+using namespace arm;
+using namespace drives;
 namespace {
 
 using InProcessBus = can::VirtualBus<2, 64, 512>;

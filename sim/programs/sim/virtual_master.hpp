@@ -9,7 +9,7 @@
 #include <functional>
 #include <string>
 
-#include "loom/sim/simulated_arm.hpp"
+#include "loom/sim/arm/simulated_arm.hpp"
 
 namespace loom::sim::program {
 
@@ -38,8 +38,8 @@ struct VirtualRunResult {
 /// a silent master lets time pass and trips the watchdogs.
 /// `setup` runs once on the powered arm (fault injection, scene, log; false: abort with
 /// exit code 1); `after_cycle` after every cycle (contact reporting).
-VirtualRunResult run_virtual(const SimulatedArmConfig& arm_config, const VirtualRunOptions& options,
-                             const std::function<bool(SimulatedArm&)>& setup,
-                             const std::function<void(SimulatedArm&)>& after_cycle);
+VirtualRunResult run_virtual(const arm::SimulatedArmConfig& arm_config, const VirtualRunOptions& options,
+                             const std::function<bool(arm::SimulatedArm&)>& setup,
+                             const std::function<void(arm::SimulatedArm&)>& after_cycle);
 
 }  // namespace loom::sim::program

@@ -220,7 +220,7 @@ std::string ReplayRecorder::to_json() const {
   for (const char* name : frame_names) j.string(name);
   j.end_array();
   j.begin_array("capsules");
-  for (const sim::ArmCapsule& c : sim::panda_capsules())
+  for (const sim::scene::ArmCapsule& c : sim::scene::panda_capsules())
     j.begin_object()
         .integer("frame", c.link)  // sim/scene's link index: 0..7 = link0..link7, 8 = hand (= replay_frames)
         .vec3("a", c.a, position_decimals)

@@ -6,7 +6,7 @@
 
 #include "loom/sim/scene/cubby_world.hpp"
 
-namespace loom::sim {
+namespace loom::sim::scene {
 
 void add_cubbies(Scene& scene, const std::string& name, const dynamics::Vec3& origin, Scalar yaw, int cols, int rows,
                  Scalar cell, Scalar depth, Scalar wall) {
@@ -193,4 +193,4 @@ int ContactMonitor::check(const dynamics::Model& model, const dynamics::JointVec
   return new_events;
 }
 
-}  // namespace loom::sim
+}  // namespace loom::sim::scene

@@ -12,6 +12,7 @@
 
 using namespace loom;
 using namespace loom::sim;
+using namespace loom::sim::arm;
 
 namespace {
 const dynamics::JointVector ready = (dynamics::JointVector() << 0, -0.785, 0, -2.356, 0, 1.571, 0.785).finished();

@@ -6,7 +6,7 @@
 // production once 0x1017 is written, an expedited SDO server that accepts the
 // start-up objects and answers the identity reads (0x1000, 0x1018), the statusword state machine (cia402::next_state) and the
 // feedback TPDOs on every SYNC while operational. Same shape as
-// sim::SimulatedArm for the lockstep harness: (config, buses), power_on(),
+// sim::arm::SimulatedArm for the lockstep harness: (config, buses), power_on(),
 // step_cycle(). Test-only; allocates nothing.
 #include <array>
 #include <cstdint>

@@ -4,14 +4,14 @@
 
 #include "loom/platform/controller/lockstep.hpp"
 #include "loom/sim/scene/cubby_world.hpp"
-#include "loom/sim/simulated_arm.hpp"
+#include "loom/sim/arm/simulated_arm.hpp"
 
 namespace loom::controller::test {
 
-using SimHarness = Lockstep<sim::SimulatedArm, sim::SimulatedArmConfig>;  // the one-line swap
+using SimHarness = Lockstep<sim::arm::SimulatedArm, sim::arm::SimulatedArmConfig>;  // the one-line swap
 
-inline sim::SimulatedArmConfig arm_config(const panda::CubbyFabricModel& model) {
-  sim::SimulatedArmConfig c;
+inline sim::arm::SimulatedArmConfig arm_config(const panda::CubbyFabricModel& model) {
+  sim::arm::SimulatedArmConfig c;
   c.buses = controller::panda_default_config();  // the controller's plan: two CAN FD buses
   for (int j = 0; j < 7; ++j) c.q0(j) = model.default_configurations[2](j);
   return c;

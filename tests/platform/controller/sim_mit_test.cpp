@@ -19,8 +19,8 @@ namespace {
 BusConfig mit_plan() {
   return make_panda_config(4, false, busplan::Protocol::mit);
 }
-sim::SimulatedArmConfig mit_arm(const panda::CubbyFabricModel& model) {
-  sim::SimulatedArmConfig c = loom::controller::test::arm_config(model);
+sim::arm::SimulatedArmConfig mit_arm(const panda::CubbyFabricModel& model) {
+  sim::arm::SimulatedArmConfig c = loom::controller::test::arm_config(model);
   c.buses = mit_plan();
   return c;
 }
@@ -31,7 +31,7 @@ TEST_CASE(
     "arm follows the commands within the supervisor's tracking limit and touches nothing") {
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
   SimHarness h(model, ControllerOptions{}, mit_plan(), mit_arm(model));
-  const sim::Scene scene = sim::scene_from_cubbies(model.scene);
+  const sim::scene::Scene scene = sim::scene::scene_from_cubbies(model.scene);
   h.drives().set_scene(scene);
   std::array<Target, 2> targets{};
   REQUIRE(make_cubby_target(model.scene, "front-mid-left", targets[0]));
@@ -75,7 +75,7 @@ TEST_CASE(
 
 TEST_CASE("an MIT actuator that never answers fails the start-up after 1 + mit_max_retries frames, naming it") {
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
-  sim::SimulatedArmConfig arm = mit_arm(model);
+  sim::arm::SimulatedArmConfig arm = mit_arm(model);
   arm.buses.joints[2].mit_motor_id = 42;  // the actuator of joint 3 listens on another ID
   ControllerOptions o;
   SimHarness h(model, o, mit_plan(), arm);

@@ -32,7 +32,7 @@ TEST_CASE(
     for (std::size_t i = 0; i < targets.size(); ++i)
       REQUIRE(make_cubby_target(model.scene, tour[i], targets[i]));
     REQUIRE(h->controller().set_targets(targets));
-    const sim::Scene scene = sim::scene_from_cubbies(model.scene);
+    const sim::scene::Scene scene = sim::scene::scene_from_cubbies(model.scene);
     h->drives().set_scene(scene);
     h->start();
     h->run(130'000);  // 5 targets x (20 s limit + 0.2 s dwell) + bring-up and stop, at 1 kHz

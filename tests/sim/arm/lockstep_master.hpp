@@ -14,7 +14,7 @@
 #include "loom/platform/canopen/sdo.hpp"
 #include "loom/platform/canopen/sync.hpp"
 #include "loom/platform/cia402/startup.hpp"
-#include "loom/sim/simulated_arm.hpp"
+#include "loom/sim/arm/simulated_arm.hpp"
 
 namespace loom::sim::simtest {
 
@@ -28,7 +28,7 @@ struct JointFeedbackRaw {
 };
 
 class LockstepHarness {
-  static SimulatedArmConfig plain_setpoints(SimulatedArmConfig c) {
+  static arm::SimulatedArmConfig plain_setpoints(arm::SimulatedArmConfig c) {
     c.buses = busplan::without_setpoint_counter(c.buses);
     return c;
   }
@@ -36,14 +36,14 @@ class LockstepHarness {
  public:
   /// This master sends plain set-points and a SYNC without counter (CiA 301's default), so the
   /// drives are configured without the set-point counter (busplan::without_setpoint_counter).
-  explicit LockstepHarness(SimulatedArmConfig config) : config_(plain_setpoints(config)) {
+  explicit LockstepHarness(arm::SimulatedArmConfig config) : config_(plain_setpoints(config)) {
     can::VirtualBusConfig bc;
     bc.timed = false;  // ideal bus: lockstep tests are about protocol and dynamics
     for (auto& b : buses_) b = std::make_unique<TestBus>(bc);
     std::array<can::Bus*, 2> endpoints{&buses_[0]->node(1), &buses_[1]->node(1)};
-    arm_ = std::make_unique<SimulatedArm>(config_, endpoints);
+    arm_ = std::make_unique<arm::SimulatedArm>(config_, endpoints);
   }
-  SimulatedArm& arm() { return *arm_; }
+  arm::SimulatedArm& arm() { return *arm_; }
   can::Bus& master(int bus) { return buses_[bus]->node(0); }
   int bus_of(int j) const { return config_.buses.joints[j].bus; }
 
@@ -154,9 +154,9 @@ class LockstepHarness {
   std::vector<canopen::EmcyMessage> emcys;
 
  private:
-  SimulatedArmConfig config_;
+  arm::SimulatedArmConfig config_;
   std::array<std::unique_ptr<TestBus>, 2> buses_;
-  std::unique_ptr<SimulatedArm> arm_;
+  std::unique_ptr<arm::SimulatedArm> arm_;
 };
 
 }  // namespace loom::sim::simtest

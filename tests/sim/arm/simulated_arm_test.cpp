@@ -8,6 +8,9 @@
 
 using namespace loom;
 using namespace loom::sim;
+using namespace loom::sim::arm;
+using namespace loom::sim::drives;
+using namespace loom::sim::scene;
 
 namespace {
 bool operation_enabled(std::uint16_t sw) {

@@ -11,11 +11,13 @@
 #include "loom/platform/can/virtual_bus.hpp"
 #include "loom/platform/mit/mit.hpp"
 #include "loom/sim/drives/virtual_mit_actuator.hpp"
-#include "loom/sim/simulated_arm.hpp"
+#include "loom/sim/arm/simulated_arm.hpp"
 #include "recording_bus.hpp"
 
 using namespace loom;
 using namespace loom::sim;
+using namespace loom::sim::drives;
+using namespace loom::sim::arm;
 
 namespace {
 

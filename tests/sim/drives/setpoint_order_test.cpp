@@ -26,7 +26,7 @@ constexpr Scalar counts_per_rad = 10000;
 
 struct Rig {
   cia402::DriveConfig cfg{};
-  sim::VirtualDrive drive;
+  sim::drives::VirtualDrive drive;
   simtest::RecordingBus bus{true};  // what the drive answers
   std::uint64_t now = 0;
   canopen::SyncProducer sync{16};
@@ -36,7 +36,7 @@ struct Rig {
     cfg.counts_per_rad = counts_per_rad;
     cfg.fd = true;
     cfg.sync_counter_overflow = overflow;
-    sim::VirtualDriveConfig vc;
+    sim::drives::VirtualDriveConfig vc;
     vc.drive = cfg;
     drive.configure(vc);
     drive.power_on(now, bus, 0);
@@ -165,7 +165,7 @@ TEST_CASE("a late SYNC does not apply the next SYNC's set-point, nor move the co
 TEST_CASE("0x1019 not written: only a set-point for the SYNC just gone is known to be stale") {
   Rig r(16, false);
   // A SYNC with a counter byte where 0x1019 is 0 has the wrong length (CiA 301): EMCY 0x8240.
-  CHECK(r.drive.last_emcy() == sim::emcy_code::sync_length);
+  CHECK(r.drive.last_emcy() == sim::drives::emcy_code::sync_length);
   r.setpoint(0x0F, 100, r.sync.upcoming());
   r.tick();
   const can::Frame late = r.rpdo(0x0F, 200, r.sync.upcoming());

@@ -23,7 +23,7 @@
 #include "loom/sim/drives/virtual_drive.hpp"
 
 using namespace loom;
-using sim::VirtualDrive;
+using sim::drives::VirtualDrive;
 
 namespace {
 
@@ -49,7 +49,7 @@ struct Rig {
   std::uint64_t now = 0;
   Scalar q = Scalar(0.25), qd = 0;
   explicit Rig(bool fd = false) {
-    sim::VirtualDriveConfig c;
+    sim::drives::VirtualDriveConfig c;
     c.drive = controller::make_panda_config(2, fd, busplan::Protocol::cia402).joints[0].drive;
     drive.configure(c);
     drive.power_on(now, bus, q);
@@ -209,7 +209,7 @@ TEST_CASE("the EDS lists exactly the drive's objects, with their types, access a
   const Eds eds = read_eds(eds_path);
   const auto od = VirtualDrive::object_dictionary();
   CHECK(eds.entries.size() == od.size());
-  for (const sim::ObjectEntry& o : od) {
+  for (const sim::drives::ObjectEntry& o : od) {
     const auto it = std::find_if(eds.entries.begin(), eds.entries.end(),
                                  [&](const EdsEntry& e) { return e.index == o.index && e.sub == o.sub; });
     INFO("0x" << std::hex << o.index << ":" << int(o.sub));
@@ -218,13 +218,13 @@ TEST_CASE("the EDS lists exactly the drive's objects, with their types, access a
     CHECK(it->pdo == o.pdo_mappable);
     const std::string a = it->access;
     switch (o.access) {
-      case sim::ObjectAccess::constant:
+      case sim::drives::ObjectAccess::constant:
         CHECK(a == "const");
         break;
-      case sim::ObjectAccess::ro:
+      case sim::drives::ObjectAccess::ro:
         CHECK(a == "ro");
         break;
-      case sim::ObjectAccess::rw:
+      case sim::drives::ObjectAccess::rw:
         CHECK((a == "rw" || a == "rww" || a == "rwr"));
         break;
     }
@@ -238,7 +238,7 @@ TEST_CASE("the EDS lists exactly the drive's objects, with their types, access a
       listed.push_back(static_cast<std::uint16_t>(std::strtoul(keys.at(std::to_string(i)).c_str(), nullptr, 0)));
   }
   std::vector<std::uint16_t> indices;
-  for (const sim::ObjectEntry& o : od)
+  for (const sim::drives::ObjectEntry& o : od)
     if (indices.empty() || indices.back() != o.index) indices.push_back(o.index);
   std::vector<std::uint16_t> sorted = listed;
   std::sort(sorted.begin(), sorted.end());
@@ -250,7 +250,7 @@ TEST_CASE("the EDS lists exactly the drive's objects, with their types, access a
     std::snprintf(name, sizeof name, "%04X", index);
     const auto& keys = eds.sections.at(name);
     if (std::strtoul(keys.at("OBJECTTYPE").c_str(), nullptr, 0) == 7) continue;
-    const auto subs = std::count_if(od.begin(), od.end(), [&](const sim::ObjectEntry& o) { return o.index == index; });
+    const auto subs = std::count_if(od.begin(), od.end(), [&](const sim::drives::ObjectEntry& o) { return o.index == index; });
     CHECK(std::strtol(keys.at("SUBNUMBER").c_str(), nullptr, 0) == subs);
   }
 }
@@ -337,7 +337,7 @@ TEST_CASE("EMCY: the error register byte is 0x1001, and a fault reset sends EMCY
   r.drive.faults().fault_at_ns = r.now;
   const auto out = emcys(r.advance(ms));
   REQUIRE(out.size() == 1);
-  CHECK(out[0].error_code == sim::emcy_code::injected);
+  CHECK(out[0].error_code == sim::drives::emcy_code::injected);
   CHECK(out[0].error_register == 0x81);  // generic + manufacturer specific
   // Golden: 0x081, FF00 LE, register, five zero bytes.
   CHECK(r.drive.state() == cia402::DriveState::fault_reaction_active);
@@ -420,7 +420,7 @@ TEST_CASE("watchdogs come from 0x1006 and 0x1400:05: a 20 ms master runs, a sile
       tripped_after = static_cast<std::uint64_t>(i);
     }
     REQUIRE(seen.size() == 1);
-    CHECK(seen[0].error_code == (silence_sync ? sim::emcy_code::sync_lost : sim::emcy_code::rpdo_timeout));
+    CHECK(seen[0].error_code == (silence_sync ? sim::drives::emcy_code::sync_lost : sim::drives::emcy_code::rpdo_timeout));
     CHECK(seen[0].error_register == 0x11);  // generic + communication
     // SYNC: more than 3 x 20 ms after the last one (20 ms before the loop), RPDO: more than its 60 ms deadline.
     CHECK(tripped_after == 41);
@@ -444,7 +444,7 @@ TEST_CASE("without 0x1006 and 0x1400:05 no watchdog runs; 0x6007 = 3 makes a tri
     seen.insert(seen.end(), e.begin(), e.end());
   }
   REQUIRE(seen.size() == 1);
-  CHECK(seen[0].error_code == sim::emcy_code::rpdo_timeout);
+  CHECK(seen[0].error_code == sim::drives::emcy_code::rpdo_timeout);
   CHECK(s.drive.state() == cia402::DriveState::quick_stop_active);
   // The next RPDO ends the communication error: EMCY 0x0000.
   const auto back = emcys(s.rpdo(0x02, 0));

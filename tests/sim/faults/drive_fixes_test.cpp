@@ -38,7 +38,7 @@ TEST_CASE("a drive whose SYNC watchdog tripped can be enabled again after NMT re
   for (int k = 0; k < 100; ++k) h.step();
   for (int j = 0; j < 7; ++j) {
     CHECK(h.arm().drive(j).state() == cia402::DriveState::fault);
-    CHECK(h.arm().drive(j).last_emcy() == sim::emcy_code::sync_lost);
+    CHECK(h.arm().drive(j).last_emcy() == sim::drives::emcy_code::sync_lost);
   }
   h.restart_controller();
   REQUIRE(h.run_until_running());

@@ -15,15 +15,15 @@
 using namespace loom;
 
 TEST_CASE("sim/scenes/cubbies.scene holds exactly the fabric's cubby walls") {
-  sim::Scene file;
-  const sim::SceneLoadResult r = sim::load_scene("sim/scenes/cubbies.scene", file);
+  sim::scene::Scene file;
+  const sim::scene::SceneLoadResult r = sim::scene::load_scene("sim/scenes/cubbies.scene", file);
   REQUIRE_MESSAGE(r.ok, r.message);
-  const sim::Scene fabric = faults::scene_from_cubbies(panda::make_cubby_scene());
+  const sim::scene::Scene fabric = faults::scene_from_cubbies(panda::make_cubby_scene());
   REQUIRE(file.boxes.size() == fabric.boxes.size());
   constexpr double tolerance = 1e-9;
   for (std::size_t i = 0; i < file.boxes.size(); ++i) {
-    const sim::SceneBox& a = file.boxes[i];
-    const sim::SceneBox& b = fabric.boxes[i];
+    const sim::scene::SceneBox& a = file.boxes[i];
+    const sim::scene::SceneBox& b = fabric.boxes[i];
     INFO("box " << i << " (" << a.name << ")");
     CHECK((a.centre - b.centre).cwiseAbs().maxCoeff() < tolerance);
     CHECK((a.half_extents - b.half_extents).cwiseAbs().maxCoeff() < tolerance);

@@ -68,7 +68,7 @@ TEST_CASE("a replay sample draws Franka's capsules where the simulator's kinemat
     const sim::dynamics::RigidTransform h = sim::dynamics::link7_to_hand();
     const sim::dynamics::RigidTransform& l7 = sim_data.link_pose[6];
     const sim::dynamics::RigidTransform hand{l7.rotation * h.rotation, l7.translation + l7.rotation * h.translation};
-    for (const sim::ArmCapsule& c : sim::panda_capsules()) {
+    for (const sim::scene::ArmCapsule& c : sim::scene::panda_capsules()) {
       sim::dynamics::RigidTransform pose;  // link0: the base itself
       if (c.link >= 1 && c.link <= 7) pose = sim_data.link_pose[std::size_t(c.link - 1)];
       if (c.link == 8) pose = hand;
@@ -87,9 +87,9 @@ TEST_CASE("a replay sample draws Franka's capsules where the simulator's kinemat
 TEST_CASE(
     "each covering sphere's clearance is its distance to the nearest wall (the simulator's box distance)") {
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
-  std::vector<sim::SceneBox> walls;  // every wall, the table included (the fabric's clearance includes it)
+  std::vector<sim::scene::SceneBox> walls;  // every wall, the table included (the fabric's clearance includes it)
   for (const panda::OrientedBox& w : model.scene.walls)
-    walls.push_back(sim::SceneBox{"wall", w.center, w.half_extents, std::atan2(w.sin_yaw, w.cos_yaw)});
+    walls.push_back(sim::scene::SceneBox{"wall", w.center, w.half_extents, std::atan2(w.sin_yaw, w.cos_yaw)});
   std::mt19937 rng(7);
   replay::ReplayRecorder rec(model, 0.001);
   for (int k = 0; k < 100; ++k) rec.record(k * 1e-3, random_configuration(rng), -1);
@@ -109,8 +109,8 @@ TEST_CASE(
       const Vec<3> c = f.position_m + f.rotation * spheres[k].center.offset_m;
       const sim::dynamics::Vec3 p(c.x(), c.y(), c.z());
       double clearance = 1e9;
-      for (const sim::SceneBox& b : walls)
-        clearance = std::min(clearance, -double(sim::capsule_box_depth(p, p, spheres[k].radius_m, b)));
+      for (const sim::scene::SceneBox& b : walls)
+        clearance = std::min(clearance, -double(sim::scene::capsule_box_depth(p, p, spheres[k].radius_m, b)));
       worst = std::max(worst, std::fabs(clearance - s.clearance[k]));
       smallest = std::min(smallest, clearance);
       inside += clearance < 0 ? 1 : 0;

@@ -27,18 +27,18 @@ constexpr int table_wall = static_cast<int>(panda::cubby_wall_count) - 1;  // th
 
 /// The shelf walls as the simulator's scene (what loom-paper's sim plant checks; the
 /// table is left out there because Franka's link0/link1 capsules reach below it).
-sim::Scene sim_walls(const panda::CubbyScene& scene) {
-  sim::Scene out;
+sim::scene::Scene sim_walls(const panda::CubbyScene& scene) {
+  sim::scene::Scene out;
   for (int i = 0; i < table_wall; ++i) {
     const panda::OrientedBox& w = scene.walls[i];
-    out.boxes.push_back(sim::SceneBox{"wall", w.center, w.half_extents, std::atan2(w.sin_yaw, w.cos_yaw)});
+    out.boxes.push_back(sim::scene::SceneBox{"wall", w.center, w.half_extents, std::atan2(w.sin_yaw, w.cos_yaw)});
   }
   return out;
 }
 
 /// Smallest clearance of the simulator's capsules 2..11 (links 2..7 and the hand) to the walls,
-/// computed the way sim::ContactMonitor does (its kinematics, its capsule table).
-double capsule_clearance(const sim::dynamics::Model& model, sim::dynamics::Data& data, const sim::Scene& walls,
+/// computed the way sim::scene::ContactMonitor does (its kinematics, its capsule table).
+double capsule_clearance(const sim::dynamics::Model& model, sim::dynamics::Data& data, const sim::scene::Scene& walls,
                          const Vec<7>& q) {
   sim::dynamics::JointVector qs;
   for (int j = 0; j < 7; ++j) qs(j) = q(j);
@@ -47,13 +47,13 @@ double capsule_clearance(const sim::dynamics::Model& model, sim::dynamics::Data&
   const sim::dynamics::RigidTransform& l7 = data.link_pose[6];
   const sim::dynamics::RigidTransform hand{l7.rotation * h.rotation, l7.translation + l7.rotation * h.translation};
   double best = 1e9;
-  const auto& caps = sim::panda_capsules();
+  const auto& caps = sim::scene::panda_capsules();
   for (std::size_t c = 2; c < caps.size(); ++c) {
     const sim::dynamics::RigidTransform& pose = caps[c].link == 8 ? hand : data.link_pose[caps[c].link - 1];
     const sim::dynamics::Vec3 a = pose.translation + pose.rotation * caps[c].a;
     const sim::dynamics::Vec3 b = pose.translation + pose.rotation * caps[c].b;
-    for (const sim::SceneBox& box : walls.boxes)
-      best = std::min(best, -double(sim::capsule_box_depth(a, b, caps[c].radius, box)));
+    for (const sim::scene::SceneBox& box : walls.boxes)
+      best = std::min(best, -double(sim::scene::capsule_box_depth(a, b, caps[c].radius, box)));
   }
   return best;
 }
@@ -75,10 +75,10 @@ double sphere_clearance(const panda::CubbyFabricModel& m, panda::PandaKinematics
 }  // namespace
 
 TEST_CASE("robots/panda's copy of Franka's capsules equals the simulator's (links 2..7 and the hand)") {
-  const auto& sim_caps = sim::panda_capsules();
+  const auto& sim_caps = sim::scene::panda_capsules();
   REQUIRE(sim_caps.size() == std::size_t(panda::franka_capsule_count) + 2);  // + link0, link1
   for (int c = 0; c < panda::franka_capsule_count; ++c) {
-    const sim::ArmCapsule& s = sim_caps[std::size_t(c) + 2];
+    const sim::scene::ArmCapsule& s = sim_caps[std::size_t(c) + 2];
     const panda::CollisionCapsule& p = panda::franka_capsules[c];
     const panda::Frame expected = s.link == 8 ? panda::Frame::hand : static_cast<panda::Frame>(s.link);
     CHECK(p.frame == expected);
@@ -131,7 +131,7 @@ TEST_CASE(
   const panda::BasePose bases[] = {{}, {Scalar(-0.1), Scalar(0.1), Scalar(0)}};
   for (const panda::BasePose& base : bases) {
     const panda::CubbyFabricModel m = panda::make_cubby_fabric_model(base);
-    const sim::Scene walls = sim_walls(m.scene);
+    const sim::scene::Scene walls = sim_walls(m.scene);
     int near = 0, touching = 0;
     double worst_above = -1e9, worst_below = -1e9;
     const int samples = test::scaled_count(10000);

@@ -5,6 +5,7 @@
 
 using namespace loom;
 using namespace loom::sim;
+using namespace loom::sim::scene;
 using namespace loom::sim::dynamics;
 
 TEST_CASE("capsule-box depth equals the analytic value for axis-aligned and rotated boxes (1e-9 m)") {

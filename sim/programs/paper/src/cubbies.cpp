@@ -22,7 +22,7 @@
 #include "loom/robots/panda/cubby_fabric_params_by_name.hpp"
 #include "loom/robots/panda/motion_generator.hpp"
 #include "loom/sim/scene/scene.hpp"
-#include "loom/sim/simulated_arm.hpp"
+#include "loom/sim/arm/simulated_arm.hpp"
 
 namespace loom::paper {
 
@@ -243,19 +243,19 @@ bool set_fabric_param(panda::CubbyFabricParams& params, const std::string& name,
 // ---- Sim plant: the controller against the simulated arm in lockstep ----
 namespace {
 
-using SimLockstep = controller::Lockstep<sim::SimulatedArm, sim::SimulatedArmConfig>;
+using SimLockstep = controller::Lockstep<sim::arm::SimulatedArm, sim::arm::SimulatedArmConfig>;
 
 /// The shelf walls of `scene` for the simulator's contact check. The table is
 /// left out: Franka's capsules of link0 and link1 reach below the base plane
 /// (the robot is mounted on the table), so they would touch it in every
 /// configuration; our capsule check (from link 2 on) covers the table.
-sim::Scene sim_scene_of(const panda::CubbyScene& scene) {
-  sim::Scene out;
+sim::scene::Scene sim_scene_of(const panda::CubbyScene& scene) {
+  sim::scene::Scene out;
   for (std::size_t i = 0; i + 1 < scene.walls.size(); ++i) {  // the last wall is the table
     const panda::OrientedBox& w = scene.walls[i];
     char name[24];
     std::snprintf(name, sizeof name, "wall%zu", i);
-    out.boxes.push_back(sim::SceneBox{name, w.center, w.half_extents, std::atan2(w.sin_yaw, w.cos_yaw)});
+    out.boxes.push_back(sim::scene::SceneBox{name, w.center, w.half_extents, std::atan2(w.sin_yaw, w.cos_yaw)});
   }
   return out;
 }
@@ -282,7 +282,7 @@ std::vector<PairResult> run_sim(const panda::CubbyFabricModel& model, const Vec<
   co.reached_distance_m = Scalar(options.reach_tolerance_m);
   co.target_time_limit_ns = seconds_to_ns(options.time_limit_s);
   co.dwell_ns = seconds_to_ns(options.dwell_s);
-  sim::SimulatedArmConfig arm;
+  sim::arm::SimulatedArmConfig arm;
   arm.buses = controller::panda_default_config();  // loom-panda's plan: two CAN FD buses
   arm.q0 = q0;
   auto h = std::make_unique<SimLockstep>(model, co, arm.buses, arm);
@@ -301,7 +301,7 @@ std::vector<PairResult> run_sim(const panda::CubbyFabricModel& model, const Vec<
     for (PairResult& r : out) r.note = "controller refused the tour";
     return out;
   }
-  const sim::Scene walls = sim_scene_of(model.scene);
+  const sim::scene::Scene walls = sim_scene_of(model.scene);
   h->drives().set_scene(walls);
   if (const controller::StartupError refused = h->start(); refused != controller::StartupError::none) {
     for (PairResult& r : out) r.note = std::string("controller refused to start: ") + controller::to_string(refused);
@@ -313,7 +313,7 @@ std::vector<PairResult> run_sim(const panda::CubbyFabricModel& model, const Vec<
   int current = -1;
   std::size_t events_before = 0;
   Vec<3> previous_ee = Vec<3>::Zero();
-  const sim::ContactMonitor& monitor = *h->drives().contacts();
+  const sim::scene::ContactMonitor& monitor = *h->drives().contacts();
   const double period_s = double(co.period_ns) * 1e-9;
   // The simulator's contact events since the current target began go to it.
   auto collect_events = [&]() {

@@ -10,8 +10,8 @@
 // per bus of the plan -- and provide
 //   void power_on();      // boot every drive (boot-up messages)
 //   void step_cycle();    // handle every frame that arrived, reply, advance its time one period
-// sim::SimulatedArm (sim/arm) has exactly this shape:
-//   Lockstep<sim::SimulatedArm, sim::SimulatedArmConfig> run(model, options, bus_config, arm_config);
+// sim::arm::SimulatedArm (sim/arm) has exactly this shape:
+//   Lockstep<sim::arm::SimulatedArm, sim::arm::SimulatedArmConfig> run(model, options, bus_config, arm_config);
 //
 // One cycle at t = k * period:
 //   1. controller.cycle(t): reads what arrived before t, sends RPDOs and SYNC;

@@ -67,7 +67,7 @@
 #include "loom/platform/cia402/drive_config.hpp"
 #include "loom/platform/cia402/statusword.hpp"
 
-namespace loom::sim {
+namespace loom::sim::drives {
 
 namespace emcy_code {
 inline constexpr std::uint16_t error_reset = 0x0000;
@@ -258,4 +258,4 @@ class VirtualDrive {
   Scalar last_q_ = 0, last_qd_ = 0;
 };
 
-}  // namespace loom::sim
+}  // namespace loom::sim::drives

@@ -41,7 +41,7 @@
 #include "loom/platform/mit/mit.hpp"
 #include "loom/sim/drives/virtual_drive.hpp"
 
-namespace loom::sim {
+namespace loom::sim::drives {
 
 /// Katz's CAN_TIMEOUT default (1000 loop cycles) times the loop period DT = 25 us.
 inline constexpr std::uint64_t mit_command_timeout_ns = 1000ull * 25'000ull;
@@ -108,4 +108,4 @@ class VirtualMitActuator {
   Scalar last_torque_ = 0;
 };
 
-}  // namespace loom::sim
+}  // namespace loom::sim::drives

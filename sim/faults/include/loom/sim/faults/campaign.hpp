@@ -63,7 +63,7 @@ struct SoakTour {
 /// A contact the simulator reported during the soak, with where the tour was.
 struct SoakContact {
   std::uint64_t cycle = 0;
-  int link = 0, box = 0;     ///< sim::panda_link_name(link); the scene's box index
+  int link = 0, box = 0;     ///< sim::scene::panda_link_name(link); the scene's box index
   Scalar onset_depth_m = 0;  ///< the depth at the onset (the monitor keeps the deepest overall)
   std::uint32_t tour = 0;    ///< 0-based tour index
   int target = -1;           ///< the tour's current target index
@@ -154,7 +154,7 @@ std::string format_soak_worst(const std::vector<SoakResult>& soaks);
 std::string results_json(const std::vector<CaseResult>& cases, const std::vector<SoakResult>& soaks,
                          bool allocations_counted);
 /// One line per tour that did not complete and per contact (for analysis; `scene` names the boxes).
-std::string format_soak_details(const SoakResult& soak, const sim::Scene& scene);
+std::string format_soak_details(const SoakResult& soak, const sim::scene::Scene& scene);
 /// One line per case for a terminal / test log.
 std::string describe(const CaseResult& r);
 

@@ -32,7 +32,7 @@
 #include "loom/sim/faults/invariants.hpp"
 #include "loom/sim/scene/cubby_world.hpp"
 #include "loom/sim/scene/scene.hpp"
-#include "loom/sim/simulated_arm.hpp"
+#include "loom/sim/arm/simulated_arm.hpp"
 
 namespace loom::faults {
 
@@ -43,7 +43,7 @@ inline constexpr std::size_t controller_node = 0, drive_node = 1, intruder_node 
 struct HarnessConfig {
   controller::ControllerOptions controller{};
   controller::BusConfig buses = controller::panda_default_config();
-  sim::SimulatedArmConfig arm{};
+  sim::arm::SimulatedArmConfig arm{};
   can::VirtualBusConfig virtual_bus{};
   /// The virtual buses carry CAN FD frames even where the plan runs a bus classic: a controller
   /// whose port takes FD frames (SocketCAN with CAN_RAW_FD_FRAMES on an FD interface) under a
@@ -56,7 +56,7 @@ struct HarnessConfig {
 HarnessConfig default_harness_config(const panda::CubbyFabricModel& model);
 
 /// The cubby walls of the fabric's scene as a simulator scene (for the contact check).
-using sim::scene_from_cubbies;
+using sim::scene::scene_from_cubbies;
 
 class FaultHarness;
 
@@ -114,7 +114,7 @@ class FaultHarness {
   void set_paused(bool paused) { paused_ = paused; }
 
   controller::PandaController& controller() { return *controller_; }
-  sim::SimulatedArm& arm() { return *arm_; }
+  sim::arm::SimulatedArm& arm() { return *arm_; }
   FaultBus& bus(std::size_t b) { return *buses_[b]; }
   std::size_t bus_count() const { return bus_count_; }
   can::Bus& intruder(std::size_t b) { return buses_[b]->node(intruder_node); }
@@ -149,8 +149,8 @@ class FaultHarness {
   std::array<can::Bus*, controller::max_buses> controller_ports_{};
   std::array<can::Bus*, controller::max_buses> drive_ports_{};
   std::optional<controller::PandaController> controller_;
-  std::unique_ptr<sim::SimulatedArm> arm_;
-  sim::Scene scene_;
+  std::unique_ptr<sim::arm::SimulatedArm> arm_;
+  sim::scene::Scene scene_;
   Hook hook_ = nullptr;
   void* hook_user_ = nullptr;
   bool paused_ = false;

@@ -4,7 +4,7 @@
 #include "loom/robots/panda/cubby_scene.hpp"
 #include "loom/sim/scene/scene.hpp"
 
-namespace loom::sim {
+namespace loom::sim::scene {
 
 /// The simulator's copy of the fabric's cubby world (robots/panda
 /// make_cubby_scene, in the frame of the robot base the scene was made for):
@@ -13,4 +13,4 @@ namespace loom::sim {
 /// plane). sim/scenes/cubbies.scene is the same world as a file.
 Scene scene_from_cubbies(const loom::panda::CubbyScene& cubbies);
 
-}  // namespace loom::sim
+}  // namespace loom::sim::scene

@@ -22,7 +22,7 @@
 
 #include "loom/sim/dynamics/panda_model.hpp"
 
-namespace loom::sim {
+namespace loom::sim::scene {
 
 struct SceneBox {
   std::string name;
@@ -86,4 +86,4 @@ class ContactMonitor {
   Scalar max_depth_ = 0;
 };
 
-}  // namespace loom::sim
+}  // namespace loom::sim::scene

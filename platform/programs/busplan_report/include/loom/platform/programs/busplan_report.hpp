@@ -1,7 +1,7 @@
 #pragma once
-// Host-only: the bus plan as a human-readable table and as one JSON object.
-// Used by loom-busplan and by the controller program to print the plan it uses.
-// Allocates (std::string, nlohmann-json): host code, never linked into firmware.
+// Host-only: the bus plan (platform/busplan) as a human-readable table and as one JSON object,
+// for the programs that print the plan they use (loom-busplan, loom-panda). Allocates
+// (std::string, nlohmann-json): host code, never linked into firmware.
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -10,7 +10,8 @@
 
 #include "loom/platform/busplan/busplan.hpp"
 
-namespace loom::busplan {
+namespace loom::programs {
+
 
 /// ns of bus time as a share of one cycle.
 inline double cycle_share(std::uint64_t ns, std::uint64_t cycle_ns) {
@@ -27,10 +28,10 @@ inline double round4(double x) {
 /// (fields in this order; shares rounded to 4 decimals; utilization includes
 /// heartbeat_utilization; peak_cycle_utilization: a cycle with every heartbeat in it).
 template <std::size_t B>
-std::string plan_json(const Plan<B>& p) {
+std::string plan_json(const busplan::Plan<B>& p) {
   nlohmann::ordered_json buses = nlohmann::ordered_json::array();
   for (std::size_t b = 0; b < p.bus_count; ++b) {
-    const BusLoad& l = p.buses[b];
+    const busplan::BusLoad& l = p.buses[b];
     buses.push_back({{"name", l.bus.name},
                      {"bitrate", static_cast<unsigned>(l.bus.bitrate)},
                      {"fd", l.bus.fd},
@@ -45,16 +46,16 @@ std::string plan_json(const Plan<B>& p) {
 
 /// A table, one row per bus, and a verdict line naming the reason if the plan is refused.
 template <std::size_t J, std::size_t B>
-void print_plan_table(std::FILE* out, const RobotBusConfig<J, B>& cfg, const Plan<B>& p) {
+void print_plan_table(std::FILE* out, const busplan::RobotBusConfig<J, B>& cfg, const busplan::Plan<B>& p) {
   std::fprintf(out, "bus plan: %zu joints, %zu buses, cycle %.3f ms, limit %.0f %%\n", cfg.joint_count,
                cfg.bus_count, static_cast<double>(cfg.cycle_ns) / 1e6, static_cast<double>(p.limit) * 100.0);
   for (std::size_t j = 0; j < cfg.joint_count; ++j) {
-    const JointBusConfig& jc = cfg.joints[j];
-    std::array<FrameSpec, 3> frames{};
-    const std::size_t n = joint_frames(jc, frames);
+    const busplan::JointBusConfig& jc = cfg.joints[j];
+    std::array<busplan::FrameSpec, 3> frames{};
+    const std::size_t n = busplan::joint_frames(jc, frames);
     std::fprintf(out, "  %-13s bus %u  %-7s id %3u  frames:", jc.name, static_cast<unsigned>(jc.bus),
-                 to_string(jc.protocol),
-                 static_cast<unsigned>(jc.protocol == Protocol::mit ? jc.mit_motor_id : jc.drive.node_id));
+                 busplan::to_string(jc.protocol),
+                 static_cast<unsigned>(jc.protocol == busplan::Protocol::mit ? jc.mit_motor_id : jc.drive.node_id));
     for (std::size_t k = 0; k < n; ++k)
       std::fprintf(out, " %u B%s", static_cast<unsigned>(frames[k].len), frames[k].fd ? " FD" : "");
     std::fprintf(out, "\n");
@@ -62,7 +63,7 @@ void print_plan_table(std::FILE* out, const RobotBusConfig<J, B>& cfg, const Pla
   std::fprintf(out, "  %-6s %10s %10s %4s %7s %10s %12s %8s %10s %s\n", "bus", "bitrate", "data rate", "FD",
                "frames", "heartbeat", "busy (us)", "util", "peak cycle", "");
   for (std::size_t b = 0; b < p.bus_count; ++b) {
-    const BusLoad& l = p.buses[b];
+    const busplan::BusLoad& l = p.buses[b];
     std::fprintf(out, "  %-6s %10u %10u %4s %7u %3u %5.1f%% %12.1f %7.1f%% %9.1f%% %s\n", l.bus.name,
                  static_cast<unsigned>(l.bus.bitrate),
                  static_cast<unsigned>(l.bus.fd ? l.bus.data_bitrate : l.bus.bitrate), l.bus.fd ? "yes" : "no",
@@ -76,16 +77,16 @@ void print_plan_table(std::FILE* out, const RobotBusConfig<J, B>& cfg, const Pla
                "   peak cycle: a cycle in which every heartbeat falls, not held to the limit)\n");
   if (p.fits()) {
     std::fprintf(out, "plan fits: every bus at or below %.0f %%\n", static_cast<double>(p.limit) * 100.0);
-  } else if (p.status == PlanStatus::over_limit) {
-    const BusLoad& l = p.buses[p.offending_bus];
+  } else if (p.status == busplan::PlanStatus::over_limit) {
+    const busplan::BusLoad& l = p.buses[p.offending_bus];
     std::fprintf(
         out, "plan refused: bus %s needs %.1f us of every %.1f us cycle (%.1f %%), above the %.0f %% limit\n",
         l.bus.name, static_cast<double>(l.busy_ns) / 1e3, static_cast<double>(p.cycle_ns) / 1e3,
         static_cast<double>(l.utilization) * 100.0, static_cast<double>(p.limit) * 100.0);
   } else {
-    std::fprintf(out, "plan refused: %s (joint %zu, bus %zu)\n", to_string(p.status), p.offending_joint + 1,
+    std::fprintf(out, "plan refused: %s (joint %zu, bus %zu)\n", busplan::to_string(p.status), p.offending_joint + 1,
                  p.offending_bus);
   }
 }
 
-}  // namespace loom::busplan
+}  // namespace loom::programs

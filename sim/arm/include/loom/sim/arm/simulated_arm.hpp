@@ -30,7 +30,7 @@
 #include "loom/sim/dynamics/panda_model.hpp"
 #include "loom/sim/scene/scene.hpp"
 
-namespace loom::sim {
+namespace loom::sim::arm {
 
 enum class TimingMode : std::uint8_t { lockstep, free_running };
 
@@ -66,12 +66,12 @@ class SimulatedArm {
   const dynamics::ChainState<panda::dof>& state() const { return state_; }
   const dynamics::JointVector& applied_torque() const { return tau_; }
   /// The CiA 402 drive of a joint (unused for MIT joints).
-  VirtualDrive& drive(int joint) { return drives_[joint]; }
+  drives::VirtualDrive& drive(int joint) { return drives_[joint]; }
   /// The MIT actuator of a joint (unused for CiA 402 joints).
-  VirtualMitActuator& mit_actuator(int joint) { return mit_[joint]; }
+  drives::VirtualMitActuator& mit_actuator(int joint) { return mit_[joint]; }
   bool is_mit(int joint) const { return config_.buses.joints[joint].protocol == busplan::Protocol::mit; }
   /// Fault injection of a joint, whichever its protocol.
-  DriveFaultInjection& fault_injection(int joint) {
+  drives::DriveFaultInjection& fault_injection(int joint) {
     return is_mit(joint) ? mit_[joint].faults() : drives_[joint].faults();
   }
   const dynamics::Model& model() const { return model_; }
@@ -80,8 +80,8 @@ class SimulatedArm {
   bool open_log(const char* path);
   /// Check the arm against `scene` after every cycle (contact events in contacts()).
   /// The scene must outlive the arm. Host-only: the monitor allocates its event list.
-  void set_scene(const Scene& scene);
-  const ContactMonitor* contacts() const { return contacts_.get(); }
+  void set_scene(const scene::Scene& scene);
+  const scene::ContactMonitor* contacts() const { return contacts_.get(); }
   ~SimulatedArm();
 
  private:
@@ -93,8 +93,8 @@ class SimulatedArm {
 
   SimulatedArmConfig config_;
   std::array<can::Bus*, controller::panda_max_buses> buses_{};
-  std::array<VirtualDrive, panda::dof> drives_{};
-  std::array<VirtualMitActuator, panda::dof> mit_{};
+  std::array<drives::VirtualDrive, panda::dof> drives_{};
+  std::array<drives::VirtualMitActuator, panda::dof> mit_{};
   std::array<bool, panda::dof> addressed_{};  ///< MIT: a frame arrived this cycle
   dynamics::Model model_;
   dynamics::Data data_;
@@ -105,7 +105,7 @@ class SimulatedArm {
   std::uint64_t cycles_ = 0;
   std::uint64_t rng_ = 1;
   std::FILE* log_ = nullptr;
-  std::unique_ptr<ContactMonitor> contacts_;
+  std::unique_ptr<scene::ContactMonitor> contacts_;
 };
 
-}  // namespace loom::sim
+}  // namespace loom::sim::arm
