@@ -16,7 +16,7 @@ HarnessConfig default_harness_config(const panda::CubbyFabricModel& model) {
   // harness calls it once per controller cycle, so with every SYNC delivered
   // this is the lockstep exchange): a lost SYNC must not freeze the physics,
   // and the drives' SYNC watchdogs must see the silence.
-  c.arm.timing = sim::TimingMode::free_running;
+  c.arm.timing = sim::arm::TimingMode::free_running;
   for (int j = 0; j < panda::dof; ++j) c.arm.q0(j) = model.default_configurations[2](j);  // hand in front
   return c;
 }
@@ -53,22 +53,23 @@ FaultHarness::FaultHarness(const panda::CubbyFabricModel& model, const HarnessCo
     drive_ports_[b] = &buses_[b]->node(drive_node);
   }
   config_.arm.buses = config_.buses;
-  arm_ = std::make_unique<sim::SimulatedArm>(config_.arm,
+  arm_ = std::make_unique<sim::arm::SimulatedArm>(config_.arm,
                                              std::span<can::Bus* const>(drive_ports_.data(), bus_count_));
   arm_->set_scene(scene_);
   controller_.emplace(std::span<can::Bus* const>(controller_ports_.data(), bus_count_), *model_,
                       config_.controller, config_.buses);
-  controller_->set_targets(std::span<const controller::Target>(targets_.data(), target_count_));
+  // Cannot fail: a new controller is idle, and target_count_ is at most max_targets.
+  (void)controller_->set_targets(std::span<const controller::Target>(targets_.data(), target_count_));
   if (observer_ != nullptr) observer_->on_created(*this);
 }
 
-void FaultHarness::start() {
+controller::StartupError FaultHarness::start() {
   arm_->power_on();
   const std::uint64_t half = config_.controller.period_ns / 2;
   for (std::size_t b = 0; b < bus_count_; ++b) buses_[b]->advance_to(half);
   now_ns_ = half;
-  controller_->start(now_ns_);
   starts_ = 1;
+  return controller_->start(now_ns_);
 }
 
 void FaultHarness::restart_controller() {
@@ -80,8 +81,10 @@ void FaultHarness::restart_controller() {
     }
   controller_.emplace(std::span<can::Bus* const>(controller_ports_.data(), bus_count_), *model_,
                       config_.controller, config_.buses);
-  controller_->set_targets(std::span<const controller::Target>(targets_.data(), target_count_));
-  controller_->start(now_ns_);
+  // Cannot fail: a new controller is idle, and target_count_ is at most max_targets.
+  (void)controller_->set_targets(std::span<const controller::Target>(targets_.data(), target_count_));
+  // A refused start finishes the controller, and its report (which the checks read) says why.
+  (void)controller_->start(now_ns_);
   checker_.restart_stretch();
   ++starts_;
 }
@@ -149,7 +152,7 @@ void FaultHarness::check_invariants() {
     qd[j] = st.qd(j);
   }
   checker_.observe_arm(q, qd);
-  if (const sim::ContactMonitor* m = arm_->contacts()) checker_.observe_contacts(m->events().size(), m->max_depth());
+  if (const sim::scene::ContactMonitor* m = arm_->contacts()) checker_.observe_contacts(m->events().size(), m->max_depth());
   // What the controller transmitted, judged as the supervisor judges it.
   bool judged = false;
   InvariantChecker::Joints sent{}, measured{};

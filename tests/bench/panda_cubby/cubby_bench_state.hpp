@@ -23,10 +23,11 @@ struct CubbyBenchState {
     panda::CubbyMotionGenerator gen(model);
     gen.reset(model.default_configurations[1]);
     gen.set_goal({model.scene.cubbies[from].target, from});
-    for (int i = 0; i < 3000; ++i) gen.step(Scalar(1e-3));
+    // Settling the arm: the status is that of the tests' same tour.
+    for (int i = 0; i < 3000; ++i) (void)gen.step(Scalar(1e-3));
     goal = {model.scene.cubbies[to].target, to};
     gen.set_goal(goal);
-    for (int i = 0; i < 1500; ++i) gen.step(Scalar(1e-3));
+    for (int i = 0; i < 1500; ++i) (void)gen.step(Scalar(1e-3));
     q = gen.position();
     qd = gen.velocity();
   }
@@ -37,7 +38,8 @@ struct CubbyBenchState {
 inline void callgrind_cubby_cycles(const CubbyBenchState& c, long n) {
   panda::CubbyFabricData data;
   CALLGRIND_START_INSTRUMENTATION;
-  for (long i = 0; i < n; ++i) panda::evaluate_cubby_fabric(c.model, data, c.goal, c.q, c.qd);
+  // The measured call: inputs finite, its status checked by the tests.
+  for (long i = 0; i < n; ++i) (void)panda::evaluate_cubby_fabric(c.model, data, c.goal, c.q, c.qd);
   CALLGRIND_STOP_INSTRUMENTATION;
   std::printf("%ld cycles, qdd[0] = %g\n", n, double(data.solve.qdd(0)));
 }
