@@ -299,6 +299,7 @@ void PandaController::start(std::uint64_t now_ns) {
     f.error = StartupError::enable_failed;
     f.drive_status = cia402::DriveMachineStatus::unknown_state;
     fail_startup(f);
+    final_frames_sent_ = true;  // (none to send)
     return;
   }
   const double speed = static_cast<double>(model_->params.desired_speed_m_s);
@@ -306,10 +307,11 @@ void PandaController::start(std::uint64_t now_ns) {
     StartupFailure f;
     f.error = StartupError::invalid_execution_speed;
     fail_startup(f);
+    final_frames_sent_ = true;  // (none to send)
     return;
   }
-  // The NMT reset communication (and "enter motor mode" to MIT actuators) go out with the
-  // first cycle (compute, Phase::booting).
+  // The NMT reset communication goes out with the first cycle's compute (Phase::booting), "enter
+  // motor mode" to MIT actuators with the second cycle's transmit.
   drives_.start();
   actuators_.start();
   set_phase(Phase::booting);
@@ -540,6 +542,13 @@ void PandaController::end_tour() {
 }
 
 void PandaController::compute() {
+  advance();
+  // The bring-up's NMT and SDO frames go out as they are made: no SYNC latches them, and an SDO
+  // exchange so takes one period, not two. (transmit() would send them at the next period's start.)
+  if (buses_valid_) drives_.send_queued();
+}
+
+void PandaController::advance() {
   if (phase_ == Phase::idle || phase_ == Phase::finished) return;
 
   if (stop_requested_ && !stop_handled_) {
@@ -682,10 +691,10 @@ void PandaController::supervise_post() {
   }
   output_ = supervisor_.check_command(cmd);
   note_supervisor_stop();
+  prepare_setpoints();
 }
 
-void PandaController::transmit() {
-  if (phase_ == Phase::idle || !buses_valid_) return;
+void PandaController::prepare_setpoints() {
   const bool positioned = output_.mode == supervisor::DriveMode::hold ||
                           output_.mode == supervisor::DriveMode::follow ||
                           output_.mode == supervisor::DriveMode::decelerate;
@@ -694,20 +703,28 @@ void PandaController::transmit() {
     target_position_[j] = positioned ? output_.position[j] : q_(j);
     target_velocity_[j] = positioned ? output_.velocity[j] : Scalar(0);
   }
-  report_.encode_errors += drives_.transmit(now_ns_, target_position_, sent_position_);
   if (actuators_.size() > 0) {
     // MIT: the arm's gravity at the target as the impedance law's feed-forward.
     Vec<joint_count> q, tau = Vec<joint_count>::Zero();
     for (int j = 0; j < joint_count; ++j) q(j) = target_position_[j];
     if (panda::gravity_torque(panda::PandaModel{}, gravity_data_, q, tau) != Status::ok) tau.setZero();
     for (int j = 0; j < joint_count; ++j) torque_ff_[j] = tau(j);
-    report_.encode_errors += actuators_.transmit(target_position_, target_velocity_, torque_ff_, sent_position_);
   }
-  if (!drives_.started() && actuators_.size() == 0) return;
-  // Limit ratios of what went out, while the supervisor commands motion or its stop (in the
+  // Limit ratios of what goes out, while the supervisor commands motion or its stop (in the
   // drives' quick stop the position target is ignored: not judged).
   const supervisor::State ss = supervisor_.state();
-  measure_transmitted((ss == supervisor::State::running || ss == supervisor::State::stopping) && positioned);
+  setpoints_judged_ = (ss == supervisor::State::running || ss == supervisor::State::stopping) && positioned;
+}
+
+void PandaController::transmit() {
+  sent_judged_ = false;
+  if (phase_ == Phase::idle || !buses_valid_) return;
+  report_.encode_errors += drives_.transmit(now_ns_, target_position_, sent_position_);
+  if (actuators_.size() > 0)
+    report_.encode_errors += actuators_.transmit(target_position_, target_velocity_, torque_ff_, sent_position_);
+  if (!drives_.started() && actuators_.size() == 0) return;
+  measure_transmitted(setpoints_judged_);
+  sent_judged_ = setpoints_judged_;
 }
 
 void PandaController::measure_transmitted(bool judged) {
@@ -732,10 +749,11 @@ void PandaController::measure_transmitted(bool judged) {
 
 void PandaController::sync() {
   if (phase_ == Phase::idle || !buses_valid_) return;
-  // SYNC last (CiA 301 synchronous PDOs): the drives apply this cycle's RPDOs
-  // and sample the feedback the next cycle reads.
+  // SYNC right after the set-points (CiA 301 synchronous PDOs): the drives apply the RPDOs just
+  // sent and sample the feedback that a following receive reads.
   drives_.sync();
   report_.nodes_sent_to_pre_operational = drives_.sent_to_pre_operational();
+  if (phase_ == Phase::finished) final_frames_sent_ = true;
 }
 
 const ControllerReport& PandaController::report() {

@@ -159,12 +159,9 @@ void FaultHarness::check_invariants() {
          r <= static_cast<unsigned>(supervisor::last_fault_reason); ++r)
       if (c.supervisor().latched().has(static_cast<supervisor::Reason>(r)))
         latched_ever_.add(static_cast<supervisor::Reason>(r));
-    const supervisor::State ss = c.supervisor().state();
-    const supervisor::DriveMode mode = c.supervisor().output().mode;
-    const bool positioned = mode == supervisor::DriveMode::hold || mode == supervisor::DriveMode::follow ||
-                            mode == supervisor::DriveMode::decelerate;
-    judged = (ss == supervisor::State::running || ss == supervisor::State::stopping) && positioned &&
-             c.phase() != controller::Phase::idle;
+    // What went out at this cycle's start, judged when the controller's own meter judges it
+    // (computed the cycle before, while the supervisor commanded motion or its stop).
+    judged = c.sent_position_judged();
     for (int j = 0; j < controller::joint_count; ++j) {
       sent[j] = c.sent_position()[j];
       measured[j] = c.measured_position()(j);
@@ -184,7 +181,9 @@ void FaultHarness::check_invariants() {
       }
     }
   }
-  checker_.observe_command(judged, sent, measured, now_ns_);
+  // The set-points that went out this cycle were computed from the position measured the cycle before.
+  checker_.observe_command(judged, sent, measured, measured_before_, now_ns_);
+  measured_before_ = measured;
   checker_.end_cycle();
 }
 

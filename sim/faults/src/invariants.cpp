@@ -77,7 +77,7 @@ void InvariantChecker::observe_contacts(std::uint64_t events, Scalar max_depth_m
 }
 
 void InvariantChecker::observe_command(bool judged, const Joints& sent, const Joints& measured,
-                                       std::uint64_t now_ns) {
+                                       const Joints& origin, std::uint64_t now_ns) {
   if (!judged) {
     judging_ = false;
     return;
@@ -86,7 +86,7 @@ void InvariantChecker::observe_command(bool judged, const Joints& sent, const Jo
   if (!judging_) {
     // Running starts at the measured position, at rest (the supervisor's rule): the first
     // judged command is differenced against it.
-    meter_.rest_at(measured);
+    meter_.rest_at(origin);
     judging_ = true;
   } else {
     for (int j = 0; j < invariant_joints; ++j)

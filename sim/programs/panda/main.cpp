@@ -430,12 +430,12 @@ std::string describe_startup(const StartupFailure& f, const BusConfig& cfg,
 struct PandaCycle {
   PandaController* controller = nullptr;
   void receive(const exec::CycleContext& c) { controller->receive(c.wake_ns); }
+  void transmit(const exec::CycleContext&) { controller->transmit(); }
+  void sync(const exec::CycleContext&) { controller->sync(); }
   void estimate(const exec::CycleContext&) { controller->estimate(); }
   void supervise_pre(const exec::CycleContext&) { controller->supervise_pre(); }
   void compute(const exec::CycleContext&) { controller->compute(); }
   void supervise_post(const exec::CycleContext&) { controller->supervise_post(); }
-  void transmit(const exec::CycleContext&) { controller->transmit(); }
-  void sync(const exec::CycleContext&) { controller->sync(); }
   void on_timing_fault(const exec::TimingFault&) { controller->on_timing_fault(); }
 };
 

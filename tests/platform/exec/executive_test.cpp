@@ -51,12 +51,12 @@ struct ScriptedCycle {
         ctx.index < compute_script.size() ? compute_script[static_cast<std::size_t>(ctx.index)] : 0;
     clock->advance(scripted != 0 ? scripted : compute_ns);
   }
-  void supervise_post(const CycleContext&) { note('S'); }
-  void transmit(const CycleContext&) { note('t'); }
-  void sync(const CycleContext&) {
-    note('y');
+  void supervise_post(const CycleContext&) {
+    note('S');
     ++seen;
   }
+  void transmit(const CycleContext&) { note('t'); }
+  void sync(const CycleContext&) { note('y'); }
   void on_timing_fault(const TimingFault& f) {
     ++faults;
     last_fault = f;
@@ -68,13 +68,13 @@ static_assert(loom::exec::Clock<SimulatedClock>);
 
 }  // namespace
 
-TEST_CASE("phases run in the fixed order receive, estimate, supervise, compute, supervise, transmit, sync") {
+TEST_CASE("phases run in the fixed order receive, transmit, sync, estimate, supervise, compute, supervise") {
   SimulatedClock clock;
   ScriptedCycle cycle;
   cycle.clock = &clock;
   Executive exec(clock, cycle);
   exec.step();
-  CHECK(std::string(cycle.order.data(), cycle.order_len) == "rescSty");
+  CHECK(std::string(cycle.order.data(), cycle.order_len) == "rtyescS");
 }
 
 TEST_CASE("releases stay on the absolute 1 ms grid: wake-up latency does not accumulate into drift") {
@@ -250,8 +250,8 @@ TEST_CASE("the statistics printer names every counter, every histogram and every
   loom::exec::print_stats(sink, exec.stats());
   CHECK(out.find("cycles 4  late 1  skipped periods 1") != std::string::npos);
   for (const char* name :
-       {"wake-up latency", "compute (all phases)", "cycle time", "phase receive", "phase estimate",
-        "phase supervise-pre", "phase compute", "phase supervise-post", "phase transmit", "phase sync"})
+       {"wake-up latency", "compute (all phases)", "cycle time", "phase receive", "phase transmit", "phase sync",
+        "phase estimate", "phase supervise-pre", "phase compute", "phase supervise-post"})
     CHECK(std::string(out.find(name) != std::string::npos ? name : "missing") ==
           name);  // names the missing one
 }

@@ -3,8 +3,8 @@
 // on the target (whole_cycle.hpp): start-up, enable, a tour to one cubby, the
 // quick stop. It compares every cycle's frames with the host's recorded run
 // (controller_reference.bin, in flash) and measures, per controller cycle,
-//   - the instructions of each phase (receive, estimate, supervise_pre,
-//     compute, supervise_post, transmit, sync) and of the whole cycle, by
+//   - the instructions of each phase (receive, transmit, sync, estimate,
+//     supervise_pre, compute, supervise_post) and of the whole cycle, by
 //     SysTick under QEMU -icount shift=0 (loom/target/instruction_counter.hpp);
 //   - the stack the controller's cycle used (painted below its frame).
 // Prints one "key value" line per result (parsed by scripts/measure-target),

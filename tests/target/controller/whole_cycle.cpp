@@ -29,8 +29,8 @@ test::IdealDrivesConfig drive_config(const panda::CubbyFabricModel& m) {
 }  // namespace
 
 const char* WholeCycleRun::phase_name(int phase) {
-  static const char* const names[phase_count] = {"receive",        "estimate", "supervise_pre", "compute",
-                                                 "supervise_post", "transmit", "sync"};
+  static const char* const names[phase_count] = {"receive",       "transmit", "sync",          "estimate",
+                                                 "supervise_pre", "compute",  "supervise_post"};
   return phase >= 0 && phase < phase_count ? names[phase] : "?";
 }
 
@@ -116,16 +116,16 @@ extern "C" void loom_firmware_controller_cycle(loom::controller::PandaController
   if (hook != nullptr) hook(user, 0);
   c.receive(now_ns);
   if (hook != nullptr) hook(user, 1);
-  c.estimate();
-  if (hook != nullptr) hook(user, 2);
-  c.supervise_pre();
-  if (hook != nullptr) hook(user, 3);
-  c.compute();
-  if (hook != nullptr) hook(user, 4);
-  c.supervise_post();
-  if (hook != nullptr) hook(user, 5);
   c.transmit();
-  if (hook != nullptr) hook(user, 6);
+  if (hook != nullptr) hook(user, 2);
   c.sync();
+  if (hook != nullptr) hook(user, 3);
+  c.estimate();
+  if (hook != nullptr) hook(user, 4);
+  c.supervise_pre();
+  if (hook != nullptr) hook(user, 5);
+  c.compute();
+  if (hook != nullptr) hook(user, 6);
+  c.supervise_post();
   if (hook != nullptr) hook(user, 7);
 }

@@ -73,7 +73,7 @@ class WholeCycleRun {
  public:
   using Bus = can::VirtualBus<2, 64, 256, 32>;
   /// Called with 0 before the controller's receive phase, k = 1..6 before each following phase
-  /// (estimate, supervise_pre, compute, supervise_post, transmit, sync) and 7 after sync.
+  /// (transmit, sync, estimate, supervise_pre, compute, supervise_post) and 7 after supervise_post.
   using PhaseHook = void (*)(void* user, int boundary);
   static constexpr int phase_count = 7;
   static const char* phase_name(int phase);
@@ -136,7 +136,7 @@ class WholeCycleRun {
 
 }  // namespace loom::firmware
 
-/// The controller's cycle alone (receive .. sync), as a real function with a symbol: the image
+/// The controller's cycle alone (receive .. supervise_post), as a real function with a symbol: the image
 /// times its phases through `hook`, and scripts/measure-target counts its instructions in a trace.
 extern "C" void loom_firmware_controller_cycle(loom::controller::PandaController& c, std::uint64_t now_ns,
                                                loom::firmware::WholeCycleRun::PhaseHook hook, void* user);

@@ -17,9 +17,12 @@
 //   on_frame(bus, frame, now)           for every frame read (BusSet::receive)
 //   estimate(now, q, qd, count_missing) positions/velocities, statuswords
 //   report_to(supervisor inputs)        drive state, stamps, EMCY per joint
-//   step_bring_up(now)                  while the drives come up (compute)
+//   step_bring_up(now)                  while the drives come up (compute); send_queued() to
+//                                       send its NMT/SDO frames at once
 //   transmit(now, targets, sent)        queued NMT/SDO frames, then one RPDO per drive
 //   sync()                              SYNC on every bus of the group
+// (The Panda controller sends the set-points and SYNC right after begin_period/on_frame, before
+// estimate: the order is a ring, each SYNC's answers read in the next window.)
 // Members are numbered in the order they were added; each names the robot joint
 // it moves, and the arrays the group reads and writes are indexed by that joint.
 //
@@ -520,10 +523,7 @@ class DriveGroup {
   /// sent instead. Returns the number of such targets.
   std::uint32_t transmit(std::uint64_t now_ns, std::span<const Scalar> target, std::span<Scalar> sent) {
     std::uint32_t encode_errors = 0;
-    for (std::size_t b = 0; b < MaxBuses; ++b) {
-      for (std::size_t k = 0; k < tx_[b].count; ++k) buses_->send(b, tx_[b].frames[k]);
-      tx_[b].count = 0;
-    }
+    send_queued();
     // Before NMT start the drives are pre-operational: they would ignore RPDOs.
     if (!nmt_started_) return 0;
     // The counter of the SYNC that applies these set-points (the next sync()): 0 without a counter.
@@ -544,6 +544,15 @@ class DriveGroup {
     return encode_errors;
   }
 
+  /// Send the queued set-up frames (NMT, SDO) now, in their order (an owner that wants them out as
+  /// soon as step_bring_up() made them; transmit() sends what is left).
+  void send_queued() {
+    for (std::size_t b = 0; b < MaxBuses; ++b) {
+      for (std::size_t k = 0; k < tx_[b].count; ++k) buses_->send(b, tx_[b].frames[k]);
+      tx_[b].count = 0;
+    }
+  }
+
   /// SYNC on every bus of the group (CiA 301 synchronous PDOs: the drives apply the RPDOs that
   /// arrived before it and sample the feedback the next receive window reads).
   /// A SYNC with a counter goes out only once the drives are configured for it (from the NMT
@@ -557,6 +566,7 @@ class DriveGroup {
       const can::Frame s = sync_producer_.next();
       for (std::size_t b = 0; b < MaxBuses; ++b)
         if (uses_bus_[b]) buses_->send(b, s);
+      ++syncs_sent_;
       // Each SYNC is one more for each TPDO of each drive to answer; the oldest leaves the window.
       for (std::size_t i = 0; i < count_; ++i)
         for (std::uint16_t& u : members_[i].unanswered) u = static_cast<std::uint16_t>((u << 1) | 1u);
@@ -571,6 +581,9 @@ class DriveGroup {
   }
 
   // -------------------------------------------------------------- inspection
+
+  /// SYNCs sent (each once on every bus of the group).
+  std::uint64_t syncs_sent() const { return syncs_sent_; }
 
   GroupMember member(std::size_t i) const {
     return GroupMember{members_[i].cfg, members_[i].bus, members_[i].joint};
@@ -743,6 +756,7 @@ class DriveGroup {
   std::array<BringUpFailure, Capacity> failures_{};
   std::size_t failure_count_ = 0;
   bool pre_operational_pending_ = false, sent_pre_operational_ = false;
+  std::uint64_t syncs_sent_ = 0;
   std::array<StartupEmcy, startup_emcy_capacity> startup_emcys_{};
   std::size_t startup_emcy_count_ = 0;
 };

@@ -20,8 +20,16 @@
 // and allocation-free from construction on; fixed capacities everywhere.
 //
 // Per period either cycle(now_ns), or the phases one by one in the
-// executive's order (platform/exec): receive, estimate, supervise_pre,
-// compute, supervise_post, transmit, sync.
+// executive's order (platform/exec): receive, transmit, sync, estimate,
+// supervise_pre, compute, supervise_post. The period reads what arrived during
+// the sleep (the answers to the previous SYNC), then sends its output -- the
+// set-points the previous period computed (RPDOs, MIT commands) and the SYNC
+// that latches them (CiA 402 CSP) -- before any computation, so the SYNC leaves
+// at the same point of every period whatever the compute time; then the
+// feedback is decoded and the next set-points computed, to go out at the next
+// period's start. A set-point so reaches the drives one period after the
+// feedback it was computed from was read. The bring-up's NMT and SDO frames,
+// which no SYNC latches, go out as compute makes them.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -250,7 +258,7 @@ struct ControllerReport : TourReport {
   /// before the start-up fails, so that all are named), in the order they failed.
   std::array<StartupFailure, joint_count> startup_failures{};
   std::size_t startup_failure_count = 0;
-  /// After a failed start-up NMT enter pre-operational went to every drive (after that cycle's
+  /// After a failed start-up NMT enter pre-operational went to every drive (after the next cycle's
   /// quick-stop RPDOs and SYNC when they had been started): none is left operational.
   bool nodes_sent_to_pre_operational = false;
   /// EMCYs received during the start-up (before running), the first startup_emcy_capacity.
@@ -371,24 +379,29 @@ class PandaController {
   /// Begin the bring-up at now_ns (NMT reset communication goes out with the first cycle).
   void start(std::uint64_t now_ns);
 
-  /// One whole period.
+  /// One whole period, at its start `now_ns`.
   void cycle(std::uint64_t now_ns) {
     receive(now_ns);
+    transmit();
+    sync();
     estimate();
     supervise_pre();
     compute();
     supervise_post();
-    transmit();
-    sync();
   }
-  // The phases (for the executive, which times each one).
+  // The phases (for the executive, which times each one), in this order.
+  /// The frames that arrived, at `now_ns` (the period's start, or when they are read).
   void receive(std::uint64_t now_ns);
+  /// The previous period's set-points (RPDOs, MIT commands).
+  void transmit();
+  /// SYNC, which latches them (then, after a given-up start-up, NMT pre-operational).
+  void sync();
   void estimate();
   void supervise_pre();
+  /// The bring-up (its NMT/SDO frames sent at once), the motion generator, the tour.
   void compute();
+  /// The supervisor's check of the command; its set-points go out with the next transmit().
   void supervise_post();
-  void transmit();
-  void sync();
 
   /// Stop at the next cycle: safe stop then quick stop if moving, quick stop
   /// (or disable) during bring-up. Not async-signal-safe: call it from the loop.
@@ -398,7 +411,8 @@ class PandaController {
   /// Too many late cycles in a row: the supervisor's safe stop.
   void on_timing_fault() { supervisor_.report_deadline_misses(); }
 
-  bool finished() const { return phase_ == Phase::finished; }
+  /// Finished, and the last period's frames (the final set-points and their SYNC) went out.
+  bool finished() const { return phase_ == Phase::finished && final_frames_sent_; }
   Phase phase() const { return phase_; }
   bool poll_event(ControllerEvent& e) { return events_.pop(e); }
   /// The report, with the buses' counters read now.
@@ -417,6 +431,8 @@ class PandaController {
   const canopen::SdoSequence<cia402::startup_write_capacity>& startup_writes(int joint) const {
     return drives_.startup_writes(static_cast<std::size_t>(drives_.member_of_joint(joint)));
   }
+  /// SYNCs sent so far (sync() sends at most one per call, on every CiA 402 bus).
+  std::uint64_t syncs_sent() const { return drives_.syncs_sent(); }
   /// The CiA 402 drive group (bring-up progress, per-drive state, EMCY records).
   const Cia402Group& drive_group() const { return drives_; }
   /// The MIT-mode actuator group (empty unless the bus plan gives joints Protocol::mit).
@@ -425,6 +441,10 @@ class PandaController {
   int current_target() const { return tour_.current(); }
   /// The position targets sent this cycle (rad).
   const std::array<Scalar, joint_count>& sent_position() const { return sent_position_; }
+  /// Whether this cycle's sent_position() is judged against the limits (the supervisor commanded
+  /// motion or its stop when it was computed; the trajectory meter samples it): false in the
+  /// drives' quick stop, the bring-up and before.
+  bool sent_position_judged() const { return sent_judged_; }
   /// The limit ratios of what was transmitted: last() is this cycle's (zero while not judged).
   const supervisor::TrajectoryMeter<joint_count>& trajectory_meter() const { return meter_; }
 
@@ -445,6 +465,10 @@ class PandaController {
   void emit(EventKind kind, int target = -1);
   void note_supervisor_stop();
   void measure_transmitted(bool judged);
+  /// compute() but the sending of the set-up frames.
+  void advance();
+  /// The set-points of the supervisor's output (for the next transmit()).
+  void prepare_setpoints();
 
   BusConfig config_;
   ControllerOptions options_;
@@ -467,6 +491,10 @@ class PandaController {
   Phase phase_ = Phase::idle;
   std::uint64_t now_ns_ = 0, phase_start_ns_ = 0;
   bool stop_requested_ = false, stop_handled_ = false;
+  bool final_frames_sent_ = false;  ///< finished, and a transmit/sync ran since (finished())
+  bool setpoints_judged_ = false;   ///< the prepared set-points are judged (prepare_setpoints())
+  bool setpoints_positioned_ = false;  ///< ... and carry positions (hold, follow, decelerate)
+  bool sent_judged_ = false;        ///< sent_position_judged()
   bool supervisor_enable_requested_ = false;
   supervisor::State last_supervisor_state_ = supervisor::State::init;
   Vec<joint_count> q_ = Vec<joint_count>::Zero(), qd_ = Vec<joint_count>::Zero();

@@ -14,7 +14,8 @@
 //   Lockstep<sim::SimulatedArm, sim::SimulatedArmConfig> run(model, options, bus_config, arm_config);
 //
 // One cycle at t = k * period:
-//   1. controller.cycle(t): reads what arrived before t, sends RPDOs and SYNC;
+//   1. controller.cycle(t): reads what arrived before t, sends the RPDOs computed the cycle
+//      before and SYNC, computes the next RPDOs (the bring-up's NMT/SDO frames sent as made);
 //   2. every bus runs until idle (at most to t + period): the commands arrive;
 //   3. drives.step_cycle(): the drives apply them and answer (TPDOs, SDO, heartbeats);
 //   4. every bus advances to t + period: the answers arrive for cycle k + 1.

@@ -3,7 +3,15 @@
 // grid (release_k = start + k * period, never "now + period", so that wake-up
 // latency does not accumulate into drift), and the same fixed phases in the
 // same order every cycle:
-//   receive -> estimate -> supervise (pre) -> compute -> supervise (post) -> transmit -> SYNC
+//   receive -> transmit -> SYNC -> estimate -> supervise (pre) -> compute -> supervise (post)
+// The cycle begins by reading what arrived during the sleep (the answers to the previous SYNC),
+// then sends its output -- the set-points the previous cycle computed, and the SYNC that latches
+// them (CiA 301 synchronous PDOs) -- before any computation. So the SYNC leaves at the same point
+// of every period, a drain of the receive queues after the wake-up, and the period on the wire
+// carries the wake-up latency, never the compute time's variation; and what is read is exactly
+// what answered the previous SYNC (a drive answering the new one within microseconds cannot slip
+// into this cycle's reading). Then the feedback is decoded and the next set-points computed, to go
+// out at the next wake-up.
 //
 // Overrun policy: a cycle that ends after its deadline (release + deadline_ns,
 // the period by default) is counted as late; if it also ran past the next
@@ -24,13 +32,17 @@
 namespace loom::exec {
 
 /// The fixed phases of a cycle, in execution order.
-enum class Phase : std::uint8_t { receive, estimate, supervise_pre, compute, supervise_post, transmit, sync };
+enum class Phase : std::uint8_t { receive, transmit, sync, estimate, supervise_pre, compute, supervise_post };
 inline constexpr std::size_t phase_count = 7;
 
 constexpr const char* to_string(Phase p) {
   switch (p) {
     case Phase::receive:
       return "receive";
+    case Phase::transmit:
+      return "transmit";
+    case Phase::sync:
+      return "sync";
     case Phase::estimate:
       return "estimate";
     case Phase::supervise_pre:
@@ -39,10 +51,6 @@ constexpr const char* to_string(Phase p) {
       return "compute";
     case Phase::supervise_post:
       return "supervise-post";
-    case Phase::transmit:
-      return "transmit";
-    case Phase::sync:
-      return "sync";
   }
   return "unknown";
 }
@@ -69,12 +77,12 @@ struct TimingFault {
 template <typename C>
 concept CyclePhases = requires(C& c, const CycleContext& ctx, const TimingFault& fault) {
   c.receive(ctx);
+  c.transmit(ctx);
+  c.sync(ctx);
   c.estimate(ctx);
   c.supervise_pre(ctx);
   c.compute(ctx);
   c.supervise_post(ctx);
-  c.transmit(ctx);
-  c.sync(ctx);
   c.on_timing_fault(fault);
 };
 
@@ -163,12 +171,12 @@ class Executive {
 
     std::uint64_t t = wake;
     t = timed(Phase::receive, t, [&] { cycle_.receive(ctx); });
+    t = timed(Phase::transmit, t, [&] { cycle_.transmit(ctx); });
+    t = timed(Phase::sync, t, [&] { cycle_.sync(ctx); });
     t = timed(Phase::estimate, t, [&] { cycle_.estimate(ctx); });
     t = timed(Phase::supervise_pre, t, [&] { cycle_.supervise_pre(ctx); });
     t = timed(Phase::compute, t, [&] { cycle_.compute(ctx); });
     t = timed(Phase::supervise_post, t, [&] { cycle_.supervise_post(ctx); });
-    t = timed(Phase::transmit, t, [&] { cycle_.transmit(ctx); });
-    t = timed(Phase::sync, t, [&] { cycle_.sync(ctx); });
     const std::uint64_t end = t;
     report.end_ns = end;
     stats_.compute_time.record(end - wake);

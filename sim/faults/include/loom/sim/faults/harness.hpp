@@ -156,6 +156,7 @@ class FaultHarness {
   std::uint32_t starts_ = 0;
   std::uint64_t now_ns_ = 0, cycles_ = 0;
   supervisor::FaultSet latched_ever_{};
+  InvariantChecker::Joints measured_before_{};  ///< the controller's measured position a cycle ago
   /// The invariants over every controller run (restarts begin a new stretch at rest).
   InvariantChecker checker_;
   HarnessObserver* observer_ = nullptr;

@@ -93,9 +93,17 @@ class InvariantChecker {
   /// The simulator's contact record so far (events, deepest penetration).
   void observe_contacts(std::uint64_t events, Scalar max_depth_m);
   /// What was transmitted this cycle. `judged`: the supervisor commands motion or the safe
-  /// stop; the first judged cycle of a stretch is differenced against `measured` at rest.
-  /// A cycle that is not judged ends the stretch. `now_ns`: the cycle's time (where maxima occurred).
-  void observe_command(bool judged, const Joints& sent, const Joints& measured, std::uint64_t now_ns = 0);
+  /// stop; the first judged cycle of a stretch is differenced against `origin` at rest, the
+  /// measured position the set-points were computed from (the controller's period computes them
+  /// after its transmit, so they go out the period after that position was read). `measured`:
+  /// this cycle's, against the previous cycle's command (tracking_gap_rad). A cycle that is not
+  /// judged ends the stretch. `now_ns`: the cycle's time (where maxima occurred).
+  void observe_command(bool judged, const Joints& sent, const Joints& measured, const Joints& origin,
+                       std::uint64_t now_ns);
+  /// The same with the set-points computed from this cycle's `measured`.
+  void observe_command(bool judged, const Joints& sent, const Joints& measured, std::uint64_t now_ns = 0) {
+    observe_command(judged, sent, measured, measured, now_ns);
+  }
   /// Closes the cycle (counts it once if anything in it was not finite).
   void end_cycle();
 
