@@ -17,6 +17,7 @@
 #include "loom/platform/busplan/busplan.hpp"
 #include "loom/platform/busplan/report.hpp"
 #include "loom/platform/exec/executive.hpp"
+#include "loom/platform/exec/interval_meter.hpp"
 #include "loom/platform/exec/report.hpp"
 #include "loom/platform/rt/monotonic_clock.hpp"
 #include "loom/platform/rt/rt_setup.hpp"
@@ -426,12 +427,19 @@ std::string describe_startup(const StartupFailure& f, const BusConfig& cfg,
   return buf;
 }
 
-/// The executive's phases, forwarded to the controller.
+/// The executive's phases, forwarded to the controller; each SYNC's send timed on the clock.
 struct PandaCycle {
   PandaController* controller = nullptr;
+  rt::MonotonicClock* clock = nullptr;
+  exec::IntervalMeter* sync_intervals = nullptr;
   void receive(const exec::CycleContext& c) { controller->receive(c.wake_ns); }
   void transmit(const exec::CycleContext&) { controller->transmit(); }
-  void sync(const exec::CycleContext&) { controller->sync(); }
+  void sync(const exec::CycleContext&) {
+    const std::uint64_t before = controller->syncs_sent();
+    const std::uint64_t t = clock->now_ns();
+    controller->sync();
+    if (controller->syncs_sent() != before) sync_intervals->record(t, clock->now_ns() - t);
+  }
   void estimate(const exec::CycleContext&) { controller->estimate(); }
   void supervise_pre(const exec::CycleContext&) { controller->supervise_pre(); }
   void compute(const exec::CycleContext&) { controller->compute(); }
@@ -494,8 +502,8 @@ void print_event(const ControllerEvent& e, const ControllerReport& r, const std:
   std::fflush(stdout);
 }
 
-int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, const Options& o,
-                  const BusConfig& bus_config, const busplan::Plan<max_buses>& plan) {
+int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, const exec::IntervalMeter* sync,
+                  const Options& o, const BusConfig& bus_config, const busplan::Plan<max_buses>& plan) {
   auto stdout_sink = [](const char* s) { std::fputs(s, stdout); };
   static const exec::LatencyHistogram empty_histogram;
   const exec::LatencyHistogram& wl = st != nullptr ? st->wake_latency : empty_histogram;
@@ -566,13 +574,24 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
         static_cast<double>(br.sent + br.received) / cycles,
         static_cast<double>(plan.buses[b].utilization) * 100.0);
   }
+  const double us = 1e-3;
+  const auto sync_us = [&](std::uint64_t ns) { return static_cast<double>(ns) * us; };
+  if (sync != nullptr && sync->intervals() > 0)
+    std::printf(
+        "  SYNC on the wire, by its send times: %llu sent, interval %.1f .. %.1f us (mean %.1f, period %.1f); "
+        "deviation from the period mean %.1f, p99 %.1f, max %.1f us; longest send %.1f us\n",
+        static_cast<unsigned long long>(sync->events()), sync_us(sync->min_interval_ns()),
+        sync_us(sync->max_interval_ns()), sync_us(sync->mean_interval_ns()), sync_us(sync->period_ns()),
+        sync_us(sync->mean_deviation_ns()), sync_us(sync->deviation_percentile_ns(exec::p99_ppm)),
+        sync_us(sync->max_deviation_ns()), sync_us(sync->max_send_ns()));
+  else if (sync == nullptr)
+    std::printf("  SYNC: virtual time (lockstep), one every period exactly\n");
   std::printf("\nexecutive (deadline misses = late cycles):\n");
   if (st != nullptr) {
     exec::print_stats(stdout_sink, *st);
   } else {
     std::printf("  (virtual time, lockstep: no wake-up latency; deadlines cannot be missed)\n");
   }
-  const double us = 1e-3;
   const double p50 = static_cast<double>(wl.percentile_ns(exec::p50_ppm)) * us;
   const double p99 = static_cast<double>(wl.percentile_ns(exec::p99_ppm)) * us;
   const double p999 = static_cast<double>(wl.percentile_ns(exec::p999_ppm)) * us;
@@ -604,7 +623,20 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
       std::snprintf(buf, sizeof buf, "%s%.3f", i ? "," : "", static_cast<double>(r.targets[i].time_s));
       j += buf;
     }
-    j += "],\"buses\":[";
+    j += "]";
+    if (sync != nullptr) {
+      std::snprintf(buf, sizeof buf,
+                    ",\"sync\":{\"sent\":%llu,\"period_us\":%.1f,\"interval_min_us\":%.1f,"
+                    "\"interval_mean_us\":%.1f,\"interval_max_us\":%.1f,\"deviation_mean_us\":%.1f,"
+                    "\"deviation_p99_us\":%.1f,\"deviation_max_us\":%.1f,\"send_max_us\":%.1f}",
+                    static_cast<unsigned long long>(sync->events()), sync_us(sync->period_ns()),
+                    sync_us(sync->min_interval_ns()), sync_us(sync->mean_interval_ns()),
+                    sync_us(sync->max_interval_ns()), sync_us(sync->mean_deviation_ns()),
+                    sync_us(sync->deviation_percentile_ns(exec::p99_ppm)), sync_us(sync->max_deviation_ns()),
+                    sync_us(sync->max_send_ns()));
+      j += buf;
+    }
+    j += ",\"buses\":[";
     for (std::size_t b = 0; b < r.bus_count; ++b) {
       const BusReport& br = r.buses[b];
       std::snprintf(buf, sizeof buf,
@@ -725,7 +757,7 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
   }
   print_contacts();
   if (replay && !write_replay(*replay, o, h->controller().report(), contacts_reported)) return 2;
-  const int rc = print_summary(h->controller().report(), nullptr, o, bus_config, plan);
+  const int rc = print_summary(h->controller().report(), nullptr, nullptr, o, bus_config, plan);
   if (contacts_reported > 0) {
     // A CONTACT line gives the depth when the contact began; the deepest point comes later.
     const sim::ContactMonitor* monitor = h->drives().contacts();
@@ -890,8 +922,11 @@ int main(int argc, char** argv) {
   sigaction(SIGTERM, &sa, nullptr);
 
   static rt::MonotonicClock clock;
+  static exec::IntervalMeter sync_intervals(copt.period_ns);
   static PandaCycle cycle;
   cycle.controller = controller.get();
+  cycle.clock = &clock;
+  cycle.sync_intervals = &sync_intervals;
   exec::ExecutiveConfig ecfg;
   ecfg.period_ns = copt.period_ns;
   ecfg.max_consecutive_misses = static_cast<std::uint32_t>(o.max_late);
@@ -928,5 +963,5 @@ int main(int argc, char** argv) {
   const ControllerReport& r = controller->report();
   const exec::ExecutiveStats& st = executive->stats();
 
-  return print_summary(r, &st, o, bus_config, plan);
+  return print_summary(r, &st, &sync_intervals, o, bus_config, plan);
 }

@@ -1,5 +1,5 @@
 # Portable: also runs on the Cortex-M7 (QEMU) in the bare-metal build.
-loom_add_doctest(test_platform_exec SOURCES histogram_test.cpp executive_test.cpp LIBS loom::exec LABELS portable)
+loom_add_doctest(test_platform_exec SOURCES histogram_test.cpp executive_test.cpp interval_meter_test.cpp LIBS loom::exec LABELS portable)
 # Host only: reads the sources.
 loom_add_doctest(test_platform_exec_freestanding SOURCES freestanding_test.cpp LIBS loom::exec)
 if(LOOM_HAVE_ALLOC_COUNTER)
