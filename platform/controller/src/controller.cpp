@@ -279,6 +279,7 @@ PandaController::PandaController(std::span<can::Bus* const> buses, const panda::
       m.drive.cycle_us = static_cast<std::uint32_t>(options_.period_ns / 1000);
       m.bus = jc.bus;
       m.joint = j;
+      m.max_speed_rad_s = Scalar(panda::PandaModel::qd_max_rad_s[jj]);  // bounds a late answer's position
       buses_valid_ = drives_.add(m);
     }
   }

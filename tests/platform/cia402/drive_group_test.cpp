@@ -263,14 +263,17 @@ struct OneDrive {
   supervisor::SupervisorInputs<7> in;
   std::uint64_t now = 0;
 
-  OneDrive() {
+  /// `max_speed_rad_s`: the joint's velocity limit given to the group (0: none).
+  explicit OneDrive(Scalar max_speed_rad_s = 0) {
     const std::array<can::Bus*, 1> ports{&bus().node(0)};
     REQUIRE(buses.assign(ports));
     group.attach(buses);
     d.node_id = 2;
     d.fd = true;
     d.counts_per_rad = 1000;
-    REQUIRE(group.add(GroupMember{d, 0, 1}));
+    GroupMember m{d, 0, 1};
+    m.max_speed_rad_s = max_speed_rad_s;
+    REQUIRE(group.add(m));
   }
   /// The TPDO1 of a drive at `counts`.
   can::Frame tpdo(std::int32_t counts) const {
@@ -356,4 +359,28 @@ TEST_CASE("a SYNC whose answer was lost stops counting after the window: an extr
   // 16 SYNCs later the lost one left the window: another TPDO beside the drive's own is a conflict.
   CHECK(r.period(std::array{r.tpdo(1015), r.tpdo(4000)}) == std::array{taken, conflict});
   CHECK(r.in.feedback_conflict[1]);
+}
+
+TEST_CASE("after a lost answer, a spoofed TPDO beside the drive's own is a conflict: no late answer lies that far") {
+  // 2 rad/s at a 1 ms period: a late answer (at most 15 SYNCs late) lies within 2 x 16 ms = 32 mrad
+  // of the drive's current sample; the spoof is 0.5 rad off.
+  OneDrive r(Scalar(2));
+  CHECK(r.period(std::array{r.tpdo(1000)}) == std::array{taken});
+  (void)r.silent_period();  // this SYNC's answer is lost: one SYNC of the window stays unanswered
+  for (int k = 1; k < 5; ++k) CHECK(r.period(std::array{r.tpdo(1000 + k)}) == std::array{taken});
+  // The spoof after the drive's own: not taken, the period's feedback unused, reported.
+  CHECK(r.period(std::array{r.tpdo(1005), r.tpdo(1505)}) == std::array{taken, conflict});
+  CHECK(r.q[1] == doctest::Approx(1.004));
+  CHECK(r.in.feedback_conflict[1]);
+  // Another lost answer, then the spoof before the drive's own: the spoofed value is not kept.
+  (void)r.silent_period();
+  CHECK(r.period(std::array{r.tpdo(1007)}) == std::array{taken});
+  CHECK(r.period(std::array{r.tpdo(1508), r.tpdo(1008)}) == std::array{taken, conflict});
+  CHECK(r.q[1] == doctest::Approx(1.007));
+  CHECK(r.in.feedback_conflict[1]);
+  // A late answer within the joint's reach is still one: taken beside the current one.
+  (void)r.silent_period();
+  CHECK(r.period(std::array{r.tpdo(1010)}) == std::array{taken});
+  CHECK(r.period(std::array{r.tpdo(1011), r.tpdo(1009)}) == std::array{taken, taken});
+  CHECK_FALSE(r.in.feedback_conflict[1]);
 }

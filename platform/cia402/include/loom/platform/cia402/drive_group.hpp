@@ -28,6 +28,7 @@
 //
 // Freestanding: fixed capacity, no heap, no exceptions, no OS.
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -54,6 +55,9 @@ struct GroupMember {
   DriveConfig drive{};   ///< node ID, mode, scaling, PDO layout, interpolation period, heartbeat
   std::uint8_t bus = 0;  ///< index into the group's BusSet
   int joint = 0;         ///< the robot joint it moves: index into the arrays the group reads and writes
+  /// The joint's velocity limit (rad/s; 0: not given), which bounds how far a late answer's
+  /// position can lie from the drive's current one (see DriveGroup::on_frame).
+  Scalar max_speed_rad_s = 0;
 };
 
 struct DriveGroupOptions {
@@ -193,6 +197,11 @@ class DriveGroup {
     x.bus = m.bus;
     x.joint = m.joint;
     x.machine = DriveStateMachine(m.drive.timeouts);
+    // A late answer is at most feedback_answer_window - 1 SYNCs older than the current one: the
+    // joint moved at most this far between them.
+    x.max_answer_spread_rad = m.max_speed_rad_s > 0 ? m.max_speed_rad_s * Scalar(feedback_answer_window) *
+                                                          Scalar(m.drive.cycle_us) * Scalar(1e-6)
+                                                    : Scalar(0);
     member_of_node_[m.drive.node_id] = static_cast<std::int8_t>(count_);
     uses_bus_[m.bus] = true;
     // (Both have room: capacity Capacity, and the node is new.)
@@ -392,7 +401,10 @@ class DriveGroup {
   /// for instance, answering an SDO request a second time. A well-formed TPDO that differs but
   /// answers no SYNC (every one of the last feedback_answer_window SYNCs already answered) is a
   /// conflict: not taken, counted, and reported to the supervisor for this period (report_to:
-  /// feedback_conflict).
+  /// feedback_conflict). So is a second, different position TPDO in one window farther from the
+  /// first than the joint moves at GroupMember::max_speed_rad_s over feedback_answer_window
+  /// SYNCs: a lost answer leaves a SYNC unanswered for that long, and a frame of another node
+  /// beside the drive's own would otherwise pass as its late answer.
   can::FrameUse on_frame(std::size_t bus, const can::Frame& f, std::uint64_t now_ns) {
     if (f.extended || f.rtr) return can::FrameUse::not_ours;
     const canopen::CobIdParts parts = canopen::classify_cob_id(f.id);
@@ -435,7 +447,14 @@ class DriveGroup {
         JointFeedback decoded = m.feedback;
         if (decode_feedback(m.cfg, f, now_ns, decoded) != canopen::FrameStatus::ok) break;
         std::uint16_t& unanswered = m.unanswered[parts.function == canopen::CobFunction::tpdo1 ? 0 : 1];
-        if (unanswered == 0) {
+        // A second, different position TPDO in this window must be a late answer of the same
+        // joint (a SYNC still unanswered, the slack a lost answer leaves for up to
+        // feedback_answer_window SYNCs): its position within max_answer_spread_rad of the one
+        // taken. Farther, one of the two is another node's, whichever came first.
+        const bool beside_taken = seen.valid && m.feedback.has_status_position && decoded.has_status_position;
+        const bool out_of_reach = beside_taken && m.max_answer_spread_rad > 0 &&
+                                  !(std::fabs(decoded.position_rad - m.feedback.position_rad) <= m.max_answer_spread_rad);
+        if (unanswered == 0 || out_of_reach) {
           // Which of the two is the drive's cannot be told: neither is used (the period's
           // feedback is as if none had come).
           m.conflict = true;
@@ -637,6 +656,8 @@ class DriveGroup {
     std::array<std::uint16_t, 2> unanswered{};
     static_assert(feedback_answer_window == 16, "one bit of std::uint16_t per SYNC");
     bool conflict = false;  ///< a TPDO that answers no SYNC in this period
+    /// How far a late answer's position may lie from the one taken beside it (0: unchecked).
+    Scalar max_answer_spread_rad = 0;
     JointFeedback feedback_before{};  ///< as the period began (restored on a conflict)
     bool failure_recorded = false;
     std::array<SeenFrame, seen_kinds> seen{};
