@@ -13,14 +13,15 @@ CaseRecorder::~CaseRecorder() {
 void CaseRecorder::on_created(FaultHarness& h) {
   Run r;
   r.harness = &h;
-  r.recorder = std::make_unique<replay::ReplayRecorder>(h.model());
+  r.model = std::make_unique<panda::CubbyFabricModel>(h.model());
+  r.recorder = std::make_unique<replay::ReplayRecorder>(*r.model);
   for (const controller::Target& t : h.targets()) {
     replay::ReplayTarget target;
     target.name = t.name.data();
     target.point = t.goal.target;
-    if (t.goal.cubby >= 0 && t.goal.cubby < static_cast<int>(h.model().scene.cubbies.size())) {
+    if (t.goal.cubby >= 0 && t.goal.cubby < static_cast<int>(r.model->scene.cubbies.size())) {
       target.has_waypoint = true;
-      target.waypoint = h.model().scene.cubbies[static_cast<std::size_t>(t.goal.cubby)].waypoint;
+      target.waypoint = r.model->scene.cubbies[static_cast<std::size_t>(t.goal.cubby)].waypoint;
     }
     r.recorder->add_target(target);
   }

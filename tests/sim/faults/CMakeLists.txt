@@ -8,6 +8,8 @@ if(LOOM_BARE_METAL OR NOT TARGET loom::sim_faults)
 endif()
 loom_add_doctest(test_sim_faults SOURCES campaign_test.cpp LIBS loom::sim_faults LABELS campaign TIMEOUT 600)
 loom_add_doctest(test_sim_faults_drives SOURCES drive_fixes_test.cpp LIBS loom::sim_faults TIMEOUT 300)
+# loom-faults --out: cases on models of their own recorded after the case (three short runs).
+loom_add_doctest(test_sim_faults_recorder SOURCES case_recorder_test.cpp LIBS loom::sim_faults TIMEOUT 300)
 loom_add_doctest(test_sim_scene_file_matches_fabric SOURCES scene_file_test.cpp LIBS loom::sim_faults TIMEOUT 60)
 loom_add_doctest(test_sim_faults_supervisor SOURCES supervisor_tracking_test.cpp LIBS loom::supervisor TIMEOUT 60)
 # One soak program, two lengths (environment LOOM_SOAK_CYCLES).

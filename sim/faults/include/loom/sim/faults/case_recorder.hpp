@@ -31,7 +31,10 @@ class CaseRecorder : public HarnessObserver {
  private:
   struct Run {
     const FaultHarness* harness = nullptr;
-    std::unique_ptr<replay::ReplayRecorder> recorder;
+    /// The harness's model, copied: a case may build its harness on a model of its own (another
+    /// speed), gone when the case returns and the run is written.
+    std::unique_ptr<panda::CubbyFabricModel> model;
+    std::unique_ptr<replay::ReplayRecorder> recorder;  ///< on `model`
     std::vector<double> t;
     std::vector<Vec<panda::dof>> q;
     int goal = -1;
