@@ -52,12 +52,13 @@ struct Rig {
 }  // namespace
 
 TEST_CASE("a measured position within the window passes; beyond it the supervisor latches a tracking error") {
-  // Window: 0.05 rad + 3 ms of feedback age at 2 rad/s = 0.056 rad.
+  // Window: 0.05 rad + (3 ms of feedback age + the 1 ms period a checked set-point waits to go
+  // out) at 2 rad/s = 0.058 rad.
   Rig r(Scalar(0.05));
-  r.in.position[1] = Scalar(0.055);
+  r.in.position[1] = Scalar(0.057);
   for (int k = 0; k < 10; ++k) r.cycle();
   CHECK(r.sup.state() == State::running);
-  r.in.position[1] = Scalar(0.057);
+  r.in.position[1] = Scalar(0.059);
   r.cycle();
   CHECK(r.sup.state() != State::running);
   CHECK(r.sup.latched().has(Reason::tracking_error));

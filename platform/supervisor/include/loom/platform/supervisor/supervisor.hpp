@@ -52,8 +52,10 @@ struct SupervisorConfig {
   /// While running or decelerating, a measured position farther than this from
   /// the last transmitted position is a tracking error (a frozen or jumping
   /// encoder value, a joint that does not follow). The feedback may be up to
-  /// max_feedback_age_ns old, so the window checked is this plus that age at
-  /// each joint's velocity limit. 0: not checked.
+  /// max_feedback_age_ns old, and a checked position goes out one period later
+  /// (the cycle sends the previous period's set-points, platform/exec), so the
+  /// window checked is this plus that age and one period at each joint's
+  /// velocity limit. 0: not checked.
   Scalar max_tracking_error_rad = 0;
 };
 
@@ -316,7 +318,7 @@ class Supervisor {
     return following && (state_ == State::running || (state_ == State::stopping && !quick_stopped_));
   }
   Scalar tracking_window(int j) const {
-    const Scalar age_s = static_cast<Scalar>(config_.max_feedback_age_ns) * Scalar(1e-9);
+    const Scalar age_s = static_cast<Scalar>(config_.max_feedback_age_ns + config_.period_ns) * Scalar(1e-9);
     return config_.max_tracking_error_rad + age_s * limits_.velocity_max[j];
   }
 
