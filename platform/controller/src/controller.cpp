@@ -291,7 +291,7 @@ bool PandaController::set_targets(std::span<const Target> targets) {
   return tour_.set_targets(targets);
 }
 
-void PandaController::start(std::uint64_t now_ns) {
+StartupError PandaController::start(std::uint64_t now_ns) {
   now_ns_ = now_ns;
   report_.start_ns = now_ns;
   if (!buses_valid_) {
@@ -301,7 +301,7 @@ void PandaController::start(std::uint64_t now_ns) {
     f.drive_status = cia402::DriveMachineStatus::unknown_state;
     fail_startup(f);
     final_frames_sent_ = true;  // (none to send)
-    return;
+    return f.error;
   }
   const double speed = static_cast<double>(model_->params.desired_speed_m_s);
   if (!(speed > 0.0 && speed <= max_execution_speed_m_s)) {  // also false for NaN
@@ -309,13 +309,14 @@ void PandaController::start(std::uint64_t now_ns) {
     f.error = StartupError::invalid_execution_speed;
     fail_startup(f);
     final_frames_sent_ = true;  // (none to send)
-    return;
+    return f.error;
   }
   // The NMT reset communication goes out with the first cycle's compute (Phase::booting), "enter
   // motor mode" to MIT actuators with the second cycle's transmit.
   drives_.start();
   actuators_.start();
   set_phase(Phase::booting);
+  return StartupError::none;
 }
 
 void PandaController::set_phase(Phase p) {

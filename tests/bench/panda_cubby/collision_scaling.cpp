@@ -154,7 +154,10 @@ void collision_passes(const loom::bench::CubbyBenchState& c, const panda::PandaK
 
 int run_case(const loom::bench::CubbyBenchState& c, const char* what, int k, int w, long n) {
   panda::PandaKinematicsData<Scalar> kin;
-  panda::forward_kinematics(c.model.kinematics, kin, c.q, c.qd);
+  if (panda::forward_kinematics(c.model.kinematics, kin, c.q, c.qd) != loom::Status::ok) {
+    std::fprintf(stderr, "loom_bench_collision_scaling: the benchmark state is not finite\n");
+    return 1;
+  }
   if (std::strcmp(what, "fabric-cycle") == 0) {
     loom::bench::callgrind_cubby_cycles(c, n);
     return 0;

@@ -21,7 +21,8 @@ void fabric_cycle(benchmark::State& state, int layers) {
   const Case c(layers);
   panda::CubbyFabricData data;
   for (auto _ : state) {
-    panda::evaluate_cubby_fabric(c.model, data, c.goal, c.q, c.qd);
+    // the measured call: inputs finite, its status checked by the tests
+    (void)panda::evaluate_cubby_fabric(c.model, data, c.goal, c.q, c.qd);
     benchmark::DoNotOptimize(data.solve.qdd);
   }
 }
@@ -32,7 +33,8 @@ void BM_kinematics_59_points(benchmark::State& state) {
   panda::PandaKinematicsData<Scalar> d;
   std::array<loom::TaskState<3, panda::dof>, panda::collision_point_count> points;
   for (auto _ : state) {
-    panda::forward_kinematics(c.model.kinematics, d, c.q, c.qd);
+    // the measured call: inputs finite, its status checked by the tests
+    (void)panda::forward_kinematics(c.model.kinematics, d, c.q, c.qd);
     panda::point_states(d, c.model.collision_points, points);
     benchmark::DoNotOptimize(points[0].J);
   }

@@ -11,11 +11,13 @@
 #include "loom/platform/can/virtual_bus.hpp"
 #include "loom/platform/mit/mit.hpp"
 #include "loom/sim/drives/virtual_mit_actuator.hpp"
-#include "loom/sim/simulated_arm.hpp"
+#include "loom/sim/arm/simulated_arm.hpp"
 #include "recording_bus.hpp"
 
 using namespace loom;
 using namespace loom::sim;
+using namespace loom::sim::drives;
+using namespace loom::sim::arm;
 
 namespace {
 
@@ -194,7 +196,8 @@ class MitLockstep {
   bool command(const std::array<mit::Command, 7>& c) {
     for (int j = 0; j < 7; ++j) {
       can::Frame f;
-      mit::encode_command(config_.buses.joints[j].mit_motor_id, ranges(j), c[j], f);
+      if (mit::encode_command(config_.buses.joints[j].mit_motor_id, ranges(j), c[j], f) == mit::EncodeStatus::non_finite)
+        return false;  // no frame built
       master(j).send(f);
     }
     return exchange();
