@@ -19,6 +19,7 @@
 
 #include "loom/platform/busplan/busplan.hpp"
 #include "loom/platform/exec/executive.hpp"
+#include "loom/platform/exec/interval_meter.hpp"
 #include "loom/platform/exec/report.hpp"
 #include "loom/platform/rt/monotonic_clock.hpp"
 #include "loom/platform/rt/rt_setup.hpp"
@@ -431,16 +432,23 @@ std::string describe_startup(const StartupFailure& f, const BusConfig& cfg,
   return buf;
 }
 
-/// The executive's phases, forwarded to the controller.
+/// The executive's phases, forwarded to the controller; each SYNC's send timed on the clock.
 struct PandaCycle {
   PandaController* controller = nullptr;
+  rt::MonotonicClock* clock = nullptr;
+  exec::IntervalMeter* sync_intervals = nullptr;
   void receive(const exec::CycleContext& c) { controller->receive(c.wake_ns); }
+  void transmit(const exec::CycleContext&) { controller->transmit(); }
+  void sync(const exec::CycleContext&) {
+    const std::uint64_t before = controller->syncs_sent();
+    const std::uint64_t t = clock->now_ns();
+    controller->sync();
+    if (controller->syncs_sent() != before) sync_intervals->record(t, clock->now_ns() - t);
+  }
   void estimate(const exec::CycleContext&) { controller->estimate(); }
   void supervise_pre(const exec::CycleContext&) { controller->supervise_pre(); }
   void compute(const exec::CycleContext&) { controller->compute(); }
   void supervise_post(const exec::CycleContext&) { controller->supervise_post(); }
-  void transmit(const exec::CycleContext&) { controller->transmit(); }
-  void sync(const exec::CycleContext&) { controller->sync(); }
   void on_timing_fault(const exec::TimingFault&) { controller->on_timing_fault(); }
 };
 
@@ -499,8 +507,8 @@ void print_event(const ControllerEvent& e, const ControllerReport& r, const std:
   std::fflush(stdout);
 }
 
-int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, const Options& o,
-                  const BusConfig& bus_config, const busplan::Plan<max_buses>& plan) {
+int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, const exec::IntervalMeter* sync,
+                  const Options& o, const BusConfig& bus_config, const busplan::Plan<max_buses>& plan) {
   auto stdout_sink = [](const char* s) { std::fputs(s, stdout); };
   static const exec::LatencyHistogram empty_histogram;
   const exec::LatencyHistogram& wl = st != nullptr ? st->wake_latency : empty_histogram;
@@ -571,13 +579,24 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
         static_cast<double>(br.sent + br.received) / cycles,
         static_cast<double>(plan.buses[b].utilization) * 100.0);
   }
+  const double us = 1e-3;
+  const auto sync_us = [&](std::uint64_t ns) { return static_cast<double>(ns) * us; };
+  if (sync != nullptr && sync->intervals() > 0)
+    std::printf(
+        "  SYNC on the wire, by its send times: %llu sent, interval %.1f .. %.1f us (mean %.1f, period %.1f); "
+        "deviation from the period mean %.1f, p99 %.1f, max %.1f us; longest send %.1f us\n",
+        static_cast<unsigned long long>(sync->events()), sync_us(sync->min_interval_ns()),
+        sync_us(sync->max_interval_ns()), sync_us(sync->mean_interval_ns()), sync_us(sync->period_ns()),
+        sync_us(sync->mean_deviation_ns()), sync_us(sync->deviation_percentile_ns(exec::p99_ppm)),
+        sync_us(sync->max_deviation_ns()), sync_us(sync->max_send_ns()));
+  else if (sync == nullptr)
+    std::printf("  SYNC: virtual time (lockstep), one every period exactly\n");
   std::printf("\nexecutive (deadline misses = late cycles):\n");
   if (st != nullptr) {
     exec::print_stats(stdout_sink, *st);
   } else {
     std::printf("  (virtual time, lockstep: no wake-up latency; deadlines cannot be missed)\n");
   }
-  const double us = 1e-3;
   const double p50 = static_cast<double>(wl.percentile_ns(exec::p50_ppm)) * us;
   const double p99 = static_cast<double>(wl.percentile_ns(exec::p99_ppm)) * us;
   const double p999 = static_cast<double>(wl.percentile_ns(exec::p999_ppm)) * us;
@@ -601,7 +620,7 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
                        {"conflicts", br.conflicts},
                        {"planned_utilization", rounded(static_cast<double>(plan.buses[b].utilization), 1e4)}});
     }
-    const nlohmann::ordered_json j{{"program", "loom-panda"},
+    nlohmann::ordered_json j{{"program", "loom-panda"},
                                    {"outcome", to_string(r.outcome)},
                                    {"targets", r.target_count},
                                    {"reached", r.targets_reached},
@@ -627,6 +646,16 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
                                    {"nodes_pre_operational", r.nodes_sent_to_pre_operational},
                                    {"time_per_target_s", times},
                                    {"buses", buses}};
+    if (sync != nullptr)
+      j["sync"] = {{"sent", sync->events()},
+                   {"period_us", rounded(sync_us(sync->period_ns()), 10)},
+                   {"interval_min_us", rounded(sync_us(sync->min_interval_ns()), 10)},
+                   {"interval_mean_us", rounded(sync_us(sync->mean_interval_ns()), 10)},
+                   {"interval_max_us", rounded(sync_us(sync->max_interval_ns()), 10)},
+                   {"deviation_mean_us", rounded(sync_us(sync->mean_deviation_ns()), 10)},
+                   {"deviation_p99_us", rounded(sync_us(sync->deviation_percentile_ns(exec::p99_ppm)), 10)},
+                   {"deviation_max_us", rounded(sync_us(sync->max_deviation_ns()), 10)},
+                   {"send_max_us", rounded(sync_us(sync->max_send_ns()), 10)}};
     std::printf("%s\n", j.dump().c_str());
   }
   std::fflush(stdout);
@@ -736,7 +765,7 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
   }
   print_contacts();
   if (replay && !write_replay(*replay, o, h->controller().report(), contacts_reported)) return 2;
-  const int rc = print_summary(h->controller().report(), nullptr, o, bus_config, plan);
+  const int rc = print_summary(h->controller().report(), nullptr, nullptr, o, bus_config, plan);
   if (contacts_reported > 0) {
     // A CONTACT line gives the depth when the contact began; the deepest point comes later.
     const sim::scene::ContactMonitor* monitor = h->drives().contacts();
@@ -902,8 +931,11 @@ int main(int argc, char** argv) {
   sigaction(SIGTERM, &sa, nullptr);
 
   static rt::MonotonicClock clock;
+  static exec::IntervalMeter sync_intervals(copt.period_ns);
   static PandaCycle cycle;
   cycle.controller = controller.get();
+  cycle.clock = &clock;
+  cycle.sync_intervals = &sync_intervals;
   exec::ExecutiveConfig ecfg;
   ecfg.period_ns = copt.period_ns;
   ecfg.max_consecutive_misses = static_cast<std::uint32_t>(o.max_late);
@@ -940,5 +972,5 @@ int main(int argc, char** argv) {
   const ControllerReport& r = controller->report();
   const exec::ExecutiveStats& st = executive->stats();
 
-  return print_summary(r, &st, o, bus_config, plan);
+  return print_summary(r, &st, &sync_intervals, o, bus_config, plan);
 }

@@ -17,14 +17,18 @@
 //   on_frame(bus, frame, now)           for every frame read (BusSet::receive)
 //   estimate(now, q, qd, count_missing) positions/velocities, statuswords
 //   report_to(supervisor inputs)        drive state, stamps, EMCY per joint
-//   step_bring_up(now)                  while the drives come up (compute)
+//   step_bring_up(now)                  while the drives come up (compute); send_queued() to
+//                                       send its NMT/SDO frames at once
 //   transmit(now, targets, sent)        queued NMT/SDO frames, then one RPDO per drive
 //   sync()                              SYNC on every bus of the group
+// (The Panda controller sends the set-points and SYNC right after begin_period/on_frame, before
+// estimate: the order is a ring, each SYNC's answers read in the next window.)
 // Members are numbered in the order they were added; each names the robot joint
 // it moves, and the arrays the group reads and writes are indexed by that joint.
 //
 // Freestanding: fixed capacity, no heap, no exceptions, no OS.
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -52,6 +56,9 @@ struct GroupMember {
   DriveConfig drive{};   ///< node ID, mode, scaling, PDO layout, interpolation period, heartbeat
   std::uint8_t bus = 0;  ///< index into the group's BusSet
   int joint = 0;         ///< the robot joint it moves: index into the arrays the group reads and writes
+  /// The joint's velocity limit (rad/s; 0: not given), which bounds how far a late answer's
+  /// position can lie from the drive's current one (see DriveGroup::on_frame).
+  Scalar max_speed_rad_s = 0;
 };
 
 struct DriveGroupOptions {
@@ -191,6 +198,11 @@ class DriveGroup {
     x.bus = m.bus;
     x.joint = m.joint;
     x.machine = DriveStateMachine(m.drive.timeouts);
+    // A late answer is at most feedback_answer_window - 1 SYNCs older than the current one: the
+    // joint moved at most this far between them.
+    x.max_answer_spread_rad = m.max_speed_rad_s > 0 ? m.max_speed_rad_s * Scalar(feedback_answer_window) *
+                                                          Scalar(m.drive.cycle_us) * Scalar(1e-6)
+                                                    : Scalar(0);
     member_of_node_[m.drive.node_id] = static_cast<std::int8_t>(count_);
     uses_bus_[m.bus] = true;
     // (Both have room: capacity Capacity, and the node is new.)
@@ -390,7 +402,10 @@ class DriveGroup {
   /// for instance, answering an SDO request a second time. A well-formed TPDO that differs but
   /// answers no SYNC (every one of the last feedback_answer_window SYNCs already answered) is a
   /// conflict: not taken, counted, and reported to the supervisor for this period (report_to:
-  /// feedback_conflict).
+  /// feedback_conflict). So is a second, different position TPDO in one window farther from the
+  /// first than the joint moves at GroupMember::max_speed_rad_s over feedback_answer_window
+  /// SYNCs: a lost answer leaves a SYNC unanswered for that long, and a frame of another node
+  /// beside the drive's own would otherwise pass as its late answer.
   can::FrameUse on_frame(std::size_t bus, const can::Frame& f, std::uint64_t now_ns) {
     if (f.extended || f.rtr) return can::FrameUse::not_ours;
     const canopen::CobIdParts parts = canopen::classify_cob_id(f.id);
@@ -433,7 +448,14 @@ class DriveGroup {
         JointFeedback decoded = m.feedback;
         if (decode_feedback(m.cfg, f, now_ns, decoded) != canopen::FrameStatus::ok) break;
         std::uint16_t& unanswered = m.unanswered[parts.function == canopen::CobFunction::tpdo1 ? 0 : 1];
-        if (unanswered == 0) {
+        // A second, different position TPDO in this window must be a late answer of the same
+        // joint (a SYNC still unanswered, the slack a lost answer leaves for up to
+        // feedback_answer_window SYNCs): its position within max_answer_spread_rad of the one
+        // taken. Farther, one of the two is another node's, whichever came first.
+        const bool beside_taken = seen.valid && m.feedback.has_status_position && decoded.has_status_position;
+        const bool out_of_reach = beside_taken && m.max_answer_spread_rad > 0 &&
+                                  !(std::fabs(decoded.position_rad - m.feedback.position_rad) <= m.max_answer_spread_rad);
+        if (unanswered == 0 || out_of_reach) {
           // Which of the two is the drive's cannot be told: neither is used (the period's
           // feedback is as if none had come).
           m.conflict = true;
@@ -521,10 +543,7 @@ class DriveGroup {
   /// sent instead. Returns the number of such targets.
   std::uint32_t transmit(std::uint64_t now_ns, std::span<const Scalar> target, std::span<Scalar> sent) {
     std::uint32_t encode_errors = 0;
-    for (std::size_t b = 0; b < MaxBuses; ++b) {
-      for (std::size_t k = 0; k < tx_[b].count; ++k) buses_->send(b, tx_[b].frames[k]);
-      tx_[b].count = 0;
-    }
+    send_queued();
     // Before NMT start the drives are pre-operational: they would ignore RPDOs.
     if (!nmt_started_) return 0;
     // The counter of the SYNC that applies these set-points (the next sync()): 0 without a counter.
@@ -545,6 +564,15 @@ class DriveGroup {
     return encode_errors;
   }
 
+  /// Send the queued set-up frames (NMT, SDO) now, in their order (an owner that wants them out as
+  /// soon as step_bring_up() made them; transmit() sends what is left).
+  void send_queued() {
+    for (std::size_t b = 0; b < MaxBuses; ++b) {
+      for (std::size_t k = 0; k < tx_[b].count; ++k) buses_->send(b, tx_[b].frames[k]);
+      tx_[b].count = 0;
+    }
+  }
+
   /// SYNC on every bus of the group (CiA 301 synchronous PDOs: the drives apply the RPDOs that
   /// arrived before it and sample the feedback the next receive window reads).
   /// A SYNC with a counter goes out only once the drives are configured for it (from the NMT
@@ -558,6 +586,7 @@ class DriveGroup {
       const can::Frame s = sync_producer_.next();
       for (std::size_t b = 0; b < MaxBuses; ++b)
         if (uses_bus_[b]) buses_->send(b, s);
+      ++syncs_sent_;
       // Each SYNC is one more for each TPDO of each drive to answer; the oldest leaves the window.
       for (std::size_t i = 0; i < count_; ++i)
         for (std::uint16_t& u : members_[i].unanswered) u = static_cast<std::uint16_t>((u << 1) | 1u);
@@ -573,6 +602,9 @@ class DriveGroup {
 
   // -------------------------------------------------------------- inspection
   // A member index i must be below size() (LOOM_DEMAND: a larger one is a bug of the caller).
+
+  /// SYNCs sent (each once on every bus of the group).
+  std::uint64_t syncs_sent() const { return syncs_sent_; }
 
   GroupMember member(std::size_t i) const {
     LOOM_DEMAND(i < count_);
@@ -636,6 +668,8 @@ class DriveGroup {
     std::array<std::uint16_t, 2> unanswered{};
     static_assert(feedback_answer_window == 16, "one bit of std::uint16_t per SYNC");
     bool conflict = false;  ///< a TPDO that answers no SYNC in this period
+    /// How far a late answer's position may lie from the one taken beside it (0: unchecked).
+    Scalar max_answer_spread_rad = 0;
     JointFeedback feedback_before{};  ///< as the period began (restored on a conflict)
     bool failure_recorded = false;
     std::array<SeenFrame, seen_kinds> seen{};
@@ -755,6 +789,7 @@ class DriveGroup {
   std::array<BringUpFailure, Capacity> failures_{};
   std::size_t failure_count_ = 0;
   bool pre_operational_pending_ = false, sent_pre_operational_ = false;
+  std::uint64_t syncs_sent_ = 0;
   std::array<StartupEmcy, startup_emcy_capacity> startup_emcys_{};
   std::size_t startup_emcy_count_ = 0;
 };
