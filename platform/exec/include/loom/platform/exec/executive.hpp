@@ -9,8 +9,8 @@
 // them (CiA 301 synchronous PDOs) -- before any computation. So the SYNC leaves at the same point
 // of every period, a drain of the receive queues after the wake-up, and the period on the wire
 // carries the wake-up latency, never the compute time's variation; and what is read is exactly
-// what answered the previous SYNC (a drive answering the new one within microseconds cannot slip
-// into this cycle's reading). Then the feedback is decoded and the next set-points computed, to go
+// what answered the previous SYNC (a drive answering this period's SYNC within microseconds
+// cannot slip into this cycle's reading). Then the feedback is decoded and the next set-points computed, to go
 // out at the next wake-up.
 //
 // Overrun policy: a cycle that ends after its deadline (release + deadline_ns,
