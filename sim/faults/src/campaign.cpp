@@ -14,7 +14,7 @@
 #include "loom/platform/cia402/cyclic.hpp"
 #include "loom/platform/supervisor/trajectory_meter.hpp"
 
-namespace loom::faults {
+namespace loom::sim::faults {
 namespace {
 
 using controller::ControllerReport;
@@ -1834,4 +1834,4 @@ std::string results_json(const std::vector<CaseResult>& cases, const std::vector
   return j;
 }
 
-}  // namespace loom::faults
+}  // namespace loom::sim::faults

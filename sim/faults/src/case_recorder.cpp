@@ -2,7 +2,7 @@
 
 #include <cstdio>
 
-namespace loom::faults {
+namespace loom::sim::faults {
 
 CaseRecorder::CaseRecorder() : before_(observe_harnesses(this)) {}
 
@@ -96,4 +96,4 @@ std::vector<std::string> CaseRecorder::write(const std::string& dir, const CaseR
   return written;
 }
 
-}  // namespace loom::faults
+}  // namespace loom::sim::faults

@@ -4,7 +4,7 @@
 #include <cstring>
 #include <string>
 
-namespace loom::faults {
+namespace loom::sim::faults {
 
 HarnessConfig default_harness_config(const panda::CubbyFabricModel& model) {
   HarnessConfig c;
@@ -190,4 +190,4 @@ void FaultHarness::check_invariants() {
   checker_.end_cycle();
 }
 
-}  // namespace loom::faults
+}  // namespace loom::sim::faults

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-namespace loom::faults {
+namespace loom::sim::faults {
 
 const char* to_string(Invariant i) {
   switch (i) {
@@ -110,4 +110,4 @@ void InvariantChecker::end_cycle() {
   bad_this_cycle_ = false;
 }
 
-}  // namespace loom::faults
+}  // namespace loom::sim::faults

@@ -99,11 +99,11 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (list) {
-    for (const loom::faults::CaseInfo& c : loom::faults::campaign_cases()) std::printf("%-26s %s\n", c.id, c.group);
+    for (const loom::sim::faults::CaseInfo& c : loom::sim::faults::campaign_cases()) std::printf("%-26s %s\n", c.id, c.group);
     return 0;
   }
   for (const std::string& id : only) {
-    if (loom::faults::find_case(id.c_str()) == nullptr) {
+    if (loom::sim::faults::find_case(id.c_str()) == nullptr) {
       std::fprintf(stderr, "loom-faults: no case '%s' (see --list)\n", id.c_str());
       return 2;
     }
@@ -118,14 +118,14 @@ int main(int argc, char** argv) {
     }
   }
   const loom::panda::CubbyFabricModel model = loom::panda::make_cubby_fabric_model();
-  std::vector<loom::faults::CaseResult> results;
+  std::vector<loom::sim::faults::CaseResult> results;
   bool ok = true;
-  for (const loom::faults::CaseInfo& c : loom::faults::campaign_cases()) {
+  for (const loom::sim::faults::CaseInfo& c : loom::sim::faults::campaign_cases()) {
     bool wanted = only.empty();
     for (const std::string& id : only) wanted = wanted || id == c.id;
     if (!wanted) continue;
-    auto recorder = out_dir.empty() ? nullptr : std::make_unique<loom::faults::CaseRecorder>();
-    loom::faults::CaseResult r = c.run(model);
+    auto recorder = out_dir.empty() ? nullptr : std::make_unique<loom::sim::faults::CaseRecorder>();
+    loom::sim::faults::CaseResult r = c.run(model);
     r.id = c.id;
     if (recorder) {
       std::string error;
@@ -138,25 +138,25 @@ int main(int argc, char** argv) {
       recorder.reset();
     }
     ok = ok && r.pass();
-    if (!quiet) std::fprintf(stderr, "%s\n", loom::faults::describe(r).c_str());
+    if (!quiet) std::fprintf(stderr, "%s\n", loom::sim::faults::describe(r).c_str());
     results.push_back(r);
   }
-  if (!json) std::printf("%s", loom::faults::format_table(results).c_str());
-  std::vector<loom::faults::SoakResult> soaks;
+  if (!json) std::printf("%s", loom::sim::faults::format_table(results).c_str());
+  std::vector<loom::sim::faults::SoakResult> soaks;
   if (soak > 0) {
     for (const unsigned long long seed : seeds) {
       if (!quiet) std::fprintf(stderr, "soak: seed %llu\n", seed);
-      const loom::faults::SoakResult s =
-          loom::faults::run_soak(model, soak, seed, quiet ? nullptr : soak_progress);
+      const loom::sim::faults::SoakResult s =
+          loom::sim::faults::run_soak(model, soak, seed, quiet ? nullptr : soak_progress);
       ok = ok && s.pass();
-      if (!json) std::printf("\nseed %llu: %s\n", seed, loom::faults::format_soak(s).c_str());
+      if (!json) std::printf("\nseed %llu: %s\n", seed, loom::sim::faults::format_soak(s).c_str());
       if (!quiet)
         std::fprintf(stderr, "%s",
-                     loom::faults::format_soak_details(s, loom::sim::scene::scene_from_cubbies(model.scene)).c_str());
+                     loom::sim::faults::format_soak_details(s, loom::sim::scene::scene_from_cubbies(model.scene)).c_str());
       soaks.push_back(s);
     }
-    if (!json && soaks.size() > 1) std::printf("\n%s", loom::faults::format_soak_worst(soaks).c_str());
+    if (!json && soaks.size() > 1) std::printf("\n%s", loom::sim::faults::format_soak_worst(soaks).c_str());
   }
-  if (json) std::printf("%s\n", loom::faults::results_json(results, soaks, false).c_str());
+  if (json) std::printf("%s\n", loom::sim::faults::results_json(results, soaks, false).c_str());
   return ok ? 0 : 1;
 }

@@ -667,9 +667,9 @@ int print_summary(const ControllerReport& r, const exec::ExecutiveStats* st, con
 #if LOOM_PANDA_HAVE_SIM
 /// --log FILE.csv: the replay page's data as FILE.replay.json (docs/replay.md); false if it cannot be
 /// written.
-bool write_replay(replay::ControllerReplay& replay, const Options& o, const ControllerReport& r,
+bool write_replay(sim::replay::ControllerReplay& replay, const Options& o, const ControllerReport& r,
                   std::size_t contacts) {
-  replay::ReplayRunInfo& info = replay.recorder().info();
+  sim::replay::ReplayRunInfo& info = replay.recorder().info();
   char speed[32];
   std::snprintf(speed, sizeof speed, "%.2f", o.speed);
   info.label = std::string("loom-panda ") + speed + " m/s";
@@ -679,7 +679,7 @@ bool write_replay(replay::ControllerReplay& replay, const Options& o, const Cont
       {"outcome", to_string(r.outcome)},
       {"targets reached", std::to_string(r.targets_reached) + " of " + std::to_string(r.target_count)},
       {"simulator contacts", std::to_string(contacts)}};
-  const std::string path = replay::replay_path_for(o.log_path);
+  const std::string path = sim::replay::replay_path_for(o.log_path);
   if (const std::string error = replay.recorder().write(path); !error.empty()) {
     std::fprintf(stderr, "loom-panda: %s\n", error.c_str());
     return false;
@@ -727,9 +727,9 @@ int run_virtual(const Options& o, const BusConfig& bus_config, const panda::Cubb
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
   // --log: the replay page's data (sim/replay), written beside the CSV at the end.
-  std::unique_ptr<replay::ControllerReplay> replay;
+  std::unique_ptr<sim::replay::ControllerReplay> replay;
   if (!o.log_path.empty())
-    replay = std::make_unique<replay::ControllerReplay>(model, targets);
+    replay = std::make_unique<sim::replay::ControllerReplay>(model, targets);
   // A refused start finishes the controller: its events and report below say why, and the exit
   // status follows its outcome.
   (void)h->start();

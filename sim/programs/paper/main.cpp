@@ -17,21 +17,21 @@ struct Subcommand {
 // Add new experiments here (one source file each).
 constexpr Subcommand subcommands[] = {
     {"planar", "3-DoF planar arm: geometric vs Lagrangian fabric, 3 cases + a seeded random family",
-     loom::paper::planar_command},
+     loom::sim::paper::planar_command},
     {"particles", "14 particles around a circular obstacle: path consistency and speed control",
-     loom::paper::particles_command},
+     loom::sim::paper::particles_command},
     {"cubbies",
      "Franka Panda in the cubbies: 90 pairs on 8 bases, layer ablation; --random N: a random family",
-     loom::paper::cubbies_command},
-    {"speeds", "Franka Panda path consistency across 5 execution speeds", loom::paper::speeds_command},
+     loom::sim::paper::cubbies_command},
+    {"speeds", "Franka Panda path consistency across 5 execution speeds", loom::sim::paper::speeds_command},
     {"params", "the cubby fabric's parameters --set can change, with their defaults",
-     loom::paper::params_command},
+     loom::sim::paper::params_command},
 };
 
 void print_usage(std::FILE* to) {
   std::fprintf(to, "usage: loom-paper <experiment> [--out DIR] [--json] [--help]\n\nexperiments:\n");
   for (const auto& s : subcommands) std::fprintf(to, "  %-10s %s\n", s.name, s.summary);
-  std::fprintf(to, "\n%s", loom::paper::common_options_help());
+  std::fprintf(to, "\n%s", loom::sim::paper::common_options_help());
 }
 
 }  // namespace

@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
   }
   const panda::CubbyFabricModel model =
       panda::make_cubby_fabric_model({Scalar(base[0]), Scalar(base[1]), Scalar(base[2])});
-  replay::ReplayRecorder rec(model);
+  sim::replay::ReplayRecorder rec(model);
   std::vector<Vec<3>> tour;
   std::vector<std::string> names;
   for (const std::string& name : split(targets, ',')) {
@@ -168,13 +168,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "loom-replay: %s has no rows\n", csv.c_str());
     return 1;
   }
-  replay::ReplayRunInfo info;
+  sim::replay::ReplayRunInfo info;
   info.label = label.empty() ? csv.substr(csv.find_last_of('/') + 1) : label;
   info.program = "loom-replay " + csv;
   info.csv = csv.substr(csv.find_last_of('/') + 1);
   info.facts = {{"limit ratios", "not in the CSV"}, {"goal", "inferred from the path (1 cm)"}};
   rec.set_info(info);
-  if (out.empty()) out = replay::replay_path_for(csv);
+  if (out.empty()) out = sim::replay::replay_path_for(csv);
   if (const std::string e = rec.write(out); !e.empty()) {
     std::fprintf(stderr, "loom-replay: %s\n", e.c_str());
     return 1;

@@ -2,7 +2,7 @@
 
 #include <cstdio>
 
-namespace loom::replay {
+namespace loom::sim::replay {
 
 ControllerReplay::ControllerReplay(const panda::CubbyFabricModel& model,
                                    std::span<const controller::Target> tour, double sample_period_s)
@@ -54,4 +54,4 @@ void ControllerReplay::on_event(const controller::ControllerEvent& e) {
   recorder_.add_event(t, buf);
 }
 
-}  // namespace loom::replay
+}  // namespace loom::sim::replay

@@ -11,7 +11,7 @@
 #include "loom/robots/panda/kinematics.hpp"
 #include "loom/sim/scene/scene.hpp"
 
-namespace loom::replay {
+namespace loom::sim::replay {
 
 namespace {
 
@@ -340,4 +340,4 @@ std::string replay_path_for(const std::string& csv_path) {
   return csv_path + ".replay.json";
 }
 
-}  // namespace loom::replay
+}  // namespace loom::sim::replay

@@ -16,7 +16,7 @@
 #include <string>
 
 using namespace loom;
-using faults::CaseResult;
+using sim::faults::CaseResult;
 
 namespace {
 const panda::CubbyFabricModel& model() {
@@ -24,15 +24,15 @@ const panda::CubbyFabricModel& model() {
   return m;
 }
 CaseResult run(const char* id) {
-  const faults::CaseInfo* c = faults::find_case(id);
+  const sim::faults::CaseInfo* c = sim::faults::find_case(id);
   REQUIRE(c != nullptr);
   CaseResult r = c->run(model());
   r.id = id;
-  MESSAGE(faults::describe(r));
+  MESSAGE(sim::faults::describe(r));
   return r;
 }
 void check_passes(const CaseResult& r) {
-  INFO(faults::describe(r));
+  INFO(sim::faults::describe(r));
   CHECK(r.expected_met);
   CHECK(r.visible);
   CHECK(r.invariants.hold());

@@ -1,4 +1,4 @@
-// faults::CaseRecorder (loom-faults --out): a case that builds its harness on a model of its own
+// sim::faults::CaseRecorder (loom-faults --out): a case that builds its harness on a model of its own
 // (command-speed at 5 m/s, command-limits at 2.5 m/s, both local to the case) is written after
 // the case returned, when that model is gone; its replay data must describe the same scene as
 // the reference run's, and writing it must not touch freed memory (under ASan it would stop).
@@ -22,10 +22,10 @@ const panda::CubbyFabricModel& model() {
 
 /// Runs case `id` with a recorder installed, writes it into `dir`; returns the replay JSON's text.
 std::string recorded(const char* id, const std::string& dir) {
-  const faults::CaseInfo* c = faults::find_case(id);
+  const sim::faults::CaseInfo* c = sim::faults::find_case(id);
   REQUIRE(c != nullptr);
-  faults::CaseRecorder recorder;
-  faults::CaseResult r = c->run(model());
+  sim::faults::CaseRecorder recorder;
+  sim::faults::CaseResult r = c->run(model());
   r.id = id;
   std::string error;
   const std::vector<std::string> written = recorder.write(dir, r, error);

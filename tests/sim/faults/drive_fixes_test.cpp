@@ -15,7 +15,7 @@
 #include "loom/sim/faults/harness.hpp"
 
 using namespace loom;
-using faults::FaultHarness;
+using sim::faults::FaultHarness;
 
 namespace {
 const panda::CubbyFabricModel& model() {
@@ -30,7 +30,7 @@ std::vector<controller::Target> tour() {
 }  // namespace
 
 TEST_CASE("a drive whose SYNC watchdog tripped can be enabled again after NMT reset communication") {
-  FaultHarness h(model(), faults::default_harness_config(model()), tour());
+  FaultHarness h(model(), sim::faults::default_harness_config(model()), tour());
   h.start();
   REQUIRE(h.run_until_running());
   h.run(1500);
@@ -51,7 +51,7 @@ TEST_CASE("a drive whose SYNC watchdog tripped can be enabled again after NMT re
 TEST_CASE("frozen feedback freezes only what the drive reports, not its own hold") {
   // Without the supervisor's tracking check, so that the freeze lasts to the final
   // quick stop: the drive's hold is what is under test here.
-  faults::HarnessConfig cfg = faults::default_harness_config(model());
+  sim::faults::HarnessConfig cfg = sim::faults::default_harness_config(model());
   cfg.controller.supervisor.max_tracking_error_rad = 0;
   FaultHarness h(model(), cfg, tour());
   h.start();
@@ -72,7 +72,7 @@ TEST_CASE("one lost SYNC mid-motion does not jerk the arm: the drive extrapolate
   Scalar clean_ratio = 0, lossy_ratio = 0;
   std::uint64_t fastest_cycle = 0;
   {
-    FaultHarness h(model(), faults::default_harness_config(model()), tour());
+    FaultHarness h(model(), sim::faults::default_harness_config(model()), tour());
     h.start();
     REQUIRE(h.run_until_running());
     const supervisor::JointLimits<7> lim = controller::panda_joint_limits();
@@ -87,7 +87,7 @@ TEST_CASE("one lost SYNC mid-motion does not jerk the arm: the drive extrapolate
     }
     clean_ratio = h.invariants().sim_velocity_ratio;
   }
-  FaultHarness h(model(), faults::default_harness_config(model()), tour());
+  FaultHarness h(model(), sim::faults::default_harness_config(model()), tour());
   h.start();
   while (h.cycles() + 1 < fastest_cycle) h.step();
   can::FaultConfig f;

@@ -18,10 +18,10 @@
 #include "loom/sim/faults/campaign.hpp"
 
 using namespace loom;
-using faults::Invariant;
-using faults::InvariantChecker;
-using faults::Invariants;
-using faults::InvariantSet;
+using sim::faults::Invariant;
+using sim::faults::InvariantChecker;
+using sim::faults::Invariants;
+using sim::faults::InvariantSet;
 
 namespace {
 
@@ -87,22 +87,22 @@ Invariants check(const Run& run) {
 
 /// The campaign's table row for a case whose run had these invariants.
 std::string table_row(const Invariants& inv) {
-  faults::CaseResult r;
+  sim::faults::CaseResult r;
   r.id = "planted";
   r.fault = "planted violation";
   r.expected_met = true;
   r.visible = true;
   r.invariants = inv;
-  return faults::format_table({r});
+  return sim::faults::format_table({r});
 }
 
 void expect_only(const Invariants& inv, Invariant which) {
-  INFO("violated: " << faults::describe(inv.violated()) << "; expected: " << faults::to_string(which));
+  INFO("violated: " << sim::faults::describe(inv.violated()) << "; expected: " << sim::faults::to_string(which));
   CHECK(inv.violated() == InvariantSet::of(which));
   CHECK_FALSE(inv.hold());
   const std::string row = table_row(inv);
   INFO(row);
-  CHECK(row.find(std::string("VIOLATED: ") + faults::to_string(which)) != std::string::npos);
+  CHECK(row.find(std::string("VIOLATED: ") + sim::faults::to_string(which)) != std::string::npos);
   CHECK(row.find("**FAIL**") != std::string::npos);
 }
 
@@ -112,7 +112,7 @@ const Scalar mid = (limits.position_min[0] + limits.position_max[0]) / 2;
 
 TEST_CASE("a clean run of the same shape holds every invariant, and the table says pass") {
   const Invariants inv = check(gentle(mid));
-  INFO("violated: " << faults::describe(inv.violated()));
+  INFO("violated: " << sim::faults::describe(inv.violated()));
   CHECK(inv.hold());
   CHECK(inv.command_jerk_ratio == doctest::Approx(0.5).epsilon(1e-6));  // the checker sees the motion
   CHECK(inv.command_acceleration_ratio > 0);

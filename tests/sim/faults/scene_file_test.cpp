@@ -18,7 +18,7 @@ TEST_CASE("sim/scenes/cubbies.scene holds exactly the fabric's cubby walls") {
   sim::scene::Scene file;
   const sim::scene::SceneLoadResult r = sim::scene::load_scene("sim/scenes/cubbies.scene", file);
   REQUIRE_MESSAGE(r.ok, r.message);
-  const sim::scene::Scene fabric = faults::scene_from_cubbies(panda::make_cubby_scene());
+  const sim::scene::Scene fabric = sim::faults::scene_from_cubbies(panda::make_cubby_scene());
   REQUIRE(file.boxes.size() == fabric.boxes.size());
   constexpr double tolerance = 1e-9;
   for (std::size_t i = 0; i < file.boxes.size(); ++i) {

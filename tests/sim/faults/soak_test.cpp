@@ -52,19 +52,19 @@ TEST_CASE("soak: random low-rate bus faults on a cubby tour never break an invar
   std::printf("soak: %d cycles, seed %llu\n", cycles,
               static_cast<unsigned long long>(seed));  // (stdout's buffer exists before the window)
 #if LOOM_HAVE_COUNTER
-  const faults::SoakResult s = faults::run_soak(model, cycles, seed, progress, 0, test::allocation_count);
+  const sim::faults::SoakResult s = sim::faults::run_soak(model, cycles, seed, progress, 0, test::allocation_count);
   CHECK(s.allocations_after_start == 0);
   const bool counted = true;
 #else
-  const faults::SoakResult s = faults::run_soak(model, cycles, seed, progress);
+  const sim::faults::SoakResult s = sim::faults::run_soak(model, cycles, seed, progress);
   const bool counted = false;
 #endif
-  INFO(faults::format_soak(s));
-  std::printf("%s\n", faults::format_soak(s).c_str());
+  INFO(sim::faults::format_soak(s));
+  std::printf("%s\n", sim::faults::format_soak(s).c_str());
   if (const char* path = std::getenv("LOOM_SOAK_JSON")) {
     std::FILE* f = std::fopen(path, "w");
     REQUIRE_MESSAGE(f != nullptr, "cannot write " << path);
-    std::fprintf(f, "%s\n", faults::results_json({}, {s}, counted).c_str());
+    std::fprintf(f, "%s\n", sim::faults::results_json({}, {s}, counted).c_str());
     std::fclose(f);
   }
   CHECK(s.cycles >= static_cast<std::uint64_t>(cycles));
@@ -88,8 +88,8 @@ TEST_CASE("soak: no allocation after start-up, restarts of the controller includ
   // One-cubby tours, so that the window crosses several controller restarts
   // (each a new PandaController constructed in place on the same buses).
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
-  const faults::SoakResult s = faults::run_soak(model, 15000, 3, nullptr, 1, test::allocation_count);
-  INFO(faults::format_soak(s));
+  const sim::faults::SoakResult s = sim::faults::run_soak(model, 15000, 3, nullptr, 1, test::allocation_count);
+  INFO(sim::faults::format_soak(s));
   CHECK(s.sessions >= 3);
   CHECK(s.allocations_after_start == 0);
 }
@@ -99,23 +99,23 @@ TEST_CASE("soak bookkeeping: every tour ending is classified, a failed start-up 
   using controller::ControllerReport;
   using controller::Outcome;
   using controller::StartupError;
-  faults::SoakResult s;
+  sim::faults::SoakResult s;
   ControllerReport completed;
   completed.outcome = Outcome::completed;
   completed.targets_reached = 9;
   completed.targets_missed = 1;
-  faults::account_soak_tour(s, completed, true);
+  sim::faults::account_soak_tour(s, completed, true);
   // A boot-up that never came (every reset lost) and a start-up write whose every request was lost:
   // what the soak's random frame loss can do, counted as failed start-ups, not as "other".
   ControllerReport no_boot;
   no_boot.outcome = Outcome::startup_failed;
   no_boot.startup.error = StartupError::no_boot_up;
   no_boot.startup.joint = 3;
-  faults::account_soak_tour(s, no_boot, true);
+  sim::faults::account_soak_tour(s, no_boot, true);
   ControllerReport unanswered;
   unanswered.outcome = Outcome::startup_failed;
   unanswered.startup.error = StartupError::sdo_write_unanswered;
-  faults::account_soak_tour(s, unanswered, true);
+  sim::faults::account_soak_tour(s, unanswered, true);
   CHECK(s.targets_reached == 9);
   CHECK(s.targets_missed == 1);
   CHECK(s.startup_failures == 2);
@@ -123,24 +123,24 @@ TEST_CASE("soak bookkeeping: every tour ending is classified, a failed start-up 
   CHECK(s.startup_failures_by_error[static_cast<std::size_t>(StartupError::sdo_write_unanswered)] == 1);
   CHECK(s.other_ends == 0);
   CHECK(s.unexplained_stops == 0);
-  CHECK(faults::format_soak(s).find(
+  CHECK(sim::faults::format_soak(s).find(
             "2 failed start-ups (no boot-up message after every NMT reset retry x1") != std::string::npos);
   // A drive's SDO abort is not something the soak injects: unexplained.
   ControllerReport aborted;
   aborted.outcome = Outcome::startup_failed;
   aborted.startup.error = StartupError::sdo_write_failed;
-  faults::account_soak_tour(s, aborted, true);
+  sim::faults::account_soak_tour(s, aborted, true);
   CHECK(s.startup_failures == 3);
   CHECK(s.unexplained_stops == 1);
   // A stop request (the soak never makes one) is "other", and unexplained.
   ControllerReport requested;
   requested.outcome = Outcome::stopped_on_request;
-  faults::account_soak_tour(s, requested, true);
+  sim::faults::account_soak_tour(s, requested, true);
   CHECK(s.other_ends == 1);
   CHECK(s.unexplained_stops == 2);
   // The tour still running when the soak ends is neither.
   ControllerReport running;
-  faults::account_soak_tour(s, running, false);
+  sim::faults::account_soak_tour(s, running, false);
   CHECK(s.other_ends == 1);
   CHECK(s.unexplained_stops == 2);
   CHECK(!s.pass());
@@ -149,15 +149,15 @@ TEST_CASE("soak bookkeeping: every tour ending is classified, a failed start-up 
 namespace {
 // The tour of run_soak (every reachable cubby) from `q0`, no bus faults, 30,000 cycles.
 controller::ControllerReport tour_from(const panda::CubbyFabricModel& model, const double (&q0)[7],
-                                       faults::Invariants& inv) {
-  faults::HarnessConfig config = faults::default_harness_config(model);
+                                       sim::faults::Invariants& inv) {
+  sim::faults::HarnessConfig config = sim::faults::default_harness_config(model);
   for (int j = 0; j < panda::dof; ++j) config.arm.q0(j) = q0[j];
   std::vector<controller::Target> tour;
   for (const panda::Cubby& c : model.scene.cubbies) {
     controller::Target t;
     if (c.reachable && controller::make_cubby_target(model.scene, c.name, t)) tour.push_back(t);
   }
-  faults::FaultHarness h(model, config, tour);
+  sim::faults::FaultHarness h(model, config, tour);
   h.start();
   h.run(30000);  // past the contact's cycle (20,215) and the third target
   inv = h.invariants();
@@ -172,7 +172,7 @@ TEST_CASE("soak regression: the tour from the posture of the soak's contact") {
   // finger capsule touched wall2, 0.3 mm deep, while the cuRobo spheres the barrier acted on kept
   // 35.7 mm: the capsule spans the gap between the open fingers, which no cuRobo sphere covers.
   const double q0[] = {-1.6766, -0.1300, 0.0541, -1.9910, -0.2367, 3.3704, 0.3025};
-  faults::Invariants inv;
+  sim::faults::Invariants inv;
   SUBCASE("the default fabric: no contact, with 4.4 mm of covering-sphere clearance (measured)") {
     const controller::ControllerReport rep = tour_from(panda::make_cubby_fabric_model(), q0, inv);
     INFO("contacts " << inv.contacts << ", fabric clearance " << rep.min_clearance_m << " m");

@@ -29,14 +29,14 @@ Vec<7> random_configuration(std::mt19937& rng) {
 TEST_CASE(
     "the recorder keeps the first cycle, one per sample period and the last, with the largest ratios since") {
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
-  replay::ReplayRecorder rec(model, 0.02);
+  sim::replay::ReplayRecorder rec(model, 0.02);
   const Vec<7> q = model.default_configurations[2];
   for (int k = 0; k <= 105; ++k) {  // 1 kHz, 0 .. 0.105 s
     supervisor::TrajectoryRatios r;
     r.velocity_ratio = Scalar(k == 33 ? 0.9 : 0.1);
     rec.record(k * 1e-3, q, 0, r);
   }
-  const std::vector<replay::ReplaySample> s = rec.evaluate();
+  const std::vector<sim::replay::ReplaySample> s = rec.evaluate();
   REQUIRE(s.size() == 7);  // 0, 0.02, ..., 0.1, then 0.105
   for (int i = 0; i < 6; ++i) CHECK(s[std::size_t(i)].t_s == doctest::Approx(0.02 * i));
   CHECK(s[6].t_s == doctest::Approx(0.105));
@@ -52,13 +52,13 @@ TEST_CASE("a replay sample draws Franka's capsules where the simulator's kinemat
   const sim::dynamics::Model sim_model = sim::dynamics::make_model();
   sim::dynamics::Data sim_data;
   std::mt19937 rng(20231);
-  replay::ReplayRecorder rec(model, 0.001);
+  sim::replay::ReplayRecorder rec(model, 0.001);
   std::vector<Vec<7>> qs;
   for (int k = 0; k < 200; ++k) {
     qs.push_back(random_configuration(rng));
     rec.record(k * 1e-3, qs.back(), -1);
   }
-  const std::vector<replay::ReplaySample> samples = rec.evaluate();
+  const std::vector<sim::replay::ReplaySample> samples = rec.evaluate();
   REQUIRE(samples.size() == qs.size());
   double worst = 0;
   for (std::size_t k = 0; k < qs.size(); ++k) {
@@ -73,7 +73,7 @@ TEST_CASE("a replay sample draws Franka's capsules where the simulator's kinemat
       if (c.link >= 1 && c.link <= 7) pose = sim_data.link_pose[std::size_t(c.link - 1)];
       if (c.link == 8) pose = hand;
       // The page: the capsule's end points in its frame, posed by the sample (frame index = link).
-      const replay::FramePose& f = samples[k].poses[std::size_t(c.link)];
+      const sim::replay::FramePose& f = samples[k].poses[std::size_t(c.link)];
       for (const sim::dynamics::Vec3& end : {c.a, c.b}) {
         const Vec<3> page = f.position_m + f.rotation * Vec<3>(end.x(), end.y(), end.z());
         const sim::dynamics::Vec3 ref = pose.translation + pose.rotation * end;
@@ -91,18 +91,18 @@ TEST_CASE(
   for (const panda::OrientedBox& w : model.scene.walls)
     walls.push_back(sim::scene::SceneBox{"wall", w.center, w.half_extents, std::atan2(w.sin_yaw, w.cos_yaw)});
   std::mt19937 rng(7);
-  replay::ReplayRecorder rec(model, 0.001);
+  sim::replay::ReplayRecorder rec(model, 0.001);
   for (int k = 0; k < 100; ++k) rec.record(k * 1e-3, random_configuration(rng), -1);
-  const std::vector<replay::ReplaySample> samples = rec.evaluate();
+  const std::vector<sim::replay::ReplaySample> samples = rec.evaluate();
   const auto spheres = panda::capsule_cover_spheres<Scalar>();
   double worst = 0;
   int inside = 0;
-  for (const replay::ReplaySample& s : samples) {
+  for (const sim::replay::ReplaySample& s : samples) {
     double smallest = 1e9;
     for (std::size_t k = 0; k < spheres.size(); ++k) {
-      const replay::FramePose& f = [&]() -> const replay::FramePose& {
-        for (std::size_t i = 0; i < replay::replay_frames.size(); ++i)
-          if (replay::replay_frames[i] == spheres[k].center.frame) return s.poses[i];
+      const sim::replay::FramePose& f = [&]() -> const sim::replay::FramePose& {
+        for (std::size_t i = 0; i < sim::replay::replay_frames.size(); ++i)
+          if (sim::replay::replay_frames[i] == spheres[k].center.frame) return s.poses[i];
         FAIL("a covering sphere on a frame the samples do not pose");
         return s.poses[0];
       }();
@@ -123,13 +123,13 @@ TEST_CASE(
 
 TEST_CASE("the end effector is the fabric's TCP point and its speed the mean over each sample interval") {
   const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
-  replay::ReplayRecorder rec(model, 0.02);
+  sim::replay::ReplayRecorder rec(model, 0.02);
   Vec<7> q = model.default_configurations[1];
   for (int k = 0; k <= 100; ++k) {
     q(0) = Scalar(0.5 * std::sin(k * 1e-2));
     rec.record(k * 1e-3, q, -1);
   }
-  const std::vector<replay::ReplaySample> s = rec.evaluate();
+  const std::vector<sim::replay::ReplaySample> s = rec.evaluate();
   panda::PandaKinematicsData<Scalar> d;
   for (std::size_t i = 0; i < s.size(); ++i) {
     REQUIRE(panda::forward_kinematics(model.kinematics, d, s[i].q) == loom::Status::ok);
@@ -147,6 +147,6 @@ TEST_CASE("the end effector is the fabric's TCP point and its speed the mean ove
 }
 
 TEST_CASE("replay data goes beside its CSV") {
-  CHECK(replay::replay_path_for("out/demo/arm.csv") == "out/demo/arm.replay.json");
-  CHECK(replay::replay_path_for("trace") == "trace.replay.json");
+  CHECK(sim::replay::replay_path_for("out/demo/arm.csv") == "out/demo/arm.replay.json");
+  CHECK(sim::replay::replay_path_for("trace") == "trace.replay.json");
 }

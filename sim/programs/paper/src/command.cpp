@@ -5,7 +5,7 @@
 
 #include "loom/platform/programs/command_line.hpp"
 
-namespace loom::paper {
+namespace loom::sim::paper {
 
 void add_common_options(CLI::App& app, CommonOptions& options) {
   // An empty directory is refused, as a missing one is.
@@ -39,4 +39,4 @@ void progress_to_stderr(const char* line) {
   std::fprintf(stderr, "%s\n", line);
 }
 
-}  // namespace loom::paper
+}  // namespace loom::sim::paper

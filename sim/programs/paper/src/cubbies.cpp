@@ -24,7 +24,7 @@
 #include "loom/sim/scene/scene.hpp"
 #include "loom/sim/arm/simulated_arm.hpp"
 
-namespace loom::paper {
+namespace loom::sim::paper {
 
 using panda::dof;
 
@@ -832,4 +832,4 @@ SpeedsResult run_speeds(const panda::CubbyFabricModel& model, const SpeedsOption
   return out;
 }
 
-}  // namespace loom::paper
+}  // namespace loom::sim::paper

@@ -15,7 +15,7 @@
 #include "loom/sim/paper/output.hpp"
 #include "loom/sim/replay/replay_recorder.hpp"
 
-namespace loom::paper {
+namespace loom::sim::paper {
 
 namespace {
 
@@ -216,8 +216,8 @@ std::string layers_label(int layers) {
 /// The replay page's data of a run beside its CSV (sim/replay; docs/replay.md): the tour's
 /// cubbies as its targets, a time-line entry at each goal change.
 std::string write_replay(const std::string& csv_path, const panda::CubbyFabricModel& model,
-                         const CubbyTrace& trace, const std::vector<int>& tour, replay::ReplayRunInfo info) {
-  replay::ReplayRecorder rec(model);
+                         const CubbyTrace& trace, const std::vector<int>& tour, sim::replay::ReplayRunInfo info) {
+  sim::replay::ReplayRecorder rec(model);
   for (int c : tour) rec.add_cubby_target(c);
   std::size_t goal = 0;
   int last_goal = -1;
@@ -236,7 +236,7 @@ std::string write_replay(const std::string& csv_path, const panda::CubbyFabricMo
   }
   info.csv = csv_path.substr(csv_path.find_last_of('/') + 1);
   rec.set_info(std::move(info));
-  return rec.write(replay::replay_path_for(csv_path));
+  return rec.write(sim::replay::replay_path_for(csv_path));
 }
 
 /// With --out, a sweep's end-effector paths: ee_paths_<sweep>.csv, one row per 20 ms of every
@@ -344,7 +344,7 @@ int one_pair(const CubbyOptions& o, const std::vector<CubbyBase>& bases, const C
           std::fprintf(stderr, "loom-paper cubbies: %s\n", e.c_str());
           return 1;
         }
-        replay::ReplayRunInfo info;
+        sim::replay::ReplayRunInfo info;
         info.label = o.pair_layers.size() > 1 ? layers_label(layers) : b.name;
         info.group = "pair";
         info.order = static_cast<int>(&b - bases.data()) * 10 + layers;
@@ -754,7 +754,7 @@ int speeds_command(int argc, char** argv) {
         return 1;
       }
       const SpeedRun& r = res.runs[i];
-      replay::ReplayRunInfo info;
+      sim::replay::ReplayRunInfo info;
       info.label = format("%.2f m/s", speeds[i]);
       info.group = "speeds";
       info.order = static_cast<int>(i);
@@ -800,4 +800,4 @@ int speeds_command(int argc, char** argv) {
   return 0;
 }
 
-}  // namespace loom::paper
+}  // namespace loom::sim::paper

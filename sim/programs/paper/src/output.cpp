@@ -9,7 +9,7 @@
 #include <fstream>
 #include <system_error>
 
-namespace loom::paper {
+namespace loom::sim::paper {
 
 std::string format(const char* fmt, ...) {
   va_list args;
@@ -62,4 +62,4 @@ std::string run_gnuplot(const std::string& script_path, const std::string& scrip
   return {};
 }
 
-}  // namespace loom::paper
+}  // namespace loom::sim::paper

@@ -7,7 +7,7 @@
 
 #include "loom/sim/paper/output.hpp"
 
-namespace loom::paper {
+namespace loom::sim::paper {
 namespace {
 
 const char* form_name(PolicyForm f) {
@@ -307,4 +307,4 @@ std::string write_particles_outputs(const std::string& dir, const ParticlesConfi
   return run_gnuplot(dir + "/particles_speed.gp", g);
 }
 
-}  // namespace loom::paper
+}  // namespace loom::sim::paper

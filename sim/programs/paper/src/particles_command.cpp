@@ -4,7 +4,7 @@
 #include "loom/sim/paper/command.hpp"
 #include "loom/sim/paper/particles.hpp"
 
-namespace loom::paper {
+namespace loom::sim::paper {
 
 int particles_command(int argc, char** argv) {
   CommonOptions options;
@@ -55,4 +55,4 @@ int particles_command(int argc, char** argv) {
   return r.all_expected() ? 0 : 1;
 }
 
-}  // namespace loom::paper
+}  // namespace loom::sim::paper

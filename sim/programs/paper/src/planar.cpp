@@ -8,7 +8,7 @@
 
 #include "loom/sim/paper/output.hpp"
 
-namespace loom::paper {
+namespace loom::sim::paper {
 namespace {
 
 constexpr double pi = 3.14159265358979323846;
@@ -361,4 +361,4 @@ std::string write_planar_outputs(const std::string& dir, const PlanarConfig& con
   return run_gnuplot(dir + "/planar_random.gp", g);
 }
 
-}  // namespace loom::paper
+}  // namespace loom::sim::paper

@@ -4,7 +4,7 @@
 #include "loom/sim/paper/command.hpp"
 #include "loom/sim/paper/planar.hpp"
 
-namespace loom::paper {
+namespace loom::sim::paper {
 
 int planar_command(int argc, char** argv) {
   CommonOptions options;
@@ -51,4 +51,4 @@ int planar_command(int argc, char** argv) {
   return r.all_expected() ? 0 : 1;
 }
 
-}  // namespace loom::paper
+}  // namespace loom::sim::paper

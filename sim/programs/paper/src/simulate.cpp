@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace loom::paper {
+namespace loom::sim::paper {
 namespace {
 
 double point_segment_distance(const Vec<2>& p, const Vec<2>& a, const Vec<2>& b) {
@@ -35,4 +35,4 @@ double path_distance(const std::vector<Vec<2>>& a, const std::vector<Vec<2>>& b)
   return std::max(directed(a, b), directed(b, a));
 }
 
-}  // namespace loom::paper
+}  // namespace loom::sim::paper

@@ -8,7 +8,7 @@
 #include <cstring>
 
 using loom::PolicyForm;
-using namespace loom::paper;
+using namespace loom::sim::paper;
 
 namespace {
 // One full run of the experiment shared by the test cases (about 1 s of CPU).

@@ -8,7 +8,7 @@
 #include <cstring>
 
 using loom::PolicyForm;
-using namespace loom::paper;
+using namespace loom::sim::paper;
 
 namespace {
 // The three cases and the full random family (n = 100); the unrestricted

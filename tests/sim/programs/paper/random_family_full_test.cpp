@@ -8,7 +8,7 @@
 
 #include "loom/sim/paper/cubbies.hpp"
 
-namespace paper = loom::paper;
+namespace paper = loom::sim::paper;
 
 TEST_CASE("the random family's validation set: at least 99 % reached, no contact" * doctest::should_fail()) {
   const paper::RandomSweepResult r = paper::run_random(2, 0, 1000, paper::CubbyRunOptions{});

@@ -10,7 +10,7 @@
 
 #include "loom/sim/paper/cubbies.hpp"
 
-namespace paper = loom::paper;
+namespace paper = loom::sim::paper;
 namespace panda = loom::panda;
 
 TEST_CASE(

@@ -12,7 +12,7 @@
 
 using loom::Scalar;
 using loom::Vec;
-namespace paper = loom::paper;
+namespace paper = loom::sim::paper;
 namespace panda = loom::panda;
 
 namespace {

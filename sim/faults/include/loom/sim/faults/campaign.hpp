@@ -14,7 +14,7 @@
 
 #include "loom/sim/faults/harness.hpp"
 
-namespace loom::faults {
+namespace loom::sim::faults {
 
 struct CaseResult {
   std::string id;        ///< short name, e.g. "bus-drop-1"
@@ -158,4 +158,4 @@ std::string format_soak_details(const SoakResult& soak, const sim::scene::Scene&
 /// One line per case for a terminal / test log.
 std::string describe(const CaseResult& r);
 
-}  // namespace loom::faults
+}  // namespace loom::sim::faults

@@ -11,7 +11,7 @@
 #include "loom/sim/faults/harness.hpp"
 #include "loom/sim/replay/replay_recorder.hpp"
 
-namespace loom::faults {
+namespace loom::sim::faults {
 
 class CaseRecorder : public HarnessObserver {
  public:
@@ -45,4 +45,4 @@ class CaseRecorder : public HarnessObserver {
   HarnessObserver* before_ = nullptr;
 };
 
-}  // namespace loom::faults
+}  // namespace loom::sim::faults

@@ -34,7 +34,7 @@
 #include "loom/sim/scene/scene.hpp"
 #include "loom/sim/arm/simulated_arm.hpp"
 
-namespace loom::faults {
+namespace loom::sim::faults {
 
 /// Controller, drives, intruder.
 using FaultBus = can::VirtualBus<3, 64, 256, 64>;
@@ -164,4 +164,4 @@ class FaultHarness {
   std::uint64_t command_hash_ = 1469598103934665603ull;
 };
 
-}  // namespace loom::faults
+}  // namespace loom::sim::faults

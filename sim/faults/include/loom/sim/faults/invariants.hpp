@@ -21,7 +21,7 @@
 #include "loom/platform/supervisor/joint_limits.hpp"
 #include "loom/platform/supervisor/trajectory_meter.hpp"
 
-namespace loom::faults {
+namespace loom::sim::faults {
 
 inline constexpr int invariant_joints = 7;
 
@@ -120,4 +120,4 @@ class InvariantChecker {
   bool bad_this_cycle_ = false;
 };
 
-}  // namespace loom::faults
+}  // namespace loom::sim::faults

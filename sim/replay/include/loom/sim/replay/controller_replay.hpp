@@ -11,7 +11,7 @@
 #include "loom/platform/controller/controller.hpp"
 #include "loom/sim/replay/replay_recorder.hpp"
 
-namespace loom::replay {
+namespace loom::sim::replay {
 
 class ControllerReplay {
  public:
@@ -31,4 +31,4 @@ class ControllerReplay {
   std::vector<std::string> names_;
 };
 
-}  // namespace loom::replay
+}  // namespace loom::sim::replay

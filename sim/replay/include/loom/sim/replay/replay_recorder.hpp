@@ -23,7 +23,7 @@
 #include "loom/platform/supervisor/trajectory_meter.hpp"
 #include "loom/robots/panda/cubby_fabric.hpp"
 
-namespace loom::replay {
+namespace loom::sim::replay {
 
 /// The frames whose poses a sample holds, in order (link0..link7, hand).
 inline constexpr std::array<panda::Frame, 9> replay_frames{
@@ -127,4 +127,4 @@ class ReplayRecorder {
 /// (another name gets ".replay.json" appended).
 std::string replay_path_for(const std::string& csv_path);
 
-}  // namespace loom::replay
+}  // namespace loom::sim::replay

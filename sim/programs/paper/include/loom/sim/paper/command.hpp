@@ -11,7 +11,7 @@ namespace CLI {
 class App;
 }
 
-namespace loom::paper {
+namespace loom::sim::paper {
 
 /// Options every subcommand understands.
 struct CommonOptions {
@@ -49,4 +49,4 @@ inline const char* yes_no(bool b) {
 int planar_command(int argc, char** argv);
 int particles_command(int argc, char** argv);
 
-}  // namespace loom::paper
+}  // namespace loom::sim::paper

@@ -14,7 +14,7 @@
 #include "loom/robots/panda/cubby_fabric.hpp"
 #include "loom/platform/supervisor/trajectory_meter.hpp"
 
-namespace loom::paper {
+namespace loom::sim::paper {
 
 /// A robot base pose in the cubby world, with the name the report uses.
 struct CubbyBase {
@@ -290,4 +290,4 @@ int cubbies_command(int argc, char** argv);
 int speeds_command(int argc, char** argv);
 int params_command(int argc, char** argv);
 
-}  // namespace loom::paper
+}  // namespace loom::sim::paper

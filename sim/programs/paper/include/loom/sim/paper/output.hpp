@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace loom::paper {
+namespace loom::sim::paper {
 
 /// One JSON value; objects keep their fields in insertion order. dump() writes it on one line;
 /// numbers round trip, non-finite numbers become null (JSON has no NaN).
@@ -31,4 +31,4 @@ std::string write_csv(const std::string& path, const CsvTable& table);
 /// \return an error message (gnuplot missing or failing), empty on success.
 std::string run_gnuplot(const std::string& script_path, const std::string& script);
 
-}  // namespace loom::paper
+}  // namespace loom::sim::paper

@@ -17,7 +17,7 @@
 #include "loom/robots/point2d/particle_fabric.hpp"
 #include "loom/sim/paper/simulate.hpp"
 
-namespace loom::paper {
+namespace loom::sim::paper {
 
 /// Every number the particle experiment uses, in one place.
 struct ParticlesConfig {
@@ -111,4 +111,4 @@ std::string particles_json(const ParticlesConfig& config, const ParticlesResult&
 std::string write_particles_outputs(const std::string& dir, const ParticlesConfig& config,
                                     const ParticlesResult& result);
 
-}  // namespace loom::paper
+}  // namespace loom::sim::paper

@@ -14,7 +14,7 @@
 #include "loom/robots/planar3/planar_fabric.hpp"
 #include "loom/sim/paper/simulate.hpp"
 
-namespace loom::paper {
+namespace loom::sim::paper {
 
 /// One of the paper's three hand-made cases.
 struct PlanarCase {
@@ -124,4 +124,4 @@ std::string planar_json(const PlanarConfig& config, const PlanarResult& result);
 std::string write_planar_outputs(const std::string& dir, const PlanarConfig& config,
                                  const PlanarResult& result);
 
-}  // namespace loom::paper
+}  // namespace loom::sim::paper

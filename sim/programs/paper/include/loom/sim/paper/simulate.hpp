@@ -9,7 +9,7 @@
 #include "loom/core/integrators.hpp"
 #include "loom/core/speed_control.hpp"
 
-namespace loom::paper {
+namespace loom::sim::paper {
 
 template <int D>
 struct Sample {
@@ -104,4 +104,4 @@ Trajectory<FabricT::root_dim> simulate(const FabricT& fabric, const Vec<FabricT:
 /// points. Paths of the same particle at two speeds: 0 when they coincide.
 double path_distance(const std::vector<Vec<2>>& a, const std::vector<Vec<2>>& b);
 
-}  // namespace loom::paper
+}  // namespace loom::sim::paper
