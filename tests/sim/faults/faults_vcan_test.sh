@@ -57,7 +57,8 @@ for tool in cangen cansend; do
   command -v $tool >/dev/null || { echo "SKIP: $tool (can-utils) is not installed"; exit 77; }
 done
 attempts="${LOOM_VCAN_ATTEMPTS:-3}"  # runs of a case before a disturbed one counts as failed
-spoof_reason="${LOOM_SPOOF_REASON:-(conflicting|differing|inconsistent|two) feedback|feedback (conflict|twice)}"
+# The supervisor's text for Reason::feedback_conflict (platform/supervisor), and wordings of the same check.
+spoof_reason="${LOOM_SPOOF_REASON:-more feedback frames of a drive than it sends \\(another node on its identifier\\)|(conflicting|differing|inconsistent|two) feedback|feedback (conflict|twice)}"
 q0=0,-0.5,0,-2.7,0,3.5,0.785
 panda_args="--no-rt --period-us 10000 --max-late 0 --bus vcan0,vcan1 --targets front-mid-left,front-low-center --json"
 moving="target 1/2 front-mid-left: moving"
