@@ -60,7 +60,7 @@ struct CubbyFabricParams {
   /// Forcing term (target set per goal): metric m_low far from the target rising to m_high
   /// within about `radius` [m] at rate alpha_m [1/m], so the objective outweighs the barriers'
   /// metrics only near its minimum; gain k [m/s^2], alpha_psi [1/m] of the potential.
-  ObjectiveShape objective{Vec<3>::Zero(), Scalar(10), Scalar(0.2), Scalar(30), Scalar(0.05)};
+  ObjectiveShape objective{};
   /// Straight-line geometry xdd = -|xd|^2 dpsi_1/dx toward the target: metric mass, k [1/m], alpha_psi [1/m].
   StraightLineShape straight_line{{}, Scalar(0.5), Scalar(4), Scalar(10)};
   /// Joint-limit avoidance on both limits of every joint (JointLimitTerm: lambda [1/rad], alpha_1..4).

@@ -102,8 +102,8 @@ inline Vec<3> attractor_acceleration(const Vec<3>& x, const Vec<3>& target, Scal
 /// s(|y|) = 0.5 (tanh(-alpha_m (|y| - r)) + 1).
 struct ObjectiveShape {
   Vec<3> target = Vec<3>::Zero();
-  Scalar m_high = 2, m_low = Scalar(0.2), alpha_m = 10, radius = Scalar(0.1);  ///< metric
-  Scalar k = 20, alpha_psi = 10;  ///< psi_1 (k tuned on the cubby tour)
+  Scalar m_high = 10, m_low = Scalar(0.2), alpha_m = 30, radius = Scalar(0.05);  ///< metric [-, -, 1/m, m]
+  Scalar k = 20, alpha_psi = 10;  ///< psi_1: gain [m/s^2], rate [1/m]
   IsotropicShape operator()(const Vec<3>& x) const {
     const Vec<3> d = x - target;
     const Scalar r = d.norm();
