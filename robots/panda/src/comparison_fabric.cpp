@@ -32,8 +32,8 @@ AttractorTerm<3> attractor(const ComparisonFabricParams& p, Scalar weight) {
 
 }  // namespace
 
-Status evaluate_comparison_fabric(const ComparisonFabricModel& model, ComparisonFabricData& data,
-                                  const ComparisonFabricInput& in) {
+Status evaluate_comparison_fabric_by_parts(const ComparisonFabricModel& model, ComparisonFabricPartsData& data,
+                                           const ComparisonFabricInput& in) {
   const ComparisonFabricParams& p = model.params;
   data.solve = RootSolveResult<dof>{};
   if (!all_finite(in.g0) || !all_finite(in.g1) || !std::isfinite(in.w0) || !std::isfinite(in.w1)) {
@@ -93,6 +93,175 @@ Status evaluate_comparison_fabric(const ComparisonFabricModel& model, Comparison
   (void)accumulate(ch, root, execution);
   data.solve = solve_with_speed_control(ch, in.qd, data.attractor0.x.norm(), p.speed);
   return data.solve.status;
+}
+
+namespace {
+
+/// What one attractor adds at the root, from its 3-D state: M += g J'J,
+/// f += J'(f_x + g Jdot qd), forcing += J'(g pi) (AttractorTerm::evaluate in
+/// forcing form, pulled back as pull_back() does for an isotropic metric).
+struct AttractorAtRoot {
+  Scalar g = Scalar(0);  ///< metric scale g(x): M_x = g I
+  Vec<3> f{};            ///< f_x + g Jdot qd, to pull back with J'
+  Vec<3> Mpi{};          ///< g pi, to pull back with J'
+};
+
+AttractorAtRoot attractor_at_root(const ComparisonFabricParams& p, Scalar weight, const Vec<3>& x,
+                                  const Vec<3>& xd, const Vec<3>& Jdot_qd, Scalar r2, Scalar r) {
+  AttractorAtRoot a;
+  // g = (m_high - m_low) exp(-(alpha_m |x|)^2) + m_low, grad g = -2 alpha_m^2 (g - m_low) x.
+  const Scalar a2 = p.attractor_metric_width * p.attractor_metric_width;
+  const Scalar bump = (p.attractor_metric_high - p.attractor_metric_low) * std::exp(-a2 * r2);
+  a.g = bump + p.attractor_metric_low;
+  const Vec<3> grad_g = (Scalar(-2) * a2 * bump) * x;
+  // f_x = (grad g . xd) xd - 1/2 |xd|^2 grad g.
+  a.f = grad_g.dot(xd) * xd - Scalar(0.5) * xd.squaredNorm() * grad_g + a.g * Jdot_qd;
+  // pi = -k tanh(alpha_psi |x|) x / |x|, k = gain w.
+  const Vec<3> pi = -(p.attractor_gain * weight) * tanh_over_r(p.attractor_sharpness, r) * x;
+  a.Mpi = a.g * pi;
+  return a;
+}
+
+/// out += J'v for a 3x7 J.
+LOOM_INLINE void add_transposed(Vec<dof>& out, const Mat<3, dof>& J, const Vec<3>& v) {
+#pragma GCC unroll 8
+  for (int j = 0; j < dof; ++j) out(j) += J(0, j) * v(0) + J(1, j) * v(1) + J(2, j) * v(2);
+}
+
+/// The energization coefficient alpha = (qd'M qd)^-1 qd'(-M pi - f) of one
+/// policy, with EnergyAtVelocity::alpha's guards, from M qd, qd'M qd and qd'f
+/// computed once (energy.status: ok or zero_velocity; the inputs are finite).
+Scalar energize(const EnergyAtVelocity<dof>& energy, const Vec<dof>& pi, Status& status) {
+  return energy.alpha(pi, status);
+}
+
+}  // namespace
+
+Status evaluate_comparison_fabric(const ComparisonFabricModel& model, ComparisonFabricData& data,
+                                  const ComparisonFabricInput& in) {
+  const ComparisonFabricParams& p = model.params;
+  RootSolveResult<dof>& r = data.solve;
+  r = RootSolveResult<dof>{};
+  if (!all_finite(in.g0) || !all_finite(in.g1) || !std::isfinite(in.w0) || !std::isfinite(in.w1)) {
+    r.status = Status::non_finite_input;
+    return r.status;
+  }
+  const Status fk = forward_kinematics(model.kinematics, data.kinematics, in.q, in.qd);
+  if (fk != Status::ok) {
+    r.status = fk;
+    return fk;
+  }
+  const PandaKinematicsData<Scalar>& k = data.kinematics;
+  constexpr int link7 = frame_index(Frame::link7);
+  constexpr int flange = frame_index(Frame::flange);
+
+  // The two points: J_0 = J(flange), J_1 = J(flange) - J(link 7): column j is
+  // z_j x (p_flange - p_j), and z_j x (p_flange - p_link7) (zero for j = 7).
+  const Vec<3>& p_flange = k.position_m[flange];
+  const Vec<3> offset = p_flange - k.position_m[link7];
+  Mat<3, dof> J0, J1;
+#pragma GCC unroll 8
+  for (int j = 0; j < dof; ++j) {
+    const Vec<3> z = k.rotation[j + 1].col(2);
+    J0.col(j) = z.cross(p_flange - k.position_m[j + 1]);
+    J1.col(j) = z.cross(offset);
+  }
+  const Vec<3>& w7 = k.angular_velocity_rad_s[link7];
+  const Vec<3> w7_x_offset = w7.cross(offset);
+  const Vec<3> x0 = p_flange - in.g0;
+  const Vec<3> x1 = offset - in.g1;
+  const Vec<3>& xd0 = k.linear_velocity_m_s[flange];
+  const Vec<3>& xd1 = w7_x_offset;
+  const Vec<3>& bias0 = k.linear_bias_m_s2[flange];
+  const Vec<3> bias1 = k.angular_bias_rad_s2[link7].cross(offset) + w7.cross(w7_x_offset);
+  const Scalar r0_2 = x0.squaredNorm(), r1_2 = x1.squaredNorm();
+  const Scalar r0 = std::sqrt(r0_2), r1 = std::sqrt(r1_2);
+  const AttractorAtRoot a0 = attractor_at_root(p, in.w0, x0, xd0, bias0, r0_2, r0);
+  const AttractorAtRoot a1 = attractor_at_root(p, in.w1, x1, xd1, bias1, r1_2, r1);
+  data.target_distance = r0;
+
+  // M = base I + g_0 J_0'J_0 + g_1 J_1'J_1 + the limits' diagonal.
+  Mat<dof, dof>& M = data.metric;
+#pragma GCC unroll 8
+  for (int j = 0; j < dof; ++j) {
+    const Vec<3> g0J = a0.g * J0.col(j);
+    const Vec<3> g1J = a1.g * J1.col(j);
+    M(j, j) = p.base_metric + g0J.dot(J0.col(j)) + g1J.dot(J1.col(j));
+#pragma GCC unroll 8
+    for (int i = j + 1; i < dof; ++i) {
+      const Scalar v = g0J.dot(J0.col(i)) + g1J.dot(J1.col(i));
+      M(i, j) = v;
+      M(j, i) = v;
+    }
+  }
+  Vec<dof>& f = data.curvature;
+  Vec<dof>& geometry = data.geometry_Mpi;
+  Vec<dof>& forcing = data.forcing_Mpi;
+  f.setZero();
+  geometry.setZero();
+  forcing.setZero();
+  add_transposed(f, J0, a0.f);
+  add_transposed(f, J1, a1.f);
+  add_transposed(forcing, J0, a0.Mpi);
+  add_transposed(forcing, J1, a1.Mpi);
+
+  // The 14 limits, x = q - q_min (J = e_j, xd = qd) and x = q_max - q (J = -e_j,
+  // xd = -qd): with the gate s(xd) = 1 iff xd < 0, at most one of the two is on,
+  // adding M_jj += 0.2 / x, f_j += J (-0.1 xd^2 / x^2), geometry_j += J (0.2 / x) (0.1 xd^2 / x).
+  Status status = Status::ok;
+#pragma GCC unroll 8
+  for (int j = 0; j < dof; ++j) {
+    const Scalar lower = in.q(j) - Scalar(PandaModel::q_min_rad[j]);
+    const Scalar upper = -(in.q(j) - Scalar(PandaModel::q_max_rad[j]));
+    if (!(lower > Scalar(0)) || !(upper > Scalar(0))) status = Status::out_of_range;
+    const Scalar v = in.qd(j);
+    if (v == Scalar(0)) continue;
+    const Scalar sign = v < Scalar(0) ? Scalar(1) : Scalar(-1);
+    const Scalar inv_x = Scalar(1) / (v < Scalar(0) ? lower : upper);
+    const Scalar m = p.limit_metric * inv_x;
+    const Scalar v2 = v * v;
+    M(j, j) += m;
+    f(j) += sign * (Scalar(-0.5) * m * inv_x * v2);
+    geometry(j) += sign * (m * (v2 * (p.limit_geometry * inv_x)));
+  }
+  if (status == Status::ok && (!all_finite(f) || !all_finite(geometry) || !all_finite(forcing)))
+    status = Status::non_finite_output;
+  if (!is_usable(status)) {
+    r.status = status;
+    return status;
+  }
+
+  // The root solve (solve_with_speed_control): pi_0 = M^-1 geometry, pi_psi = M^-1 (geometry + forcing).
+  MetricFactorization<dof> factorization;
+  status = factorization.compute(M);
+  Vec<dof> pi_0, pi_psi;
+  status = worst(status, factorization.solve(geometry, pi_0));
+  status = worst(status, factorization.solve(Vec<dof>(geometry + forcing), pi_psi));
+  if (!is_usable(status)) {
+    r.status = status;
+    return status;
+  }
+  // Execution energy L_ex = 1/2 qd'(I / scale) qd, f_ex = 0.
+  const Mat<dof, dof> M_ex = Mat<dof, dof>::Identity() / p.execution_scale;
+  const EnergyAtVelocity<dof> execution(M_ex, Vec<dof>::Zero(), in.qd);
+  const Scalar L_ex = Scalar(0.5) * in.qd.dot(M_ex * in.qd);
+  r.alpha_ex0 = energize(execution, pi_0, status);
+  r.alpha_ex_psi = energize(execution, pi_psi, status);
+  r.alpha_Le = energize(EnergyAtVelocity<dof>(M, f, in.qd), pi_0, status);
+  const SpeedControlParams& sp = p.speed;
+  r.s_beta = Scalar(0.5) * (std::tanh(-sp.alpha_beta * (r0 - sp.radius_r)) + Scalar(1));
+  r.eta = Scalar(0.5) * (std::tanh(-sp.alpha_eta * (L_ex - sp.desired_execution_energy) - sp.alpha_shift) + Scalar(1));
+  r.alpha_ex_eta = r.eta * r.alpha_ex0 + (Scalar(1) - r.eta) * r.alpha_ex_psi;
+  r.beta_reg = r.s_beta * sp.damping_high + sp.damping_low + std::fmax(Scalar(0), r.alpha_ex_eta - r.alpha_Le);
+  r.alpha_boost = sp.boost_gain_k * r.eta * (Scalar(1) - r.s_beta) / (in.qd.norm() + sp.epsilon);
+  r.alpha_reg = r.alpha_ex_eta - r.beta_reg + r.alpha_boost;
+  r.qdd = pi_psi + r.alpha_reg * in.qd;
+  r.status = status;
+  if (!is_usable(r.status) || !all_finite(r.qdd)) {
+    if (is_usable(r.status)) r.status = Status::non_finite_output;
+    r.qdd.setZero();
+  }
+  return r.status;
 }
 
 }  // namespace loom::panda

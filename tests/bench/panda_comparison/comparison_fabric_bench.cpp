@@ -40,7 +40,7 @@ const Inputs inputs;
 loom::Mat<7, 7> root_metric() {
   static panda::ComparisonFabricData data;
   panda::evaluate_comparison_fabric(panda::ComparisonFabricModel{}, data, inputs.in[0]);
-  return data.channels.energy.M;
+  return data.metric;
 }
 
 void BM_comparison_fabric(benchmark::State& state) {

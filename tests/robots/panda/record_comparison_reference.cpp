@@ -1,5 +1,5 @@
-// Host program: evaluates the comparison fabric (robots/panda comparison_fabric.hpp)
-// over a fixed, seeded set of inputs and writes them with the results as a C++
+// Host program: evaluates the comparison fabric (robots/panda comparison_fabric.hpp),
+// assembled from loom's general parts (evaluate_comparison_fabric_by_parts), over a fixed, seeded set of inputs and writes them with the results as a C++
 // header, the reference test_panda_comparison_fabric replays. Rerun it only
 // when the fabric's maths changes on purpose (never to make a faster version
 // pass: the reference is what the optimised parts must reproduce):
@@ -38,7 +38,7 @@ int main(int argc, char** argv) {
   }
   using namespace loom::panda;
   const ComparisonFabricModel model{};
-  static ComparisonFabricData data;
+  static ComparisonFabricPartsData data;
   loom::test::PandaConfigSampler rng(20);
   std::fprintf(f,
                "#pragma once\n"
@@ -60,7 +60,7 @@ int main(int argc, char** argv) {
     in.g1 = PandaModel::flange_d_m * dir.normalized();
     in.w0 = 0.5 + 1.5 * rng.unit();
     in.w1 = 0.5 + 1.5 * rng.unit();
-    const loom::Status s = evaluate_comparison_fabric(model, data, in);
+    const loom::Status s = evaluate_comparison_fabric_by_parts(model, data, in);
     if (s != loom::Status::ok) {
       std::fprintf(stderr, "error: input %d: status %s\n", k, loom::to_string(s));
       std::fclose(f);

@@ -45,9 +45,28 @@
 //    both the unforced and the forced policy with the energy metric of all
 //    terms (the attractors' included), as the paper's forced fabric does.
 //
+// Two evaluations of the same maths:
+//  - evaluate_comparison_fabric: the fast path, one function written for this
+//    fabric's fixed structure. It uses the same forward kinematics pass, then
+//    only the two points it needs (flange and link-7 origin); the 14 limit
+//    leaves go straight onto the diagonal of M and into f and M pi (their
+//    Jacobians are +-e_j, and a leaf whose gate is off adds exactly nothing);
+//    the attractors' metrics are g I, so they pull back as g J'J, with
+//    J_1 = J_flange - J_link7 = z_j x (p_flange - p_link7) column by column;
+//    one LDLT of M serves the unforced and the forced solve; the execution
+//    energy's metric (I / scale) is used in closed form.
+//  - evaluate_comparison_fabric_by_parts: the same fabric assembled from
+//    loom's general parts (accumulate() and solve_with_speed_control()), the
+//    reference the fast path is tested against.
+// Both give the same status for the same input (NaN or Inf inputs: qdd = 0 and
+// non_finite_input; a joint on or past a limit: out_of_range; a non-finite
+// term: non_finite_output; singular metric and zero velocity as the root
+// solve reports them) and the same results up to the order of rounding.
+//
 // Model/Data split as everywhere: ComparisonFabricModel is const, the per
 // evaluation scratch is ComparisonFabricData. No heap, no exceptions.
 #include "loom/core/fabric.hpp"
+#include "loom/core/linalg.hpp"
 #include "loom/core/speed_control.hpp"
 #include "loom/core/terms/attractor.hpp"
 #include "loom/core/terms/default_config.hpp"
@@ -94,8 +113,20 @@ struct ComparisonFabricModel {
   ComparisonFabricParams params{};
 };
 
-/// Per-evaluation scratch and results (Data).
+/// Per-evaluation scratch and results of the fast path (Data). The root
+/// channels are meaningful only when solve.status is usable.
 struct ComparisonFabricData {
+  PandaKinematicsData<Scalar> kinematics{};
+  Mat<dof, dof> metric = Mat<dof, dof>::Zero();  ///< M_e at the root (the solve's metric)
+  Vec<dof> curvature = Vec<dof>::Zero();         ///< f_e at the root
+  Vec<dof> geometry_Mpi = Vec<dof>::Zero();      ///< sum M pi of the unforced geometry
+  Vec<dof> forcing_Mpi = Vec<dof>::Zero();       ///< sum M pi of the two attractors
+  Scalar target_distance = Scalar(0);            ///< |x_0| = |p(flange) - g0| [m]
+  RootSolveResult<dof> solve{};                  ///< solve.qdd is the joint acceleration
+};
+
+/// Per-evaluation scratch and results of the by-parts reference.
+struct ComparisonFabricPartsData {
   PandaKinematicsData<Scalar> kinematics{};
   TaskState<3, dof> flange{};      ///< p(flange), J, Jdot qd
   TaskState<3, dof> link7{};       ///< p(link 7 origin), J, Jdot qd
@@ -105,10 +136,17 @@ struct ComparisonFabricData {
   RootSolveResult<dof> solve{};  ///< solve.qdd is the joint acceleration
 };
 
-/// One evaluation: forward kinematics, the 18 terms pulled back, the
-/// speed-controlled root solve. data.solve.qdd = 0 with an error status when
-/// an input is not finite.
+/// One evaluation, the fast path: forward kinematics, the 18 terms added onto
+/// the root in closed form, one factorisation of M for the speed-controlled
+/// root solve. data.solve.qdd = 0 with an error status when an input is not
+/// finite or the state is outside the fabric's domain.
 Status evaluate_comparison_fabric(const ComparisonFabricModel& model, ComparisonFabricData& data,
                                   const ComparisonFabricInput& input);
+
+/// The same evaluation from loom's general parts: forward kinematics, the 18
+/// terms pulled back by accumulate(), solve_with_speed_control(). The
+/// reference of the fast path.
+Status evaluate_comparison_fabric_by_parts(const ComparisonFabricModel& model, ComparisonFabricPartsData& data,
+                                           const ComparisonFabricInput& input);
 
 }  // namespace loom::panda
