@@ -128,11 +128,30 @@ LOOM_INLINE void add_transposed(Vec<dof>& out, const Mat<3, dof>& J, const Vec<3
   for (int j = 0; j < dof; ++j) out(j) += J(0, j) * v(0) + J(1, j) * v(1) + J(2, j) * v(2);
 }
 
-/// The energization coefficient alpha = (qd'M qd)^-1 qd'(-M pi - f) of one
-/// policy, with EnergyAtVelocity::alpha's guards, from M qd, qd'M qd and qd'f
-/// computed once (energy.status: ok or zero_velocity; the inputs are finite).
-Scalar energize(const EnergyAtVelocity<dof>& energy, const Vec<dof>& pi, Status& status) {
-  return energy.alpha(pi, status);
+/// Whether every entry of a, b and c is finite (all_finite of the three in one pass).
+LOOM_INLINE bool all_three_finite(const Vec<dof>& a, const Vec<dof>& b, const Vec<dof>& c) {
+  Scalar zero = Scalar(0);  // v * 0 is 0 for finite v, NaN for NaN and Inf
+#pragma GCC unroll 8
+  for (int j = 0; j < dof; ++j) zero += a(j) * Scalar(0) + b(j) * Scalar(0) + c(j) * Scalar(0);
+  return zero == Scalar(0);
+}
+
+/// The energization coefficient alpha = (qd'M qd)^-1 (-(M qd)'pi - qd'f)
+/// (EnergyAtVelocity::alpha) from M qd, qd'M qd and qd'f, for a finite pi:
+/// 0 and zero_velocity when qd'M qd is not above `threshold`, 0 and
+/// non_finite_output for a non-finite result.
+LOOM_INLINE Scalar energization(const Vec<dof>& Mqd, Scalar qd_M_qd, Scalar qd_f, Scalar threshold,
+                                const Vec<dof>& pi, Status& status) {
+  if (!(qd_M_qd > threshold)) {
+    status = worst(status, Status::zero_velocity);
+    return Scalar(0);
+  }
+  const Scalar a = (-Mqd.dot(pi) - qd_f) / qd_M_qd;
+  if (!std::isfinite(a)) {
+    status = worst(status, Status::non_finite_output);
+    return Scalar(0);
+  }
+  return a;
 }
 
 }  // namespace
@@ -224,7 +243,7 @@ Status evaluate_comparison_fabric(const ComparisonFabricModel& model, Comparison
     f(j) += sign * (Scalar(-0.5) * m * inv_x * v2);
     geometry(j) += sign * (m * (v2 * (p.limit_geometry * inv_x)));
   }
-  if (status == Status::ok && (!all_finite(f) || !all_finite(geometry) || !all_finite(forcing)))
+  if (status == Status::ok && !all_three_finite(f, geometry, forcing))
     status = Status::non_finite_output;
   if (!is_usable(status)) {
     r.status = status;
@@ -241,21 +260,31 @@ Status evaluate_comparison_fabric(const ComparisonFabricModel& model, Comparison
     r.status = status;
     return status;
   }
-  // Execution energy L_ex = 1/2 qd'(I / scale) qd, f_ex = 0.
-  const Mat<dof, dof> M_ex = Mat<dof, dof>::Identity() / p.execution_scale;
-  const EnergyAtVelocity<dof> execution(M_ex, Vec<dof>::Zero(), in.qd);
-  const Scalar L_ex = Scalar(0.5) * in.qd.dot(M_ex * in.qd);
-  r.alpha_ex0 = energize(execution, pi_0, status);
-  r.alpha_ex_psi = energize(execution, pi_psi, status);
-  r.alpha_Le = energize(EnergyAtVelocity<dof>(M, f, in.qd), pi_0, status);
+  // Execution energy L_ex = 1/2 qd'(I / scale) qd, f_ex = 0 (ExecutionEnergy): M_ex qd = qd / scale.
+  const Vec<dof>& qd = in.qd;
+  const Scalar inverse_scale = Scalar(1) / p.execution_scale;
+  const Vec<dof> Mqd_ex = inverse_scale * qd;
+  const Scalar qd_M_qd_ex = qd.dot(Mqd_ex);
+  const Scalar L_ex = Scalar(0.5) * qd_M_qd_ex;
+  const Scalar threshold_ex = zero_velocity_threshold(std::fabs(inverse_scale));
+  r.alpha_ex0 = energization(Mqd_ex, qd_M_qd_ex, Scalar(0), threshold_ex, pi_0, status);
+  r.alpha_ex_psi = energization(Mqd_ex, qd_M_qd_ex, Scalar(0), threshold_ex, pi_psi, status);
+  // The fabric energy (M, f): M qd with M symmetric, its size its largest diagonal entry (metric_size).
+  const Vec<dof> Mqd = multiply(M, qd);
+  const Scalar qd_M_qd = qd.dot(Mqd);
+  if (!std::isfinite(qd_M_qd)) {  // M qd overflowed (EnergyAtVelocity: non_finite_input)
+    status = worst(status, Status::non_finite_input);
+  } else {
+    r.alpha_Le = energization(Mqd, qd_M_qd, qd.dot(f), zero_velocity_threshold(metric_size(M)), pi_0, status);
+  }
   const SpeedControlParams& sp = p.speed;
   r.s_beta = Scalar(0.5) * (std::tanh(-sp.alpha_beta * (r0 - sp.radius_r)) + Scalar(1));
   r.eta = Scalar(0.5) * (std::tanh(-sp.alpha_eta * (L_ex - sp.desired_execution_energy) - sp.alpha_shift) + Scalar(1));
   r.alpha_ex_eta = r.eta * r.alpha_ex0 + (Scalar(1) - r.eta) * r.alpha_ex_psi;
   r.beta_reg = r.s_beta * sp.damping_high + sp.damping_low + std::fmax(Scalar(0), r.alpha_ex_eta - r.alpha_Le);
-  r.alpha_boost = sp.boost_gain_k * r.eta * (Scalar(1) - r.s_beta) / (in.qd.norm() + sp.epsilon);
+  r.alpha_boost = sp.boost_gain_k * r.eta * (Scalar(1) - r.s_beta) / (qd.norm() + sp.epsilon);
   r.alpha_reg = r.alpha_ex_eta - r.beta_reg + r.alpha_boost;
-  r.qdd = pi_psi + r.alpha_reg * in.qd;
+  r.qdd = pi_psi + r.alpha_reg * qd;
   r.status = status;
   if (!is_usable(r.status) || !all_finite(r.qdd)) {
     if (is_usable(r.status)) r.status = Status::non_finite_output;
