@@ -1,6 +1,8 @@
 // The comparison fabric (see comparison_fabric.hpp for its terms and their source).
 #include "loom/robots/panda/comparison_fabric.hpp"
 
+#include <utility>
+
 #include "loom/core/maps.hpp"
 
 namespace loom::panda {
@@ -165,19 +167,29 @@ Status evaluate_comparison_fabric(const ComparisonFabricModel& model, Comparison
     r.status = Status::non_finite_input;
     return r.status;
   }
-  const Status fk = forward_kinematics(model.kinematics, data.kinematics, in.q, in.qd);
-  if (fk != Status::ok) {
-    r.status = fk;
-    return fk;
+  // The pass of forward_kinematics() over the joint frames link1..link7 only:
+  // the flange follows below from link 7, the hand and TCP frames are not needed.
+  (void)model.kinematics;  // all of the Panda's parameters are compile-time constants
+  PandaKinematicsData<Scalar>& k = data.kinematics;
+  if (!all_finite(in.q) || !all_finite(in.qd)) {
+    k.status = Status::non_finite_input;
+    k.has_velocities = false;
+    r.status = Status::non_finite_input;
+    return r.status;
   }
-  const PandaKinematicsData<Scalar>& k = data.kinematics;
+  detail::propagate_chain<true>(k, in.q, in.qd, std::make_index_sequence<dof>{});
+  k.has_velocities = true;
+  k.status = Status::ok;
   constexpr int link7 = frame_index(Frame::link7);
-  constexpr int flange = frame_index(Frame::flange);
 
-  // The two points: J_0 = J(flange), J_1 = J(flange) - J(link 7): column j is
-  // z_j x (p_flange - p_j), and z_j x (p_flange - p_link7) (zero for j = 7).
-  const Vec<3>& p_flange = k.position_m[flange];
-  const Vec<3> offset = p_flange - k.position_m[link7];
+  // The two points: the flange is p_7 + d z_7 (d = flange_d_m), fixed on link 7,
+  // so J_0 = J(flange) and J_1 = J(flange) - J(link 7) have the columns
+  // z_j x (p_flange - p_j) and z_j x (p_flange - p_7) (zero for j = 7), and
+  // x_1 = p_flange - p_7 - g1 moves with link 7's angular velocity alone:
+  // xd_1 = w_7 x r, Jdot_1 qd = al_7 x r + w_7 x (w_7 x r), r = p_flange - p_7,
+  // while xd_0 = v_7 + xd_1, Jdot_0 qd = a_7 + Jdot_1 qd.
+  const Vec<3> offset = Scalar(PandaModel::flange_d_m) * k.rotation[link7].col(2);
+  const Vec<3> p_flange = k.position_m[link7] + offset;
   Mat<3, dof> J0, J1;
 #pragma GCC unroll 8
   for (int j = 0; j < dof; ++j) {
@@ -186,13 +198,12 @@ Status evaluate_comparison_fabric(const ComparisonFabricModel& model, Comparison
     J1.col(j) = z.cross(offset);
   }
   const Vec<3>& w7 = k.angular_velocity_rad_s[link7];
-  const Vec<3> w7_x_offset = w7.cross(offset);
+  const Vec<3> xd1 = w7.cross(offset);
+  const Vec<3> bias1 = k.angular_bias_rad_s2[link7].cross(offset) + w7.cross(xd1);
+  const Vec<3> xd0 = k.linear_velocity_m_s[link7] + xd1;
+  const Vec<3> bias0 = k.linear_bias_m_s2[link7] + bias1;
   const Vec<3> x0 = p_flange - in.g0;
   const Vec<3> x1 = offset - in.g1;
-  const Vec<3>& xd0 = k.linear_velocity_m_s[flange];
-  const Vec<3>& xd1 = w7_x_offset;
-  const Vec<3>& bias0 = k.linear_bias_m_s2[flange];
-  const Vec<3> bias1 = k.angular_bias_rad_s2[link7].cross(offset) + w7.cross(w7_x_offset);
   const Scalar r0_2 = x0.squaredNorm(), r1_2 = x1.squaredNorm();
   const Scalar r0 = std::sqrt(r0_2), r1 = std::sqrt(r1_2);
   const AttractorAtRoot a0 = attractor_at_root(p, in.w0, x0, xd0, bias0, r0_2, r0);

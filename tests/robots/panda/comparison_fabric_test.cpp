@@ -114,8 +114,8 @@ TEST_CASE("the fast comparison fabric equals its assembly from the general parts
     in.w0 = Scalar(rng.unit() < 0.1 ? 0.0 : 3 * rng.unit());
     in.w1 = Scalar(rng.unit() < 0.1 ? 0.0 : 3 * rng.unit());
     if (edge > 0.06 && edge < 0.12) {  // goals reached, or nearly (the attractors' series branch)
-      (void)evaluate_comparison_fabric(model, fast, in);
-      const auto& kin = fast.kinematics;
+      (void)evaluate_comparison_fabric_by_parts(model, parts, in);
+      const auto& kin = parts.kinematics;
       const Vec<3> flange = kin.position_m[frame_index(Frame::flange)];
       const Vec<3> offset = flange - kin.position_m[frame_index(Frame::link7)];
       const Scalar nudge = edge < 0.09 ? Scalar(0) : Scalar(1e-9);

@@ -116,7 +116,7 @@ struct ComparisonFabricModel {
 /// Per-evaluation scratch and results of the fast path (Data). The root
 /// channels are meaningful only when solve.status is usable.
 struct ComparisonFabricData {
-  PandaKinematicsData<Scalar> kinematics{};
+  PandaKinematicsData<Scalar> kinematics{};      ///< frames link0..link7 (flange, hand, TCP not filled)
   Mat<dof, dof> metric = Mat<dof, dof>::Zero();  ///< M_e at the root (the solve's metric)
   Vec<dof> curvature = Vec<dof>::Zero();         ///< f_e at the root
   Vec<dof> geometry_Mpi = Vec<dof>::Zero();      ///< sum M pi of the unforced geometry
