@@ -34,8 +34,8 @@ AttractorTerm<3> attractor(const ComparisonFabricParams& p, Scalar weight) {
 
 }  // namespace
 
-Status evaluate_comparison_fabric_by_parts(const ComparisonFabricModel& model, ComparisonFabricPartsData& data,
-                                           const ComparisonFabricInput& in) {
+Status evaluate_comparison_fabric_by_parts(const ComparisonFabricModel& model,
+                                           ComparisonFabricPartsData& data, const ComparisonFabricInput& in) {
   const ComparisonFabricParams& p = model.params;
   data.solve = RootSolveResult<dof>{};
   if (!all_finite(in.g0) || !all_finite(in.g1) || !std::isfinite(in.w0) || !std::isfinite(in.w1)) {
@@ -254,8 +254,7 @@ Status evaluate_comparison_fabric(const ComparisonFabricModel& model, Comparison
     f(j) += sign * (Scalar(-0.5) * m * inv_x * v2);
     geometry(j) += sign * (m * (v2 * (p.limit_geometry * inv_x)));
   }
-  if (status == Status::ok && !all_three_finite(f, geometry, forcing))
-    status = Status::non_finite_output;
+  if (status == Status::ok && !all_three_finite(f, geometry, forcing)) status = Status::non_finite_output;
   if (!is_usable(status)) {
     r.status = status;
     return status;
@@ -290,9 +289,11 @@ Status evaluate_comparison_fabric(const ComparisonFabricModel& model, Comparison
   }
   const SpeedControlParams& sp = p.speed;
   r.s_beta = Scalar(0.5) * (std::tanh(-sp.alpha_beta * (r0 - sp.radius_r)) + Scalar(1));
-  r.eta = Scalar(0.5) * (std::tanh(-sp.alpha_eta * (L_ex - sp.desired_execution_energy) - sp.alpha_shift) + Scalar(1));
+  r.eta = Scalar(0.5) *
+          (std::tanh(-sp.alpha_eta * (L_ex - sp.desired_execution_energy) - sp.alpha_shift) + Scalar(1));
   r.alpha_ex_eta = r.eta * r.alpha_ex0 + (Scalar(1) - r.eta) * r.alpha_ex_psi;
-  r.beta_reg = r.s_beta * sp.damping_high + sp.damping_low + std::fmax(Scalar(0), r.alpha_ex_eta - r.alpha_Le);
+  r.beta_reg =
+      r.s_beta * sp.damping_high + sp.damping_low + std::fmax(Scalar(0), r.alpha_ex_eta - r.alpha_Le);
   r.alpha_boost = sp.boost_gain_k * r.eta * (Scalar(1) - r.s_beta) / (qd.norm() + sp.epsilon);
   r.alpha_reg = r.alpha_ex_eta - r.beta_reg + r.alpha_boost;
   r.qdd = pi_psi + r.alpha_reg * qd;

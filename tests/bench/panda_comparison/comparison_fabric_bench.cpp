@@ -21,7 +21,8 @@ namespace {
 using loom::Scalar;
 using loom::Vec;
 namespace panda = loom::panda;
-constexpr int input_count = sizeof(loom::test::comparison_reference) / sizeof(loom::test::comparison_reference[0]);
+constexpr int input_count =
+    sizeof(loom::test::comparison_reference) / sizeof(loom::test::comparison_reference[0]);
 
 struct Inputs {
   panda::ComparisonFabricInput in[input_count];
@@ -40,7 +41,8 @@ const Inputs inputs;
 /// A symmetric positive definite 7x7 metric like the fabric's (the root metric of input 0).
 loom::Mat<7, 7> root_metric() {
   static panda::ComparisonFabricData data;
-  (void)panda::evaluate_comparison_fabric(panda::ComparisonFabricModel{}, data, inputs.in[0]);  // ok: a recorded input
+  (void)panda::evaluate_comparison_fabric(panda::ComparisonFabricModel{}, data,
+                                          inputs.in[0]);  // ok: a recorded input
   return data.metric;
 }
 
@@ -68,7 +70,8 @@ void BM_reference_kinematics(benchmark::State& state) {
   static panda::PandaKinematicsData<Scalar> d;
   int k = 0;
   for (auto _ : state) {
-    (void)panda::forward_kinematics(panda::PandaModel{}, d, inputs.in[k].q, inputs.in[k].qd);  // finite inputs
+    (void)panda::forward_kinematics(panda::PandaModel{}, d, inputs.in[k].q,
+                                    inputs.in[k].qd);  // finite inputs
     benchmark::DoNotOptimize(d.position_m);
     k = k + 1 == input_count ? 0 : k + 1;
   }
@@ -97,7 +100,8 @@ int callgrind(const char* what, long n) {
   double check = 0;
   if (std::strcmp(what, "fabric") == 0) {
     CALLGRIND_START_INSTRUMENTATION;
-    for (long i = 0; i < n; ++i) (void)panda::evaluate_comparison_fabric(model, data, inputs.in[i % input_count]);
+    for (long i = 0; i < n; ++i)
+      (void)panda::evaluate_comparison_fabric(model, data, inputs.in[i % input_count]);
     CALLGRIND_STOP_INSTRUMENTATION;
     check = double(data.solve.qdd(0));
   } else if (std::strcmp(what, "parts") == 0) {
@@ -109,7 +113,8 @@ int callgrind(const char* what, long n) {
   } else if (std::strcmp(what, "kinematics") == 0) {
     CALLGRIND_START_INSTRUMENTATION;
     for (long i = 0; i < n; ++i)
-      (void)panda::forward_kinematics(panda::PandaModel{}, d, inputs.in[i % input_count].q, inputs.in[i % input_count].qd);
+      (void)panda::forward_kinematics(panda::PandaModel{}, d, inputs.in[i % input_count].q,
+                                      inputs.in[i % input_count].qd);
     CALLGRIND_STOP_INSTRUMENTATION;
     check = double(d.position_m[7](0));
   } else if (std::strcmp(what, "ldlt") == 0) {

@@ -7,6 +7,8 @@
 // the general parts on seeded random inputs, including the edges the record
 // has none of (joints at rest, goals reached, limits reached, zero velocity,
 // NaN): the same status always, the same results to 1e-12.
+#include "loom/robots/panda/comparison_fabric.hpp"
+
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -14,7 +16,6 @@
 #include <utility>
 
 #include "comparison_fabric_reference.hpp"
-#include "loom/robots/panda/comparison_fabric.hpp"
 #include "random_configs.hpp"
 
 using namespace loom;
@@ -36,7 +37,8 @@ double scaled(double value, double reference) {
   return std::fabs(value - reference) / (1.0 + std::fabs(reference));
 }
 
-Status evaluate(const ComparisonFabricModel& model, ComparisonFabricData& data, const ComparisonFabricInput& in) {
+Status evaluate(const ComparisonFabricModel& model, ComparisonFabricData& data,
+                const ComparisonFabricInput& in) {
   return evaluate_comparison_fabric(model, data, in);
 }
 Status evaluate(const ComparisonFabricModel& model, ComparisonFabricPartsData& data,
@@ -52,7 +54,8 @@ TEST_CASE_TEMPLATE("the comparison fabric reproduces its recorded evaluations", 
   double worst_qdd = 0, worst_scalar = 0;
   for (const auto& r : test::comparison_reference) {
     REQUIRE(evaluate(model, data, input_of(r)) == Status::ok);
-    for (int j = 0; j < dof; ++j) worst_qdd = std::fmax(worst_qdd, scaled(double(data.solve.qdd(j)), r.qdd[j]));
+    for (int j = 0; j < dof; ++j)
+      worst_qdd = std::fmax(worst_qdd, scaled(double(data.solve.qdd(j)), r.qdd[j]));
     const auto& s = data.solve;
     for (const auto& [value, reference] :
          {std::pair{s.alpha_ex0, r.alpha_ex0}, std::pair{s.alpha_ex_psi, r.alpha_ex_psi},
@@ -67,8 +70,9 @@ TEST_CASE_TEMPLATE("the comparison fabric reproduces its recorded evaluations", 
   CHECK(worst_scalar <= tolerance);
 }
 
-TEST_CASE_TEMPLATE("the comparison fabric at rest with zero weights does not move, and refuses non-finite input",
-                   Data, ComparisonFabricData, ComparisonFabricPartsData) {
+TEST_CASE_TEMPLATE(
+    "the comparison fabric at rest with zero weights does not move, and refuses non-finite input", Data,
+    ComparisonFabricData, ComparisonFabricPartsData) {
   const ComparisonFabricModel model{};
   static Data data;
   ComparisonFabricInput in = input_of(test::comparison_reference[0]);
@@ -133,13 +137,14 @@ TEST_CASE("the fast comparison fabric equals its assembly from the general parts
     out_of_range += s_fast == Status::out_of_range;
     non_finite += s_fast == Status::non_finite_input;
     for (int j = 0; j < dof; ++j) limits_on += fast.metric(j, j) > Scalar(10);
-    for (int j = 0; j < dof; ++j) worst_qdd = std::fmax(worst_qdd, scaled(fast.solve.qdd(j), parts.solve.qdd(j)));
+    for (int j = 0; j < dof; ++j)
+      worst_qdd = std::fmax(worst_qdd, scaled(fast.solve.qdd(j), parts.solve.qdd(j)));
     const auto& a = fast.solve;
     const auto& b = parts.solve;
     for (const auto& [value, reference] :
          {std::pair{a.alpha_ex0, b.alpha_ex0}, std::pair{a.alpha_ex_psi, b.alpha_ex_psi},
-          std::pair{a.alpha_ex_eta, b.alpha_ex_eta}, std::pair{a.alpha_Le, b.alpha_Le}, std::pair{a.eta, b.eta},
-          std::pair{a.s_beta, b.s_beta}, std::pair{a.beta_reg, b.beta_reg},
+          std::pair{a.alpha_ex_eta, b.alpha_ex_eta}, std::pair{a.alpha_Le, b.alpha_Le},
+          std::pair{a.eta, b.eta}, std::pair{a.s_beta, b.s_beta}, std::pair{a.beta_reg, b.beta_reg},
           std::pair{a.alpha_boost, b.alpha_boost}, std::pair{a.alpha_reg, b.alpha_reg}})
       worst_scalar = std::fmax(worst_scalar, scaled(double(value), double(reference)));
   }

@@ -88,8 +88,8 @@ struct ComparisonFabricParams {
   Scalar attractor_gain = Scalar(5);                ///< k = 5 w
   Scalar attractor_sharpness = Scalar(10);          ///< alpha_psi: log(1 + exp(-20 |x|)) / 10
   Scalar attractor_metric_high = Scalar(2) * (Scalar(1.7) + Scalar(0.3));  ///< M = 2 G at x = 0
-  Scalar attractor_metric_low = Scalar(2) * Scalar(0.3);                    ///< M = 2 G far away
-  Scalar attractor_metric_width = Scalar(0.75);                             ///< alpha_m [1/m]
+  Scalar attractor_metric_low = Scalar(2) * Scalar(0.3);                   ///< M = 2 G far away
+  Scalar attractor_metric_width = Scalar(0.75);                            ///< alpha_m [1/m]
   Scalar execution_scale = Scalar(0.5);  ///< L_ex = 1/2 |qd|^2 / scale = |qd|^2
   SpeedControlParams speed{.damping_low = Scalar(0.01),
                            .damping_high = Scalar(6.5),
@@ -150,7 +150,8 @@ Status evaluate_comparison_fabric(const ComparisonFabricModel& model, Comparison
 /// The same evaluation from loom's general parts: forward kinematics, the 18
 /// terms pulled back by accumulate(), solve_with_speed_control(). The
 /// reference of the fast path.
-Status evaluate_comparison_fabric_by_parts(const ComparisonFabricModel& model, ComparisonFabricPartsData& data,
+Status evaluate_comparison_fabric_by_parts(const ComparisonFabricModel& model,
+                                           ComparisonFabricPartsData& data,
                                            const ComparisonFabricInput& input);
 
 }  // namespace loom::panda
