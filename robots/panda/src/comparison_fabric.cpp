@@ -130,30 +130,22 @@ LOOM_INLINE void add_transposed(Vec<dof>& out, const Mat<3, dof>& J, const Vec<3
   for (int j = 0; j < dof; ++j) out(j) += J(0, j) * v(0) + J(1, j) * v(1) + J(2, j) * v(2);
 }
 
+/// Whether every number of the input is finite, in one pass (all_finite's v * 0 test).
+LOOM_INLINE bool input_finite(const ComparisonFabricInput& in) {
+  Scalar zero = in.w0 * Scalar(0) + in.w1 * Scalar(0);
+#pragma GCC unroll 8
+  for (int j = 0; j < dof; ++j) zero += in.q(j) * Scalar(0) + in.qd(j) * Scalar(0);
+#pragma GCC unroll 4
+  for (int i = 0; i < 3; ++i) zero += in.g0(i) * Scalar(0) + in.g1(i) * Scalar(0);
+  return zero == Scalar(0);
+}
+
 /// Whether every entry of a, b and c is finite (all_finite of the three in one pass).
 LOOM_INLINE bool all_three_finite(const Vec<dof>& a, const Vec<dof>& b, const Vec<dof>& c) {
   Scalar zero = Scalar(0);  // v * 0 is 0 for finite v, NaN for NaN and Inf
 #pragma GCC unroll 8
   for (int j = 0; j < dof; ++j) zero += a(j) * Scalar(0) + b(j) * Scalar(0) + c(j) * Scalar(0);
   return zero == Scalar(0);
-}
-
-/// The energization coefficient alpha = (qd'M qd)^-1 (-(M qd)'pi - qd'f)
-/// (EnergyAtVelocity::alpha) from M qd, qd'M qd and qd'f, for a finite pi:
-/// 0 and zero_velocity when qd'M qd is not above `threshold`, 0 and
-/// non_finite_output for a non-finite result.
-LOOM_INLINE Scalar energization(const Vec<dof>& Mqd, Scalar qd_M_qd, Scalar qd_f, Scalar threshold,
-                                const Vec<dof>& pi, Status& status) {
-  if (!(qd_M_qd > threshold)) {
-    status = worst(status, Status::zero_velocity);
-    return Scalar(0);
-  }
-  const Scalar a = (-Mqd.dot(pi) - qd_f) / qd_M_qd;
-  if (!std::isfinite(a)) {
-    status = worst(status, Status::non_finite_output);
-    return Scalar(0);
-  }
-  return a;
 }
 
 }  // namespace
@@ -163,15 +155,11 @@ Status evaluate_comparison_fabric(const ComparisonFabricModel& model, Comparison
   const ComparisonFabricParams& p = model.params;
   RootSolveResult<dof>& r = data.solve;
   r = RootSolveResult<dof>{};
-  if (!all_finite(in.g0) || !all_finite(in.g1) || !std::isfinite(in.w0) || !std::isfinite(in.w1)) {
-    r.status = Status::non_finite_input;
-    return r.status;
-  }
   // The pass of forward_kinematics() over the joint frames link1..link7 only:
   // the flange follows below from link 7, the hand and TCP frames are not needed.
   (void)model.kinematics;  // all of the Panda's parameters are compile-time constants
   PandaKinematicsData<Scalar>& k = data.kinematics;
-  if (!all_finite(in.q) || !all_finite(in.qd)) {
+  if (!input_finite(in)) {
     k.status = Status::non_finite_input;
     k.has_velocities = false;
     r.status = Status::non_finite_input;
@@ -238,12 +226,12 @@ Status evaluate_comparison_fabric(const ComparisonFabricModel& model, Comparison
   // The 14 limits, x = q - q_min (J = e_j, xd = qd) and x = q_max - q (J = -e_j,
   // xd = -qd): with the gate s(xd) = 1 iff xd < 0, at most one of the two is on,
   // adding M_jj += 0.2 / x, f_j += J (-0.1 xd^2 / x^2), geometry_j += J (0.2 / x) (0.1 xd^2 / x).
-  Status status = Status::ok;
+  bool in_domain = true;  // every x > 0 (JointLimitTerm: out_of_range on or past a limit)
 #pragma GCC unroll 8
   for (int j = 0; j < dof; ++j) {
     const Scalar lower = in.q(j) - Scalar(PandaModel::q_min_rad[j]);
     const Scalar upper = -(in.q(j) - Scalar(PandaModel::q_max_rad[j]));
-    if (!(lower > Scalar(0)) || !(upper > Scalar(0))) status = Status::out_of_range;
+    in_domain &= (lower > Scalar(0)) & (upper > Scalar(0));
     const Scalar v = in.qd(j);
     if (v == Scalar(0)) continue;
     const Scalar sign = v < Scalar(0) ? Scalar(1) : Scalar(-1);
@@ -254,7 +242,8 @@ Status evaluate_comparison_fabric(const ComparisonFabricModel& model, Comparison
     f(j) += sign * (Scalar(-0.5) * m * inv_x * v2);
     geometry(j) += sign * (m * (v2 * (p.limit_geometry * inv_x)));
   }
-  if (status == Status::ok && !all_three_finite(f, geometry, forcing)) status = Status::non_finite_output;
+  Status status = in_domain ? Status::ok : Status::out_of_range;
+  if (in_domain && !all_three_finite(f, geometry, forcing)) status = Status::non_finite_output;
   if (!is_usable(status)) {
     r.status = status;
     return status;
@@ -276,17 +265,12 @@ Status evaluate_comparison_fabric(const ComparisonFabricModel& model, Comparison
   const Vec<dof> Mqd_ex = inverse_scale * qd;
   const Scalar qd_M_qd_ex = qd.dot(Mqd_ex);
   const Scalar L_ex = Scalar(0.5) * qd_M_qd_ex;
-  const Scalar threshold_ex = zero_velocity_threshold(std::fabs(inverse_scale));
-  r.alpha_ex0 = energization(Mqd_ex, qd_M_qd_ex, Scalar(0), threshold_ex, pi_0, status);
-  r.alpha_ex_psi = energization(Mqd_ex, qd_M_qd_ex, Scalar(0), threshold_ex, pi_psi, status);
-  // The fabric energy (M, f): M qd with M symmetric, its size its largest diagonal entry (metric_size).
+  const EnergyAtVelocity<dof> execution(Mqd_ex, qd_M_qd_ex, Scalar(0), std::fabs(inverse_scale));
+  r.alpha_ex0 = execution.alpha(pi_0, status);
+  r.alpha_ex_psi = execution.alpha(pi_psi, status);
+  // The fabric energy (M, f): M qd with M symmetric, its size its largest diagonal entry.
   const Vec<dof> Mqd = multiply(M, qd);
-  const Scalar qd_M_qd = qd.dot(Mqd);
-  if (!std::isfinite(qd_M_qd)) {  // M qd overflowed (EnergyAtVelocity: non_finite_input)
-    status = worst(status, Status::non_finite_input);
-  } else {
-    r.alpha_Le = energization(Mqd, qd_M_qd, qd.dot(f), zero_velocity_threshold(metric_size(M)), pi_0, status);
-  }
+  r.alpha_Le = EnergyAtVelocity<dof>(Mqd, qd.dot(Mqd), qd.dot(f), metric_size(M)).alpha(pi_0, status);
   const SpeedControlParams& sp = p.speed;
   r.s_beta = Scalar(0.5) * (std::tanh(-sp.alpha_beta * (r0 - sp.radius_r)) + Scalar(1));
   r.eta = Scalar(0.5) *
@@ -298,10 +282,7 @@ Status evaluate_comparison_fabric(const ComparisonFabricModel& model, Comparison
   r.alpha_reg = r.alpha_ex_eta - r.beta_reg + r.alpha_boost;
   r.qdd = pi_psi + r.alpha_reg * qd;
   r.status = status;
-  if (!is_usable(r.status) || !all_finite(r.qdd)) {
-    if (is_usable(r.status)) r.status = Status::non_finite_output;
-    r.qdd.setZero();
-  }
+  loom::detail::finish(r);  // never a non-finite acceleration
   return r.status;
 }
 

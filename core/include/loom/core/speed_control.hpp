@@ -67,6 +67,19 @@ struct EnergyAtVelocity {
     if (!(qd_M_qd > zero_velocity_threshold(metric_size(M)))) status = Status::zero_velocity;
   }
 
+  /// The same from M qd, qd'M qd and qd'f computed elsewhere (a metric of known
+  /// structure), and the metric's size (metric_size): non_finite_input unless
+  /// qd'M qd and qd'f are finite (a non-finite M qd makes qd'M qd so).
+  EnergyAtVelocity(const std::type_identity_t<Vec<D>>& M_qd, Scalar qd_M_qd_value, Scalar qd_f_value,
+                   Scalar size_of_metric)
+      : Mqd(M_qd), qd_M_qd(qd_M_qd_value), qd_f(qd_f_value) {
+    if (!std::isfinite(qd_M_qd) || !std::isfinite(qd_f)) {
+      status = Status::non_finite_input;
+      return;
+    }
+    if (!(qd_M_qd > zero_velocity_threshold(size_of_metric))) status = Status::zero_velocity;
+  }
+
   /// The energization coefficient alpha = (qd'M qd)^-1 qd'(-M pi - f) of the
   /// policy pi: qdd = pi + alpha qd keeps the energy with metric M and
   /// curvature f constant. Guards: a non-finite input -> 0 and
