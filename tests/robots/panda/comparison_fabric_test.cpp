@@ -107,7 +107,8 @@ TEST_CASE("the fast comparison fabric equals its assembly from the general parts
       const double lo = PandaModel::q_min_rad[j], hi = PandaModel::q_max_rad[j];
       // Mostly inside; some joints close to a limit (strong barrier terms), a few past one.
       const double u = rng.unit();
-      const double t = u < 0.1 ? 1e-4 * rng.unit() : u < 0.2 ? 1 - 1e-4 * rng.unit() : rng.unit();
+      const double near = 1e-6 + 1e-4 * rng.unit();  // 6e-6 to 6e-4 rad from the limit
+      const double t = u < 0.1 ? near : u < 0.2 ? 1 - near : rng.unit();
       in.q(j) = Scalar(edge < 0.03 && j == 3 ? hi + 0.01 : lo + (hi - lo) * t);
       const double speed = PandaModel::qd_max_rad_s[j] * (2 * rng.unit() - 1);
       in.qd(j) = Scalar(rng.unit() < 0.15 || (edge > 0.03 && edge < 0.06) ? 0.0 : speed);  // joints at rest
@@ -137,8 +138,11 @@ TEST_CASE("the fast comparison fabric equals its assembly from the general parts
     out_of_range += s_fast == Status::out_of_range;
     non_finite += s_fast == Status::non_finite_input;
     for (int j = 0; j < dof; ++j) limits_on += fast.metric(j, j) > Scalar(10);
+    // qdd against the size of the whole vector: rounding in the solve is relative to it, and a joint
+    // at rest with no pull (the flange on joint 7's axis) has qdd_j = 0 up to that rounding.
+    const double size = 1 + double(parts.solve.qdd.cwiseAbs().maxCoeff());
     for (int j = 0; j < dof; ++j)
-      worst_qdd = std::fmax(worst_qdd, scaled(fast.solve.qdd(j), parts.solve.qdd(j)));
+      worst_qdd = std::fmax(worst_qdd, std::fabs(double(fast.solve.qdd(j) - parts.solve.qdd(j))) / size);
     const auto& a = fast.solve;
     const auto& b = parts.solve;
     for (const auto& [value, reference] :
@@ -151,6 +155,7 @@ TEST_CASE("the fast comparison fabric equals its assembly from the general parts
   MESSAGE("statuses: " << ok << " ok, " << zero_velocity << " zero velocity, " << out_of_range
                        << " out of range, " << non_finite << " non-finite; " << goals_reached
                        << " with goals reached; worst scaled difference: qdd " << worst_qdd
+                       << " (of 1 + max |qdd_j|)"
                        << ", root-solve scalars " << worst_scalar);
   // Every kind of input occurs, so the comparison covers it.
   CHECK(ok > count / 2);
@@ -158,9 +163,8 @@ TEST_CASE("the fast comparison fabric equals its assembly from the general parts
   CHECK(out_of_range > 0);
   CHECK(non_finite > 0);
   CHECK(limits_on > 100);
-  // Double: the same maths in another order of rounding. Float: that rounding grows with the
-  // metric's condition, which is large next to a limit (1.1e-4 measured).
-  const double tolerance = is_float ? 1e-3 : 1e-12;
+  // The same maths in another order of rounding: double within 1e-12, float within 1e-4 (4.6e-6 measured).
+  const double tolerance = is_float ? 1e-4 : 1e-12;
   CHECK(worst_qdd <= tolerance);
   CHECK(worst_scalar <= tolerance);
 }
