@@ -59,7 +59,7 @@
 //    loom's general parts (accumulate() and solve_with_speed_control()), the
 //    reference the fast path is tested against.
 // On the same machine, at -O2 with libm included (scripts/bench comparison,
-// callgrind, the 64 recorded inputs in turn): the fast path 6,127 instructions
+// callgrind, the 64 recorded inputs in turn): the fast path 6,209 instructions
 // per evaluation (0.49x the generated code's 12,581), the by-parts assembly
 // 10,256.
 // Both give the same status for the same input (NaN or Inf inputs: qdd = 0 and
