@@ -46,25 +46,23 @@ loom::Mat<7, 7> root_metric() {
   return data.metric;
 }
 
-void BM_comparison_fabric(benchmark::State& state) {
+/// One evaluation per iteration, the 64 inputs in turn (Evaluate: the fast path or the parts).
+template <typename Data, typename Evaluate>
+void run_fabric(benchmark::State& state, Evaluate evaluate) {
   const panda::ComparisonFabricModel model{};
-  static panda::ComparisonFabricData data;
+  static Data data;
   int k = 0;
   for (auto _ : state) {
-    (void)panda::evaluate_comparison_fabric(model, data, inputs.in[k]);  // the result is data.solve
+    (void)evaluate(model, data, inputs.in[k]);  // the result is data.solve
     benchmark::DoNotOptimize(data.solve.qdd);
     k = k + 1 == input_count ? 0 : k + 1;
   }
 }
+void BM_comparison_fabric(benchmark::State& state) {
+  run_fabric<panda::ComparisonFabricData>(state, panda::evaluate_comparison_fabric);
+}
 void BM_comparison_fabric_by_parts(benchmark::State& state) {
-  const panda::ComparisonFabricModel model{};
-  static panda::ComparisonFabricPartsData data;
-  int k = 0;
-  for (auto _ : state) {
-    (void)panda::evaluate_comparison_fabric_by_parts(model, data, inputs.in[k]);  // the result is data.solve
-    benchmark::DoNotOptimize(data.solve.qdd);
-    k = k + 1 == input_count ? 0 : k + 1;
-  }
+  run_fabric<panda::ComparisonFabricPartsData>(state, panda::evaluate_comparison_fabric_by_parts);
 }
 void BM_reference_kinematics(benchmark::State& state) {
   static panda::PandaKinematicsData<Scalar> d;
