@@ -1,8 +1,10 @@
 // The forward pass, the point queries and the task maps never touch the heap
-// (zero allocations during 10,000 evaluations). The counter
-// replaces malloc/calloc/realloc/free and every operator new.
+// (zero allocations during 10,000 evaluations), nor does the comparison fabric
+// (both of its evaluations). The counter replaces malloc/calloc/realloc/free
+// and every operator new.
 #include <doctest/doctest.h>
 
+#include "loom/robots/panda/comparison_fabric.hpp"
 #include "loom/robots/panda/task_maps.hpp"
 #include "loom/test/alloc_counter.hpp"
 #include "random_configs.hpp"
@@ -53,5 +55,34 @@ TEST_CASE("10,000 evaluations of the pass, point queries and every task map allo
   const auto allocations = window.allocations();
   CHECK(allocations == 0);
   CHECK(ok == 5 * n);
+  CHECK(std::isfinite(checksum));  // keeps the work observable
+}
+
+TEST_CASE("2,000 evaluations of the comparison fabric, fast and by parts, allocate nothing") {
+  loom::test::PandaConfigSampler sampler(22);
+  std::array<ComparisonFabricInput, 64> inputs;
+  for (auto& in : inputs) {
+    in.q = sampler.position().cast<Scalar>();
+    in.qd = sampler.velocity().cast<Scalar>();
+    in.g0 = loom::Vec<3>(Scalar(0.4), Scalar(0.1), Scalar(0.5));
+    in.g1 = loom::Vec<3>(Scalar(0), Scalar(0), Scalar(-0.107));
+  }
+  const ComparisonFabricModel model{};
+  static ComparisonFabricData fast;
+  static ComparisonFabricPartsData parts;
+  constexpr int n = 2000;
+  int usable = 0;
+  double checksum = 0;
+
+  loom::test::AllocationWindow window;
+  for (int i = 0; i < n; ++i) {
+    const ComparisonFabricInput& in = inputs[i % inputs.size()];
+    usable += loom::is_usable(evaluate_comparison_fabric(model, fast, in));
+    usable += loom::is_usable(evaluate_comparison_fabric_by_parts(model, parts, in));
+    checksum += double(fast.solve.qdd(i % 7) + parts.solve.qdd(i % 7));
+  }
+  const auto allocations = window.allocations();
+  CHECK(allocations == 0);
+  CHECK(usable == 2 * n);
   CHECK(std::isfinite(checksum));  // keeps the work observable
 }
