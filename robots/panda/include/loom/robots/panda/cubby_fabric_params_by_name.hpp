@@ -34,6 +34,7 @@ inline constexpr CubbyFabricParamField cubby_fabric_param_fields[] = {
     {"objective.m_high", [](CubbyFabricParams& p) -> Scalar& { return p.objective.m_high; }},
     {"objective.alpha_m", [](CubbyFabricParams& p) -> Scalar& { return p.objective.alpha_m; }},
     {"objective.radius", [](CubbyFabricParams& p) -> Scalar& { return p.objective.radius; }},
+    {"objective.alpha_psi", [](CubbyFabricParams& p) -> Scalar& { return p.objective.alpha_psi; }},
     {"straight_line.mass", [](CubbyFabricParams& p) -> Scalar& { return p.straight_line.mass; }},
     {"straight_line.k", [](CubbyFabricParams& p) -> Scalar& { return p.straight_line.k; }},
     {"speed.damping_low", [](CubbyFabricParams& p) -> Scalar& { return p.speed.damping_low; }},
