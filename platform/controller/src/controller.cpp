@@ -256,7 +256,11 @@ PandaController::PandaController(std::span<can::Bus* const> buses, const panda::
   group.sdo_max_reconfigurations = options_.sdo_max_reconfigurations;
   group.sync_counter_overflow = sync_counter_overflow_of(config_);
   drives_.attach(buses_, group);
-  actuators_.attach(buses_, mit::ActuatorGroupOptions{options_.mit_reply_timeout_ns, options_.mit_max_retries});
+  mit::ActuatorGroupOptions actuator_options;
+  actuator_options.reply_timeout_ns = options_.mit_reply_timeout_ns;
+  actuator_options.max_retries = options_.mit_max_retries;
+  actuator_options.period_ns = options_.period_ns;
+  actuators_.attach(buses_, actuator_options);
   // Each joint to the group of its protocol.
   for (int j = 0; j < joint_count && buses_valid_; ++j) {
     const auto jj = static_cast<std::size_t>(j);
@@ -272,6 +276,7 @@ PandaController::PandaController(std::span<can::Bus* const> buses, const panda::
       m.joint = j;
       m.kp_Nm_per_rad = options_.mit_kp_Nm_per_rad[jj];
       m.kd_Nms_per_rad = options_.mit_kd_Nms_per_rad[jj];
+      m.max_speed_rad_s = Scalar(panda::PandaModel::qd_max_rad_s[jj]);  // bounds a late reply's position
       buses_valid_ = actuators_.add(m);
     } else {
       cia402::GroupMember m;

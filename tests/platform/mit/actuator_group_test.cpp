@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 
 #include "loom/platform/can/virtual_bus.hpp"
 
@@ -194,11 +195,16 @@ struct OneActuator {
   supervisor::SupervisorInputs<7> in;
   std::uint64_t now = 0;
 
-  OneActuator() {
+  /// `max_speed_rad_s`: the joint's velocity limit given to the group (0: none).
+  explicit OneActuator(Scalar max_speed_rad_s = 0) {
     const std::array<can::Bus*, 1> ports{&bus().node(0)};
     REQUIRE(buses.assign(ports));
-    group.attach(buses);
-    REQUIRE(group.add(ActuatorMember{3, 0, Model::ak10_9, 0, 5, 100, 2}));
+    ActuatorGroupOptions options;
+    options.period_ns = period_ns;
+    group.attach(buses, options);
+    ActuatorMember m{3, 0, Model::ak10_9, 0, 5, 100, 2};
+    m.max_speed_rad_s = max_speed_rad_s;
+    REQUIRE(group.add(m));
     group.start();
     (void)group.step_bring_up(0);
     (void)group.transmit(zero, zero, zero, sent);
@@ -259,4 +265,72 @@ TEST_CASE("a repeated reply is a duplicate, a late one is taken beside the curre
   CHECK(a.period(std::array{OneActuator::reply(Scalar(1.15)), OneActuator::reply(Scalar(-2))}) ==
         std::array{taken, conflict});
   CHECK(a.in.feedback_conflict[5]);
+}
+
+TEST_CASE("the replies fed to the group are the motor's frames byte by byte") {
+  // AK10-9 (mit.hpp, model_table): position over +-12.5 rad in 16 bits, velocity over +-50 rad/s
+  // and torque over +-65 Nm in 12 bits, each rounded. 1.521 rad (the spoof below):
+  // (1.521 + 12.5) / 25 x 65535 = 36754.6 -> 36755 = 0x8F93; zero velocity and torque:
+  // 2047.5 -> 2048 = 0x800 each, packed as 80 0|8 00.
+  const can::Frame f = OneActuator::reply(Scalar(1.521));
+  CHECK(f.id == 0);
+  CHECK_FALSE(f.fd);
+  REQUIRE(f.len == 6);
+  const std::array<std::uint8_t, 6> golden{0x03, 0x8F, 0x93, 0x80, 0x08, 0x00};
+  for (std::size_t k = 0; k < golden.size(); ++k) {
+    CAPTURE(k);
+    CHECK(f.data[k] == golden[k]);
+  }
+}
+
+TEST_CASE(
+    "after a lost reply, a spoofed reply beside the actuator's own is a conflict: no late one lies there") {
+  // 2 rad/s at a 1 ms period: a late reply (at most 15 frames late) lies within 2 x 16 ms =
+  // 32 mrad of the actuator's current one; the spoof is 0.5 rad off.
+  OneActuator a(Scalar(2));
+  // The reply to "enter motor mode", then a window's worth of commands answered on time.
+  for (int k = 0; k <= static_cast<int>(ActuatorGroup<1, 1>::reply_answer_window); ++k)
+    CHECK(a.period(std::array{OneActuator::reply(Scalar(1) + Scalar(0.001) * Scalar(k))}) ==
+          std::array{taken});
+  (void)a.period(std::array<can::Frame, 0>{});  // this command's reply is lost: one frame stays unanswered
+  CHECK(a.period(std::array{OneActuator::reply(Scalar(1.02))}) == std::array{taken});
+  // The spoof after the actuator's own: not taken, the period's reply unused, reported.
+  const std::uint64_t missing = a.buses.traffic(0).feedback_missing;
+  CHECK(a.period(std::array{OneActuator::reply(Scalar(1.021)), OneActuator::reply(Scalar(1.521))}) ==
+        std::array{taken, conflict});
+  CHECK(a.q[5] == doctest::Approx(1.02).epsilon(reply_resolution));
+  CHECK(a.in.feedback_conflict[5]);
+  CHECK(a.buses.traffic(0).feedback_missing == missing + 1);
+  // Another lost reply, then the spoof before the actuator's own: the spoofed value is not kept.
+  (void)a.period(std::array<can::Frame, 0>{});
+  CHECK(a.period(std::array{OneActuator::reply(Scalar(1.03))}) == std::array{taken});
+  CHECK(a.period(std::array{OneActuator::reply(Scalar(1.531)), OneActuator::reply(Scalar(1.031))}) ==
+        std::array{taken, conflict});
+  CHECK(a.q[5] == doctest::Approx(1.03).epsilon(reply_resolution));
+  CHECK(a.in.feedback_conflict[5]);
+  // A late reply within the joint's reach is still one: taken beside the current one.
+  (void)a.period(std::array<can::Frame, 0>{});
+  CHECK(a.period(std::array{OneActuator::reply(Scalar(1.04))}) == std::array{taken});
+  CHECK(a.period(std::array{OneActuator::reply(Scalar(1.041)), OneActuator::reply(Scalar(1.035))}) ==
+        std::array{taken, taken});
+  CHECK_FALSE(a.in.feedback_conflict[5]);
+}
+
+TEST_CASE("a velocity limit that is negative or not finite is refused: the reply bound needs a real one") {
+  static can::VirtualBus<2> bus;
+  can::BusSet<1> buses;
+  const std::array<can::Bus*, 1> ports{&bus.node(0)};
+  REQUIRE(buses.assign(ports));
+  ActuatorGroup<4, 1> group;
+  group.attach(buses);
+  ActuatorMember m{3, 0, Model::ak10_9, 0, 5, 100, 2};
+  for (const Scalar bad :
+       {Scalar(-1), std::numeric_limits<Scalar>::quiet_NaN(), std::numeric_limits<Scalar>::infinity()}) {
+    CAPTURE(bad);
+    m.max_speed_rad_s = bad;
+    CHECK_FALSE(group.add(m));
+  }
+  CHECK(group.size() == 0);
+  m.max_speed_rad_s = Scalar(2.175);
+  CHECK(group.add(m));
 }

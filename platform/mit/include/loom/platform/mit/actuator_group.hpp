@@ -19,7 +19,10 @@
 //             period is a duplicate (one command, one reply per period), and a
 //             different one that answers none of the recent frames sent to it a
 //             conflict (another node on its identifier): neither is used, and the
-//             conflict is reported to the supervisor.
+//             conflict is reported to the supervisor. So is a second reply in one
+//             period whose position lies farther from the first than the joint
+//             moves at its velocity limit over the answer window: no late reply
+//             lies there (a lost reply leaves a frame unanswered for that long).
 //   stop      request_stop(): from then on each actuator holds the last position
 //             sent, at zero velocity, with its stiffness and feed-forward. The
 //             protocol has no quick stop and no brake: when the master stops
@@ -33,6 +36,7 @@
 // can::BusSet::receive), estimate, report_to, step_bring_up, transmit.
 // Freestanding: fixed capacity, no heap, no exceptions, no OS.
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -55,6 +59,9 @@ struct ActuatorMember {
   int joint = 0;                   ///< the robot joint it moves
   Scalar kp_Nm_per_rad = 0;        ///< stiffness of the impedance law (within the model's kp range)
   Scalar kd_Nms_per_rad = 0;       ///< damping (within the model's kd range)
+  /// The joint's velocity limit (rad/s; 0: not given), which bounds how far a late reply's
+  /// position can lie from the actuator's current one (see ActuatorGroup::on_frame).
+  Scalar max_speed_rad_s = 0;
 };
 
 struct ActuatorGroupOptions {
@@ -67,6 +74,9 @@ struct ActuatorGroupOptions {
   /// the count again): the exchange is steady before a supervisor is asked to judge it, also
   /// while a freshly started process still runs its first periods late.
   std::uint16_t settle_replies = 10;
+  /// The control period (ns; 0: not given): one command per actuator per period, so the frames
+  /// a late reply may answer were sent within the last reply_answer_window periods.
+  std::uint64_t period_ns = 0;
 };
 
 enum class ActuatorPhase : std::uint8_t {
@@ -132,15 +142,23 @@ class ActuatorGroup {
     options_ = options;
   }
 
-  /// Add an actuator; false if the group is full or started, the motor ID is not 1..127 or
-  /// already in the group on that bus, or the bus is not one of the attached set.
+  /// Add an actuator (after attach(): the reply bound below uses its period); false if the
+  /// group is full or started, the motor ID is not 1..127 or already in the group on that bus,
+  /// the bus is not one of the attached set, or the velocity limit is negative or not finite.
   [[nodiscard]] bool add(const ActuatorMember& m) {
     if (count_ == Capacity || phase_ != ActuatorPhase::idle || buses_ == nullptr) return false;
     if (m.motor_id < 1 || m.motor_id > 127 || m.bus >= buses_->count() || m.bus >= MaxBuses) return false;
+    if (!(m.max_speed_rad_s >= 0) || !std::isfinite(m.max_speed_rad_s)) return false;
     for (std::size_t i = 0; i < count_; ++i)
       if (members_[i].cfg.bus == m.bus && members_[i].cfg.motor_id == m.motor_id) return false;
     members_[count_] = Member{};
     members_[count_].cfg = m;
+    // A late reply answers a frame sent at most reply_answer_window - 1 periods before the
+    // latest: the joint moved at most this far between the two samples (one period of margin).
+    members_[count_].max_reply_spread_rad =
+        m.max_speed_rad_s > 0 && options_.period_ns > 0
+            ? m.max_speed_rad_s * Scalar(reply_answer_window) * Scalar(options_.period_ns) * Scalar(1e-9)
+            : Scalar(0);
     ++count_;
     return true;
   }
@@ -228,6 +246,11 @@ class ActuatorGroup {
   /// One received frame: a reply of one of the group's actuators on its bus is taken (a
   /// repeat of the one taken in this period is a duplicate, a malformed one rejected, one that
   /// answers no frame sent a conflict: see reply_answer_window); anything else is not ours.
+  /// A second, different reply in one period farther from the first than the joint moves at
+  /// ActuatorMember::max_speed_rad_s over reply_answer_window periods is a conflict too: a lost
+  /// reply leaves a frame unanswered for up to reply_answer_window frames, and another node's
+  /// reply beside the actuator's own would otherwise pass as its late reply. Once a period has
+  /// a conflict, no further reply of the actuator in it is used.
   can::FrameUse on_frame(std::size_t bus, const can::Frame& f, std::uint64_t now_ns) {
     if (f.extended || f.rtr || f.fd || f.len < reply_min_length) return can::FrameUse::not_ours;
     for (std::size_t i = 0; i < count_; ++i) {
@@ -239,10 +262,15 @@ class ActuatorGroup {
       if (decode_reply(f, m.cfg.reply_can_id, m.cfg.motor_id, ranges(m.cfg.model), r) != FrameStatus::ok)
         return can::FrameUse::rejected;
       // The firmware answers each frame it is sent once: a reply that answers none of the
-      // recent frames (reply_answer_window) is another node's. Which of the two is the
-      // actuator's cannot be told: neither is used (the period's reply is as if none had come),
-      // and the conflict is reported.
-      if (m.unanswered == 0) {
+      // recent frames (reply_answer_window) is another node's. A second reply in this period is
+      // a late one of the same joint only within max_reply_spread_rad of the one taken (checked
+      // once the window holds frames of consecutive periods alone, see steady_frames). Which of
+      // the two is the actuator's cannot be told: neither is used (the period's reply is as if
+      // none had come), and the conflict is reported.
+      const bool out_of_reach =
+          m.replied && m.max_reply_spread_rad > 0 && m.steady_frames >= reply_answer_window &&
+          !(std::fabs(r.position_rad - m.sample.position_rad) <= m.max_reply_spread_rad);
+      if (m.conflict || m.unanswered == 0 || out_of_reach) {
         m.conflict = true;
         m.sample = m.before;
         m.replied = false;
@@ -313,9 +341,13 @@ class ActuatorGroup {
         buses_->send(m.cfg.bus, encode_special(m.cfg.motor_id, SpecialCommand::enter_motor_mode));
         m.enter_due = false;
         m.unanswered = static_cast<std::uint16_t>((m.unanswered << 1) | 1u);
+        note_frame_sent(m, true);
         continue;
       }
-      if (!m.in_motor_mode) continue;
+      if (!m.in_motor_mode) {
+        note_frame_sent(m, false);
+        continue;
+      }
       const auto j = static_cast<std::size_t>(m.cfg.joint);
       Command c;
       c.position_rad = phase_ == ActuatorPhase::stopped ? m.holding : target[j];
@@ -326,12 +358,16 @@ class ActuatorGroup {
       can::Frame f;
       const EncodeStatus s = encode_command(m.cfg.motor_id, ranges(m.cfg.model), c, f);
       if (s != EncodeStatus::ok) ++errors;
-      if (s == EncodeStatus::non_finite) continue;
+      if (s == EncodeStatus::non_finite) {
+        note_frame_sent(m, false);
+        continue;
+      }
       m.commanded = c.position_rad;
       ++m.commands;
       sent[j] = c.position_rad;
       buses_->send(m.cfg.bus, f);
       m.unanswered = static_cast<std::uint16_t>((m.unanswered << 1) | 1u);
+      note_frame_sent(m, true);
     }
     return errors;
   }
@@ -383,7 +419,22 @@ class ActuatorGroup {
     std::uint16_t unanswered = 0;
     static_assert(reply_answer_window == 16, "one bit of std::uint16_t per frame");
     bool conflict = false;  ///< a reply that answers no frame in this period
+    /// How far a late reply's position may lie from the one taken beside it (0: unchecked).
+    Scalar max_reply_spread_rad = 0;
+    /// Periods in a row, up to reply_answer_window, each with a frame sent to the actuator: at
+    /// reply_answer_window, every frame a reply may answer was sent within that many periods
+    /// (the "enter motor mode" retries are reply_timeout_ns apart, a non-finite command sends
+    /// nothing), so max_reply_spread_rad bounds a late reply.
+    std::uint8_t steady_frames = 0;
+    static_assert(reply_answer_window <= 255, "steady_frames counts up to the window");
   };
+
+  /// transmit(): this period sent the actuator a frame (`sent`) or none.
+  static void note_frame_sent(Member& m, bool sent) {
+    m.steady_frames = !sent                                   ? std::uint8_t{0}
+                      : m.steady_frames < reply_answer_window ? static_cast<std::uint8_t>(m.steady_frames + 1)
+                                                              : m.steady_frames;
+  }
 
   Buses* buses_ = nullptr;
   ActuatorGroupOptions options_{};
