@@ -51,4 +51,24 @@ inline Vec<panda_dof> initial_state(const PandaLayer1&) {
 inline Vec<panda_dof> initial_state(const PandaCubby&) {
   return cubby_initial_configuration();
 }
+
+/// The recorded closed-loop run: from the fabric's initial state at rest, reference_cycles
+/// control cycles, each cycle's state and the acceleration returned handed to
+/// `on_cycle(cycle, record, io)` (which returns false to stop). Returns the number of cycles
+/// completed: fewer than reference_cycles if on_cycle stopped or the fabric's status was not
+/// usable (io.out.status says which).
+template <typename Fabric, typename OnCycle>
+int run_reference(Fabric& fabric, FabricIo<Fabric>& io, OnCycle&& on_cycle) {
+  io.q = initial_state(fabric);
+  io.qd.setZero();
+  for (int cycle = 0; cycle < reference_cycles; ++cycle) {
+    ReferenceRecord r;
+    for (int j = 0; j < panda_dof; ++j) r.q[j] = io.q(j), r.qd[j] = io.qd(j);
+    control_cycle(fabric, io);
+    if (!is_usable(io.out.status)) return cycle;
+    for (int j = 0; j < panda_dof; ++j) r.qdd[j] = io.out.qdd(j);
+    if (!on_cycle(cycle, r, io)) return cycle;
+  }
+  return reference_cycles;
+}
 }  // namespace loom::firmware

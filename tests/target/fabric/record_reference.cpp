@@ -1,7 +1,9 @@
 // Host program: runs a Panda fabric closed-loop for 1,000 cycles and records,
 // per cycle, the state fed to it and the acceleration it returned. The
 // Cortex-M7 images replay those states and compare their accelerations with
-// these. Host-only (uses stdio), built by name; rerun it when a fabric's maths changes:
+// these. Host-only (uses stdio), built by name; rerun it when a fabric's maths changes
+// (test_target_fabric_reference_on_host says so: on x86-64 a re-run must give the
+// committed file byte for byte):
 //   cmake --build build --target record_fabric_reference
 //   build/bin/record_fabric_reference layer1 tests/target/fabric/panda_layer1_reference.bin
 //   build/bin/record_fabric_reference cubby tests/target/fabric/panda_cubby_reference.bin
@@ -21,29 +23,25 @@ int record(const char* path) {
   }
   static Fabric fabric;
   static FabricIo<Fabric> io;
-  io.q = initial_state(fabric);
-  io.qd.setZero();
   double first_distance = 0, last_distance = 0;
-  for (int cycle = 0; cycle < reference_cycles; ++cycle) {
-    ReferenceRecord r;
-    for (int j = 0; j < panda_dof; ++j) r.q[j] = io.q(j), r.qd[j] = io.qd(j);
-    control_cycle(fabric, io);
-    if (!loom::is_usable(io.out.status)) {
-      std::fprintf(stderr, "error: cycle %d: fabric status %s\n", cycle, loom::to_string(io.out.status));
-      std::fclose(out);
-      return 1;
-    }
-    for (int j = 0; j < panda_dof; ++j) r.qdd[j] = io.out.qdd(j);
-    if (std::fwrite(&r, sizeof r, 1, out) != 1) {
-      std::fprintf(stderr, "error: write to %s failed\n", path);
-      std::fclose(out);
-      return 1;
-    }
-    if (cycle == 0) first_distance = io.out.target_distance;
-    last_distance = io.out.target_distance;
-    if (cycle % 250 == 0) std::printf("cycle %d: distance to target %.4f m\n", cycle, last_distance);
-  }
+  bool written = true;
+  const int cycles =
+      run_reference(fabric, io, [&](int cycle, const ReferenceRecord& r, const FabricIo<Fabric>& now) {
+        written = std::fwrite(&r, sizeof r, 1, out) == 1;
+        if (cycle == 0) first_distance = now.out.target_distance;
+        last_distance = now.out.target_distance;
+        if (cycle % 250 == 0) std::printf("cycle %d: distance to target %.4f m\n", cycle, last_distance);
+        return written;
+      });
   std::fclose(out);
+  if (!written) {
+    std::fprintf(stderr, "error: write to %s failed\n", path);
+    return 1;
+  }
+  if (cycles < reference_cycles) {
+    std::fprintf(stderr, "error: cycle %d: fabric status %s\n", cycles, loom::to_string(io.out.status));
+    return 1;
+  }
   std::printf("recorded %d cycles to %s: end-effector distance to target %.4f m -> %.4f m\n",
               reference_cycles, path, first_distance, last_distance);
   return 0;

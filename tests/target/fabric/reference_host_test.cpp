@@ -1,11 +1,14 @@
 // Host check of the recorded Panda references: replaying the recorded states
-// through the fabric built on this host gives the recorded accelerations. If a
-// fabric's maths changes, this fails and names the command that re-records the
-// reference (the target images compare against it).
+// through the fabric built on this host gives the recorded accelerations, and on
+// the recording build (x86-64 without FMA contraction) the closed-loop run gives
+// the files byte for byte. If a fabric's maths changes, even in its rounding, this
+// fails and names the command that re-records the reference (the target images
+// compare against it).
 #include <doctest/doctest.h>
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -50,6 +53,23 @@ double worst_difference(const char* file) {
   MESSAGE(std::string(file) << ": worst scaled difference " << worst << " at cycle " << worst_cycle);
   return worst;
 }
+
+/// The first cycle at which the closed-loop run on this build differs from the file in any
+/// byte (q, qd or qdd), -1 if none.
+template <typename Fabric>
+int first_cycle_not_reproduced(const char* file) {
+  using namespace loom::firmware;
+  const auto records = read_reference(file);
+  static Fabric fabric;
+  static FabricIo<Fabric> io;
+  int differing = -1;
+  const int cycles = run_reference(fabric, io, [&](int c, const ReferenceRecord& r, const FabricIo<Fabric>&) {
+    if (std::memcmp(&r, &records[static_cast<std::size_t>(c)], sizeof r) != 0) differing = c;
+    return differing < 0;
+  });
+  REQUIRE((cycles == reference_cycles || differing >= 0));
+  return differing;
+}
 }  // namespace
 
 TEST_CASE("the host reproduces the recorded layer-1 accelerations within 1e-9 (1 + |qdd|)") {
@@ -68,6 +88,24 @@ TEST_CASE("the host reproduces the recorded cubby-fabric accelerations within 1e
       "--target record_fabric_reference` and build/bin/record_fabric_reference cubby "
       "tests/target/fabric/panda_cubby_reference.bin");
   CHECK(worst <= 1e-9);
+}
+
+TEST_CASE("re-recording on this build reproduces both reference files byte for byte") {
+#if defined(__x86_64__) && !defined(__FMA__)
+  // The files were recorded here (x86-64, SSE2 doubles, no FMA to contract into): the same
+  // maths gives the same bits. A change that moves only the last bits still changes what the
+  // target images are compared against: re-record then.
+  CHECK_MESSAGE(
+      first_cycle_not_reproduced<loom::firmware::PandaLayer1>("panda_layer1_reference.bin") == -1,
+      "re-record: build/bin/record_fabric_reference layer1 tests/target/fabric/panda_layer1_reference.bin");
+  CHECK_MESSAGE(
+      first_cycle_not_reproduced<loom::firmware::PandaCubby>("panda_cubby_reference.bin") == -1,
+      "re-record: build/bin/record_fabric_reference cubby tests/target/fabric/panda_cubby_reference.bin");
+#else
+  // Elsewhere (aarch64 contracts a * b + c into one rounding) the bits differ from the
+  // recording build's; the replay above bounds the difference.
+  MESSAGE("not the recording build (x86-64 without FMA): byte-for-byte check skipped");
+#endif
 }
 
 TEST_CASE("the recorded closed-loop runs move the end effector towards the target") {
