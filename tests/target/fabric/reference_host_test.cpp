@@ -102,8 +102,9 @@ TEST_CASE("re-recording on this build reproduces both reference files byte for b
       first_cycle_not_reproduced<loom::firmware::PandaCubby>("panda_cubby_reference.bin") == -1,
       "re-record: build/bin/record_fabric_reference cubby tests/target/fabric/panda_cubby_reference.bin");
 #else
-  // Elsewhere (aarch64 contracts a * b + c into one rounding) the bits differ from the
-  // recording build's; the replay above bounds the difference.
+  // Elsewhere the bits may differ from the recording build's (under qemu-aarch64 the layer-1
+  // replay is exact, the cubby replay within 2.3e-14 of 1 + |qdd|); the replay above bounds
+  // the difference.
   MESSAGE("not the recording build (x86-64 without FMA): byte-for-byte check skipped");
 #endif
 }
