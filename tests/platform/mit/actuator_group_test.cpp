@@ -334,3 +334,42 @@ TEST_CASE("a velocity limit that is negative or not finite is refused: the reply
   m.max_speed_rad_s = Scalar(2.175);
   CHECK(group.add(m));
 }
+
+TEST_CASE(
+    "a late reply to an earlier \"enter motor mode\" is no conflict: the retries are further apart than "
+    "periods") {
+  // The first "enter motor mode" answered late, after the retry 21 ms on: the two replies were
+  // sampled 21 ms apart, the joint (limp until motor mode) moving at its 2 rad/s limit, 42 mrad
+  // -- beyond the 32 mrad of 16 periods, which bounds late replies only once every frame they
+  // may answer went out one period after the other.
+  static can::VirtualBus<2> bus{Rig::classic()};
+  can::BusSet<1> buses;
+  const std::array<can::Bus*, 1> ports{&bus.node(0)};
+  REQUIRE(buses.assign(ports));
+  ActuatorGroup<1, 1> group;
+  ActuatorGroupOptions options;
+  options.reply_timeout_ns = 20 * period_ns;
+  options.period_ns = period_ns;
+  group.attach(buses, options);
+  ActuatorMember m{3, 0, Model::ak10_9, 0, 5, 100, 2};
+  m.max_speed_rad_s = Scalar(2);
+  REQUIRE(group.add(m));
+  group.start();
+  std::array<Scalar, 7> q{}, qd{}, zero{}, sent{};
+  supervisor::SupervisorInputs<7> in;
+  std::uint64_t now = 0;
+  for (; now <= 21 * period_ns; now += period_ns) {  // enter at 0 and, unanswered, again at 21 ms
+    group.begin_period();
+    REQUIRE(group.step_bring_up(now) == EnableStatus::in_progress);
+    (void)group.transmit(zero, zero, zero, sent);
+  }
+  CHECK(group.retries() == 1);
+  group.begin_period();
+  CHECK(group.on_frame(0, OneActuator::reply(Scalar(1)), now) == taken);
+  CHECK(group.on_frame(0, OneActuator::reply(Scalar(1.042)), now + 1) == taken);
+  group.estimate(q, qd, false);
+  group.report_to(in);
+  CHECK_FALSE(in.feedback_conflict[5]);
+  CHECK(q[5] == doctest::Approx(1.042).epsilon(reply_resolution));
+  CHECK(group.in_motor_mode(0));
+}
