@@ -231,7 +231,7 @@ Status evaluate_cubby_fabric(const CubbyFabricModel& model, CubbyFabricData& dat
   const CollisionReport collisions = add_collision_barriers(
       data.kinematics, model.scene.wall_set(), model.collision_points, model.collision_radii,
       model.collision_cover, model.collision_clusters, barrier_of,
-      BarrierClamp{p.collision_margin_m, p.collision_floor_m}, data.barriers);
+      BarrierClamp{p.collision_margin_m, p.collision_floor_m}, data.barriers, &data.collision_cache);
   data.barriers.add_to(ch);
   data.term_failures += collisions.failures;
   data.min_clearance_m = collisions.min_cover_clearance_m;

@@ -118,3 +118,59 @@ TEST_CASE(
   CHECK(worst <= tolerance);
   CHECK(passes_with_barriers >= 100);  // the comparison must exercise the barriers, not only clearances
 }
+
+TEST_CASE(
+    "memos of nearest walls change no result of the collision pass, bit for bit, and spare its searches") {
+  std::mt19937 rng(20261223);
+  const panda::CubbyFabricModel model = panda::make_cubby_fabric_model();
+  // The same robot before other shelves: its memos must not carry over.
+  const panda::CubbyFabricModel moved_base =
+      panda::make_cubby_fabric_model(panda::BasePose{Scalar(0.04), Scalar(0.03), Scalar(0.1)});
+  const auto& p = model.params;
+  const loom::CircleRepulsionTerm fitted{p.collision};
+  // Fitted spheres with barriers, covering spheres reporting their clearance only (the defaults).
+  const auto barrier_of = [&](std::size_t k) { return model.collision_cover[k] ? nullptr : &fitted; };
+  const panda::BarrierClamp clamp{p.collision_margin_m, p.collision_floor_m};
+  panda::CollisionCache<panda::collision_point_count> cache;
+  panda::PandaKinematicsData<Scalar> kin;
+  const auto pass = [&](const panda::CubbyFabricModel& m,
+                        panda::CollisionCache<panda::collision_point_count>* c,
+                        loom::RootChannels<7>& channels) {
+    loom::RootChannelBatch<7> batch;
+    batch.reset();
+    channels.reset();
+    const panda::CollisionReport r =
+        panda::add_collision_barriers(kin, m.scene.wall_set(), m.collision_points, m.collision_radii,
+                                      m.collision_cover, m.collision_clusters, barrier_of, clamp, batch, c);
+    batch.add_to(channels);
+    return r;
+  };
+  const auto same = [](const loom::RootChannels<7>& a, const loom::RootChannels<7>& b) {
+    return a.energy.M == b.energy.M && a.energy.f == b.energy.f && a.geometry.Mpi == b.geometry.Mpi &&
+           a.forcing.Mpi == b.forcing.Mpi && a.fabric_energy == b.fabric_energy && a.status == b.status;
+  };
+  long searches = 0, spheres = 0, differing = 0;
+  Vec<7> q = random_vector(rng, 0, true);
+  for (int n = 0; n < 2000; ++n) {
+    // Smooth motion at up to 1.5 rad/s in 1 ms steps, a jump now and then, and a pass on other shelves.
+    const Vec<7> qd = random_vector(rng, 1.5, false);
+    q = n % 250 == 0 ? random_vector(rng, 0, true) : Vec<7>(q + Scalar(1e-3) * qd);
+    const panda::CubbyFabricModel& m = n % 500 == 499 ? moved_base : model;
+    REQUIRE(panda::forward_kinematics(m.kinematics, kin, q, qd) == loom::Status::ok);
+    loom::RootChannels<7> plain, remembered;
+    const panda::CollisionReport expected = pass(m, nullptr, plain);
+    const panda::CollisionReport got = pass(m, &cache, remembered);
+    const bool equal =
+        same(remembered, plain) && got.min_cover_clearance_m == expected.min_cover_clearance_m &&
+        got.closest_cover == expected.closest_cover &&
+        got.min_fitted_clearance_m == expected.min_fitted_clearance_m && got.failures == expected.failures;
+    if (!equal) ++differing;
+    if (n % 250 != 0 && n % 500 != 499 && n % 500 != 0) {  // a pass after a smooth step on the same shelves
+      searches += got.searches;
+      spheres += panda::collision_point_count;
+    }
+  }
+  MESSAGE(searches << " searches for " << spheres << " spheres after smooth steps");
+  CHECK(differing == 0);
+  CHECK(searches * 10 < spheres);  // the memos hold for most spheres from one step to the next
+}

@@ -34,11 +34,19 @@
 //    curvature of the distance itself ignored, as the paper does for the
 //    cubby distance). The barriers are summed in a RootChannelBatch;
 //  - a sphere without a barrier is skipped whole when its lower bound
-//    d_min(C) - rho - r is already above the smallest clearance of its kind.
+//    d_min(C) - rho - r is already above the smallest clearance of its kind;
+//  - memos (CollisionCache, kept in Data from cycle to cycle): a search
+//    leaves the nearest walls it found at the sphere's centre a and a lower
+//    bound b of every other wall there; at the next centre x every other wall
+//    is at least b - |x - a| away (1-Lipschitz again), so while the
+//    remembered wall is nearer than that, it is the nearest: one distance
+//    instead of a broad and a narrow phase (and for a skipped sphere, its
+//    bound minus |x - a|). The broad phase of a cluster runs only for a
+//    sphere whose memo no longer proves its wall.
 // Pruning compares with a margin of 1000 eps metres, far above the rounding of
 // the distances, so it never drops the nearest wall or the smallest
 // clearance: the results are those of visiting every wall for every sphere,
-// up to rounding.
+// up to rounding, and the same bit for bit with memos or without.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -157,6 +165,8 @@ struct WallCandidates {
   Scalar distance[capacity];
   std::size_t count = 0;
   Scalar nearest = Scalar(1e30);  ///< the smallest signed distance of a wall to the centre [m]
+  /// Every wall that is not a candidate is farther than nearest + reach from the centre [m].
+  Scalar reach = Scalar(0);
 };
 
 namespace detail {
@@ -202,6 +212,7 @@ inline void find_wall_candidates(const WallSet& walls, const Vec<3>& center, Sca
   out.count = 0;
   out.nearest = Scalar(1e30);
   const Scalar reach = Scalar(2) * radius + collision_pruning_margin_m;
+  out.reach = reach;
   auto visit = [&](std::size_t first, std::size_t count) {
     for (std::size_t i = first; i < first + count; ++i) {
       const Scalar d = detail::aligned_signed_distance(walls.walls[i], center);
@@ -268,6 +279,111 @@ inline std::size_t nearest_wall(const WallSet& walls, const WallCandidates& cand
   return best;
 }
 
+/// What the last search for one sphere's nearest wall proved (kept in a
+/// CollisionCache): at the point `anchor` (walls' frame) every wall is at
+/// least `distance` away; the walls wall[0 .. count) are the nearest, wall[0]
+/// at signed distance `distance`, and every other wall is at least `others`
+/// away. Signed distances are 1-Lipschitz, so at a point x with
+/// |x - anchor| = moved every wall is at least distance - moved away, every
+/// other wall at least others - moved, and the nearest of wall[0 .. count)
+/// is still the nearest wall while its distance at x is below that (by the
+/// pruning margin). Walls that are about equally near (two plates of a shelf
+/// near the edge where they meet) are remembered together, so that the memo
+/// holds on both sides of their tie. A sphere that only reports its
+/// clearance and was skipped keeps only the bound (count 0).
+struct NearestWallMemo {
+  static constexpr std::size_t capacity = 3;
+  Vec<3> anchor = Vec<3>::Zero();  ///< [m]
+  Scalar distance = Scalar(0);     ///< [m]
+  Scalar others = Scalar(0);       ///< [m]
+  std::uint16_t wall[capacity] = {};
+  std::uint8_t count = 0;  ///< walls proved nearest (0: none)
+  bool bounded = false;    ///< whether anchor and distance are set
+};
+
+/// Walls nearer than this to the nearest one at the anchor go into its memo
+/// together [m]: each costs a distance per pass, and a wider memo holds longer.
+inline constexpr Scalar memo_spread_m = Scalar(0.005);
+
+/// The memos of a collision pass's K spheres (Data, kept from pass to pass),
+/// valid for the walls whose WallSet::fingerprint they were made with (the
+/// pass forgets them on other walls). They change how much a pass computes,
+/// never what it returns: with any memos, or none, the same results bit for bit.
+template <std::size_t K>
+struct CollisionCache {
+  std::uint64_t fingerprint = 0;  ///< of the walls the memos are for (0: none)
+  std::array<NearestWallMemo, K> memo{};
+};
+
+/// Narrow phase with a memo: the nearest wall to x as nearest_wall finds it,
+/// and in `memo` the walls within memo_spread_m of it (at most capacity) with a
+/// lower bound of every other wall's distance at x: the next candidate's, or
+/// that of the walls that are no candidates, nearest + reach - rho.
+inline std::size_t nearest_wall_memo(const WallSet& walls, const WallCandidates& candidates, const Vec<3>& x,
+                                     Scalar rho, NearestWallMemo& memo) {
+  constexpr std::size_t top = NearestWallMemo::capacity;
+  std::size_t wall[top];
+  Scalar dist[top];
+  std::size_t filled = 0;
+  // Lower bound of every wall not in the top: the evicted ones, those not visited, and the non-candidates.
+  Scalar beyond = candidates.nearest + candidates.reach - rho;
+  for (std::size_t n = 0; n < candidates.count; ++n) {
+    const Scalar lower = candidates.distance[n] - rho;
+    // This one and the rest (nearest to the centre first) are beyond the spread: only their bound counts.
+    if (filled > 0 && lower > dist[0] + memo_spread_m + collision_pruning_margin_m) {
+      beyond = smaller(beyond, lower);
+      break;
+    }
+    const std::size_t w = candidates.wall[n];
+    const Scalar d = detail::aligned_signed_distance(walls.walls[w], x);
+    std::size_t at = filled;
+    if (filled == top) {
+      if (!(d < dist[top - 1] || (d == dist[top - 1] && w < wall[top - 1]))) {
+        beyond = smaller(beyond, d);
+        continue;
+      }
+      beyond = smaller(beyond, dist[top - 1]);
+      at = top - 1;
+    } else {
+      ++filled;
+    }
+    for (; at > 0 && (d < dist[at - 1] || (d == dist[at - 1] && w < wall[at - 1])); --at) {
+      wall[at] = wall[at - 1];
+      dist[at] = dist[at - 1];
+    }
+    wall[at] = w;
+    dist[at] = d;
+  }
+  // The fewest walls whose next one is memo_spread_m farther than the nearest (or as many as fit).
+  std::size_t count = 1;
+  const auto next = [&](std::size_t c) { return c < filled ? smaller(dist[c], beyond) : beyond; };
+  while (count < filled && next(count) - dist[0] < memo_spread_m) ++count;
+  memo.anchor = x;
+  memo.distance = dist[0];
+  memo.others = next(count);
+  for (std::size_t c = 0; c < count; ++c) memo.wall[c] = static_cast<std::uint16_t>(wall[c]);
+  memo.count = static_cast<std::uint8_t>(count);
+  memo.bounded = true;
+  return wall[0];
+}
+
+/// The nearest wall to x by a memo: its index, or walls.count when the memo
+/// does not prove it there (|x - anchor| = moved).
+inline std::size_t remembered_nearest_wall(const WallSet& walls, const NearestWallMemo& memo, const Vec<3>& x,
+                                           Scalar moved) {
+  std::size_t best = memo.wall[0];
+  Scalar best_d = detail::aligned_signed_distance(walls.walls[best], x);
+  for (std::size_t c = 1; c < memo.count; ++c) {
+    const std::size_t w = memo.wall[c];
+    const Scalar d = detail::aligned_signed_distance(walls.walls[w], x);
+    if (d < best_d || (d == best_d && w < best)) {
+      best_d = d;
+      best = w;
+    }
+  }
+  return best_d < memo.others - moved - collision_pruning_margin_m ? best : walls.count;
+}
+
 /// The joint axes of a forward pass as Pluecker lines in the walls' frame:
 /// direction z_j and moment m_j = p_j x z_j (joint j = 1..7 at index j - 1),
 /// for Jacobian rows g' J_c = [z_j . (c x g) + g . m_j]_j of scalar functions
@@ -293,6 +409,7 @@ struct CollisionReport {
   int closest_cover = -1;                        ///< its sphere index (lowest on a tie)
   Scalar min_fitted_clearance_m = Scalar(1e30);  ///< smallest clearance of a fitted sphere
   std::uint32_t failures = 0;                    ///< barriers that could not contribute
+  std::uint32_t searches = 0;  ///< spheres whose nearest wall was searched (no memo proved it)
 };
 
 /// Barrier settings shared by every sphere: y = max(clearance - margin, floor).
@@ -323,13 +440,21 @@ struct FrameMotion {
 /// covering clearance, else to the fitted one), with the barrier
 /// barrier_of(k) (a const CircleRepulsionTerm*, nullptr for none). The
 /// barriers are summed into `batch`; `data` is a pass with velocities.
+/// With a `cache`, a sphere whose memo still proves its nearest wall needs
+/// no search, and each search leaves a memo for the next passes.
 template <std::size_t K, typename BarrierOf>
 CollisionReport add_collision_barriers(const PandaKinematicsData<Scalar>& data, const WallSet& walls,
                                        const std::array<PointOnFrame<Scalar>, K>& centers,
                                        const std::array<Scalar, K>& radii, const std::array<bool, K>& cover,
                                        const SphereClusters<K>& clusters, BarrierOf&& barrier_of,
-                                       const BarrierClamp& clamp, RootChannelBatch<dof>& batch) {
+                                       const BarrierClamp& clamp, RootChannelBatch<dof>& batch,
+                                       CollisionCache<K>* cache = nullptr) {
   CollisionReport report;
+  if (cache != nullptr && cache->fingerprint != walls.fingerprint) {
+    cache->fingerprint = walls.fingerprint;
+    for (NearestWallMemo& memo : cache->memo) memo = NearestWallMemo{};
+  }
+  const bool memos = cache != nullptr && walls.fingerprint != 0;
   const YawRotation to_walls{walls.cos_yaw, walls.sin_yaw};
   JointLines lines;
   for (int j = 1; j <= dof; ++j) {
@@ -343,21 +468,46 @@ CollisionReport add_collision_barriers(const PandaKinematicsData<Scalar>& data, 
     if (m.frame != frame_index(cluster.frame)) m.set(data, frame_index(cluster.frame), to_walls);
     const Mat3<Scalar>& R = m.R;
     const Vec<3>&p = m.p, &v = m.v, &w = m.w, &a = m.a, &al = m.al;
-    find_wall_candidates(walls, Vec<3>(p + R * cluster.center_offset), cluster.radius, candidates);
+    bool have_candidates = false;  // the broad phase runs for the first sphere that needs it
+    const auto need_candidates = [&] {
+      if (!have_candidates)
+        find_wall_candidates(walls, Vec<3>(p + R * cluster.center_offset), cluster.radius, candidates);
+      have_candidates = true;
+    };
     const int moving = moving_joint_count(cluster.frame);
     for (std::size_t i = cluster.first; i < cluster.first + cluster.count; ++i) {
       const std::size_t k = clusters.members[i];
       const CircleRepulsionTerm* term = barrier_of(k);
       Scalar& best = cover[k] ? report.min_cover_clearance_m : report.min_fitted_clearance_m;
-      // A sphere without a barrier that cannot reach the smallest clearance so far adds nothing.
-      if (term == nullptr &&
-          candidates.nearest - clusters.rho[i] - radii[k] > best + collision_pruning_margin_m)
-        continue;
       const Vec<3> s = R * centers[k].offset_m;  // centre relative to the frame origin
       const Vec<3> x = p + s;
+      NearestWallMemo* memo = memos ? &cache->memo[k] : nullptr;
+      const bool bounded = memo != nullptr && memo->bounded;
+      const Scalar moved = bounded ? (x - memo->anchor).norm() : Scalar(0);
+      // A sphere without a barrier that cannot reach the smallest clearance so far adds nothing.
+      if (term == nullptr) {
+        const Scalar reach = best + collision_pruning_margin_m + radii[k];
+        if (bounded && memo->distance - moved > reach) continue;
+        if (!bounded || memo->count == 0) {  // no memo to try: the bound of the cluster's candidates
+          need_candidates();
+          const Scalar lower = candidates.nearest - clusters.rho[i];
+          if (lower > reach) {
+            if (memo != nullptr) *memo = NearestWallMemo{x, lower, lower, {}, 0, true};
+            continue;
+          }
+        }
+      }
+      const bool remembered = bounded && memo->count > 0;
+      std::size_t nearest = remembered ? remembered_nearest_wall(walls, *memo, x, moved) : walls.count;
+      if (nearest == walls.count) {
+        need_candidates();
+        ++report.searches;
+        nearest = memo != nullptr ? nearest_wall_memo(walls, candidates, x, clusters.rho[i], *memo)
+                                  : nearest_wall(walls, candidates, x, clusters.rho[i]);
+      }
       Scalar distance;
       Vec<3> g;
-      aligned_box_distance(walls.walls[nearest_wall(walls, candidates, x, clusters.rho[i])], x, distance, g);
+      aligned_box_distance(walls.walls[nearest], x, distance, g);
       const Scalar clearance = distance - radii[k];
       if (!cover[k]) {
         best = smaller(best, clearance);

@@ -164,6 +164,9 @@ struct CubbyFabricData {
   TaskState<3, dof> end_effector{};
   RootChannels<dof> channels{};
   RootChannelBatch<dof> barriers{};  ///< layer 3, summed on its own and added onto channels
+  /// The collision spheres' nearest walls as the last cycles proved them (cubby_collision.hpp):
+  /// spares most cycles the search, changes no result.
+  CollisionCache<collision_point_count> collision_cache{};
   RootSolveResult<dof> solve{};
   Scalar min_clearance_m = Scalar(0);         ///< smallest covering-sphere-to-wall clearance this cycle
   int closest_point = -1;                     ///< collision point with that clearance

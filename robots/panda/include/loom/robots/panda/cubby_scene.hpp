@@ -13,8 +13,11 @@
 // inside the Panda's workspace with the hand pointing into the cubby.
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <type_traits>
 
 #include "loom/core/numeric.hpp"
 #include "loom/core/scalar.hpp"
@@ -166,7 +169,32 @@ struct WallSet {
   std::size_t count = 0;
   const AlignedWallGroup* groups = nullptr;
   std::size_t group_count = 0;
+  /// wall_fingerprint(walls, count), or 0 when unknown: what the collision
+  /// layer's memos of nearest walls are valid for (CollisionCache,
+  /// cubby_collision.hpp); with 0 it keeps none.
+  std::uint64_t fingerprint = 0;
 };
+
+/// A 64-bit FNV-1a hash of the walls' coordinates (their bit patterns) and
+/// count, never 0: equal for equal walls, and for different ones with
+/// probability 2^-64.
+inline std::uint64_t wall_fingerprint(const AlignedBox* walls, std::size_t count) {
+  using Bits = std::conditional_t<sizeof(Scalar) == 8, std::uint64_t, std::uint32_t>;
+  std::uint64_t h = 14695981039346656037ull;
+  const auto mix = [&h](std::uint64_t v) {
+    for (int i = 0; i < 8; ++i) {
+      h ^= (v >> (8 * i)) & 0xffu;
+      h *= 1099511628211ull;
+    }
+  };
+  mix(count);
+  for (std::size_t w = 0; w < count; ++w)
+    for (int i = 0; i < 3; ++i) {
+      mix(std::bit_cast<Bits>(walls[w].center(i)));
+      mix(std::bit_cast<Bits>(walls[w].half_extents(i)));
+    }
+  return h == 0 ? 1 : h;
+}
 
 struct CubbyScene {
   std::array<OrientedBox, cubby_wall_count> walls{};
@@ -181,13 +209,15 @@ struct CubbyScene {
   BasePose base{};
   /// The walls and groups again, as aligned boxes in the shelves' frame (every
   /// wall has the same yaw, -base.yaw): what wall_set() hands the collision
-  /// layer. make_cubby_scene derives them from walls and wall_groups.
+  /// layer. make_cubby_scene derives them from walls and wall_groups, and
+  /// their wall_fingerprint (whoever changes the aligned walls recomputes it).
   std::array<AlignedBox, cubby_wall_count> aligned_walls{};
   std::array<AlignedWallGroup, cubby_wall_group_count> aligned_groups{};
+  std::uint64_t aligned_fingerprint = 0;
 
   WallSet wall_set() const {
-    return {walls[0].cos_yaw,     walls[0].sin_yaw,      aligned_walls.data(),
-            aligned_walls.size(), aligned_groups.data(), wall_group_count};
+    return {walls[0].cos_yaw,      walls[0].sin_yaw, aligned_walls.data(), aligned_walls.size(),
+            aligned_groups.data(), wall_group_count, aligned_fingerprint};
   }
 
   /// Index of the cubby called `name`, or -1.
@@ -337,6 +367,7 @@ inline CubbyScene make_cubby_scene(const BasePose& base = {}) {
     first += group_sizes[g];
   }
   scene.wall_group_count = cubby_wall_group_count;
+  scene.aligned_fingerprint = wall_fingerprint(scene.aligned_walls.data(), scene.aligned_walls.size());
   scene.base = base;
 
   // Cubbies. Front shelf columns named from the robot's view (left = +y).
