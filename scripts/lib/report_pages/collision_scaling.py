@@ -5,11 +5,12 @@ TITLE = "Panda cubby fabric: cost against spheres and walls"
 ABOUT = """
 What one control cycle costs for a scene of another size: callgrind instructions per collision
 pass on x86-64 (robots/panda cubby_collision.hpp: broad phase per cluster of spheres, nearest
-wall per sphere, the barrier of every sphere and its pull-back) with K barrier spheres on the
+wall per sphere, the barrier of every sphere and its pull-back; without memos of nearest walls,
+so every sphere is searched, as in a cycle in which no memo holds) with K barrier spheres on the
 Panda (15, 30, 59, 120) against W walls (6, 22, 60), at the state of the cubby-cycle benchmark
 (the arm 1.5 s from front-mid-left toward right-low), and the whole cycle estimated as the rest
-of the cubby cycle (kinematics, layers 1-2, root solve: the cycle minus its own collision pass,
-both measured in the same run) plus that pass. Spheres: 59 is the fitted (cuRobo) set; 15 and 30
+of the cubby cycle (kinematics, layers 1-2, root solve: the cycle minus its own collision pass
+with the memos it keeps, both measured in the same run) plus that pass. Spheres: 59 is the fitted (cuRobo) set; 15 and 30
 take every 59/K-th of it, 120 adds it again shifted half a radius along each frame's +z (and two
 more along -z). Walls: 22 is the cubby scene (three shelves, the table); 6 its right-hand shelf
 alone (the one the arm moves toward, no table); 60 the cubby scene with 38 boxes of 5 x 5 x 10 cm
