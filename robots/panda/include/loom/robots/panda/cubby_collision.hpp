@@ -384,6 +384,36 @@ inline std::size_t remembered_nearest_wall(const WallSet& walls, const NearestWa
   return best_d < memo.others - moved - collision_pruning_margin_m ? best : walls.count;
 }
 
+namespace detail {
+/// pull_back (fabric.hpp) of a 1-D barrier's evaluation `e` (not
+/// adds_only_energy) with Jacobian row J and bias Jdot_qd, when only the
+/// first `moving` entries of J can be nonzero: the same sums, without the
+/// products with the zero entries.
+inline void pull_back_row(RootChannelBatch<dof>& batch, const Scalar (&J)[dof], int moving, Scalar Jdot_qd,
+                          TermRole role, const TermEval<1>& e) {
+  const Scalar g = e.M(0, 0);
+  const Scalar b = g * Jdot_qd;  // isotropic_metric_bias
+  batch.fabric_energy += e.L;
+#pragma GCC unroll 8
+  for (int i = 0; i < moving; ++i) {
+    const Scalar gJ = g * J[i];
+#pragma GCC unroll 8
+    for (int j = 0; j <= i; ++j) batch.energy.M(i, j) += gJ * J[j];
+  }
+  const Scalar f = e.f(0) + b;
+  const Scalar geometry = role == TermRole::geometric ? Scalar(e.Mpi(0) - b) : Scalar(-f);
+#pragma GCC unroll 8
+  for (int j = 0; j < moving; ++j) {
+    batch.energy.f(j) += J[j] * f;
+    batch.geometry.Mpi(j) += J[j] * geometry;
+  }
+  if (role == TermRole::lagrangian) {
+#pragma GCC unroll 8
+    for (int j = 0; j < moving; ++j) batch.forcing.Mpi(j) += J[j] * e.Mpi(0);
+  }
+}
+}  // namespace detail
+
 /// The joint axes of a forward pass as Pluecker lines in the walls' frame:
 /// direction z_j and moment m_j = p_j x z_j (joint j = 1..7 at index j - 1),
 /// for Jacobian rows g' J_c = [z_j . (c x g) + g . m_j]_j of scalar functions
@@ -531,19 +561,16 @@ CollisionReport add_collision_barriers(const PandaKinematicsData<Scalar>& data, 
         batch.fabric_energy += e.L;
         continue;
       }
-      TaskState<1, dof> state;
-      state.x = y;
-      state.xd = yd;
-      const Vec<3> x_cross_g = x.cross(g);
-      for (int j = 0; j < moving; ++j)  // the joints after `moving` do not move it: J stays 0 there
-        state.J(0, j) = lines.direction[j].dot(x_cross_g) + g.dot(lines.moment[j]);
-      state.Jdot_qd(0) = g.dot(a + al.cross(s) + w.cross(w_x_s));
-      if (!std::isfinite(state.Jdot_qd(0))) {
+      const Scalar Jdot_qd = g.dot(a + al.cross(s) + w.cross(w_x_s));
+      if (!std::isfinite(Jdot_qd)) {
         batch.status = worst(batch.status, Status::non_finite_input);
         ++report.failures;
         continue;
       }
-      pull_back(batch, state, *term, e);
+      const Vec<3> x_cross_g = x.cross(g);
+      Scalar J[dof];  // the joints after `moving` do not move it: J is 0 there, and not formed
+      for (int j = 0; j < moving; ++j) J[j] = lines.direction[j].dot(x_cross_g) + g.dot(lines.moment[j]);
+      detail::pull_back_row(batch, J, moving, Jdot_qd, term->role(), e);
     }
   }
   return report;
