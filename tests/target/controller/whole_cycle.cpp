@@ -11,7 +11,7 @@ void mix(std::uint64_t& h, std::uint8_t byte) {
 }
 
 panda::CubbyFabricModel make_model() {
-  return panda::make_cubby_fabric_model({}, panda::CubbyFabricParams{});  // 0.6 m/s, the default
+  return panda::make_cubby_fabric_model({}, panda::CubbyFabricParams{});  // 0.5 m/s, the default
 }
 
 controller::ControllerOptions options() {

@@ -5,7 +5,7 @@
 // (tests/platform/controller ideal_drives.hpp: exact CSP, slave-side codecs
 // only), in lockstep, with static storage only (no heap, no OS, no stdio):
 // start-up (NMT, SDO writes), enable, a tour to one cubby (front-mid-left at
-// 0.6 m/s, the default speed), the safe stop and the drives' quick stop.
+// 0.5 m/s, the default speed), the safe stop and the drives' quick stop.
 //
 // Every cycle leaves a record of what the controller put on the buses
 // (ControllerCycleRecord): a hash of every frame it sent (bus, identifier,

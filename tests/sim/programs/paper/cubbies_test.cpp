@@ -125,7 +125,7 @@ TEST_CASE(
 
 TEST_CASE(
     "sim plant: pairs whose hand crept under a shelf board reach their target; with the paper's extraction "
-    "factor and the earlier barrier, objective and speed they do not") {
+    "factor, the heavier barrier metric and the earlier objective metric they do not") {
   // These two were among the 8 of 720 pairs not reached within 10 s: the hand crawled under the
   // board between two cubbies, 0.005-0.05 m/s, while the joints moved at 0.4-2.3 rad/s
   // (CubbyFabricParams::extraction_joint_length_m and the collision metric's k_b say why).
@@ -147,9 +147,7 @@ TEST_CASE(
     before.collision.k_b = Scalar(0.02);   // the barrier metric of the earlier tuning
     before.objective.m_high = Scalar(2);   // and its objective metric: 2 within about 0.1 m,
     before.objective.alpha_m = Scalar(10);  // which by itself also lets the hand out from under
-    before.objective.radius = Scalar(0.1);  // the board now (docs/tuning.md),
-    before.collision.alpha_b = Scalar(2e-9);  // the barrier potential of the earlier tuning
-    before.desired_speed_m_s = Scalar(0.5);   // and its execution speed
+    before.objective.radius = Scalar(0.1);  // the board now (docs/tuning.md)
     const paper::PairResult old = paper::run_pair(panda::make_cubby_fabric_model(base.pose, before), from, to,
                                                   paper::CubbyRunOptions{});
     INFO("before: " << old.note << ", " << old.time_to_target_s << " s");

@@ -86,7 +86,7 @@ struct CubbyFabricParams {
   /// gated, the paper's obstacle metric of its planar and particle experiments; its Franka text
   /// writes the position-only k_b / y^2) and potential psi_1b = alpha_b / (2 y^8), i.e. the paper's
   /// alpha_b / y^8 with alpha_b doubled (CircleRepulsionTerm). y in m.
-  CircleRepulsionTerm::Params collision{Scalar(0.01), Scalar(2.5e-10), true, PolicyForm::geometric};
+  CircleRepulsionTerm::Params collision{Scalar(0.01), Scalar(2e-9), true, PolicyForm::geometric};
   /// Whether the covering spheres (capsule_cover.hpp), which always give the clearance the fabric
   /// reports, also get a barrier of their own (cover_collision).
   bool cover_barrier = false;
@@ -102,7 +102,7 @@ struct CubbyFabricParams {
   /// Execution speed v_d [m/s]: L_ex = (|yd|^2 + w |qd|^2) / v_d, desired L_ex,d = v_d, so the end
   /// effector moves at v_d when the joints do not (w = joint_execution_weight) and slower while
   /// they do (about 0.67 v_d on the cubby tours, where |qd| is about 3 rad/s per m/s).
-  Scalar desired_speed_m_s = Scalar(0.6);
+  Scalar desired_speed_m_s = Scalar(0.5);
   /// The execution speed the forcing and speed-control gains are stated for [m/s]; 0: the gains
   /// hold at every speed (the paper's fixed potential). At v_d = c v_ref the forcing gain is scaled
   /// by c^2, the damping rates, the boost's gain scale and its epsilon by c, the energy gate's rate
