@@ -335,6 +335,29 @@ TEST_CASE("the same TPDO again in a period is a duplicate, never a conflict, how
   CHECK_FALSE(r.in.feedback_conflict[1]);
 }
 
+TEST_CASE("a TPDO received twice a period apart is a repeat, never a conflict, before or after the next answer") {
+  // The bus delivers one TPDO twice: a copy in its own period and one a period later (a gateway
+  // repeating it late; the soak's duplicate and delay on one frame: seed 2, cycle ~686,659, node 7).
+  // No SYNC is left open for the second copy; it carries no new data.
+  OneDrive r(Scalar(2.61));
+  CHECK(r.period(std::array{r.tpdo(1000)}) == std::array{taken});
+  CHECK(r.period(std::array{r.tpdo(1001)}) == std::array{taken});
+  // The repeat after the next answer: a duplicate.
+  CHECK(r.period(std::array{r.tpdo(1002), r.tpdo(1001)}) == std::array{taken, can::FrameUse::duplicate});
+  CHECK_FALSE(r.in.feedback_conflict[1]);
+  CHECK(r.q[1] == doctest::Approx(1.002));
+  // The repeat before the next answer: taken first (a drive at rest repeats itself), then the
+  // answer within the joint's reach is taken as the one that period's SYNC was waiting for.
+  CHECK(r.period(std::array{r.tpdo(1002), r.tpdo(1003)}) == std::array{taken, taken});
+  CHECK_FALSE(r.in.feedback_conflict[1]);
+  CHECK(r.q[1] == doctest::Approx(1.003));
+  CHECK(r.buses.traffic(0).conflicts == 0);
+  // A spoof beside a repeat is still one when the joint cannot reach it (0.5 rad off).
+  CHECK(r.period(std::array{r.tpdo(1003), r.tpdo(1503)}) == std::array{taken, conflict});
+  CHECK(r.in.feedback_conflict[1]);
+  CHECK(r.q[1] == doctest::Approx(1.003));
+}
+
 TEST_CASE("a late TPDO of an earlier SYNC is taken beside the current one (up to 15 SYNCs late), a third is not") {
   OneDrive r;
   // The answer to the first SYNC comes one period late, with the second's.

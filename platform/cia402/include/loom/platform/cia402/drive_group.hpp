@@ -388,6 +388,9 @@ class DriveGroup {
       members_[i].feedback.new_cycle();
       members_[i].feedback_before = members_[i].feedback;
       members_[i].conflict = false;
+      // The TPDOs taken last, kept to tell a late repeat of one (see on_frame).
+      for (std::size_t k = 0; k < 2; ++k)
+        if (members_[i].seen[seen_tpdo1 + k].valid) members_[i].earlier_tpdo[k] = members_[i].seen[seen_tpdo1 + k];
       for (SeenFrame& s : members_[i].seen) s.valid = false;
     }
   }
@@ -405,7 +408,10 @@ class DriveGroup {
   /// feedback_conflict). So is a second, different position TPDO in one window farther from the
   /// first than the joint moves at GroupMember::max_speed_rad_s over feedback_answer_window
   /// SYNCs: a lost answer leaves a SYNC unanswered for that long, and a frame of another node
-  /// beside the drive's own would otherwise pass as its late answer.
+  /// beside the drive's own would otherwise pass as its late answer. A TPDO the bus delivers
+  /// twice a period or more apart is neither: with no SYNC left, a copy of the TPDO taken in an
+  /// earlier period is a duplicate, and a TPDO within the joint's reach after such a copy in its
+  /// period is taken (the copy had taken the SYNC it answers).
   can::FrameUse on_frame(std::size_t bus, const can::Frame& f, std::uint64_t now_ns) {
     if (f.extended || f.rtr) return can::FrameUse::not_ours;
     const canopen::CobIdParts parts = canopen::classify_cob_id(f.id);
@@ -435,9 +441,7 @@ class DriveGroup {
     }
     if (kind < 0) return can::FrameUse::rejected;  // our node, but nothing a drive sends to us
     SeenFrame& seen = m.seen[static_cast<std::size_t>(kind)];
-    if (seen.valid && seen.fd == f.fd && seen.len == f.len &&
-        std::memcmp(seen.data.data(), f.data.data(), f.len <= can::fd_max_len ? f.len : can::fd_max_len) == 0)
-      return can::FrameUse::duplicate;
+    if (same_frame(seen, f)) return can::FrameUse::duplicate;
     bool taken = false;
     switch (parts.function) {
       case canopen::CobFunction::tpdo1:
@@ -455,7 +459,16 @@ class DriveGroup {
         const bool beside_taken = seen.valid && m.feedback.has_status_position && decoded.has_status_position;
         const bool out_of_reach = beside_taken && m.max_answer_spread_rad > 0 &&
                                   !(std::fabs(decoded.position_rad - m.feedback.position_rad) <= m.max_answer_spread_rad);
-        if (unanswered == 0 || out_of_reach) {
+        // A frame the bus delivers twice, a period or more apart (a gateway repeating it late, a
+        // repeat and a delay on one frame), comes again after the SYNC it answered was answered
+        // by its first copy. With no SYNC left, a copy of the TPDO taken in an earlier period is
+        // that repeat (no new data: a duplicate); and a TPDO within the joint's reach of a copy
+        // taken first in this period is the answer that copy's SYNC was waiting for.
+        const SeenFrame& earlier = m.earlier_tpdo[parts.function == canopen::CobFunction::tpdo1 ? 0 : 1];
+        if (unanswered == 0 && !out_of_reach && same_frame(earlier, f)) return can::FrameUse::duplicate;
+        const bool after_repeat = beside_taken && m.max_answer_spread_rad > 0 && earlier.valid &&
+                                  same_frame(earlier, seen);
+        if ((unanswered == 0 && !after_repeat) || out_of_reach) {
           // Which of the two is the drive's cannot be told: neither is used (the period's
           // feedback is as if none had come).
           m.conflict = true;
@@ -652,6 +665,14 @@ class DriveGroup {
     std::uint8_t len = 0;
     std::array<std::uint8_t, can::fd_max_len> data{};
   };
+  /// `f` is the frame `s` remembers (FD flag, length, payload).
+  static bool same_frame(const SeenFrame& s, const can::Frame& f) {
+    return s.valid && s.fd == f.fd && s.len == f.len &&
+           std::memcmp(s.data.data(), f.data.data(), f.len <= can::fd_max_len ? f.len : can::fd_max_len) == 0;
+  }
+  static bool same_frame(const SeenFrame& a, const SeenFrame& b) {
+    return a.valid && b.valid && a.fd == b.fd && a.len == b.len && std::memcmp(a.data.data(), b.data.data(), a.len) == 0;
+  }
   struct Member {
     DriveConfig cfg{};
     std::uint8_t bus = 0;
@@ -673,6 +694,8 @@ class DriveGroup {
     JointFeedback feedback_before{};  ///< as the period began (restored on a conflict)
     bool failure_recorded = false;
     std::array<SeenFrame, seen_kinds> seen{};
+    /// TPDO1 and TPDO2 as last taken in an earlier period (valid once one was).
+    std::array<SeenFrame, 2> earlier_tpdo{};
   };
   struct TxQueue {
     std::array<can::Frame, tx_queue_capacity> frames{};
