@@ -13,7 +13,7 @@
 // controller in platform/controller does). It owns no bus: it sends and receives
 // through a can::BusSet the owner shares with other groups, and it is told the
 // time. Per period, in this order:
-//   begin_period()                      a new receive window
+//   begin_period()                      a fresh receive window
 //   on_frame(bus, frame, now)           for every frame read (BusSet::receive)
 //   estimate(now, q, qd, count_missing) positions/velocities, statuswords
 //   report_to(supervisor inputs)        drive state, stamps, EMCY per joint
@@ -205,7 +205,7 @@ class DriveGroup {
                                                     : Scalar(0);
     member_of_node_[m.drive.node_id] = static_cast<std::int8_t>(count_);
     uses_bus_[m.bus] = true;
-    // (Both have room: capacity Capacity, and the node is new.)
+    // (Both have room: capacity Capacity, and the node is not known yet.)
     (void)sdo_.add_node(m.drive.node_id);
     (void)emcy_.add_node(m.drive.node_id);
     ++count_;
@@ -382,7 +382,7 @@ class DriveGroup {
 
   // ------------------------------------------------------------------- cycle
 
-  /// A new receive window: this period's feedback flags and the frames seen are cleared.
+  /// A fresh receive window: this period's feedback flags and the frames seen are cleared.
   void begin_period() {
     for (std::size_t i = 0; i < count_; ++i) {
       members_[i].feedback.new_cycle();
@@ -401,7 +401,7 @@ class DriveGroup {
   /// duplicate. Every frame a drive sends comes at most once per SYNC period (TPDOs on SYNC,
   /// heartbeats, EMCYs and SDO responses far rarer), so such a frame is a repeat on the bus (the
   /// double receive of ISO 11898-1 10.7, a gateway repeating) or, after a late cycle, an
-  /// identical sample of the next period: no new data either way, and dropping it keeps it from,
+  /// identical sample of the next period: no fresh data either way, and dropping it keeps it from,
   /// for instance, answering an SDO request a second time. A well-formed TPDO that differs but
   /// answers no SYNC (every one of the last feedback_answer_window SYNCs already answered) is a
   /// conflict: not taken, counted, and reported to the supervisor for this period (report_to:
@@ -462,7 +462,7 @@ class DriveGroup {
         // A frame the bus delivers twice, a period or more apart (a gateway repeating it late, a
         // repeat and a delay on one frame), comes again after the SYNC it answered was answered
         // by its first copy. With no SYNC left, a copy of the TPDO taken in an earlier period is
-        // that repeat (no new data: a duplicate); and a TPDO within the joint's reach of a copy
+        // that repeat (no fresh data: a duplicate); and a TPDO within the joint's reach of a copy
         // taken first in this period is the answer that copy's SYNC was waiting for.
         const SeenFrame& earlier = m.earlier_tpdo[parts.function == canopen::CobFunction::tpdo1 ? 0 : 1];
         if (unanswered == 0 && !out_of_reach && same_frame(earlier, f)) return can::FrameUse::duplicate;
@@ -513,7 +513,7 @@ class DriveGroup {
     return can::FrameUse::taken;
   }
 
-  /// This period's feedback into `q`, `qd` (rad, rad/s, indexed by joint; a joint without new
+  /// This period's feedback into `q`, `qd` (rad, rad/s, indexed by joint; a joint without fresh
   /// feedback keeps its value) and the statuswords into the state machines. With count_missing,
   /// a drive whose status/position TPDO did not arrive is counted on its bus (feedback_missing).
   void estimate(std::uint64_t now_ns, std::span<Scalar> q, std::span<Scalar> qd, bool count_missing) {

@@ -233,7 +233,7 @@ class ActuatorGroup {
 
   // ------------------------------------------------------------------- cycle
 
-  /// A new receive window.
+  /// A fresh receive window.
   void begin_period() {
     for (std::size_t i = 0; i < count_; ++i) {
       members_[i].replied = false;
